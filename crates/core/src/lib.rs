@@ -1,0 +1,189 @@
+//! Shared vocabulary of the `biped` workspace.
+//!
+//! This crate is deliberately tiny and knows nothing about a particular robot:
+//! it holds the names every other crate agrees on ([`Side`], [`Phase`]), the
+//! planar geometry helpers of the sagittal model ([`e`], [`e_perp`],
+//! [`cross`]), angle wrapping, and the [`Validate`] contract through which
+//! parameter structs report a non-physical value ([`ParamError`]).
+//!
+//! Conventions (see `docs/conventions.md` in the repository): world axes x
+//! forward and z up, every angle counter-clockwise in the x–z plane from +x
+//! toward +z, `e(a) = (cos a, sin a)`.
+
+use nalgebra::Vector2;
+use std::f64::consts::{PI, TAU};
+use std::fmt;
+
+/// Which physical leg a role (stance, swing) is played by.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(rename_all = "lowercase"))]
+pub enum Side {
+    /// The left leg.
+    Left,
+    /// The right leg.
+    Right,
+}
+
+impl Side {
+    /// The other leg.
+    #[must_use]
+    pub fn other(self) -> Self {
+        match self {
+            Side::Left => Side::Right,
+            Side::Right => Side::Left,
+        }
+    }
+}
+
+impl fmt::Display for Side {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(match self {
+            Side::Left => "left",
+            Side::Right => "right",
+        })
+    }
+}
+
+/// Phase of the gait cycle.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(rename_all = "lowercase"))]
+pub enum Phase {
+    /// Single support: one foot flat on the ground, six coordinates.
+    Ssp,
+    /// Double support: rear foot on its toe, front foot on its heel, seven
+    /// coordinates with two holonomic constraints.
+    Dsp,
+}
+
+impl fmt::Display for Phase {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(match self {
+            Phase::Ssp => "ssp",
+            Phase::Dsp => "dsp",
+        })
+    }
+}
+
+/// Unit vector at angle `a`: `(cos a, sin a)`.
+#[inline]
+#[must_use]
+pub fn e(a: f64) -> Vector2<f64> {
+    let (s, c) = a.sin_cos();
+    Vector2::new(c, s)
+}
+
+/// Unit vector at angle `a + π/2`: `(−sin a, cos a)`, the derivative of
+/// [`e`] with respect to `a`.
+#[inline]
+#[must_use]
+pub fn e_perp(a: f64) -> Vector2<f64> {
+    let (s, c) = a.sin_cos();
+    Vector2::new(-s, c)
+}
+
+/// Planar cross product `a_x b_z − a_z b_x`: the counter-clockwise moment of
+/// force `b` applied at lever arm `a`.
+#[inline]
+#[must_use]
+pub fn cross(a: &Vector2<f64>, b: &Vector2<f64>) -> f64 {
+    a.x * b.y - a.y * b.x
+}
+
+/// `a + 2πk` for the integer `k` that puts the result in `[center − π, center + π)`.
+#[inline]
+#[must_use]
+pub fn wrap_near(a: f64, center: f64) -> f64 {
+    let d = (a - center + PI).rem_euclid(TAU) - PI;
+    center + d
+}
+
+/// A parameter value that is not allowed, located by its field path.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ParamError {
+    /// Dotted path of the field, e.g. `left.thigh.length`.
+    pub field: String,
+    /// The offending value, as written.
+    pub value: String,
+    /// What is allowed, e.g. `> 0`.
+    pub allowed: String,
+}
+
+impl ParamError {
+    /// Builds an error for `field` holding `value`, which must satisfy `allowed`.
+    pub fn new(field: impl Into<String>, value: impl fmt::Display, allowed: impl Into<String>) -> Self {
+        Self { field: field.into(), value: value.to_string(), allowed: allowed.into() }
+    }
+
+    /// Prefixes the field path with `parent.`.
+    #[must_use]
+    pub fn within(mut self, parent: &str) -> Self {
+        self.field = if self.field.is_empty() { parent.to_owned() } else { format!("{parent}.{}", self.field) };
+        self
+    }
+}
+
+impl fmt::Display for ParamError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(f, "field `{}` = {}: allowed {}", self.field, self.value, self.allowed)
+    }
+}
+
+impl std::error::Error for ParamError {}
+
+/// A parameter struct that can check its own values.
+pub trait Validate {
+    /// Returns the first non-physical or inconsistent value found.
+    fn validate(&self) -> Result<(), ParamError>;
+}
+
+/// Checks that `value` is finite and strictly positive.
+pub fn check_positive(field: &str, value: f64) -> Result<(), ParamError> {
+    if value.is_finite() && value > 0.0 { Ok(()) } else { Err(ParamError::new(field, value, "a finite value > 0")) }
+}
+
+/// Checks that `value` is finite and not negative.
+pub fn check_non_negative(field: &str, value: f64) -> Result<(), ParamError> {
+    if value.is_finite() && value >= 0.0 { Ok(()) } else { Err(ParamError::new(field, value, "a finite value >= 0")) }
+}
+
+/// Checks that `value` lies in the closed interval `[lo, hi]`.
+pub fn check_range(field: &str, value: f64, lo: f64, hi: f64) -> Result<(), ParamError> {
+    if value.is_finite() && (lo..=hi).contains(&value) {
+        Ok(())
+    } else {
+        Err(ParamError::new(field, value, format!("a finite value in [{lo}, {hi}]")))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn wrap_near_puts_angle_in_window() {
+        for &(a, c) in &[(7.0, 0.0), (-7.0, PI), (3.0 * PI, PI / 2.0), (0.1, 0.0)] {
+            let w = wrap_near(a, c);
+            assert!(w >= c - PI && w < c + PI, "{a} near {c} gave {w}");
+            let k = (w - a) / TAU;
+            assert!((k - k.round()).abs() < 1e-12);
+        }
+    }
+
+    #[test]
+    fn e_perp_is_derivative_of_e() {
+        let a = 0.7_f64;
+        let h = 1e-6;
+        let fd = (e(a + h) - e(a - h)) / (2.0 * h);
+        assert!((fd - e_perp(a)).norm() < 1e-9);
+        assert!((cross(&e(a), &e_perp(a)) - 1.0).abs() < 1e-15);
+    }
+
+    #[test]
+    fn param_error_paths_nest() {
+        let err = ParamError::new("length", -1.0, "> 0").within("thigh").within("left");
+        assert_eq!(err.field, "left.thigh.length");
+        assert_eq!(err.to_string(), "field `left.thigh.length` = -1: allowed > 0");
+    }
+}

@@ -1,0 +1,329 @@
+//! Double support: the rear foot pivots on its toe (passive), the front foot
+//! on its heel, which stays where it struck (two holonomic constraints).
+
+use crate::chain::{DspModel, Landmark, PointForce, SupportPolygon};
+use nalgebra::{Matrix2, SMatrix, SVector, Vector2};
+
+/// 7-vector of DSP coordinates `[φ1, θ1, θ2, θ3, θ4, θ5, θ0]`.
+pub type Vector7 = SVector<f64, 7>;
+/// 5-vector of independent DSP coordinates `β = [φ1, θ1, θ2, θ3, θ0]`.
+pub type Vector5 = SVector<f64, 5>;
+
+/// Indices of the independent coordinates `β` within `q`.
+pub const INDEPENDENT: [usize; 5] = [0, 1, 2, 3, 6];
+/// Indices of the dependent coordinates (front knee and ankle) within `q`.
+pub const DEPENDENT: [usize; 2] = [4, 5];
+
+/// Baumgarte stabilisation of the heel constraint: the constraint
+/// acceleration is `−Ȧq̇ − 2a (A q̇) − b² (P − P0)` instead of `−Ȧq̇`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Baumgarte {
+    /// Where the heel must stay (world frame) [m].
+    pub heel: Vector2<f64>,
+    /// Velocity gain `a` [1/s].
+    pub a: f64,
+    /// Position gain `b` [1/s].
+    pub b: f64,
+}
+
+/// Result of the constrained forward dynamics.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct DspAcceleration {
+    /// `q̈` (7).
+    pub qdd: Vector7,
+    /// Ground reaction on the front heel `λ = (F_x, F_z)` [N].
+    pub heel_force: Vector2<f64>,
+}
+
+/// The natural-orthogonal-complement reduction at one state.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Reduced {
+    /// `Ψ` (7×5): `q̇ = Ψ β̇`, `A Ψ = 0`.
+    pub psi: SMatrix<f64, 7, 5>,
+    /// `Ψ̇` (7×5).
+    pub psi_dot: SMatrix<f64, 7, 5>,
+    /// `M̂ = ΨᵀMΨ`.
+    pub mass: SMatrix<f64, 5, 5>,
+    /// `Ĉ = ΨᵀMΨ̇ + ΨᵀCΨ`.
+    pub coriolis: SMatrix<f64, 5, 5>,
+    /// `Ĝ = ΨᵀG`.
+    pub gravity: Vector5,
+    /// `ΨᵀS` (5×6): maps the six motor torques `u = [τ1..τ5, τ0]` to `τ̂`.
+    pub input: SMatrix<f64, 5, 6>,
+}
+
+impl Reduced {
+    /// `Ĉ β̇ + Ĝ`.
+    #[must_use]
+    pub fn bias(&self, beta_dot: &Vector5) -> Vector5 {
+        self.coriolis * beta_dot + self.gravity
+    }
+
+    /// Reduced forward dynamics: `β̈ = M̂⁻¹(ΨᵀS u − Ĉβ̇ − Ĝ)` (NaN if `M̂` is singular).
+    #[must_use]
+    pub fn forward_dynamics(&self, beta_dot: &Vector5, u: &SVector<f64, 6>) -> Vector5 {
+        let rhs = self.input * u - self.bias(beta_dot);
+        self.mass.cholesky().map_or(Vector5::repeat(f64::NAN), |c| c.solve(&rhs))
+    }
+}
+
+/// How the five reduced torques `τ̂` are split over the six motors
+/// (`ΨᵀS u = τ̂` has a one-dimensional family of solutions).
+#[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+pub enum TorqueSplit {
+    /// Minimise `Σ w_j u_j²`: `u = W⁻¹Bᵀ(BW⁻¹Bᵀ)⁻¹τ̂`. Motor order
+    /// `[τ1, τ2, τ3, τ4, τ5, τ0]`; weights must be positive.
+    MinimumNorm {
+        /// Weight of each motor.
+        weights: [f64; 6],
+    },
+    /// Prescribe one motor's torque (index in `[τ1, τ2, τ3, τ4, τ5, τ0]`)
+    /// and solve the remaining 5×5 system.
+    Prescribed {
+        /// Motor index, 0..6.
+        motor: usize,
+        /// Its torque [N·m].
+        torque: f64,
+    },
+}
+
+impl Default for TorqueSplit {
+    /// Unweighted minimum norm.
+    fn default() -> Self {
+        TorqueSplit::MinimumNorm { weights: [1.0; 6] }
+    }
+}
+
+/// Ground reactions in the DSP.
+#[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize))]
+pub struct DspReaction {
+    /// Force of the ground on the rear toe [N].
+    pub toe: Vector2<f64>,
+    /// Force of the ground on the front heel [N].
+    pub heel: Vector2<f64>,
+    /// Centre of pressure of the two point contacts [m].
+    pub cop: f64,
+}
+
+impl DspModel {
+    /// Position of the front heel `P(q)` (the constrained point).
+    #[must_use]
+    pub fn heel(&self, q: &Vector7, origin: f64) -> Vector2<f64> {
+        self.landmark(Landmark::SwingHeel, q, origin)
+    }
+
+    /// Constraint Jacobian `A = ∂P/∂q` (2×7).
+    #[must_use]
+    pub fn constraint_jacobian(&self, q: &Vector7) -> SMatrix<f64, 2, 7> {
+        self.landmark_jacobian(Landmark::SwingHeel, q)
+    }
+
+    /// `Ȧ q̇` (2).
+    #[must_use]
+    pub fn constraint_jdot_qdot(&self, q: &Vector7, qd: &Vector7) -> Vector2<f64> {
+        self.landmark_jdot_qdot(Landmark::SwingHeel, q, qd)
+    }
+
+    /// Constrained forward dynamics (KKT, solved in segment angles with the
+    /// Schur complement): `M q̈ + C q̇ + G = S u + Aᵀλ + ΣJᵀF`,
+    /// `A q̈ = −Ȧ q̇` (plus Baumgarte terms if given). `u` holds the six
+    /// motor torques `[τ1..τ5, τ0]`; `φ1` is passive. NaN on a singular
+    /// constraint (the front leg stretched so that the heel cannot move).
+    #[must_use]
+    pub fn constrained_dynamics(
+        &self,
+        q: &Vector7,
+        qd: &Vector7,
+        u: &SVector<f64, 6>,
+        external: &[PointForce],
+        stabilisation: Option<&Baumgarte>,
+        origin: f64,
+    ) -> DspAcceleration {
+        let nan = DspAcceleration { qdd: Vector7::repeat(f64::NAN), heel_force: Vector2::repeat(f64::NAN) };
+        let kin = self.kin(q, qd);
+        let heel = self.coeffs(Landmark::SwingHeel);
+        let d = self.tree.d_matrix(&kin);
+        let tau = motor_vector(u);
+        let b = self.tree.segment_torques(&tau) + self.external_alpha(&kin, external)
+            - self.tree.coriolis_alpha(&kin)
+            - self.tree.gravity_alpha(&kin);
+        let a = self.tree.point_jacobian_alpha(&kin, heel);
+        let mut target = -self.tree.point_jdot_qdot(&kin, heel);
+        if let Some(s) = stabilisation {
+            let p = self.tree.point(&kin, heel) + Vector2::new(origin, 0.0);
+            let v = a * kin.rate;
+            target -= v * (2.0 * s.a) + (p - s.heel) * (s.b * s.b);
+        }
+        let Some(ch) = d.cholesky() else { return nan };
+        let free = ch.solve(&b);
+        let y = ch.solve(&a.transpose());
+        let schur: Matrix2<f64> = a * y;
+        let Some(inv) = schur.try_inverse() else { return nan };
+        let lambda = inv * (target - a * free);
+        let add = free + y * lambda;
+        DspAcceleration { qdd: self.tree.relative(&add), heel_force: lambda }
+    }
+
+    /// `Ψ(q)` (7×5), or `None` where the front knee and ankle cannot absorb
+    /// the heel constraint (`∂P/∂(θ4, θ5)` singular: shank and foot aligned).
+    #[must_use]
+    pub fn orthogonal_complement(&self, q: &Vector7) -> Option<SMatrix<f64, 7, 5>> {
+        let a = self.constraint_jacobian(q);
+        complement(&a).map(|(psi, _)| psi)
+    }
+
+    /// The reduced model at `(q, q̇)`; `q̇` should satisfy `A q̇ = 0` (only its
+    /// independent part `β̇` enters `Ψ̇` consistently). `None` where
+    /// [`Self::orthogonal_complement`] is.
+    #[must_use]
+    pub fn reduced(&self, q: &Vector7, qd: &Vector7) -> Option<Reduced> {
+        let kin = self.kin(q, qd);
+        let heel = self.coeffs(Landmark::SwingHeel);
+        let a = self.tree.point_jacobian(&kin, heel);
+        let (psi, ad_inv) = complement(&a)?;
+        let adot = self.tree.columns_to_joints(self.tree.point_jacobian_alpha_dot(&kin, heel));
+        let dd = -ad_inv * (adot * psi);
+        let mut psi_dot = SMatrix::<f64, 7, 5>::zeros();
+        for (r, &i) in DEPENDENT.iter().enumerate() {
+            psi_dot.set_row(i, &dd.row(r));
+        }
+        let m = self.tree.congruence(self.tree.d_matrix(&kin));
+        let c = self.tree.congruence(self.tree.coriolis_matrix_alpha(&kin));
+        let g = self.tree.subtree_sum(&self.tree.gravity_alpha(&kin));
+        let pt = psi.transpose();
+        let mut input = SMatrix::<f64, 5, 6>::zeros();
+        for j in 0..6 {
+            input.set_column(j, &psi.row(j + 1).transpose());
+        }
+        Some(Reduced {
+            psi,
+            psi_dot,
+            mass: pt * m * psi,
+            coriolis: pt * m * psi_dot + pt * c * psi,
+            gravity: pt * g,
+            input,
+        })
+    }
+
+    /// Motor torques `u` with `ΨᵀS u = τ̂`, split as `split` says. `None`
+    /// if the split's system is singular or its parameters invalid.
+    #[must_use]
+    pub fn split_torque(
+        &self,
+        reduced: &Reduced,
+        tau_hat: &Vector5,
+        split: &TorqueSplit,
+    ) -> Option<SVector<f64, 6>> {
+        split_torque(&reduced.input, tau_hat, split)
+    }
+
+    /// Toe and heel reactions and the centre of pressure, given the heel
+    /// force `λ` of [`Self::constrained_dynamics`]; the toe takes the rest of
+    /// the total ground force.
+    #[must_use]
+    pub fn ground_reactions(
+        &self,
+        q: &Vector7,
+        qd: &Vector7,
+        acc: &DspAcceleration,
+        external: &[PointForce],
+        origin: f64,
+    ) -> DspReaction {
+        let total = self.total_ground_force(q, qd, &acc.qdd, external);
+        let toe = total - acc.heel_force;
+        let x_heel = self.heel(q, origin).x;
+        let cop = (origin * toe.y + x_heel * acc.heel_force.y) / total.y;
+        DspReaction { toe, heel: acc.heel_force, cop }
+    }
+
+    /// The support region: from the rear toe (or the rear heel, if the rear
+    /// foot is flat within `flat_tol` rad) to the front heel (or the front
+    /// toe, if the front foot is flat within `flat_tol`).
+    #[must_use]
+    pub fn support_polygon(&self, q: &Vector7, origin: f64, flat_tol: f64) -> SupportPolygon {
+        let rear = self.landmark(Landmark::StanceToe, q, origin).x;
+        let lo = if q[0].abs() <= flat_tol { self.landmark(Landmark::StanceHeel, q, origin).x } else { rear };
+        let front = biped_core::wrap_near(self.body_angle(crate::Body::SwingFoot, q), 0.0);
+        let hi = if front.abs() <= flat_tol {
+            self.landmark(Landmark::SwingToe, q, origin).x
+        } else {
+            self.heel(q, origin).x
+        };
+        SupportPolygon { lo: lo.min(hi), hi: lo.max(hi) }
+    }
+}
+
+/// `S u`: the six motors on the seven DSP coordinates (`φ1` passive).
+pub(crate) fn motor_vector(u: &SVector<f64, 6>) -> Vector7 {
+    Vector7::from_fn(|i, _| if i == 0 { 0.0 } else { u[i - 1] })
+}
+
+/// `Ψ` and `A_d⁻¹` from the constraint Jacobian.
+fn complement(a: &SMatrix<f64, 2, 7>) -> Option<(SMatrix<f64, 7, 5>, Matrix2<f64>)> {
+    let ad = Matrix2::new(a[(0, 4)], a[(0, 5)], a[(1, 4)], a[(1, 5)]);
+    let scale = a.abs().max().max(f64::MIN_POSITIVE);
+    if ad.determinant().abs() < 1e-12 * scale * scale {
+        return None;
+    }
+    let inv = ad.try_inverse()?;
+    let mut ab = SMatrix::<f64, 2, 5>::zeros();
+    for (j, &i) in INDEPENDENT.iter().enumerate() {
+        ab.set_column(j, &a.column(i));
+    }
+    let dep = -inv * ab;
+    let mut psi = SMatrix::<f64, 7, 5>::zeros();
+    for (j, &i) in INDEPENDENT.iter().enumerate() {
+        psi[(i, j)] = 1.0;
+    }
+    for (r, &i) in DEPENDENT.iter().enumerate() {
+        psi.set_row(i, &dep.row(r));
+    }
+    Some((psi, inv))
+}
+
+pub(crate) fn split_torque(
+    b: &SMatrix<f64, 5, 6>,
+    tau_hat: &Vector5,
+    split: &TorqueSplit,
+) -> Option<SVector<f64, 6>> {
+    match *split {
+        TorqueSplit::MinimumNorm { weights } => {
+            if weights.iter().any(|w| !(w.is_finite() && *w > 0.0)) {
+                return None;
+            }
+            let winv = SMatrix::<f64, 6, 6>::from_diagonal(&SVector::<f64, 6>::from_fn(|i, _| 1.0 / weights[i]));
+            let bw = b * winv;
+            let s = bw * b.transpose();
+            let x = s.cholesky()?.solve(tau_hat);
+            Some(bw.transpose() * x)
+        }
+        TorqueSplit::Prescribed { motor, torque } => {
+            if motor >= 6 || !torque.is_finite() {
+                return None;
+            }
+            let mut sq = SMatrix::<f64, 5, 5>::zeros();
+            let mut k = 0;
+            for j in 0..6 {
+                if j != motor {
+                    sq.set_column(k, &b.column(j));
+                    k += 1;
+                }
+            }
+            let rhs = tau_hat - b.column(motor) * torque;
+            let x = sq.lu().solve(&rhs)?;
+            let mut u = SVector::<f64, 6>::zeros();
+            let mut k = 0;
+            for j in 0..6 {
+                if j == motor {
+                    u[j] = torque;
+                } else {
+                    u[j] = x[k];
+                    k += 1;
+                }
+            }
+            Some(u)
+        }
+    }
+}

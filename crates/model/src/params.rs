@@ -1,0 +1,135 @@
+//! Physical parameters of the robot, per segment, as MODEL.md names them.
+
+use biped_core::{ParamError, Side, Validate, check_non_negative, check_positive, check_range};
+
+/// A link between two revolute joints (thigh or shank), or the trunk.
+///
+/// Units: metres, kilograms, kg·m². There is no `Default`: a robot's
+/// parameters are always stated.
+#[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(deny_unknown_fields))]
+pub struct Link {
+    /// Joint-to-joint length (for the trunk: hip to the top of the trunk) [m].
+    pub length: f64,
+    /// Mass [kg].
+    pub mass: f64,
+    /// Moment of inertia about the centre of mass [kg·m²].
+    pub inertia: f64,
+    /// Distance of the centre of mass from the *upper* joint along the link
+    /// [m]: from the hip for the thigh and the trunk, from the knee for the
+    /// shank (MODEL.md). Must lie on the link: `0 ≤ com ≤ length`.
+    pub com: f64,
+}
+
+/// A foot: a rigid sole with the ankle on it (zero ankle height), the heel
+/// `heel` metres behind and the toe `toe` metres ahead of the ankle. Its
+/// centre of mass is at the ankle.
+#[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(deny_unknown_fields))]
+pub struct Foot {
+    /// Ankle-to-heel distance `b1` [m].
+    pub heel: f64,
+    /// Ankle-to-toe distance `b2` [m].
+    pub toe: f64,
+    /// Mass [kg] (may be zero: the paper neglects it).
+    pub mass: f64,
+    /// Moment of inertia about the ankle [kg·m²]; must be positive, or the
+    /// swing-foot coordinate has no inertia and the SSP mass matrix is
+    /// singular.
+    pub inertia: f64,
+}
+
+/// One leg: thigh, shank and foot.
+#[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(deny_unknown_fields))]
+pub struct Leg {
+    /// Thigh, hip to knee; `com` measured from the hip.
+    pub thigh: Link,
+    /// Shank, knee to ankle; `com` measured from the knee.
+    pub shank: Link,
+    /// Foot.
+    pub foot: Foot,
+}
+
+/// The whole robot: trunk, two legs, and gravity.
+#[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(deny_unknown_fields))]
+pub struct RobotParams {
+    /// Gravitational acceleration, along −z [m/s²].
+    pub gravity: f64,
+    /// Trunk (link 0); `com` measured from the hip along the trunk.
+    pub trunk: Link,
+    /// Left leg.
+    pub left: Leg,
+    /// Right leg.
+    pub right: Leg,
+}
+
+impl RobotParams {
+    /// The leg on `side`.
+    #[must_use]
+    pub fn leg(&self, side: Side) -> &Leg {
+        match side {
+            Side::Left => &self.left,
+            Side::Right => &self.right,
+        }
+    }
+
+    /// Total mass [kg].
+    #[must_use]
+    pub fn total_mass(&self) -> f64 {
+        let leg = |l: &Leg| l.thigh.mass + l.shank.mass + l.foot.mass;
+        self.trunk.mass + leg(&self.left) + leg(&self.right)
+    }
+}
+
+fn validate_link(link: &Link) -> Result<(), ParamError> {
+    check_positive("length", link.length)?;
+    check_positive("mass", link.mass)?;
+    check_non_negative("inertia", link.inertia)?;
+    check_range("com", link.com, 0.0, link.length)
+}
+
+impl Validate for Link {
+    fn validate(&self) -> Result<(), ParamError> {
+        validate_link(self)
+    }
+}
+
+impl Validate for Foot {
+    fn validate(&self) -> Result<(), ParamError> {
+        check_positive("heel", self.heel)?;
+        check_positive("toe", self.toe)?;
+        check_non_negative("mass", self.mass)?;
+        check_positive("inertia", self.inertia)
+    }
+}
+
+impl Validate for Leg {
+    fn validate(&self) -> Result<(), ParamError> {
+        self.thigh.validate().map_err(|e| e.within("thigh"))?;
+        self.shank.validate().map_err(|e| e.within("shank"))?;
+        self.foot.validate().map_err(|e| e.within("foot"))
+    }
+}
+
+impl Validate for RobotParams {
+    fn validate(&self) -> Result<(), ParamError> {
+        check_range("gravity", self.gravity, 0.0, 1000.0)?;
+        self.trunk.validate().map_err(|e| e.within("trunk"))?;
+        let t = &self.trunk;
+        if t.inertia + t.mass * t.com * t.com <= 0.0 {
+            return Err(ParamError::new(
+                "trunk.inertia",
+                t.inertia,
+                "> 0 when trunk.com = 0 (the trunk coordinate would have no inertia)",
+            ));
+        }
+        self.left.validate().map_err(|e| e.within("left"))?;
+        self.right.validate().map_err(|e| e.within("right"))
+    }
+}

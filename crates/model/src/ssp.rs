@@ -1,0 +1,79 @@
+//! Single support: the stance foot flat and fixed, six actuated coordinates.
+
+use crate::chain::{Landmark, PointForce, SspModel, SupportPolygon};
+use nalgebra::{SVector, Vector2, Vector6};
+
+/// Ground reaction on the stance foot in the SSP.
+#[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize))]
+pub struct SspReaction {
+    /// Resultant force `(F_x, F_z)` of the ground on the foot [N].
+    pub force: Vector2<f64>,
+    /// Moment of the ground reaction about the stance ankle, counter-clockwise [N·m].
+    pub ankle_moment: f64,
+    /// Centre of pressure `x_ankle + M_ankle / F_z` [m].
+    pub cop: f64,
+}
+
+impl SspModel {
+    /// Forward dynamics `q̈ = M⁻¹(τ + Σ JᵀF − C q̇ − G)`, solved in segment
+    /// angles (`D α̈ = P⁻ᵀ τ − …`, one 6×6 Cholesky), allocation-free.
+    ///
+    /// Infallible: the mass matrix of validated parameters is positive
+    /// definite; should the factorisation fail anyway, the result is NaN so
+    /// that a simulator reports divergence.
+    #[must_use]
+    pub fn forward_dynamics(
+        &self,
+        q: &Vector6<f64>,
+        qd: &Vector6<f64>,
+        tau: &Vector6<f64>,
+        external: &[PointForce],
+    ) -> Vector6<f64> {
+        let kin = self.kin(q, qd);
+        let d = self.tree.d_matrix(&kin);
+        let rhs = self.tree.segment_torques(tau) + self.external_alpha(&kin, external)
+            - self.tree.coriolis_alpha(&kin)
+            - self.tree.gravity_alpha(&kin);
+        match d.cholesky() {
+            Some(ch) => self.tree.relative(&ch.solve(&rhs)),
+            None => SVector::repeat(f64::NAN),
+        }
+    }
+
+    /// Ground reaction on the stance foot for a motion `(q, q̇, q̈)` under
+    /// external forces, from the whole-body momentum balance: force
+    /// `Σ m p̈ + m g e_z − ΣF_ext`, moment about the ankle, and the centre
+    /// of pressure `x_ankle + M_ankle / F_z` (the point on the sole where the
+    /// resultant acts with no moment).
+    #[must_use]
+    pub fn ground_reaction(
+        &self,
+        q: &Vector6<f64>,
+        qd: &Vector6<f64>,
+        qdd: &Vector6<f64>,
+        external: &[PointForce],
+        origin: f64,
+    ) -> SspReaction {
+        let kin = self.kin(q, qd);
+        let add = self.tree.absolute(qdd);
+        let force = self.total_ground_force(q, qd, qdd, external);
+        let ankle_moment = self.ground_moment_about(&kin, &add, Vector2::zeros(), external);
+        SspReaction { force, ankle_moment, cop: origin + ankle_moment / force.y }
+    }
+
+    /// The stance foot's sole, `[x_ankle − b1, x_ankle + b2]`.
+    #[must_use]
+    pub fn support_polygon(&self, origin: f64) -> SupportPolygon {
+        SupportPolygon { lo: origin - self.stance_leg.foot.heel, hi: origin + self.stance_leg.foot.toe }
+    }
+
+    /// Position of the swing foot's lowest sole point relative to the ground
+    /// (min of heel and toe heights) [m]; negative means penetration.
+    #[must_use]
+    pub fn swing_foot_clearance(&self, q: &Vector6<f64>) -> f64 {
+        let h = self.landmark(Landmark::SwingHeel, q, 0.0).y;
+        let t = self.landmark(Landmark::SwingToe, q, 0.0).y;
+        h.min(t)
+    }
+}
