@@ -79,7 +79,9 @@ pub enum TorqueSplit {
         weights: [f64; 6],
     },
     /// Prescribe one motor's torque (index in `[τ1, τ2, τ3, τ4, τ5, τ0]`)
-    /// and solve the remaining 5×5 system.
+    /// and solve the remaining 5×5 system. The trunk motor `τ0` (index 5)
+    /// cannot be prescribed: it alone drives `θ0`, so `τ0 = τ̂_θ0`; a
+    /// natural choice is the front ankle (index 4) set to zero.
     Prescribed {
         /// Motor index, 0..6.
         motor: usize,
@@ -233,8 +235,12 @@ impl DspModel {
     ) -> DspReaction {
         let total = self.total_ground_force(q, qd, &acc.qdd, external);
         let toe = total - acc.heel_force;
-        let x_heel = self.heel(q, origin).x;
-        let cop = (origin * toe.y + x_heel * acc.heel_force.y) / total.y;
+        // The point on the ground (z = 0) about which the two contact forces
+        // have no moment; the heel is on the ground in a consistent state,
+        // its height is kept so that the identity with the ZMP holds anyway.
+        let p = self.heel(q, origin);
+        let lam = acc.heel_force;
+        let cop = (origin * toe.y + p.x * lam.y - p.y * lam.x) / total.y;
         DspReaction { toe, heel: acc.heel_force, cop }
     }
 

@@ -67,6 +67,8 @@ pub struct ToeOff {
     pub ankle_height_error: f64,
     /// The front toe's landing impact, if the front foot was still rotating.
     pub impact: Option<Impact>,
+    /// The DSP velocity after the landing impact, before relabelling.
+    pub dsp_qd: Vector7,
 }
 
 /// Plastic impact: `q̇⁺ = q̇⁻ − M⁻¹Jᵀ(JM⁻¹Jᵀ)⁻¹J q̇⁻`; returns `q̇⁺` and the
@@ -142,6 +144,11 @@ impl SspModel {
                 }
             }
         };
+        let mut plus = plus;
+        if held {
+            // exact, not up to round-off: the rear foot stays flat
+            plus[0] = 0.0;
+        }
         let ke = |v: &Vector7| 0.5 * (v.transpose() * m * v)[0];
         let energy_lost = (ke(&qd7) - ke(&plus)).max(0.0);
         Some(HeelStrike {
@@ -220,6 +227,7 @@ impl DspModel {
             foot_angle_error: foot,
             ankle_height_error: ankle.y,
             impact,
+            dsp_qd: qd_plus,
         })
     }
 }

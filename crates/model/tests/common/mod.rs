@@ -66,3 +66,23 @@ impl Rng {
         Vector7::from_column_slice(&[self.uniform(-0.4, 0.0), s[0], s[1], s[2], s[3], s[4], s[5]])
     }
 }
+
+/// A DSP configuration with the front heel on the ground, via the IK.
+pub fn dsp_q_on_ground(rng: &mut Rng, robot: &Robot, rear: biped_core::Side, toe: f64) -> Vector7 {
+    let dsp = robot.dsp(rear);
+    loop {
+        let phi = rng.uniform(-0.3, 0.0);
+        let foot = rng.uniform(0.0, 0.3);
+        let heel = nalgebra::Vector2::new(toe + rng.uniform(0.2, 0.5), 0.0);
+        let target = biped_model::DspTarget {
+            rear_foot_angle: phi,
+            hip: nalgebra::Vector2::new(toe + rng.uniform(0.0, 0.3), rng.uniform(0.75, 0.9)),
+            front_ankle: heel + biped_core::e(foot) * dsp.swing_leg().foot.heel,
+            front_foot_angle: foot,
+            trunk_angle: rng.uniform(1.3, 1.8),
+        };
+        if let Ok(q) = dsp.inverse_kinematics(&target, toe, biped_model::KneeBend::Forward) {
+            return q;
+        }
+    }
+}

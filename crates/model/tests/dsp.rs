@@ -1,0 +1,170 @@
+//! The closed-chain DSP: `A Ψ = 0`, `Ψ̇` equals the time derivative of `Ψ`,
+//! the KKT and natural-orthogonal-complement forward dynamics agree, the
+//! heel constraint holds, torque splits reproduce `τ̂`, and unactuated
+//! constrained motion conserves energy with bounded constraint drift.
+mod common;
+
+use biped_core::Side;
+use biped_model::{Baumgarte, DspModel, Landmark, PointForce, TorqueSplit, Vector5, Vector7};
+use common::{Rng, asymmetric, paper};
+use nalgebra::{SVector, Vector2};
+
+/// A DSP velocity on the constraint manifold.
+fn feasible_velocity(dsp: &DspModel, q: &Vector7, rng: &mut Rng) -> Vector7 {
+    dsp.orthogonal_complement(q).expect("regular configuration") * rng.vec::<5>(-2.0, 2.0)
+}
+
+#[test]
+fn complement_annihilates_constraint_and_psi_dot_is_its_derivative() {
+    let robot = asymmetric();
+    let mut rng = Rng::new(20);
+    for side in [Side::Left, Side::Right] {
+        let dsp = robot.dsp(side);
+        for _ in 0..50 {
+            let q = rng.dsp_q();
+            let psi = dsp.orthogonal_complement(&q).unwrap();
+            let a = dsp.constraint_jacobian(&q);
+            assert!((a * psi).abs().max() < 1e-13, "A Ψ = {}", a * psi);
+            assert!((psi.transpose() * a.transpose()).abs().max() < 1e-13);
+            let qd = feasible_velocity(dsp, &q, &mut rng);
+            let red = dsp.reduced(&q, &qd).unwrap();
+            let h = 1e-6;
+            let fd = (dsp.orthogonal_complement(&(q + qd * h)).unwrap()
+                - dsp.orthogonal_complement(&(q - qd * h)).unwrap())
+                / (2.0 * h);
+            assert!((fd - red.psi_dot).abs().max() < 1e-6 * (1.0 + fd.abs().max()));
+            // M̂ symmetric positive definite; M̂̇ − 2Ĉ skew (finite differences of M̂ along q̇)
+            assert!((red.mass - red.mass.transpose()).abs().max() < 1e-12);
+            assert!(red.mass.cholesky().is_some());
+            let mh = |q: &Vector7| {
+                let p = dsp.orthogonal_complement(q).unwrap();
+                p.transpose() * dsp.mass_matrix(q) * p
+            };
+            let mdot = (mh(&(q + qd * h)) - mh(&(q - qd * h))) / (2.0 * h);
+            let n = mdot - red.coriolis * 2.0;
+            assert!((n + n.transpose()).abs().max() < 1e-6 * (1.0 + mdot.abs().max()));
+        }
+    }
+}
+
+#[test]
+fn kkt_and_orthogonal_complement_dynamics_agree() {
+    let mut rng = Rng::new(21);
+    for robot in [paper(), asymmetric()] {
+        for side in [Side::Left, Side::Right] {
+            let dsp = robot.dsp(side);
+            for _ in 0..50 {
+                let q = rng.dsp_q();
+                let qd = feasible_velocity(dsp, &q, &mut rng);
+                let u = rng.vec::<6>(-20.0, 20.0);
+                let kkt = dsp.constrained_dynamics(&q, &qd, &u, &[], None, 0.0);
+                // the constraint acceleration vanishes
+                let acc = dsp.constraint_jacobian(&q) * kkt.qdd + dsp.constraint_jdot_qdot(&q, &qd);
+                assert!(acc.norm() < 1e-9 * (1.0 + kkt.qdd.norm()), "heel acceleration {acc}");
+                // the equations of motion hold with λ as the heel force
+                let res = dsp.inverse_dynamics(&q, &qd, &kkt.qdd)
+                    - biped_model_motor(&u)
+                    - dsp.constraint_jacobian(&q).transpose() * kkt.heel_force;
+                assert!(res.abs().max() < 1e-9 * (1.0 + u.abs().max()), "residual {res}");
+                let red = dsp.reduced(&q, &qd).unwrap();
+                let beta_dot = Vector5::from_fn(|i, _| qd[biped_model::INDEPENDENT[i]]);
+                let bdd = red.forward_dynamics(&beta_dot, &u);
+                let qdd = red.psi * bdd + red.psi_dot * beta_dot;
+                assert!((qdd - kkt.qdd).abs().max() < 1e-8 * (1.0 + qdd.abs().max()), "{qdd} vs {}", kkt.qdd);
+            }
+        }
+    }
+}
+
+fn biped_model_motor(u: &SVector<f64, 6>) -> Vector7 {
+    Vector7::from_fn(|i, _| if i == 0 { 0.0 } else { u[i - 1] })
+}
+
+#[test]
+fn torque_splits_reproduce_the_reduced_torque() {
+    let robot = paper();
+    let dsp = robot.dsp(Side::Left);
+    let mut rng = Rng::new(22);
+    for _ in 0..30 {
+        let q = rng.dsp_q();
+        let qd = feasible_velocity(dsp, &q, &mut rng);
+        let red = dsp.reduced(&q, &qd).unwrap();
+        let tau_hat = rng.vec::<5>(-10.0, 10.0);
+        for split in [
+            TorqueSplit::default(),
+            TorqueSplit::MinimumNorm { weights: [1.0, 2.0, 1.0, 3.0, 5.0, 1.0] },
+            TorqueSplit::Prescribed { motor: 0, torque: 1.5 },
+            TorqueSplit::Prescribed { motor: 4, torque: -2.0 },
+        ] {
+            let u = dsp.split_torque(&red, &tau_hat, &split).unwrap_or_else(|| panic!("{split:?} failed for B = {}", red.input));
+            assert!((red.input * u - tau_hat).abs().max() < 1e-9, "{split:?}");
+            if let TorqueSplit::Prescribed { motor, torque } = split {
+                assert_eq!(u[motor], torque);
+            }
+        }
+        // the minimum-norm split is no larger than any other solution
+        let mn = dsp.split_torque(&red, &tau_hat, &TorqueSplit::default()).unwrap();
+        let other = dsp.split_torque(&red, &tau_hat, &TorqueSplit::Prescribed { motor: 1, torque: 3.0 }).unwrap();
+        assert!(mn.norm() <= other.norm() + 1e-12);
+        // the trunk motor alone drives the trunk coordinate: it cannot be prescribed
+        assert!(red.input.row(4).iter().enumerate().all(|(j, &b)| (j == 5) == (b != 0.0)));
+        assert!(dsp.split_torque(&red, &tau_hat, &TorqueSplit::Prescribed { motor: 5, torque: 0.0 }).is_none());
+    }
+    let red = dsp.reduced(&rng.dsp_q(), &Vector7::zeros()).unwrap();
+    assert!(dsp.split_torque(&red, &Vector5::zeros(), &TorqueSplit::MinimumNorm { weights: [0.0; 6] }).is_none());
+    assert!(dsp.split_torque(&red, &Vector5::zeros(), &TorqueSplit::Prescribed { motor: 6, torque: 0.0 }).is_none());
+}
+
+fn rk4_step(dsp: &DspModel, q: &mut Vector7, v: &mut Vector7, h: f64, stab: Option<&Baumgarte>) {
+    let f = |q: &Vector7, v: &Vector7| dsp.constrained_dynamics(q, v, &SVector::zeros(), &[], stab, 0.0).qdd;
+    let (q0, v0) = (*q, *v);
+    let k1 = (v0, f(&q0, &v0));
+    let k2 = (v0 + k1.1 * (h / 2.0), f(&(q0 + k1.0 * (h / 2.0)), &(v0 + k1.1 * (h / 2.0))));
+    let k3 = (v0 + k2.1 * (h / 2.0), f(&(q0 + k2.0 * (h / 2.0)), &(v0 + k2.1 * (h / 2.0))));
+    let k4 = (v0 + k3.1 * h, f(&(q0 + k3.0 * h), &(v0 + k3.1 * h)));
+    *q = q0 + (k1.0 + k2.0 * 2.0 + k3.0 * 2.0 + k4.0) * (h / 6.0);
+    *v = v0 + (k1.1 + k2.1 * 2.0 + k3.1 * 2.0 + k4.1) * (h / 6.0);
+}
+
+#[test]
+fn unactuated_dsp_conserves_energy_and_keeps_the_heel() {
+    let robot = asymmetric();
+    let dsp = robot.dsp(Side::Right);
+    let mut rng = Rng::new(23);
+    let q0 = Vector7::from_column_slice(&[-0.15, 1.45, 0.35, 2.8, -0.35, 1.7, 0.1]);
+    let v0 = feasible_velocity(dsp, &q0, &mut rng) * 0.5;
+    let heel0 = dsp.heel(&q0, 0.0);
+    let energy = |q: &Vector7, v: &Vector7| dsp.kinetic_energy(q, v) + dsp.potential_energy(q);
+    let e0 = energy(&q0, &v0);
+    for stab in [None, Some(Baumgarte { heel: heel0, a: 20.0, b: 20.0 })] {
+        let (mut q, mut v) = (q0, v0);
+        let (mut drift, mut de): (f64, f64) = (0.0, 0.0);
+        let h = 2e-4;
+        // 0.25 s: the unactuated chain collapses, fast enough to be a real test
+        for _ in 0..1250 {
+            rk4_step(dsp, &mut q, &mut v, h, stab.as_ref());
+            drift = drift.max((dsp.heel(&q, 0.0) - heel0).norm());
+            de = de.max((energy(&q, &v) - e0).abs());
+        }
+        assert!(drift < 1e-8, "heel drift {drift:e} with {stab:?}");
+        assert!(de < 1e-6 * e0.abs(), "energy drift {de:e} of {e0} with {stab:?}");
+        assert!((q - q0).norm() > 0.05, "the chain did move");
+    }
+}
+
+#[test]
+fn external_force_enters_kkt_as_generalized_force() {
+    let robot = paper();
+    let dsp = robot.dsp(Side::Left);
+    let mut rng = Rng::new(24);
+    let q = rng.dsp_q();
+    let qd = feasible_velocity(dsp, &q, &mut rng);
+    let u = rng.vec::<6>(-5.0, 5.0);
+    let push = PointForce { at: Landmark::Hip, force: Vector2::new(20.0, 0.0) };
+    let kkt = dsp.constrained_dynamics(&q, &qd, &u, &[push], None, 0.0);
+    let res = dsp.inverse_dynamics(&q, &qd, &kkt.qdd)
+        - biped_model_motor(&u)
+        - dsp.generalized_force(&push, &q)
+        - dsp.constraint_jacobian(&q).transpose() * kkt.heel_force;
+    assert!(res.abs().max() < 1e-9);
+}
