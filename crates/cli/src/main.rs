@@ -1,1 +1,61 @@
-fn main() {}
+//! `biped`: the command-line front end of the biped workspace.
+//!
+//! Thin by design: it parses arguments, reads files through `biped-config`,
+//! calls the library crates and prints. See `docs/cli.md`.
+
+mod model_cmd;
+
+use clap::{Parser, Subcommand};
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+#[derive(Parser)]
+#[command(name = "biped", version, about = "Plan, control and simulate a planar biped (Takhmar et al. 2013)")]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// The robot model: reports and evaluation of states.
+    #[command(subcommand)]
+    Model(ModelCommand),
+}
+
+#[derive(Subcommand)]
+enum ModelCommand {
+    /// Print a report of the robot model on a few reference poses.
+    Report {
+        /// Robot parameter file (RON).
+        #[arg(long, default_value = "fixtures/robot/paper.ron")]
+        robot: PathBuf,
+        /// Print JSON instead of text.
+        #[arg(long)]
+        json: bool,
+    },
+    /// Evaluate kinematics and dynamics at the states of a JSON file.
+    Eval {
+        /// Robot parameter file (RON).
+        #[arg(long)]
+        robot: PathBuf,
+        /// JSON array of states (see docs/cli.md).
+        #[arg(long)]
+        states: PathBuf,
+    },
+}
+
+fn main() -> ExitCode {
+    let cli = Cli::parse();
+    let result = match cli.command {
+        Command::Model(ModelCommand::Report { robot, json }) => model_cmd::report(&robot, json),
+        Command::Model(ModelCommand::Eval { robot, states }) => model_cmd::eval(&robot, &states),
+    };
+    match result {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("error: {e:#}");
+            ExitCode::FAILURE
+        }
+    }
+}

@@ -74,7 +74,8 @@ pub fn parse<T: DeserializeOwned + Validate>(text: &str, path: &Path) -> Result<
 
 /// Reads, parses and validates a RON file.
 pub fn load<T: DeserializeOwned + Validate>(path: &Path) -> Result<T, ConfigError> {
-    let text = std::fs::read_to_string(path).map_err(|source| ConfigError::Io { path: path.to_owned(), source })?;
+    let text =
+        std::fs::read_to_string(path).map_err(|source| ConfigError::Io { path: path.to_owned(), source })?;
     parse(&text, path)
 }
 

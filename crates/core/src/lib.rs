@@ -10,6 +10,8 @@
 //! forward and z up, every angle counter-clockwise in the x–z plane from +x
 //! toward +z, `e(a) = (cos a, sin a)`.
 
+pub mod linalg;
+
 use nalgebra::Vector2;
 use std::f64::consts::{PI, TAU};
 use std::fmt;
@@ -119,7 +121,8 @@ impl ParamError {
     /// Prefixes the field path with `parent.`.
     #[must_use]
     pub fn within(mut self, parent: &str) -> Self {
-        self.field = if self.field.is_empty() { parent.to_owned() } else { format!("{parent}.{}", self.field) };
+        self.field =
+            if self.field.is_empty() { parent.to_owned() } else { format!("{parent}.{}", self.field) };
         self
     }
 }
@@ -140,12 +143,20 @@ pub trait Validate {
 
 /// Checks that `value` is finite and strictly positive.
 pub fn check_positive(field: &str, value: f64) -> Result<(), ParamError> {
-    if value.is_finite() && value > 0.0 { Ok(()) } else { Err(ParamError::new(field, value, "a finite value > 0")) }
+    if value.is_finite() && value > 0.0 {
+        Ok(())
+    } else {
+        Err(ParamError::new(field, value, "a finite value > 0"))
+    }
 }
 
 /// Checks that `value` is finite and not negative.
 pub fn check_non_negative(field: &str, value: f64) -> Result<(), ParamError> {
-    if value.is_finite() && value >= 0.0 { Ok(()) } else { Err(ParamError::new(field, value, "a finite value >= 0")) }
+    if value.is_finite() && value >= 0.0 {
+        Ok(())
+    } else {
+        Err(ParamError::new(field, value, "a finite value >= 0"))
+    }
 }
 
 /// Checks that `value` lies in the closed interval `[lo, hi]`.

@@ -238,7 +238,11 @@ impl<const N: usize> Chain<N> {
         let tree = Tree::new(parent, joint, specs, params.gravity);
         let fixed = |x: f64| PointCoeffs::fixed(Vector2::new(x, 0.0));
         let (toe, heel, ankle) = if dsp {
-            (tree.point_on(0, 0.0), tree.point_on(0, -st.foot.toe - st.foot.heel), tree.point_on(0, -st.foot.toe))
+            (
+                tree.point_on(0, 0.0),
+                tree.point_on(0, -st.foot.toe - st.foot.heel),
+                tree.point_on(0, -st.foot.toe),
+            )
         } else {
             (fixed(st.foot.toe), fixed(-st.foot.heel), fixed(0.0))
         };
@@ -423,7 +427,12 @@ impl<const N: usize> Chain<N> {
 
     /// `J̇(q, q̇) q̇` of a landmark: its acceleration at `q̈ = 0`.
     #[must_use]
-    pub fn landmark_jdot_qdot(&self, lm: Landmark, q: &SVector<f64, N>, qd: &SVector<f64, N>) -> Vector2<f64> {
+    pub fn landmark_jdot_qdot(
+        &self,
+        lm: Landmark,
+        q: &SVector<f64, N>,
+        qd: &SVector<f64, N>,
+    ) -> Vector2<f64> {
         self.tree.point_jdot_qdot(&self.kin(q, qd), self.coeffs(lm))
     }
 
@@ -484,7 +493,8 @@ impl<const N: usize> Chain<N> {
     ) -> Vector2<f64> {
         let kin = self.kin(q, qd);
         let add = self.tree.absolute(qdd);
-        let mut f = self.tree.momentum_rate(&kin, &add) + Vector2::new(0.0, self.tree.total_mass * self.tree.gravity);
+        let mut f =
+            self.tree.momentum_rate(&kin, &add) + Vector2::new(0.0, self.tree.total_mass * self.tree.gravity);
         for e in external {
             f -= e.force;
         }

@@ -2,6 +2,7 @@
 //! on its heel, which stays where it struck (two holonomic constraints).
 
 use crate::chain::{DspModel, Landmark, PointForce, SupportPolygon};
+use biped_core::linalg::SmallCholesky;
 use nalgebra::{Matrix2, SMatrix, SVector, Vector2};
 
 /// 7-vector of DSP coordinates `[φ1, θ1, θ2, θ3, θ4, θ5, θ0]`.
@@ -63,7 +64,7 @@ impl Reduced {
     #[must_use]
     pub fn forward_dynamics(&self, beta_dot: &Vector5, u: &SVector<f64, 6>) -> Vector5 {
         let rhs = self.input * u - self.bias(beta_dot);
-        self.mass.cholesky().map_or(Vector5::repeat(f64::NAN), |c| c.solve(&rhs))
+        SmallCholesky::new(&self.mass).map_or(Vector5::repeat(f64::NAN), |c| c.solve(&rhs))
     }
 }
 
@@ -158,9 +159,9 @@ impl DspModel {
             let v = a * kin.rate;
             target -= v * (2.0 * s.a) + (p - s.heel) * (s.b * s.b);
         }
-        let Some(ch) = d.cholesky() else { return nan };
+        let Some(ch) = SmallCholesky::new(&d) else { return nan };
         let free = ch.solve(&b);
-        let y = ch.solve(&a.transpose());
+        let y = ch.solve_matrix(&a.transpose());
         let schur: Matrix2<f64> = a * y;
         let Some(inv) = schur.try_inverse() else { return nan };
         let lambda = inv * (target - a * free);
@@ -299,10 +300,11 @@ pub(crate) fn split_torque(
             if weights.iter().any(|w| !(w.is_finite() && *w > 0.0)) {
                 return None;
             }
-            let winv = SMatrix::<f64, 6, 6>::from_diagonal(&SVector::<f64, 6>::from_fn(|i, _| 1.0 / weights[i]));
+            let winv =
+                SMatrix::<f64, 6, 6>::from_diagonal(&SVector::<f64, 6>::from_fn(|i, _| 1.0 / weights[i]));
             let bw = b * winv;
             let s = bw * b.transpose();
-            let x = s.cholesky()?.solve(tau_hat);
+            let x = SmallCholesky::new(&s)?.solve(tau_hat);
             Some(bw.transpose() * x)
         }
         TorqueSplit::Prescribed { motor, torque } => {

@@ -68,6 +68,8 @@ impl Unreachable {
     }
 }
 
+impl std::error::Error for Unreachable {}
+
 impl fmt::Display for Unreachable {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         let how = if self.distance > self.max { "too far" } else { "too close" };
@@ -173,7 +175,8 @@ impl SspModel {
         let (s_st, s_sw) = signs(knee);
         let ankle = Vector2::new(origin, 0.0);
         let (st, sw) = (&self.stance_leg, &self.swing_leg);
-        let (a1, a2) = two_link(ankle, target.hip, st.shank.length, st.thigh.length, s_st, IkTarget::StanceHip)?;
+        let (a1, a2) =
+            two_link(ankle, target.hip, st.shank.length, st.thigh.length, s_st, IkTarget::StanceHip)?;
         let (a3, a4) = two_link(
             target.hip,
             target.swing_ankle,
@@ -199,7 +202,8 @@ impl DspModel {
         let (st, sw) = (&self.stance_leg, &self.swing_leg);
         let phi = target.rear_foot_angle;
         let ankle = Vector2::new(origin, 0.0) - biped_core::e(phi) * st.foot.toe;
-        let (a1, a2) = two_link(ankle, target.hip, st.shank.length, st.thigh.length, s_st, IkTarget::StanceHip)?;
+        let (a1, a2) =
+            two_link(ankle, target.hip, st.shank.length, st.thigh.length, s_st, IkTarget::StanceHip)?;
         let (a3, a4) = two_link(
             target.hip,
             target.front_ankle,

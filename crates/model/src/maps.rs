@@ -78,7 +78,7 @@ pub fn plastic_impact<const N: usize>(
     j: &DMatrix<f64>,
     qd: &SMatrix<f64, N, 1>,
 ) -> Option<(SMatrix<f64, N, 1>, DVector<f64>)> {
-    let ch = m.cholesky()?;
+    let ch = biped_core::linalg::SmallCholesky::new(m)?;
     let k = j.nrows();
     let mut minv_jt = DMatrix::zeros(N, k);
     for r in 0..k {
@@ -156,7 +156,11 @@ impl SspModel {
             qd: plus,
             origin: toe,
             heel: dsp.heel(&q7, toe),
-            impact: Impact { impulse: Vector2::new(impulse[0], impulse[1]), energy_lost, rear_foot_held: held },
+            impact: Impact {
+                impulse: Vector2::new(impulse[0], impulse[1]),
+                energy_lost,
+                rear_foot_held: held,
+            },
         })
     }
 }
@@ -168,14 +172,8 @@ impl SspModel {
 /// [`SSP_ANGLE_CENTRES`]. It is its own inverse.
 #[must_use]
 pub fn relabel(theta: &Vector6<f64>) -> Vector6<f64> {
-    let raw = [
-        PI - theta[4],
-        -theta[3],
-        2.0 * PI - theta[2],
-        -theta[1],
-        PI - theta[0],
-        theta[5] - theta[2] - PI,
-    ];
+    let raw =
+        [PI - theta[4], -theta[3], 2.0 * PI - theta[2], -theta[1], PI - theta[0], theta[5] - theta[2] - PI];
     Vector6::from_fn(|i, _| wrap_near(raw[i], SSP_ANGLE_CENTRES[i]))
 }
 

@@ -1,6 +1,7 @@
 //! Single support: the stance foot flat and fixed, six actuated coordinates.
 
 use crate::chain::{Landmark, PointForce, SspModel, SupportPolygon};
+use biped_core::linalg::SmallCholesky;
 use nalgebra::{SVector, Vector2, Vector6};
 
 /// Ground reaction on the stance foot in the SSP.
@@ -35,7 +36,7 @@ impl SspModel {
         let rhs = self.tree.segment_torques(tau) + self.external_alpha(&kin, external)
             - self.tree.coriolis_alpha(&kin)
             - self.tree.gravity_alpha(&kin);
-        match d.cholesky() {
+        match SmallCholesky::new(&d) {
             Some(ch) => self.tree.relative(&ch.solve(&rhs)),
             None => SVector::repeat(f64::NAN),
         }

@@ -10,8 +10,8 @@
 //! `G_k = g γ_k cos α_k`, `γ_k = Σ_b m_b r_bk`. The joint coordinates follow
 //! by the constant congruence `α = P q`: `M = PᵀDP`, `C = PᵀC_αP`,
 //! `G = PᵀG_α`. `P` is never formed: `P x` is a cumulative sum from the root,
-//! `Pᵀ x` a sum over each subtree (children have larger indices than their
-//! parent).
+//! `Pᵀ x` a sum over each subtree (segment 0 is the single root and children
+//! have larger indices than their parent).
 
 use nalgebra::{SMatrix, SVector, Vector2};
 
@@ -83,9 +83,17 @@ pub(crate) struct BodySpec {
 }
 
 impl<const N: usize> Tree<N> {
-    pub(crate) fn new(parent: [usize; N], joint_offset: [f64; N], bodies: [BodySpec; 7], gravity: f64) -> Self {
-        for (k, &p) in parent.iter().enumerate() {
-            assert!(p == ROOT || p < k, "segments must be ordered parent before child");
+    pub(crate) fn new(
+        parent: [usize; N],
+        joint_offset: [f64; N],
+        bodies: [BodySpec; 7],
+        gravity: f64,
+    ) -> Self {
+        // One root, segment 0; every parent before its children. The
+        // traversals below rely on this and skip segment 0.
+        assert!(N > 0 && parent[0] == ROOT, "segment 0 is the root");
+        for (k, &p) in parent.iter().enumerate().skip(1) {
+            assert!(p < k, "segments must be ordered parent before child");
         }
         let mut tree = Tree {
             parent,
@@ -94,8 +102,12 @@ impl<const N: usize> Tree<N> {
             gamma: SVector::zeros(),
             gravity,
             total_mass: 0.0,
-            bodies: [TreeBody { mass: 0.0, inertia: 0.0, segment: None, com: PointCoeffs::fixed(Vector2::zeros()) };
-                7],
+            bodies: [TreeBody {
+                mass: 0.0,
+                inertia: 0.0,
+                segment: None,
+                com: PointCoeffs::fixed(Vector2::zeros()),
+            }; 7],
         };
         for (i, spec) in bodies.iter().enumerate() {
             let com = match spec.on {
@@ -131,11 +143,8 @@ impl<const N: usize> Tree<N> {
     #[inline]
     pub(crate) fn absolute(&self, x: &SVector<f64, N>) -> SVector<f64, N> {
         let mut a = *x;
-        for k in 0..N {
-            let p = self.parent[k];
-            if p != ROOT {
-                a[k] += a[p];
-            }
+        for k in 1..N {
+            a[k] += a[self.parent[k]];
         }
         a
     }
@@ -144,11 +153,8 @@ impl<const N: usize> Tree<N> {
     #[inline]
     pub(crate) fn relative(&self, a: &SVector<f64, N>) -> SVector<f64, N> {
         let mut x = *a;
-        for k in 0..N {
-            let p = self.parent[k];
-            if p != ROOT {
-                x[k] -= a[p];
-            }
+        for k in 1..N {
+            x[k] -= a[self.parent[k]];
         }
         x
     }
@@ -157,11 +163,8 @@ impl<const N: usize> Tree<N> {
     #[inline]
     pub(crate) fn subtree_sum(&self, v: &SVector<f64, N>) -> SVector<f64, N> {
         let mut s = *v;
-        for k in (0..N).rev() {
-            let p = self.parent[k];
-            if p != ROOT {
-                s[p] += s[k];
-            }
+        for k in (1..N).rev() {
+            s[self.parent[k]] += s[k];
         }
         s
     }
@@ -171,31 +174,24 @@ impl<const N: usize> Tree<N> {
     #[inline]
     pub(crate) fn segment_torques(&self, tau: &SVector<f64, N>) -> SVector<f64, N> {
         let mut t = *tau;
-        for k in 0..N {
-            let p = self.parent[k];
-            if p != ROOT {
-                t[p] -= tau[k];
-            }
+        for k in 1..N {
+            t[self.parent[k]] -= tau[k];
         }
         t
     }
 
     /// `Pᵀ X P`.
     pub(crate) fn congruence(&self, mut x: SMatrix<f64, N, N>) -> SMatrix<f64, N, N> {
-        for k in (0..N).rev() {
+        for k in (1..N).rev() {
             let p = self.parent[k];
-            if p != ROOT {
-                for j in 0..N {
-                    x[(p, j)] += x[(k, j)];
-                }
+            for j in 0..N {
+                x[(p, j)] += x[(k, j)];
             }
         }
-        for k in (0..N).rev() {
+        for k in (1..N).rev() {
             let p = self.parent[k];
-            if p != ROOT {
-                for i in 0..N {
-                    x[(i, p)] += x[(i, k)];
-                }
+            for i in 0..N {
+                x[(i, p)] += x[(i, k)];
             }
         }
         x
@@ -204,12 +200,10 @@ impl<const N: usize> Tree<N> {
     /// `X P` for a 2-row matrix (point Jacobians): column subtree sums.
     #[inline]
     pub(crate) fn columns_to_joints(&self, mut x: SMatrix<f64, 2, N>) -> SMatrix<f64, 2, N> {
-        for k in (0..N).rev() {
+        for k in (1..N).rev() {
             let p = self.parent[k];
-            if p != ROOT {
-                x[(0, p)] += x[(0, k)];
-                x[(1, p)] += x[(1, k)];
-            }
+            x[(0, p)] += x[(0, k)];
+            x[(1, p)] += x[(1, k)];
         }
         x
     }

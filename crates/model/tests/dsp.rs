@@ -96,7 +96,9 @@ fn torque_splits_reproduce_the_reduced_torque() {
             TorqueSplit::Prescribed { motor: 0, torque: 1.5 },
             TorqueSplit::Prescribed { motor: 4, torque: -2.0 },
         ] {
-            let u = dsp.split_torque(&red, &tau_hat, &split).unwrap_or_else(|| panic!("{split:?} failed for B = {}", red.input));
+            let u = dsp
+                .split_torque(&red, &tau_hat, &split)
+                .unwrap_or_else(|| panic!("{split:?} failed for B = {}", red.input));
             assert!((red.input * u - tau_hat).abs().max() < 1e-9, "{split:?}");
             if let TorqueSplit::Prescribed { motor, torque } = split {
                 assert_eq!(u[motor], torque);
@@ -104,15 +106,23 @@ fn torque_splits_reproduce_the_reduced_torque() {
         }
         // the minimum-norm split is no larger than any other solution
         let mn = dsp.split_torque(&red, &tau_hat, &TorqueSplit::default()).unwrap();
-        let other = dsp.split_torque(&red, &tau_hat, &TorqueSplit::Prescribed { motor: 1, torque: 3.0 }).unwrap();
+        let other =
+            dsp.split_torque(&red, &tau_hat, &TorqueSplit::Prescribed { motor: 1, torque: 3.0 }).unwrap();
         assert!(mn.norm() <= other.norm() + 1e-12);
         // the trunk motor alone drives the trunk coordinate: it cannot be prescribed
         assert!(red.input.row(4).iter().enumerate().all(|(j, &b)| (j == 5) == (b != 0.0)));
-        assert!(dsp.split_torque(&red, &tau_hat, &TorqueSplit::Prescribed { motor: 5, torque: 0.0 }).is_none());
+        assert!(
+            dsp.split_torque(&red, &tau_hat, &TorqueSplit::Prescribed { motor: 5, torque: 0.0 }).is_none()
+        );
     }
     let red = dsp.reduced(&rng.dsp_q(), &Vector7::zeros()).unwrap();
-    assert!(dsp.split_torque(&red, &Vector5::zeros(), &TorqueSplit::MinimumNorm { weights: [0.0; 6] }).is_none());
-    assert!(dsp.split_torque(&red, &Vector5::zeros(), &TorqueSplit::Prescribed { motor: 6, torque: 0.0 }).is_none());
+    assert!(
+        dsp.split_torque(&red, &Vector5::zeros(), &TorqueSplit::MinimumNorm { weights: [0.0; 6] }).is_none()
+    );
+    assert!(
+        dsp.split_torque(&red, &Vector5::zeros(), &TorqueSplit::Prescribed { motor: 6, torque: 0.0 })
+            .is_none()
+    );
 }
 
 fn rk4_step(dsp: &DspModel, q: &mut Vector7, v: &mut Vector7, h: f64, stab: Option<&Baumgarte>) {

@@ -125,7 +125,8 @@ fn forward_dynamics_inverts_inverse_dynamics_with_external_force() {
                 let q = rng.ssp_q();
                 let qd = rng.vec::<6>(-3.0, 3.0);
                 let tau = rng.vec::<6>(-30.0, 30.0);
-                let push = PointForce { at: Landmark::Hip, force: Vector2::new(rng.uniform(-30.0, 30.0), 5.0) };
+                let push =
+                    PointForce { at: Landmark::Hip, force: Vector2::new(rng.uniform(-30.0, 30.0), 5.0) };
                 let qdd = ssp.forward_dynamics(&q, &qd, &tau, &[push]);
                 let back = ssp.inverse_dynamics(&q, &qd, &qdd) - ssp.generalized_force(&push, &q);
                 close(&back, &tau, 1e-10, "M q̈ + C q̇ + G − JᵀF = τ");

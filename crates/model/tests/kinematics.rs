@@ -4,9 +4,7 @@
 mod common;
 
 use biped_core::{Side, e};
-use biped_model::{
-    Body, DspTarget, IkTarget, KneeBend, Landmark, ModelError, SspTarget, Vector7,
-};
+use biped_model::{Body, DspTarget, IkTarget, KneeBend, Landmark, ModelError, SspTarget, Vector7};
 use common::{Rng, asymmetric, paper};
 use nalgebra::{Vector2, Vector6};
 use proptest::prelude::*;
@@ -21,7 +19,8 @@ fn ssp_landmarks_follow_model_md() {
         for _ in 0..20 {
             let q = rng.ssp_q();
             let xs = rng.uniform(-1.0, 1.0);
-            let a = [q[0], q[0] + q[1], q[0] + q[1] + q[2], q[0] + q[1] + q[2] + q[3], 0.0, q[0] + q[1] + q[5]];
+            let a =
+                [q[0], q[0] + q[1], q[0] + q[1] + q[2], q[0] + q[1] + q[2] + q[3], 0.0, q[0] + q[1] + q[5]];
             let a5 = a[3] + q[4];
             let ankle = Vector2::new(xs, 0.0);
             let k1 = ankle + e(a[0]) * st.shank.length;
@@ -69,7 +68,10 @@ fn dsp_landmarks_follow_model_md() {
             let toe = Vector2::new(rng.uniform(-1.0, 1.0), 0.0);
             let ankle = toe - e(q[0]) * st.foot.toe;
             assert!((dsp.landmark(Landmark::StanceAnkle, &q, toe.x) - ankle).norm() < 1e-14);
-            assert!((dsp.landmark(Landmark::StanceHeel, &q, toe.x) - (ankle - e(q[0]) * st.foot.heel)).norm() < 1e-14);
+            assert!(
+                (dsp.landmark(Landmark::StanceHeel, &q, toe.x) - (ankle - e(q[0]) * st.foot.heel)).norm()
+                    < 1e-14
+            );
             // With φ1 = 0 the DSP chain is the SSP chain shifted to the toe.
             let mut q0 = q;
             q0[0] = 0.0;
@@ -105,7 +107,8 @@ fn jacobians_match_finite_differences() {
                 assert!((fd - j.column(c)).norm() < 1e-8, "{lm:?} column {c}");
             }
             // J̇q̇ is d/dt (J q̇) along q̇ at fixed q̇
-            let jd = (dsp.landmark_jacobian(lm, &(q + qd * h)) - dsp.landmark_jacobian(lm, &(q - qd * h))) / (2.0 * h);
+            let jd = (dsp.landmark_jacobian(lm, &(q + qd * h)) - dsp.landmark_jacobian(lm, &(q - qd * h)))
+                / (2.0 * h);
             let fd = jd * qd;
             assert!((fd - dsp.landmark_jdot_qdot(lm, &q, &qd)).norm() < 1e-7, "{lm:?} J̇q̇");
             assert!((j * qd - dsp.landmark_velocity(lm, &q, &qd)).norm() < 1e-13);
@@ -204,7 +207,7 @@ proptest! {
                 } else {
                     (target.swing_ankle - target.hip).norm()
                 };
-                prop_assert!(d > 1.0 || d < 1e-9, "{u}");
+                prop_assert!(!(1e-9..=1.0).contains(&d), "{u}");
             }
         }
     }

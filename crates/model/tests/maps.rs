@@ -73,7 +73,10 @@ fn toe_off_preserves_every_point_and_velocity() {
                 let ke_old = dsp.kinetic_energy(&q, &qd);
                 let ke_new = new.kinetic_energy(&out.q, &out.qd);
                 assert!(imp.energy_lost >= 0.0);
-                assert!((ke_old - imp.energy_lost - ke_new).abs() < 1e-10 * (1.0 + ke_old), "energy bookkeeping");
+                assert!(
+                    (ke_old - imp.energy_lost - ke_new).abs() < 1e-10 * (1.0 + ke_old),
+                    "energy bookkeeping"
+                );
                 // every point is where it was and moves as it did, roles swapped
                 let mut all: Vec<Landmark> = Landmark::POINTS.to_vec();
                 all.push(Landmark::Com(Body::Trunk));

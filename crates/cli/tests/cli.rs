@@ -1,0 +1,112 @@
+//! The `biped` binary end to end: good input gives JSON that obeys the
+//! physics (symmetric `M`, `A Ψ = 0`), bad input gives a located message on
+//! stderr and a non-zero exit, never a panic.
+
+use std::path::PathBuf;
+use std::process::{Command, Output};
+
+fn root() -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../..")
+}
+
+fn biped(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_biped")).args(args).current_dir(root()).output().expect("runs")
+}
+
+fn scratch(name: &str, text: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("biped-cli-test-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let p = dir.join(name);
+    std::fs::write(&p, text).unwrap();
+    p
+}
+
+fn fails_with(out: &Output, needles: &[&str]) {
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(!out.status.success(), "expected failure, stderr: {err}");
+    assert!(!err.contains("panicked"), "panic: {err}");
+    for n in needles {
+        assert!(err.contains(n), "stderr lacks {n:?}: {err}");
+    }
+}
+
+#[test]
+fn eval_prints_consistent_json() {
+    let out = biped(&[
+        "model",
+        "eval",
+        "--robot",
+        "fixtures/robot/paper.ron",
+        "--states",
+        "fixtures/states/example.json",
+    ]);
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    let states = v["states"].as_array().unwrap();
+    assert_eq!(states.len(), 2);
+    let m: Vec<Vec<f64>> = serde_json::from_value(states[0]["M"].clone()).unwrap();
+    for i in 0..6 {
+        for j in 0..6 {
+            assert_eq!(m[i][j], m[j][i]);
+        }
+    }
+    assert!(states[0]["zmp"].is_number() && states[0]["qdd_forward"].is_array());
+    let a: Vec<Vec<f64>> = serde_json::from_value(states[1]["A"].clone()).unwrap();
+    let psi: Vec<Vec<f64>> = serde_json::from_value(states[1]["Psi"].clone()).unwrap();
+    for r in 0..2 {
+        for c in 0..5 {
+            let s: f64 = (0..7).map(|k| a[r][k] * psi[k][c]).sum();
+            assert!(s.abs() < 1e-12, "A Ψ = {s}");
+        }
+    }
+    assert_eq!(states[1]["bodies"]["trunk"]["mass"], 10.0);
+    assert!(states[1]["lambda"].is_array() && states[1]["M_hat"].is_array());
+}
+
+#[test]
+fn report_runs_on_the_shipped_robot() {
+    let out = biped(&["model", "report"]);
+    assert!(out.status.success());
+    let text = String::from_utf8_lossy(&out.stdout);
+    assert!(text.contains("Total mass 14.400 kg"), "{text}");
+    let json = biped(&["model", "report", "--json"]);
+    let v: serde_json::Value = serde_json::from_slice(&json.stdout).unwrap();
+    assert!(v["double_support"]["cop"].as_f64().unwrap() > 0.0);
+}
+
+#[test]
+fn invalid_robot_value_names_file_field_value_and_rule() {
+    let text = std::fs::read_to_string(root().join("fixtures/robot/paper.ron")).unwrap().replacen(
+        "thigh: (length: 0.5",
+        "thigh: (length: -0.5",
+        1,
+    );
+    let p = scratch("neg.ron", &text);
+    let out = biped(&["model", "report", "--robot", p.to_str().unwrap()]);
+    fails_with(&out, &["neg.ron", "left.thigh.length", "-0.5", "> 0"]);
+}
+
+#[test]
+fn robot_syntax_error_has_line_and_column() {
+    let p = scratch("syntax.ron", "(\n  gravity: 9.81\n  trunk: (),\n)");
+    let out = biped(&["model", "report", "--robot", p.to_str().unwrap()]);
+    fails_with(&out, &["syntax.ron:3:"]);
+}
+
+#[test]
+fn bad_states_are_reported_with_their_index_and_field() {
+    let p = scratch(
+        "states.json",
+        r#"[{"phase": "dsp", "stance": "left", "q": [0, 1, 2, 3, 4, 5], "qd": [0, 0, 0, 0, 0, 0, 0]}]"#,
+    );
+    let out =
+        biped(&["model", "eval", "--robot", "fixtures/robot/paper.ron", "--states", p.to_str().unwrap()]);
+    fails_with(&out, &["states.json", "state 0", "`q` has 6 entries, expected 7"]);
+    let p = scratch("broken.json", "[{\"phase\": \"walk\"}]");
+    let out =
+        biped(&["model", "eval", "--robot", "fixtures/robot/paper.ron", "--states", p.to_str().unwrap()]);
+    fails_with(&out, &["broken.json:1:", "walk"]);
+    let out =
+        biped(&["model", "eval", "--robot", "fixtures/robot/nope.ron", "--states", p.to_str().unwrap()]);
+    fails_with(&out, &["nope.ron", "cannot read"]);
+}

@@ -1,0 +1,114 @@
+//! Small dense symmetric positive definite solves, written out for
+//! fixed-size matrices: a hand-rolled Cholesky is several times faster than
+//! the generic one for the 5×5 to 7×7 systems of this workspace, and it
+//! allocates nothing.
+
+use nalgebra::{SMatrix, SVector};
+
+/// The Cholesky factor `L` (lower triangular, `A = L Lᵀ`) of a small SPD
+/// matrix, with the reciprocals of its diagonal.
+#[derive(Debug, Clone, Copy)]
+pub struct SmallCholesky<const N: usize> {
+    l: [[f64; N]; N],
+    inv_diag: [f64; N],
+}
+
+impl<const N: usize> SmallCholesky<N> {
+    /// Factors `a` (only its lower triangle is read). `None` if a pivot is
+    /// not positive and finite, i.e. `a` is not positive definite.
+    #[inline]
+    #[must_use]
+    pub fn new(a: &SMatrix<f64, N, N>) -> Option<Self> {
+        let mut l = [[0.0; N]; N];
+        let mut inv_diag = [0.0; N];
+        for j in 0..N {
+            let mut d = a[(j, j)];
+            for k in 0..j {
+                d -= l[j][k] * l[j][k];
+            }
+            if !(d > 0.0 && d.is_finite()) {
+                return None;
+            }
+            let ljj = d.sqrt();
+            let inv = 1.0 / ljj;
+            l[j][j] = ljj;
+            inv_diag[j] = inv;
+            for i in (j + 1)..N {
+                let mut s = a[(i, j)];
+                for k in 0..j {
+                    s -= l[i][k] * l[j][k];
+                }
+                l[i][j] = s * inv;
+            }
+        }
+        Some(Self { l, inv_diag })
+    }
+
+    /// Solves `A x = b`.
+    #[inline]
+    #[must_use]
+    pub fn solve(&self, b: &SVector<f64, N>) -> SVector<f64, N> {
+        let mut y = [0.0; N];
+        for i in 0..N {
+            let mut s = b[i];
+            for k in 0..i {
+                s -= self.l[i][k] * y[k];
+            }
+            y[i] = s * self.inv_diag[i];
+        }
+        for i in (0..N).rev() {
+            let mut s = y[i];
+            for k in (i + 1)..N {
+                s -= self.l[k][i] * y[k];
+            }
+            y[i] = s * self.inv_diag[i];
+        }
+        SVector::from(y)
+    }
+
+    /// Solves `A X = B` column by column.
+    #[inline]
+    #[must_use]
+    pub fn solve_matrix<const C: usize>(&self, b: &SMatrix<f64, N, C>) -> SMatrix<f64, N, C> {
+        let mut x = SMatrix::<f64, N, C>::zeros();
+        for c in 0..C {
+            x.set_column(c, &self.solve(&b.column(c).into_owned()));
+        }
+        x
+    }
+
+    /// `A⁻¹`.
+    #[must_use]
+    pub fn inverse(&self) -> SMatrix<f64, N, N> {
+        self.solve_matrix(&SMatrix::<f64, N, N>::identity())
+    }
+
+    /// `log det A`.
+    #[must_use]
+    pub fn ln_determinant(&self) -> f64 {
+        (0..N).map(|i| 2.0 * self.l[i][i].ln()).sum()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use nalgebra::Matrix6;
+
+    #[test]
+    fn agrees_with_nalgebra_and_rejects_indefinite() {
+        let b = Matrix6::from_fn(|i, j| ((i * 7 + j * 3) % 5) as f64 - 2.0 + if i == j { 1.0 } else { 0.0 });
+        let a = b * b.transpose() + Matrix6::identity() * 0.1;
+        let rhs = SVector::<f64, 6>::from_fn(|i, _| i as f64 - 2.5);
+        let x = SmallCholesky::new(&a).unwrap().solve(&rhs);
+        let y = a.cholesky().unwrap().solve(&rhs);
+        assert!((x - y).abs().max() < 1e-9 * y.abs().max());
+        assert!((a * x - rhs).abs().max() < 1e-10);
+        let inv = SmallCholesky::new(&a).unwrap().inverse();
+        assert!((inv * a - Matrix6::identity()).abs().max() < 1e-9);
+        let mut bad = a;
+        bad[(3, 3)] = -1.0;
+        assert!(SmallCholesky::new(&bad).is_none());
+        assert!(SmallCholesky::new(&(a * f64::NAN)).is_none());
+    }
+}

@@ -1,0 +1,55 @@
+//! Parameter validation: every non-physical value is rejected with the
+//! field path, the value and what is allowed; the shipped fixture is valid.
+mod common;
+
+use biped_model::{ModelError, Robot, RobotParams};
+use common::paper_params;
+
+fn check(mutate: impl Fn(&mut RobotParams), field: &str, allowed: &str) {
+    let mut p = paper_params();
+    mutate(&mut p);
+    match Robot::new(p) {
+        Err(ModelError::InvalidParameter(e)) => {
+            assert_eq!(e.field, field);
+            assert!(e.allowed.contains(allowed), "{field}: {}", e.allowed);
+        }
+        other => panic!("{field}: expected rejection, got {other:?}"),
+    }
+}
+
+#[test]
+fn non_physical_values_are_rejected() {
+    check(|p| p.left.thigh.length = -0.5, "left.thigh.length", "> 0");
+    check(|p| p.right.shank.length = 0.0, "right.shank.length", "> 0");
+    check(|p| p.trunk.mass = 0.0, "trunk.mass", "> 0");
+    check(|p| p.left.shank.inertia = -1e-3, "left.shank.inertia", ">= 0");
+    check(|p| p.right.thigh.com = 0.6, "right.thigh.com", "[0, 0.5]");
+    check(|p| p.left.thigh.com = -0.01, "left.thigh.com", "[0, 0.5]");
+    check(|p| p.left.foot.inertia = 0.0, "left.foot.inertia", "> 0");
+    check(|p| p.right.foot.heel = -0.05, "right.foot.heel", "> 0");
+    check(|p| p.right.foot.mass = -0.1, "right.foot.mass", ">= 0");
+    check(|p| p.gravity = f64::NAN, "gravity", "[0, 1000]");
+    check(|p| p.left.thigh.mass = f64::INFINITY, "left.thigh.mass", "finite");
+    check(
+        |p| {
+            p.trunk.com = 0.0;
+            p.trunk.inertia = 0.0;
+        },
+        "trunk.inertia",
+        "no inertia",
+    );
+}
+
+#[test]
+fn the_shipped_robot_is_table_2() {
+    let p = paper_params();
+    assert_eq!(p.trunk.mass, 10.0);
+    assert_eq!(p.trunk.inertia, 0.208);
+    for leg in [p.left, p.right] {
+        assert_eq!((leg.thigh.length, leg.shank.length), (0.5, 0.5));
+        assert_eq!((leg.thigh.mass, leg.shank.mass), (1.0, 1.0));
+        assert_eq!((leg.thigh.inertia, leg.shank.inertia), (0.021, 0.021));
+        assert_eq!((leg.foot.heel, leg.foot.toe), (0.05, 0.15));
+    }
+    assert!(Robot::new(p).is_ok());
+}
