@@ -23,6 +23,7 @@ fn bench(c: &mut Criterion) {
     let q = Vector6::new(1.4, 0.3, 2.9, -0.4, 1.8, 0.05);
     let qd = Vector6::new(0.3, -0.2, 0.5, -0.4, 0.7, 0.1);
     let tau = Vector6::new(5.0, -3.0, 1.0, 0.5, 0.1, -2.0);
+    c.bench_function("ssp_terms_m_c_g", |b| b.iter(|| ssp.terms(black_box(&q), black_box(&qd))));
     c.bench_function("ssp_mass_bias", |b| {
         b.iter(|| {
             let m = ssp.mass_matrix(black_box(&q));

@@ -164,6 +164,17 @@ impl SupportPolygon {
     }
 }
 
+/// `M`, `C` and `G` at one state.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct DynamicsTerms<const N: usize> {
+    /// Mass matrix `M(q)`.
+    pub mass: SMatrix<f64, N, N>,
+    /// Christoffel matrix `C(q, q̇)`.
+    pub coriolis: SMatrix<f64, N, N>,
+    /// Gravity vector `G(q)`.
+    pub gravity: SVector<f64, N>,
+}
+
 /// One kinematic chain of the robot: the SSP chain (`N = 6`,
 /// `q = [θ1..θ5, θ0]`, rooted at the stance ankle) or the DSP chain
 /// (`N = 7`, `q = [φ1, θ1..θ5, θ0]`, rooted at the rear toe).
@@ -379,6 +390,18 @@ impl<const N: usize> Chain<N> {
     pub fn bias(&self, q: &SVector<f64, N>, qd: &SVector<f64, N>) -> SVector<f64, N> {
         let kin = self.kin(q, qd);
         self.tree.subtree_sum(&(self.tree.coriolis_alpha(&kin) + self.tree.gravity_alpha(&kin)))
+    }
+
+    /// `M(q)`, `C(q, q̇)` and `G(q)` together, sharing one trigonometric
+    /// evaluation (what a model-based controller needs each step).
+    #[must_use]
+    pub fn terms(&self, q: &SVector<f64, N>, qd: &SVector<f64, N>) -> DynamicsTerms<N> {
+        let kin = self.kin(q, qd);
+        DynamicsTerms {
+            mass: self.tree.congruence(self.tree.d_matrix(&kin)),
+            coriolis: self.tree.congruence(self.tree.coriolis_matrix_alpha(&kin)),
+            gravity: self.tree.subtree_sum(&self.tree.gravity_alpha(&kin)),
+        }
     }
 
     /// Inverse dynamics of the free tree (no contact forces): `M q̈ + C q̇ + G`.

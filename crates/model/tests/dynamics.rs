@@ -30,6 +30,8 @@ fn check_skew<const N: usize>(chain: &Chain<N>, q: &SVector<f64, N>, qd: &SVecto
     let n = mdot - c * 2.0;
     let skew = (n + n.transpose()).abs().max();
     assert!(skew < 1e-7 * (1.0 + mdot.abs().max()), "Ṁ − 2C not skew: {skew:e}");
+    let t = chain.terms(q, qd);
+    assert_eq!((t.mass, t.coriolis, t.gravity), (chain.mass_matrix(q), c, chain.gravity(q)));
     // and C is consistent with the velocity-product vector
     let cv = (c * qd - chain.coriolis(q, qd)).abs().max();
     assert!(cv < 1e-12 * (1.0 + chain.coriolis(q, qd).abs().max()), "C q̇ mismatch {cv:e}");
