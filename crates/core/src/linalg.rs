@@ -1,4 +1,4 @@
-//! Small dense symmetric positive definite solves, written out for
+//! Small dense solves (SPD Cholesky, pivoted LU), written out for
 //! fixed-size matrices: a hand-rolled Cholesky is several times faster than
 //! the generic one for the 5×5 to 7×7 systems of this workspace, and it
 //! allocates nothing.
@@ -90,6 +90,56 @@ impl<const N: usize> SmallCholesky<N> {
     }
 }
 
+/// Solves `A x = b` for a small square matrix by Gaussian elimination with
+/// partial pivoting. `None` if a pivot is below `1e-13` times the largest
+/// entry of `A` (singular to working precision) or not finite.
+#[must_use]
+pub fn lu_solve<const N: usize>(a: &SMatrix<f64, N, N>, b: &SVector<f64, N>) -> Option<SVector<f64, N>> {
+    let mut m = [[0.0; N]; N];
+    let mut x = [0.0; N];
+    let mut scale: f64 = 0.0;
+    for i in 0..N {
+        for j in 0..N {
+            m[i][j] = a[(i, j)];
+            scale = scale.max(a[(i, j)].abs());
+        }
+        x[i] = b[i];
+    }
+    let tiny = 1e-13 * scale;
+    for c in 0..N {
+        let mut best = c;
+        for r in (c + 1)..N {
+            if m[r][c].abs() > m[best][c].abs() {
+                best = r;
+            }
+        }
+        let piv = m[best][c];
+        if !(piv.abs() > tiny && piv.is_finite()) {
+            return None;
+        }
+        m.swap(c, best);
+        x.swap(c, best);
+        let inv = 1.0 / piv;
+        for r in (c + 1)..N {
+            let f = m[r][c] * inv;
+            if f != 0.0 {
+                for k in c..N {
+                    m[r][k] -= f * m[c][k];
+                }
+                x[r] -= f * x[c];
+            }
+        }
+    }
+    for c in (0..N).rev() {
+        let mut s = x[c];
+        for k in (c + 1)..N {
+            s -= m[c][k] * x[k];
+        }
+        x[c] = s / m[c][c];
+    }
+    Some(SVector::from(x))
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -106,6 +156,9 @@ mod tests {
         assert!((a * x - rhs).abs().max() < 1e-10);
         let inv = SmallCholesky::new(&a).unwrap().inverse();
         assert!((inv * a - Matrix6::identity()).abs().max() < 1e-9);
+        let lu = lu_solve(&b, &rhs).unwrap();
+        assert!((b * lu - rhs).abs().max() < 1e-10);
+        assert!(lu_solve(&Matrix6::<f64>::zeros(), &rhs).is_none());
         let mut bad = a;
         bad[(3, 3)] = -1.0;
         assert!(SmallCholesky::new(&bad).is_none());

@@ -245,20 +245,27 @@ impl DspModel {
         DspReaction { toe, heel: acc.heel_force, cop }
     }
 
-    /// The support region: from the rear toe (or the rear heel, if the rear
-    /// foot is flat within `flat_tol` rad) to the front heel (or the front
-    /// toe, if the front foot is flat within `flat_tol`).
+    /// The support region: the hull of the ground contacts, which are the
+    /// rear toe and front heel, plus the rear heel if the rear foot is flat
+    /// within `flat_tol` rad and the front toe if the front foot is (the feet
+    /// may overlap along x).
     #[must_use]
     pub fn support_polygon(&self, q: &Vector7, origin: f64, flat_tol: f64) -> SupportPolygon {
-        let rear = self.landmark(Landmark::StanceToe, q, origin).x;
-        let lo = if q[0].abs() <= flat_tol { self.landmark(Landmark::StanceHeel, q, origin).x } else { rear };
+        let x = |lm| self.landmark(lm, q, origin).x;
+        let (toe, heel) = (x(Landmark::StanceToe), self.heel(q, origin).x);
+        let (mut lo, mut hi) = (toe.min(heel), toe.max(heel));
+        if q[0].abs() <= flat_tol {
+            let h = x(Landmark::StanceHeel);
+            lo = lo.min(h);
+            hi = hi.max(h);
+        }
         let front = biped_core::wrap_near(self.body_angle(crate::Body::SwingFoot, q), 0.0);
-        let hi = if front.abs() <= flat_tol {
-            self.landmark(Landmark::SwingToe, q, origin).x
-        } else {
-            self.heel(q, origin).x
-        };
-        SupportPolygon { lo: lo.min(hi), hi: lo.max(hi) }
+        if front.abs() <= flat_tol {
+            let t = x(Landmark::SwingToe);
+            lo = lo.min(t);
+            hi = hi.max(t);
+        }
+        SupportPolygon { lo, hi }
     }
 }
 

@@ -113,4 +113,16 @@ fn support_polygons_and_margins() {
     q2[5] -= dsp.body_angle(Body::SwingFoot, &q);
     let sp2 = dsp.support_polygon(&q2, 0.0, 1e-6);
     assert!((sp2.hi - dsp.landmark(Landmark::SwingToe, &q2, 0.0).x).abs() < 1e-15);
+    // overlapping feet (short steps): the front heel behind the rear toe
+    let b1 = dsp.swing_leg().foot.heel;
+    let target = biped_model::DspTarget {
+        rear_foot_angle: -0.2,
+        hip: Vector2::new(0.0, 0.9),
+        front_ankle: Vector2::new(-0.05, 0.0) + biped_core::e(0.25) * b1,
+        front_foot_angle: 0.25,
+        trunk_angle: 1.5,
+    };
+    let q3 = dsp.inverse_kinematics(&target, 0.0, biped_model::KneeBend::Forward).unwrap();
+    let sp3 = dsp.support_polygon(&q3, 0.0, 1e-6);
+    assert!((sp3.lo + 0.05).abs() < 1e-12 && sp3.hi.abs() < 1e-15, "{sp3:?}");
 }

@@ -1,0 +1,87 @@
+//! Gait synthesis for the planar biped of Takhmar et al. (2013), §2: foot
+//! and hip trajectories through the paper's break points (Eq. 3–8), inverse
+//! kinematics to joint references with analytic rates, and the trunk motion
+//! that makes the CoM follow a linear inverted pendulum driven by the
+//! desired ZMP (Eq. 31–32).
+//!
+//! ```no_run
+//! # fn demo(robot: &biped_model::Robot, params: &biped_gait::GaitParams) -> Result<(), biped_gait::GaitError> {
+//! let plan = biped_gait::GaitPlan::new(robot, params, 3)?;
+//! let r = plan.reference(1.234)?;          // q_d, q̇_d, q̈_d, phase, CoM, ZMP at t
+//! let summary = biped_gait::summarize(&plan, 0.005)?;
+//! # Ok(()) }
+//! ```
+//!
+//! Decisions (interpolation, ZMP profile, CoM boundary conditions) are in
+//! the repository's `docs/gait.md`.
+
+mod foot;
+pub mod lipm;
+mod params;
+mod plan;
+pub mod spline;
+mod summary;
+
+pub use foot::{Contact, FootState};
+pub use params::{ComBoundary, ComPlan, GaitParams, ZmpPlan};
+pub use plan::{GaitPlan, Joints, Reference};
+pub use summary::{BreakPoint, PhaseStats, PlanSummary, break_points, summarize};
+
+use biped_core::ParamError;
+
+/// Errors of gait planning.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[non_exhaustive]
+pub enum GaitError {
+    /// A gait parameter is invalid.
+    #[error("invalid gait parameter: {0}")]
+    InvalidParameter(#[from] ParamError),
+    /// A plan needs at least one cycle.
+    #[error("a plan needs at least one cycle")]
+    NoCycles,
+    /// A break-point combination cannot be planned.
+    #[error("infeasible gait at t = {t:.4} s: {what}")]
+    Infeasible {
+        /// When.
+        t: f64,
+        /// What.
+        what: String,
+    },
+    /// A trajectory could not be interpolated.
+    #[error("cannot interpolate the {what}: {source}")]
+    Spline {
+        /// Which trajectory.
+        what: &'static str,
+        /// Why.
+        source: spline::SplineError,
+    },
+    /// The legs cannot reach a planned pose.
+    #[error("unreachable pose at t = {t:.4} s: {source}")]
+    Unreachable {
+        /// When.
+        t: f64,
+        /// Which target and by how much.
+        source: biped_model::Unreachable,
+    },
+    /// The task Jacobian is singular (a stretched leg).
+    #[error("singular leg configuration at t = {t:.4} s (a leg is fully stretched)")]
+    Singular {
+        /// When.
+        t: f64,
+    },
+    /// The trunk cannot put the CoM where the pendulum wants it.
+    #[error(
+        "at t = {t:.4} s the trunk CoM must be {required:+.4} m from the hip, beyond its reach of {reach:.4} m"
+    )]
+    TrunkOutOfReach {
+        /// When.
+        t: f64,
+        /// Required horizontal offset of the trunk CoM from the hip [m].
+        required: f64,
+        /// The trunk CoM's distance from the hip [m].
+        reach: f64,
+    },
+    /// The inverted pendulum problem is ill-posed.
+    #[error("inverted pendulum: {0}")]
+    Lipm(#[from] lipm::LipmError),
+}

@@ -1,0 +1,121 @@
+//! Gait parameters (paper Table 2 and what the paper leaves out).
+
+use biped_core::{ParamError, Side, Validate, check_positive, check_range};
+use biped_model::KneeBend;
+use std::f64::consts::FRAC_PI_2;
+
+/// The desired ZMP, piecewise linear in time: during each single support it
+/// moves from `ssp_start` to `ssp_end` (metres from the stance ankle, along
+/// x); during each double support it moves linearly from the last value on
+/// the rear foot to the first on the front foot.
+#[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(deny_unknown_fields))]
+pub struct ZmpPlan {
+    /// ZMP at the start of single support, from the stance ankle [m].
+    pub ssp_start: f64,
+    /// ZMP at the end of single support, from the stance ankle [m].
+    pub ssp_end: f64,
+}
+
+/// Where the CoM boundary conditions of the inverted pendulum are imposed.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(rename_all = "snake_case"))]
+pub enum ComBoundary {
+    /// At the start and end of every cycle, each cycle a two-point boundary
+    /// value problem: the paper's choice. The CoM velocity may jump between
+    /// cycles.
+    EveryCycle,
+    /// Only at the start and end of the whole plan: the CoM is C² across
+    /// cycles (one banded system over the horizon).
+    Ends,
+}
+
+/// The CoM plan of the inverted pendulum (paper Eq. 31).
+#[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(deny_unknown_fields))]
+pub struct ComPlan {
+    /// Where boundary conditions are imposed.
+    pub boundary: ComBoundary,
+    /// CoM x minus hip x at each boundary time [m].
+    pub offset: f64,
+    /// Pendulum height `Z_CM` [m]; `None`: the whole-body CoM height of the
+    /// first planned pose with the trunk upright.
+    pub height: Option<f64>,
+}
+
+/// Gait parameters. Times in seconds from the start of a cycle, lengths in
+/// metres, angles in radians (MODEL.md conventions).
+#[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(deny_unknown_fields))]
+pub struct GaitParams {
+    /// Cycle time `Tc` (the paper prints it `T_s`).
+    pub cycle: f64,
+    /// Double-support time `Td`, at the start of each cycle.
+    pub double_support: f64,
+    /// `T_max`: when the swing ankle is highest, from the cycle start.
+    pub t_max: f64,
+    /// Step length `D_s`: each foot moves `2 D_s` per swing.
+    pub step: f64,
+    /// `D_ed`: hip ahead of the stance ankle at the end of single support.
+    pub hip_ahead: f64,
+    /// `D_sd`: hip behind the new stance ankle at the end of double support.
+    pub hip_behind: f64,
+    /// `X_max`: swing ankle x at `T_max`, from its lift-off position.
+    pub x_max: f64,
+    /// `Z_max`: swing ankle height at `T_max`.
+    pub z_max: f64,
+    /// `q_b`: foot angle at toe-off (negative: heel up).
+    pub lift_angle: f64,
+    /// `q_e`: foot angle at heel strike (positive: toe up).
+    pub strike_angle: f64,
+    /// Constant hip height (Eq. 7; not given by the paper).
+    pub hip_height: f64,
+    /// Desired ZMP.
+    pub zmp: ZmpPlan,
+    /// Inverted-pendulum CoM plan.
+    pub com: ComPlan,
+    /// The leg that swings in cycle 0 (the paper: the right).
+    pub first_swing: Side,
+    /// Knee branch of the inverse kinematics.
+    pub knee: KneeBend,
+}
+
+impl Validate for GaitParams {
+    fn validate(&self) -> Result<(), ParamError> {
+        check_positive("cycle", self.cycle)?;
+        check_range("double_support", self.double_support, 0.0, self.cycle)?;
+        if self.double_support <= 0.0 || self.double_support >= self.cycle {
+            return Err(ParamError::new("double_support", self.double_support, format!("in (0, cycle = {})", self.cycle)));
+        }
+        if !(self.t_max > self.double_support && self.t_max < self.cycle) {
+            return Err(ParamError::new(
+                "t_max",
+                self.t_max,
+                format!("inside the swing, ({}, {})", self.double_support, self.cycle),
+            ));
+        }
+        check_positive("step", self.step)?;
+        check_range("hip_ahead", self.hip_ahead, -10.0, 10.0)?;
+        check_range("hip_behind", self.hip_behind, -10.0, 10.0)?;
+        check_positive("x_max", self.x_max)?;
+        check_positive("z_max", self.z_max)?;
+        if !(self.lift_angle <= 0.0 && self.lift_angle > -FRAC_PI_2) {
+            return Err(ParamError::new("lift_angle", self.lift_angle, "in (-π/2, 0] (heel up)"));
+        }
+        if !(self.strike_angle >= 0.0 && self.strike_angle < FRAC_PI_2) {
+            return Err(ParamError::new("strike_angle", self.strike_angle, "in [0, π/2) (toe up)"));
+        }
+        check_positive("hip_height", self.hip_height)?;
+        check_range("zmp.ssp_start", self.zmp.ssp_start, -1.0, 1.0)?;
+        check_range("zmp.ssp_end", self.zmp.ssp_end, -1.0, 1.0)?;
+        check_range("com.offset", self.com.offset, -1.0, 1.0)?;
+        if let Some(h) = self.com.height {
+            check_positive("com.height", h)?;
+        }
+        Ok(())
+    }
+}

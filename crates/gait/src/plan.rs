@@ -1,0 +1,449 @@
+//! The gait plan: foot, hip and CoM motion for a number of cycles, and the
+//! joint references they give through the inverse kinematics.
+
+use crate::foot::{Contact, FootState, Swing, hip_spline};
+use crate::lipm::{Lipm, LipmSolution, ZmpProfile};
+use crate::spline::QuinticSpline;
+use crate::{ComBoundary, GaitError, GaitParams};
+use biped_core::{Phase, Side, Validate};
+use biped_model::{Body, Chain, DspTarget, Landmark, Robot, SspTarget, SupportPolygon, Vector7};
+use nalgebra::{SMatrix, SVector, Vector2, Vector6};
+use std::f64::consts::FRAC_PI_2;
+
+/// Joint references of one phase: `q_d`, `q̇_d`, `q̈_d`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Joints {
+    /// SSP coordinates `[θ1..θ5, θ0]`.
+    Ssp {
+        /// Position.
+        q: Vector6<f64>,
+        /// Velocity.
+        qd: Vector6<f64>,
+        /// Acceleration.
+        qdd: Vector6<f64>,
+    },
+    /// DSP coordinates `[φ1, θ1..θ5, θ0]`.
+    Dsp {
+        /// Position.
+        q: Vector7,
+        /// Velocity.
+        qd: Vector7,
+        /// Acceleration.
+        qdd: Vector7,
+    },
+}
+
+/// Everything the plan says about one instant.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Reference {
+    /// Time [s].
+    pub t: f64,
+    /// Gait cycle (0-based).
+    pub cycle: usize,
+    /// Phase.
+    pub phase: Phase,
+    /// Stance leg (rear leg in the DSP).
+    pub stance: Side,
+    /// Chain origin: stance ankle x (SSP) or rear toe x (DSP) [m].
+    pub origin: f64,
+    /// Joint references.
+    pub joints: Joints,
+    /// Hip position, velocity, acceleration.
+    pub hip: [Vector2<f64>; 3],
+    /// The swing (SSP) or front (DSP) foot.
+    pub swing_foot: FootState,
+    /// The stance (SSP) or rear (DSP) foot.
+    pub stance_foot: FootState,
+    /// Planned CoM x of the inverted pendulum: position, velocity, acceleration.
+    pub com: [f64; 3],
+    /// Desired ZMP x [m].
+    pub zmp: f64,
+    /// Absolute trunk angle, rate, acceleration.
+    pub trunk: [f64; 3],
+}
+
+impl Reference {
+    /// `(q, q̇, q̈)` as 7-vectors `[φ1, θ1..θ5, θ0]` (φ1 = 0 in the SSP).
+    #[must_use]
+    pub fn as_dsp_coordinates(&self) -> [Vector7; 3] {
+        match self.joints {
+            Joints::Dsp { q, qd, qdd } => [q, qd, qdd],
+            Joints::Ssp { q, qd, qdd } => {
+                let up = |v: &Vector6<f64>| Vector7::from_fn(|i, _| if i == 0 { 0.0 } else { v[i - 1] });
+                [up(&q), up(&qd), up(&qdd)]
+            }
+        }
+    }
+}
+
+/// A planned walk of `cycles` gait cycles.
+#[derive(Debug, Clone)]
+pub struct GaitPlan {
+    robot: Robot,
+    params: GaitParams,
+    cycles: usize,
+    hip: QuinticSpline,
+    /// `swings[k + 1]` is the motion of the foot that swings in cycle `k`,
+    /// for `k = −1 ..= cycles − 1` (cycle −1's heel pivot is cycle 0's front foot).
+    swings: Vec<Swing>,
+    zmp: ZmpProfile,
+    com: LipmSolution,
+    com_height: f64,
+}
+
+/// Pendulum height used when none is given: the whole-body CoM height of
+/// the pose at `t = 0` (cycle 0's double support) with the trunk upright.
+fn upright_com_height(
+    robot: &Robot,
+    p: &GaitParams,
+    swings: &[Swing],
+    hip: &QuinticSpline,
+) -> Result<f64, GaitError> {
+    let (rear, front) = (&swings[1], &swings[0]);
+    let dsp = robot.dsp(rear.side);
+    let (r, f) = (rear.state(0.0), front.state(0.0));
+    let target = DspTarget {
+        rear_foot_angle: r.angle[0],
+        hip: Vector2::new(hip.eval(0.0)[0], p.hip_height),
+        front_ankle: f.ankle[0],
+        front_foot_angle: f.angle[0],
+        trunk_angle: FRAC_PI_2,
+    };
+    let origin = rear.x_start + dsp.stance_leg().foot.toe;
+    let q = dsp
+        .inverse_kinematics(&target, origin, p.knee)
+        .map_err(|source| GaitError::Unreachable { t: 0.0, source })?;
+    Ok(dsp.com(&q, origin).y)
+}
+
+/// Solves `J ẋ = v` for a small square task Jacobian; `None` if singular.
+fn solve<const N: usize>(j: &SMatrix<f64, N, N>, v: &SVector<f64, N>) -> Option<SVector<f64, N>> {
+    biped_core::linalg::lu_solve(j, v)
+}
+
+impl GaitPlan {
+    /// Plans `cycles` cycles for `robot`. Fails with a typed error saying
+    /// what and when if the parameters are invalid, a break point cannot be
+    /// reached, or the trunk cannot place the CoM.
+    pub fn new(robot: &Robot, params: &GaitParams, cycles: usize) -> Result<Self, GaitError> {
+        params.validate()?;
+        if cycles == 0 {
+            return Err(GaitError::NoCycles);
+        }
+        let p = params;
+        let mut swings = Vec::with_capacity(cycles + 1);
+        for k in -1..cycles as i64 {
+            let side = if k.rem_euclid(2) == 0 { p.first_swing } else { p.first_swing.other() };
+            let foot = robot.params().leg(side).foot;
+            let x_start = (k - 1) as f64 * p.step;
+            swings.push(Swing::new(p, side, k, x_start, foot.heel, foot.toe)?);
+        }
+        let hip = hip_spline(p, cycles)?;
+        let tc = p.cycle;
+        let mut knots = Vec::with_capacity(2 * cycles + 1);
+        for k in 0..cycles {
+            let kf = k as f64;
+            knots.push((kf * tc, (kf - 1.0) * p.step + p.zmp.ssp_end));
+            knots.push((kf * tc + p.double_support, kf * p.step + p.zmp.ssp_start));
+        }
+        knots.push((cycles as f64 * tc, (cycles as f64 - 1.0) * p.step + p.zmp.ssp_end));
+        let zmp = ZmpProfile::new(knots)?;
+        let com_height = match p.com.height {
+            Some(h) => h,
+            None => upright_com_height(robot, p, &swings, &hip)?,
+        };
+        let bcs: Vec<(f64, f64)> = (0..=cycles)
+            .filter(|&k| p.com.boundary == ComBoundary::EveryCycle || k == 0 || k == cycles)
+            .map(|k| {
+                let t = k as f64 * tc;
+                (t, hip.eval(t)[0] + p.com.offset)
+            })
+            .collect();
+        let com = Lipm::new(robot.params().gravity, com_height)?.solve_exact(&zmp, &bcs)?;
+        let plan = GaitPlan { robot: robot.clone(), params: *p, cycles, hip, swings, zmp, com, com_height };
+        // Check feasibility at every break point and on a 10 ms grid.
+        let mut times: Vec<f64> = (0..=(plan.duration() / 0.01).round() as usize).map(|i| i as f64 * 0.01).collect();
+        for k in 0..cycles {
+            let t0 = k as f64 * tc;
+            times.extend([t0, t0 + p.double_support, t0 + p.t_max, t0 + tc - 1e-9]);
+        }
+        for t in times {
+            plan.reference(t.min(plan.duration()))?;
+        }
+        Ok(plan)
+    }
+
+    /// The robot the plan is for.
+    #[must_use]
+    pub fn robot(&self) -> &Robot {
+        &self.robot
+    }
+
+    /// The parameters.
+    #[must_use]
+    pub fn params(&self) -> &GaitParams {
+        &self.params
+    }
+
+    /// Number of cycles.
+    #[must_use]
+    pub fn cycles(&self) -> usize {
+        self.cycles
+    }
+
+    /// Total duration `cycles · Tc` [s].
+    #[must_use]
+    pub fn duration(&self) -> f64 {
+        self.cycles as f64 * self.params.cycle
+    }
+
+    /// Height of the inverted pendulum [m].
+    #[must_use]
+    pub fn com_height(&self) -> f64 {
+        self.com_height
+    }
+
+    /// The planned CoM `[x, ẋ, ẍ]` at `t`.
+    #[must_use]
+    pub fn com(&self, t: f64) -> [f64; 3] {
+        self.com.eval(t)
+    }
+
+    /// The desired ZMP at `t`.
+    #[must_use]
+    pub fn zmp(&self, t: f64) -> f64 {
+        self.zmp.eval(t).0
+    }
+
+    /// Cycle index and phase at `t` (clamped to the plan).
+    #[must_use]
+    pub fn phase_at(&self, t: f64) -> (usize, Phase) {
+        let tc = self.params.cycle;
+        let t = t.clamp(0.0, self.duration());
+        let k = ((t / tc).floor() as usize).min(self.cycles - 1);
+        let local = t - k as f64 * tc;
+        (k, if local < self.params.double_support { Phase::Dsp } else { Phase::Ssp })
+    }
+
+    /// The cycle, and the motions of the swinging (rear in the DSP) foot and
+    /// of the other foot.
+    fn feet_at(&self, t: f64) -> (usize, &Swing, &Swing) {
+        let (k, _) = self.phase_at(t);
+        (k, &self.swings[k + 1], &self.swings[k])
+    }
+
+    /// Times of phase switches: `(t, phase after)`.
+    #[must_use]
+    pub fn switches(&self) -> Vec<(f64, Phase)> {
+        let mut v = Vec::with_capacity(2 * self.cycles);
+        for k in 0..self.cycles {
+            let t0 = k as f64 * self.params.cycle;
+            if k > 0 {
+                v.push((t0, Phase::Dsp));
+            }
+            v.push((t0 + self.params.double_support, Phase::Ssp));
+        }
+        v
+    }
+
+    /// The support polygon at `t` for the reference `r`.
+    #[must_use]
+    pub fn support(&self, r: &Reference) -> SupportPolygon {
+        match r.joints {
+            Joints::Ssp { .. } => self.robot.ssp(r.stance).support_polygon(r.origin),
+            Joints::Dsp { q, .. } => self.robot.dsp(r.stance).support_polygon(&q, r.origin, 1e-9),
+        }
+    }
+
+    /// The full-model ZMP of the reference motion at `r`.
+    #[must_use]
+    pub fn multibody_zmp(&self, r: &Reference) -> f64 {
+        match r.joints {
+            Joints::Ssp { q, qd, qdd } => self.robot.ssp(r.stance).zmp(&q, &qd, &qdd, r.origin),
+            Joints::Dsp { q, qd, qdd } => self.robot.dsp(r.stance).zmp(&q, &qd, &qdd, r.origin),
+        }
+    }
+
+    /// The reference at time `t` (clamped to `[0, duration]`). Allocation-free.
+    pub fn reference(&self, t: f64) -> Result<Reference, GaitError> {
+        let t = t.clamp(0.0, self.duration());
+        let (k, phase) = self.phase_at(t);
+        let (_, moving, other) = self.feet_at(t);
+        let h = self.hip.eval(t);
+        let hip = [
+            Vector2::new(h[0], self.params.hip_height),
+            Vector2::new(h[1], 0.0),
+            Vector2::new(h[2], 0.0),
+        ];
+        let com = self.com.eval(t);
+        let zmp = self.zmp.eval(t).0;
+        let knee = self.params.knee;
+        let unreachable = |source| GaitError::Unreachable { t, source };
+        match phase {
+            Phase::Ssp => {
+                let chain = self.robot.ssp(other.side);
+                let swing = moving.state(t);
+                let stance = other.state(t);
+                let origin = stance.ankle[0].x;
+                let target = SspTarget {
+                    hip: hip[0],
+                    swing_ankle: swing.ankle[0],
+                    swing_foot_angle: swing.angle[0],
+                    trunk_angle: FRAC_PI_2,
+                };
+                let q = chain.inverse_kinematics(&target, origin, knee).map_err(unreachable)?;
+                let (q, qd, qdd, trunk) = self.rates::<6>(chain, q, origin, &hip, &swing, None, com, t)?;
+                Ok(Reference {
+                    t,
+                    cycle: k,
+                    phase,
+                    stance: other.side,
+                    origin,
+                    joints: Joints::Ssp { q, qd, qdd },
+                    hip,
+                    swing_foot: swing,
+                    stance_foot: stance,
+                    com,
+                    zmp,
+                    trunk,
+                })
+            }
+            Phase::Dsp => {
+                let chain = self.robot.dsp(moving.side);
+                let rear = moving.state(t);
+                let front = other.state(t);
+                let origin = moving.x_start + chain.stance_leg().foot.toe;
+                let target = DspTarget {
+                    rear_foot_angle: rear.angle[0],
+                    hip: hip[0],
+                    front_ankle: front.ankle[0],
+                    front_foot_angle: front.angle[0],
+                    trunk_angle: FRAC_PI_2,
+                };
+                let q = chain.inverse_kinematics(&target, origin, knee).map_err(unreachable)?;
+                let (q, qd, qdd, trunk) = self.rates::<7>(chain, q, origin, &hip, &front, Some(&rear), com, t)?;
+                Ok(Reference {
+                    t,
+                    cycle: k,
+                    phase,
+                    stance: moving.side,
+                    origin,
+                    joints: Joints::Dsp { q, qd, qdd },
+                    hip,
+                    swing_foot: front,
+                    stance_foot: rear,
+                    com,
+                    zmp,
+                    trunk,
+                })
+            }
+        }
+    }
+
+    /// Analytic joint rates and accelerations from the task motion
+    /// (`q̇ = J⁻¹ẋ`, `q̈ = J⁻¹(ẍ − J̇q̇)`), then the trunk from the CoM plan
+    /// (Eq. 32 with every body, feet included).
+    #[allow(clippy::too_many_arguments, clippy::type_complexity)]
+    fn rates<const N: usize>(
+        &self,
+        chain: &Chain<N>,
+        mut q: SVector<f64, N>,
+        origin: f64,
+        hip: &[Vector2<f64>; 3],
+        foot: &FootState,
+        rear: Option<&FootState>,
+        com: [f64; 3],
+        t: f64,
+    ) -> Result<(SVector<f64, N>, SVector<f64, N>, SVector<f64, N>, [f64; 3]), GaitError> {
+        let o = N - 6; // 1 in the DSP: φ1 comes first
+        // Task rows: [φ1 (DSP)], hip x, z, foot ankle x, z, foot angle α5, trunk α0.
+        let mut j = SMatrix::<f64, N, N>::zeros();
+        let jh = chain.landmark_jacobian(Landmark::Hip, &q);
+        let ja = chain.landmark_jacobian(Landmark::SwingAnkle, &q);
+        if o == 1 {
+            j[(0, 0)] = 1.0;
+        }
+        for c in 0..N {
+            j[(o, c)] = jh[(0, c)];
+            j[(o + 1, c)] = jh[(1, c)];
+            j[(o + 2, c)] = ja[(0, c)];
+            j[(o + 3, c)] = ja[(1, c)];
+            // α5 = Σ of every coordinate up to θ5; α0 = (φ1) + θ1 + θ2 + θ0
+            j[(o + 4, c)] = if c <= o + 4 { 1.0 } else { 0.0 };
+            j[(o + 5, c)] = if c <= o + 1 || c == o + 5 { 1.0 } else { 0.0 };
+        }
+        let mut v = SVector::<f64, N>::zeros();
+        let mut a = SVector::<f64, N>::zeros();
+        if let Some(r) = rear {
+            v[0] = r.angle[1];
+            a[0] = r.angle[2];
+        }
+        let singular = || GaitError::Singular { t };
+        let fill = |v: &mut SVector<f64, N>, d: usize| {
+            v[o] = hip[d].x;
+            v[o + 1] = hip[d].y;
+            v[o + 2] = foot.ankle[d].x;
+            v[o + 3] = foot.ankle[d].y;
+            v[o + 4] = foot.angle[d];
+        };
+        fill(&mut v, 1);
+        let mut qd = solve(&j, &v).ok_or_else(singular)?;
+        fill(&mut a, 2);
+        let bias_h = chain.landmark_jdot_qdot(Landmark::Hip, &q, &qd);
+        let bias_a = chain.landmark_jdot_qdot(Landmark::SwingAnkle, &q, &qd);
+        a[o] -= bias_h.x;
+        a[o + 1] -= bias_h.y;
+        a[o + 2] -= bias_a.x;
+        a[o + 3] -= bias_a.y;
+        let mut qdd = solve(&j, &a).ok_or_else(singular)?;
+
+        // Trunk: the legs do not depend on θ0, so their part of q, q̇, q̈ is final.
+        let m = chain.total_mass();
+        let trunk = chain.body_info(Body::Trunk);
+        let (m0, c0) = (trunk.mass, trunk.com_offset);
+        let trunk_com = Landmark::Com(Body::Trunk);
+        // S = Σ_{b ≠ trunk} m_b x_b = M x_CM − m0 x_trunk (independent of θ0)
+        let s = m * chain.com(&q, origin).x - m0 * chain.landmark(trunk_com, &q, origin).x;
+        let js = chain.com_jacobian(&q) * m - chain.landmark_jacobian(trunk_com, &q) * m0;
+        let mut jdqd = Vector2::zeros();
+        for b in Body::ALL {
+            if b != Body::Trunk {
+                jdqd += chain.landmark_jdot_qdot(Landmark::Com(b), &q, &qd) * chain.body_info(b).mass;
+            }
+        }
+        let sd = (js.row(0) * qd)[0];
+        let sdd = (js.row(0) * qdd)[0] + jdqd.x;
+        // Eq. 32, sign corrected: the trunk CoM x that puts the whole CoM at the plan.
+        let x0 = [(m * com[0] - s) / m0, (m * com[1] - sd) / m0, (m * com[2] - sdd) / m0];
+        let u = (x0[0] - hip[0].x) / c0;
+        if !(u.abs() < 1.0) {
+            return Err(GaitError::TrunkOutOfReach { t, required: x0[0] - hip[0].x, reach: c0 });
+        }
+        let ud = (x0[1] - hip[1].x) / c0;
+        let udd = (x0[2] - hip[2].x) / c0;
+        let alpha = u.acos();
+        let (sa, ca) = alpha.sin_cos();
+        let alpha_d = -ud / sa;
+        let alpha_dd = -(udd + ca * alpha_d * alpha_d) / sa;
+        // θ0 = α0 − α2, α2 = (φ1) + θ1 + θ2
+        let a2 = |x: &SVector<f64, N>| (0..=o + 1).map(|i| x[i]).sum::<f64>();
+        q[o + 5] = biped_core::wrap_near(alpha - a2(&q), 0.0);
+        qd[o + 5] = alpha_d - a2(&qd);
+        qdd[o + 5] = alpha_dd - a2(&qdd);
+        Ok((q, qd, qdd, [alpha, alpha_d, alpha_dd]))
+    }
+
+    /// Foot states of both legs at `t`, by physical side.
+    #[must_use]
+    pub fn foot(&self, side: Side, t: f64) -> FootState {
+        let (_, moving, other) = self.feet_at(t);
+        if moving.side == side { moving.state(t) } else { other.state(t) }
+    }
+
+    /// The phases' contact states, for documentation and tests.
+    #[must_use]
+    pub fn contacts(&self, t: f64) -> (Contact, Contact) {
+        let (_, moving, other) = self.feet_at(t);
+        (moving.state(t).contact, other.state(t).contact)
+    }
+}
