@@ -143,7 +143,11 @@ impl Swing {
         let zero = Vector2::zeros();
         if t <= self.t0 || t >= self.t1 {
             let x = if t <= self.t0 { self.x_start } else { self.x_end };
-            return FootState { ankle: [Vector2::new(x, 0.0), zero, zero], angle: [0.0; 3], contact: Contact::Flat };
+            return FootState {
+                ankle: [Vector2::new(x, 0.0), zero, zero],
+                angle: [0.0; 3],
+                contact: Contact::Flat,
+            };
         }
         let th = self.angle.eval(t);
         if t < self.lift {

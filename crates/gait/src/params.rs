@@ -30,6 +30,11 @@ pub enum ComBoundary {
     /// Only at the start and end of the whole plan: the CoM is C² across
     /// cycles (one banded system over the horizon).
     Ends,
+    /// At every cycle boundary, like `EveryCycle`, with the values of the
+    /// steady periodic walk (`x(t + Tc) = x(t) + D_s`): each cycle is still
+    /// the paper's two-point problem, and the CoM is C² across cycles. The
+    /// default; `offset` is not used.
+    Periodic,
 }
 
 /// The CoM plan of the inverted pendulum (paper Eq. 31).
@@ -39,7 +44,7 @@ pub enum ComBoundary {
 pub struct ComPlan {
     /// Where boundary conditions are imposed.
     pub boundary: ComBoundary,
-    /// CoM x minus hip x at each boundary time [m].
+    /// CoM x minus hip x at each boundary time [m] (`EveryCycle`, `Ends`).
     pub offset: f64,
     /// Pendulum height `Z_CM` [m]; `None`: the whole-body CoM height of the
     /// first planned pose with the trunk upright.
@@ -89,7 +94,11 @@ impl Validate for GaitParams {
         check_positive("cycle", self.cycle)?;
         check_range("double_support", self.double_support, 0.0, self.cycle)?;
         if self.double_support <= 0.0 || self.double_support >= self.cycle {
-            return Err(ParamError::new("double_support", self.double_support, format!("in (0, cycle = {})", self.cycle)));
+            return Err(ParamError::new(
+                "double_support",
+                self.double_support,
+                format!("in (0, cycle = {})", self.cycle),
+            ));
         }
         if !(self.t_max > self.double_support && self.t_max < self.cycle) {
             return Err(ParamError::new(

@@ -116,6 +116,32 @@ fn upright_com_height(
     Ok(dsp.com(&q, origin).y)
 }
 
+/// The CoM at `t = 0` of the periodic walk: the boundary value `a` with
+/// `x(0) = a`, `x(Tc) = a + D_s` on cycle 0's ZMP for which the velocity at
+/// the end of the cycle equals the one at its start. The end-minus-start
+/// velocity is affine in `a`, so two solves give it.
+fn periodic_com(lipm: &Lipm, p: &GaitParams) -> Result<f64, GaitError> {
+    let (tc, ds) = (p.cycle, p.step);
+    let zmp = ZmpProfile::new(vec![
+        (0.0, -ds + p.zmp.ssp_end),
+        (p.double_support, p.zmp.ssp_start),
+        (tc, p.zmp.ssp_end),
+    ])?;
+    let mismatch = |a: f64| -> Result<f64, GaitError> {
+        let s = lipm.solve_exact(&zmp, &[(0.0, a), (tc, a + ds)])?;
+        Ok(s.eval(tc)[1] - s.eval(0.0)[1])
+    };
+    let (f0, f1) = (mismatch(0.0)?, mismatch(1.0)?);
+    let slope = f1 - f0;
+    if !(slope.abs() > 1e-12) {
+        return Err(GaitError::Infeasible {
+            t: 0.0,
+            what: "no periodic CoM motion for this ZMP profile".into(),
+        });
+    }
+    Ok(-f0 / slope)
+}
+
 /// Solves `J ẋ = v` for a small square task Jacobian; `None` if singular.
 fn solve<const N: usize>(j: &SMatrix<f64, N, N>, v: &SVector<f64, N>) -> Option<SVector<f64, N>> {
     biped_core::linalg::lu_solve(j, v)
@@ -152,17 +178,25 @@ impl GaitPlan {
             Some(h) => h,
             None => upright_com_height(robot, p, &swings, &hip)?,
         };
-        let bcs: Vec<(f64, f64)> = (0..=cycles)
-            .filter(|&k| p.com.boundary == ComBoundary::EveryCycle || k == 0 || k == cycles)
-            .map(|k| {
-                let t = k as f64 * tc;
-                (t, hip.eval(t)[0] + p.com.offset)
-            })
-            .collect();
-        let com = Lipm::new(robot.params().gravity, com_height)?.solve_exact(&zmp, &bcs)?;
+        let lipm = Lipm::new(robot.params().gravity, com_height)?;
+        let bcs: Vec<(f64, f64)> = match p.com.boundary {
+            ComBoundary::Periodic => {
+                let a = periodic_com(&lipm, p)?;
+                (0..=cycles).map(|k| (k as f64 * tc, a + k as f64 * p.step)).collect()
+            }
+            b => (0..=cycles)
+                .filter(|&k| b == ComBoundary::EveryCycle || k == 0 || k == cycles)
+                .map(|k| {
+                    let t = k as f64 * tc;
+                    (t, hip.eval(t)[0] + p.com.offset)
+                })
+                .collect(),
+        };
+        let com = lipm.solve_exact(&zmp, &bcs)?;
         let plan = GaitPlan { robot: robot.clone(), params: *p, cycles, hip, swings, zmp, com, com_height };
         // Check feasibility at every break point and on a 10 ms grid.
-        let mut times: Vec<f64> = (0..=(plan.duration() / 0.01).round() as usize).map(|i| i as f64 * 0.01).collect();
+        let mut times: Vec<f64> =
+            (0..=(plan.duration() / 0.01).round() as usize).map(|i| i as f64 * 0.01).collect();
         for k in 0..cycles {
             let t0 = k as f64 * tc;
             times.extend([t0, t0 + p.double_support, t0 + p.t_max, t0 + tc - 1e-9]);
@@ -270,11 +304,8 @@ impl GaitPlan {
         let (k, phase) = self.phase_at(t);
         let (_, moving, other) = self.feet_at(t);
         let h = self.hip.eval(t);
-        let hip = [
-            Vector2::new(h[0], self.params.hip_height),
-            Vector2::new(h[1], 0.0),
-            Vector2::new(h[2], 0.0),
-        ];
+        let hip =
+            [Vector2::new(h[0], self.params.hip_height), Vector2::new(h[1], 0.0), Vector2::new(h[2], 0.0)];
         let com = self.com.eval(t);
         let zmp = self.zmp.eval(t).0;
         let knee = self.params.knee;
@@ -321,7 +352,8 @@ impl GaitPlan {
                     trunk_angle: FRAC_PI_2,
                 };
                 let q = chain.inverse_kinematics(&target, origin, knee).map_err(unreachable)?;
-                let (q, qd, qdd, trunk) = self.rates::<7>(chain, q, origin, &hip, &front, Some(&rear), com, t)?;
+                let (q, qd, qdd, trunk) =
+                    self.rates::<7>(chain, q, origin, &hip, &front, Some(&rear), com, t)?;
                 Ok(Reference {
                     t,
                     cycle: k,

@@ -142,7 +142,8 @@ impl QuinticSpline {
         }
         let m = slots.len();
         let build = |u: &DVector<f64>| -> Vec<[f64; 3]> {
-            let mut st: Vec<[f64; 3]> = knots.iter().map(|k| [k.y, k.v.unwrap_or(0.0), k.a.unwrap_or(0.0)]).collect();
+            let mut st: Vec<[f64; 3]> =
+                knots.iter().map(|k| [k.y, k.v.unwrap_or(0.0), k.a.unwrap_or(0.0)]).collect();
             for (j, &(i, d)) in slots.iter().enumerate() {
                 st[i][d + 1] = u[j];
             }
@@ -294,7 +295,13 @@ mod tests {
     #[test]
     fn clamped_spline_is_c4_and_reproduces_a_quintic() {
         // A single quintic through 5 knots is reproduced exactly.
-        let f = |t: f64| [1.0 + t - 2.0 * t.powi(3) + 0.5 * t.powi(5), 1.0 - 6.0 * t * t + 2.5 * t.powi(4), -12.0 * t + 10.0 * t.powi(3)];
+        let f = |t: f64| {
+            [
+                1.0 + t - 2.0 * t.powi(3) + 0.5 * t.powi(5),
+                1.0 - 6.0 * t * t + 2.5 * t.powi(4),
+                -12.0 * t + 10.0 * t.powi(3),
+            ]
+        };
         let ts = [0.0, 0.4, 1.1, 1.5, 2.0];
         let mut knots: Vec<Knot> = ts.iter().map(|&t| Knot::at(t, f(t)[0])).collect();
         let (a, b) = (f(0.0), f(2.0));

@@ -2,8 +2,7 @@
 
 use crate::plan::{GaitPlan, Joints};
 use crate::{Contact, GaitError};
-use biped_core::{Phase, Side};
-use biped_model::Landmark;
+use biped_core::Phase;
 use std::collections::BTreeMap;
 
 /// One break point of Eq. 3–6: the planned value against the paper's formula.
@@ -128,6 +127,9 @@ pub struct PlanSummary {
     pub hip_monotone: bool,
     /// Swing-foot extremes.
     pub swing: SwingExtremes,
+    /// Largest jump of the planned CoM velocity at a cycle boundary [m/s]
+    /// (non-zero with per-cycle boundary conditions, `ComBoundary::EveryCycle`).
+    pub com_velocity_jump: f64,
 }
 
 const SSP_NAMES: [&str; 6] = ["theta1", "theta2", "theta3", "theta4", "theta5", "theta0"];
@@ -145,7 +147,9 @@ pub fn summarize(plan: &GaitPlan, dt: f64) -> Result<PlanSummary, GaitError> {
     let mut ranges: BTreeMap<String, [f64; 2]> = BTreeMap::new();
     let mut trunk = empty;
     let mut hip_v = empty;
-    let mut stats = [PhaseStats { min_margin: f64::INFINITY, min_desired_margin: f64::INFINITY, ..Default::default() }; 2];
+    let mut stats =
+        [PhaseStats { min_margin: f64::INFINITY, min_desired_margin: f64::INFINITY, ..Default::default() };
+            2];
     let mut sq = [0.0; 2];
     let mut swing = SwingExtremes {
         min_ankle_velocity_x: f64::INFINITY,
@@ -194,7 +198,6 @@ pub fn summarize(plan: &GaitPlan, dt: f64) -> Result<PlanSummary, GaitError> {
             }
             swing.min_ankle_velocity_x = swing.min_ankle_velocity_x.min(f.ankle[1].x);
             swing.max_ankle_height = swing.max_ankle_height.max(f.ankle[0].y);
-            let _ = chain.landmark(Landmark::SwingToe, &nalgebra::Vector6::zeros(), 0.0);
         }
     }
     for ph in 0..2 {
@@ -204,7 +207,11 @@ pub fn summarize(plan: &GaitPlan, dt: f64) -> Result<PlanSummary, GaitError> {
     let hip_x = |t: f64| plan.reference(t).map(|r| r.hip[0].x);
     let dsp_adv = hip_x(p.double_support)? - hip_x(0.0)?;
     let ssp_adv = hip_x(p.cycle)? - hip_x(p.double_support)?;
-    let _ = Side::Left;
+    let mut jump: f64 = 0.0;
+    for k in 1..plan.cycles() {
+        let t = k as f64 * p.cycle;
+        jump = jump.max((plan.com(t + 1e-12)[1] - plan.com(t - 1e-12)[1]).abs());
+    }
     Ok(PlanSummary {
         cycles: plan.cycles(),
         duration: plan.duration(),
@@ -219,5 +226,6 @@ pub fn summarize(plan: &GaitPlan, dt: f64) -> Result<PlanSummary, GaitError> {
         hip_ssp_advance: ssp_adv,
         hip_monotone: hip_v[0] >= 0.0,
         swing,
+        com_velocity_jump: jump,
     })
 }

@@ -41,7 +41,9 @@ pub mod rnea;
 mod ssp;
 mod tree;
 
-pub use chain::{Body, BodyInfo, Chain, DspModel, DynamicsTerms, Landmark, PointForce, SspModel, SupportPolygon};
+pub use chain::{
+    Body, BodyInfo, Chain, DspModel, DynamicsTerms, Landmark, PointForce, SspModel, SupportPolygon,
+};
 pub use dsp::{
     Baumgarte, DEPENDENT, DspAcceleration, DspReaction, INDEPENDENT, Reduced, TorqueSplit, Vector5, Vector7,
 };
