@@ -4,6 +4,7 @@
 //! calls the library crates and prints. See `docs/cli.md`.
 
 mod model_cmd;
+mod plan_cmd;
 
 use clap::{Parser, Subcommand};
 use std::path::PathBuf;
@@ -21,6 +22,27 @@ enum Command {
     /// The robot model: reports and evaluation of states.
     #[command(subcommand)]
     Model(ModelCommand),
+    /// Plan a walk: joint references for a number of gait cycles.
+    Plan {
+        /// Robot parameter file (RON).
+        #[arg(long, default_value = "fixtures/robot/paper.ron")]
+        robot: PathBuf,
+        /// Gait parameter file (RON).
+        #[arg(long, default_value = "fixtures/gait/forward.ron")]
+        gait: PathBuf,
+        /// Number of gait cycles (steps).
+        #[arg(long, default_value_t = 3)]
+        steps: usize,
+        /// Write the sampled plan as CSV here (see docs/cli.md for the columns).
+        #[arg(long)]
+        out: Option<PathBuf>,
+        /// Sampling step of the CSV and the summary [s].
+        #[arg(long, default_value_t = 0.005)]
+        dt: f64,
+        /// Print the summary as JSON.
+        #[arg(long)]
+        json: bool,
+    },
 }
 
 #[derive(Subcommand)]
@@ -50,6 +72,9 @@ fn main() -> ExitCode {
     let result = match cli.command {
         Command::Model(ModelCommand::Report { robot, json }) => model_cmd::report(&robot, json),
         Command::Model(ModelCommand::Eval { robot, states }) => model_cmd::eval(&robot, &states),
+        Command::Plan { robot, gait, steps, out, dt, json } => {
+            plan_cmd::plan(&robot, &gait, steps, out.as_deref(), dt, json)
+        }
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -12,7 +12,7 @@ use serde_json::{Map, Value, json};
 use std::f64::consts::{FRAC_PI_2, PI};
 use std::path::Path;
 
-fn load_robot(path: &Path) -> Result<Robot> {
+pub(crate) fn load_robot(path: &Path) -> Result<Robot> {
     let params: RobotParams = biped_config::load(path)?;
     Robot::new(params).with_context(|| format!("{}: robot parameters rejected", path.display()))
 }

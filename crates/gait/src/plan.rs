@@ -237,6 +237,17 @@ impl GaitPlan {
         self.com_height
     }
 
+    /// The desired-ZMP profile the pendulum is driven by.
+    #[must_use]
+    pub fn zmp_profile(&self) -> &ZmpProfile {
+        &self.zmp
+    }
+
+    /// The inverted pendulum of the plan.
+    pub fn pendulum(&self) -> Result<Lipm, GaitError> {
+        Ok(Lipm::new(self.robot.params().gravity, self.com_height)?)
+    }
+
     /// The planned CoM `[x, ẋ, ẍ]` at `t`.
     #[must_use]
     pub fn com(&self, t: f64) -> [f64; 3] {
@@ -390,8 +401,9 @@ impl GaitPlan {
         let o = N - 6; // 1 in the DSP: φ1 comes first
         // Task rows: [φ1 (DSP)], hip x, z, foot ankle x, z, foot angle α5, trunk α0.
         let mut j = SMatrix::<f64, N, N>::zeros();
-        let jh = chain.landmark_jacobian(Landmark::Hip, &q);
-        let ja = chain.landmark_jacobian(Landmark::SwingAnkle, &q);
+        let at_rest = chain.at(&q, &SVector::zeros());
+        let jh = at_rest.landmark_jacobian(Landmark::Hip);
+        let ja = at_rest.landmark_jacobian(Landmark::SwingAnkle);
         if o == 1 {
             j[(0, 0)] = 1.0;
         }
@@ -421,8 +433,9 @@ impl GaitPlan {
         fill(&mut v, 1);
         let mut qd = solve(&j, &v).ok_or_else(singular)?;
         fill(&mut a, 2);
-        let bias_h = chain.landmark_jdot_qdot(Landmark::Hip, &q, &qd);
-        let bias_a = chain.landmark_jdot_qdot(Landmark::SwingAnkle, &q, &qd);
+        let moving = chain.at(&q, &qd);
+        let bias_h = moving.landmark_jdot_qdot(Landmark::Hip);
+        let bias_a = moving.landmark_jdot_qdot(Landmark::SwingAnkle);
         a[o] -= bias_h.x;
         a[o + 1] -= bias_h.y;
         a[o + 2] -= bias_a.x;
@@ -435,14 +448,9 @@ impl GaitPlan {
         let (m0, c0) = (trunk.mass, trunk.com_offset);
         let trunk_com = Landmark::Com(Body::Trunk);
         // S = Σ_{b ≠ trunk} m_b x_b = M x_CM − m0 x_trunk (independent of θ0)
-        let s = m * chain.com(&q, origin).x - m0 * chain.landmark(trunk_com, &q, origin).x;
-        let js = chain.com_jacobian(&q) * m - chain.landmark_jacobian(trunk_com, &q) * m0;
-        let mut jdqd = Vector2::zeros();
-        for b in Body::ALL {
-            if b != Body::Trunk {
-                jdqd += chain.landmark_jdot_qdot(Landmark::Com(b), &q, &qd) * chain.body_info(b).mass;
-            }
-        }
+        let s = m * moving.com(origin).x - m0 * moving.landmark(trunk_com, origin).x;
+        let js = moving.com_jacobian() * m - moving.landmark_jacobian(trunk_com) * m0;
+        let jdqd = moving.com_jdot_qdot() * m - moving.landmark_jdot_qdot(trunk_com) * m0;
         let sd = (js.row(0) * qd)[0];
         let sdd = (js.row(0) * qdd)[0] + jdqd.x;
         // Eq. 32, sign corrected: the trunk CoM x that puts the whole CoM at the plan.

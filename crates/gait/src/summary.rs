@@ -4,6 +4,7 @@ use crate::plan::{GaitPlan, Joints};
 use crate::{Contact, GaitError};
 use biped_core::Phase;
 use std::collections::BTreeMap;
+use std::fmt;
 
 /// One break point of Eq. 3–6: the planned value against the paper's formula.
 #[derive(Debug, Clone, PartialEq)]
@@ -29,7 +30,7 @@ pub fn break_points(plan: &GaitPlan, k: usize) -> Vec<BreakPoint> {
     let (tc, td, ds) = (p.cycle, p.double_support, p.step);
     let kf = k as f64;
     let t0 = kf * tc;
-    let side = if k % 2 == 0 { p.first_swing } else { p.first_swing.other() };
+    let side = if k.is_multiple_of(2) { p.first_swing } else { p.first_swing.other() };
     let foot = plan.robot().params().leg(side).foot;
     let (b1, b2, qb, qe) = (foot.heel, foot.toe, p.lift_angle, p.strike_angle);
     let f = |t: f64| plan.foot(side, t);
@@ -228,4 +229,56 @@ pub fn summarize(plan: &GaitPlan, dt: f64) -> Result<PlanSummary, GaitError> {
         swing,
         com_velocity_jump: jump,
     })
+}
+
+/// `x` with `d` decimals, without a minus sign on zero.
+fn r(x: f64, d: usize) -> String {
+    let s = format!("{x:.d$}");
+    if s.trim_start_matches('-').chars().all(|c| c == '0' || c == '.') { format!("{:.d$}", 0.0) } else { s }
+}
+
+impl fmt::Display for PlanSummary {
+    /// A plain-text report, numbers rounded (what `biped plan` prints).
+    fn fmt(&self, o: &mut fmt::Formatter<'_>) -> fmt::Result {
+        let s = self;
+        writeln!(o, "cycles {}  duration {} s  sampled every {} s", s.cycles, r(s.duration, 3), s.dt)?;
+        writeln!(o, "pendulum height {} m", r(s.com_height, 4))?;
+        writeln!(o, "joint ranges [rad]:")?;
+        for (k, v) in &s.joint_ranges {
+            writeln!(o, "  {k:<12} {:>8} .. {:>8}", r(v[0], 4), r(v[1], 4))?;
+        }
+        writeln!(o, "trunk angle {} .. {} rad", r(s.trunk_angle[0], 4), r(s.trunk_angle[1], 4))?;
+        for (name, p) in [("ssp", &s.ssp), ("dsp", &s.dsp)] {
+            writeln!(
+                o,
+                "{name}: zmp error max {} rms {} m, margin min {} m (desired {}), outside {} s",
+                r(p.zmp_error_max, 4),
+                r(p.zmp_error_rms, 4),
+                r(p.min_margin, 4),
+                r(p.min_desired_margin, 4),
+                r(p.time_outside, 3)
+            )?;
+        }
+        writeln!(
+            o,
+            "hip velocity {} .. {} m/s, advance dsp {} ssp {} m, monotone {}",
+            r(s.hip_velocity[0], 4),
+            r(s.hip_velocity[1], 4),
+            r(s.hip_dsp_advance, 4),
+            r(s.hip_ssp_advance, 4),
+            s.hip_monotone
+        )?;
+        let w = &s.swing;
+        writeln!(
+            o,
+            "swing: min ankle vx {} m/s, min clearance {} m, max height {} m, angle {} .. {} rad",
+            r(w.min_ankle_velocity_x, 4),
+            r(w.min_clearance, 4),
+            r(w.max_ankle_height, 4),
+            r(w.min_angle, 4),
+            r(w.max_angle, 4)
+        )?;
+        writeln!(o, "CoM velocity jump at cycle boundaries {} m/s", r(s.com_velocity_jump, 4))?;
+        Ok(())
+    }
 }

@@ -187,7 +187,7 @@ fn fd_error(zmp: &ZmpProfile, bcs: &[(f64, f64)], n: usize) -> f64 {
     max_over(fd.len(), |i| (fd[i].1 - exact.eval(fd[i].0)[0]).abs())
 }
 
-/// Halving h divides the error by 4 ± 0.3; returns the errors.
+/// Halving h divides the error by 4 ± 0.3.
 fn assert_second_order(errors: &[f64]) {
     for pair in errors.windows(2) {
         let r = pair[0] / pair[1];
@@ -345,13 +345,21 @@ fn zmp_profile_evaluates_and_clamps() {
 fn solution_clamps_to_its_horizon_and_tolerates_rounded_bc_times() {
     let lipm = lipm();
     let zmp = gait_profile(3);
-    // 0.7 · 15 = 10.499999999999998: within 1e-9 of the knot at 10.5.
-    let sol = lipm.solve_exact(&zmp, &[(0.0, 0.1), (DSP * 15.0, 1.0)]).unwrap();
+    // Fifteen DSP durations summed: 10.499999999999998, within 1e-9 of the knot at 10.5.
+    let end = (0..15).fold(0.0, |t, _| t + DSP);
+    assert_ne!(end, 10.5);
+    let bcs = [(0.0, 0.1), (end, 1.0), (2.0 * CYCLE + 1e-12, 0.5)];
+    let sol = lipm.solve_exact(&zmp, &bcs).unwrap();
     assert_eq!(sol.eval(-1.0), sol.eval(0.0));
     assert_eq!(sol.eval(11.0), sol.eval(10.5));
-    assert!((sol.eval(10.5)[0] - 1.0).abs() < 1e-12);
-    let fd = lipm.solve_finite_difference(&zmp, &[(0.0, 0.1), (DSP * 15.0, 1.0)], 150).unwrap();
-    assert!((fd[150].1 - 1.0).abs() < 1e-15);
+    assert!((sol.eval(10.5)[0] - 1.0).abs() < 1e-12 && (sol.eval(7.0)[0] - 0.5).abs() < 1e-12);
+    let fd = lipm.solve_finite_difference(&zmp, &bcs, 150).unwrap();
+    assert!((fd[150].1 - 1.0).abs() < 1e-15 && (fd[100].1 - 0.5).abs() < 1e-15);
+    // 1 µs off is not a knot.
+    assert!(matches!(
+        lipm.solve_exact(&zmp, &[(0.0, 0.1), (7.0 + 1e-6, 0.5), (10.5, 1.0)]),
+        Err(LipmError::BcNotAKnot { index: 1, nearest: 7.0, .. })
+    ));
 }
 
 #[test]

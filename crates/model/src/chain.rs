@@ -339,6 +339,13 @@ impl<const N: usize> Chain<N> {
         self.tree.kin(q, &SVector::zeros())
     }
 
+    /// Kinematics at `(q, q̇)` with the trigonometry evaluated once: use it
+    /// when several points, Jacobians or `J̇q̇` are needed at the same state.
+    #[must_use]
+    pub fn at(&self, q: &SVector<f64, N>, qd: &SVector<f64, N>) -> ChainState<'_, N> {
+        ChainState { chain: self, kin: self.kin(q, qd) }
+    }
+
     /// Absolute angles of the segments `α = P q` (segment order = coordinate order).
     #[must_use]
     pub fn segment_angles(&self, q: &SVector<f64, N>) -> SVector<f64, N> {
@@ -556,5 +563,72 @@ impl<const N: usize> Chain<N> {
             f += self.tree.point_jacobian_alpha(kin, self.coeffs(e.at)).transpose() * e.force;
         }
         f
+    }
+}
+
+/// A chain evaluated at one state `(q, q̇)` (see [`Chain::at`]). Every
+/// method equals the [`Chain`] method of the same name at that state.
+#[derive(Debug, Clone, Copy)]
+pub struct ChainState<'a, const N: usize> {
+    chain: &'a Chain<N>,
+    kin: Kin<N>,
+}
+
+impl<const N: usize> ChainState<'_, N> {
+    /// Position of a landmark.
+    #[must_use]
+    pub fn landmark(&self, lm: Landmark, origin: f64) -> Vector2<f64> {
+        self.chain.tree.point(&self.kin, self.chain.coeffs(lm)) + Vector2::new(origin, 0.0)
+    }
+
+    /// Velocity of a landmark.
+    #[must_use]
+    pub fn landmark_velocity(&self, lm: Landmark) -> Vector2<f64> {
+        self.chain.tree.point_velocity(&self.kin, self.chain.coeffs(lm))
+    }
+
+    /// Jacobian of a landmark (2×N).
+    #[must_use]
+    pub fn landmark_jacobian(&self, lm: Landmark) -> SMatrix<f64, 2, N> {
+        self.chain.tree.point_jacobian(&self.kin, self.chain.coeffs(lm))
+    }
+
+    /// `J̇ q̇` of a landmark.
+    #[must_use]
+    pub fn landmark_jdot_qdot(&self, lm: Landmark) -> Vector2<f64> {
+        self.chain.tree.point_jdot_qdot(&self.kin, self.chain.coeffs(lm))
+    }
+
+    /// Whole-body centre of mass.
+    #[must_use]
+    pub fn com(&self, origin: f64) -> Vector2<f64> {
+        let t = &self.chain.tree;
+        let mut c = Vector2::zeros();
+        for b in &t.bodies {
+            c += t.point(&self.kin, &b.com) * b.mass;
+        }
+        c / t.total_mass + Vector2::new(origin, 0.0)
+    }
+
+    /// Jacobian of the whole-body centre of mass (2×N).
+    #[must_use]
+    pub fn com_jacobian(&self) -> SMatrix<f64, 2, N> {
+        let t = &self.chain.tree;
+        let mut j = SMatrix::<f64, 2, N>::zeros();
+        for b in &t.bodies {
+            j += t.point_jacobian_alpha(&self.kin, &b.com) * b.mass;
+        }
+        t.columns_to_joints(j) / t.total_mass
+    }
+
+    /// `J̇ q̇` of the whole-body centre of mass.
+    #[must_use]
+    pub fn com_jdot_qdot(&self) -> Vector2<f64> {
+        let t = &self.chain.tree;
+        let mut a = Vector2::zeros();
+        for b in &t.bodies {
+            a += t.point_jdot_qdot(&self.kin, &b.com) * b.mass;
+        }
+        a / t.total_mass
     }
 }

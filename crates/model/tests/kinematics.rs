@@ -113,6 +113,22 @@ fn jacobians_match_finite_differences() {
             assert!((fd - dsp.landmark_jdot_qdot(lm, &q, &qd)).norm() < 1e-7, "{lm:?} J̇q̇");
             assert!((j * qd - dsp.landmark_velocity(lm, &q, &qd)).norm() < 1e-13);
         }
+        // the cached state gives the same numbers
+        let st = dsp.at(&q, &qd);
+        for &lm in &lms {
+            assert_eq!(st.landmark(lm, 0.3), dsp.landmark(lm, &q, 0.3));
+            assert_eq!(st.landmark_jacobian(lm), dsp.landmark_jacobian(lm, &q));
+            assert_eq!(st.landmark_jdot_qdot(lm), dsp.landmark_jdot_qdot(lm, &q, &qd));
+            assert_eq!(st.landmark_velocity(lm), dsp.landmark_velocity(lm, &q, &qd));
+        }
+        assert_eq!(st.com(0.3), dsp.com(&q, 0.3));
+        assert_eq!(st.com_jacobian(), dsp.com_jacobian(&q));
+        let jd: nalgebra::Vector2<f64> = Body::ALL
+            .iter()
+            .map(|&b| dsp.landmark_jdot_qdot(Landmark::Com(b), &q, &qd) * dsp.body_info(b).mass)
+            .sum::<nalgebra::Vector2<f64>>()
+            / dsp.total_mass();
+        assert!((st.com_jdot_qdot() - jd).norm() < 1e-13);
         // whole-body CoM Jacobian
         let jc = dsp.com_jacobian(&q);
         for c in 0..7 {
