@@ -110,3 +110,38 @@ fn bad_states_are_reported_with_their_index_and_field() {
         biped(&["model", "eval", "--robot", "fixtures/robot/nope.ron", "--states", p.to_str().unwrap()]);
     fails_with(&out, &["nope.ron", "cannot read"]);
 }
+
+#[test]
+fn plan_writes_a_csv_with_the_documented_header() {
+    let dir = std::env::temp_dir().join(format!("biped-cli-plan-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let csv = dir.join("plan.csv");
+    let out = biped(&["plan", "--steps", "2", "--dt", "0.01", "--out", csv.to_str().unwrap()]);
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let text = std::fs::read_to_string(&csv).unwrap();
+    let mut lines = text.lines();
+    let header: Vec<&str> = lines.next().unwrap().split(',').collect();
+    assert_eq!(header.len(), 42);
+    assert_eq!(&header[..6], &["t", "cycle", "phase", "stance", "origin", "phi1"]);
+    assert_eq!(header.last(), Some(&"support_hi"));
+    let rows: Vec<Vec<&str>> = lines.map(|l| l.split(',').collect()).collect();
+    assert_eq!(rows.len(), 701, "7 s at 10 ms, both ends");
+    assert!(rows.iter().all(|r| r.len() == header.len()));
+    assert_eq!(rows[0][2], "dsp");
+    assert_eq!(rows[100][2], "ssp");
+    let summary = String::from_utf8_lossy(&out.stdout);
+    assert!(summary.contains("monotone true"), "{summary}");
+}
+
+#[test]
+fn infeasible_or_invalid_gaits_are_reported() {
+    let text = std::fs::read_to_string(root().join("fixtures/gait/forward.ron")).unwrap();
+    let p = scratch("tmax.ron", &text.replace("t_max: 1.9", "t_max: 0.2"));
+    let out = biped(&["plan", "--gait", p.to_str().unwrap()]);
+    fails_with(&out, &["tmax.ron", "t_max", "0.2"]);
+    let p = scratch("tall.ron", &text.replace("hip_height: 0.90", "hip_height: 1.2"));
+    let out = biped(&["plan", "--gait", p.to_str().unwrap()]);
+    fails_with(&out, &["tall.ron", "unreachable", "t = "]);
+    let out = biped(&["plan", "--steps", "0"]);
+    fails_with(&out, &["--steps 0"]);
+}

@@ -3,11 +3,13 @@
 //! `assert_no_alloc` replaces the global allocator of this test binary and
 //! aborts the process if the guarded closure allocates or frees.
 
-use assert_no_alloc::{AllocDisabler, assert_no_alloc};
+use assert_no_alloc::assert_no_alloc;
 use biped_fuzzy::{Defuzzifier, Implication, InferenceConfig, PaperEtaParams, paper_eta_regulator};
 
+// `assert_no_alloc` checks in debug builds only (no allocator to install in release).
+#[cfg(debug_assertions)]
 #[global_allocator]
-static ALLOCATOR: AllocDisabler = AllocDisabler;
+static ALLOCATOR: assert_no_alloc::AllocDisabler = assert_no_alloc::AllocDisabler;
 
 #[test]
 fn evaluation_does_not_allocate() {

@@ -2,10 +2,12 @@
 //! allocates nothing.
 mod common;
 
-use assert_no_alloc::{AllocDisabler, assert_no_alloc};
+use assert_no_alloc::assert_no_alloc;
 
+// `assert_no_alloc` checks in debug builds only (no allocator to install in release).
+#[cfg(debug_assertions)]
 #[global_allocator]
-static ALLOCATOR: AllocDisabler = AllocDisabler;
+static ALLOCATOR: assert_no_alloc::AllocDisabler = assert_no_alloc::AllocDisabler;
 
 #[test]
 fn reference_evaluation_does_not_allocate() {

@@ -3,13 +3,15 @@
 //! Jacobians and the ZMP (the global allocator aborts the test otherwise).
 mod common;
 
-use assert_no_alloc::{AllocDisabler, assert_no_alloc};
+use assert_no_alloc::assert_no_alloc;
 use biped_core::Side;
 use biped_model::{Landmark, PointForce, Vector5};
 use nalgebra::{SVector, Vector2, Vector6};
 
+// `assert_no_alloc` checks in debug builds only (no allocator to install in release).
+#[cfg(debug_assertions)]
 #[global_allocator]
-static ALLOCATOR: AllocDisabler = AllocDisabler;
+static ALLOCATOR: assert_no_alloc::AllocDisabler = assert_no_alloc::AllocDisabler;
 
 #[test]
 fn hot_paths_do_not_allocate() {
