@@ -51,6 +51,27 @@ pub struct ComPlan {
     pub height: Option<f64>,
 }
 
+/// Iterative correction of the pendulum's driving ZMP so that the *full
+/// model's* ZMP of the planned motion approaches the desired one (beyond
+/// the paper): `p_drive ← p_drive + (p_desired − p_multibody)`, sampled every
+/// `step` seconds, then the pendulum and the trunk are planned again.
+#[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(deny_unknown_fields))]
+pub struct ZmpCorrection {
+    /// Number of iterations (0: the paper's plan, no correction).
+    pub iterations: usize,
+    /// Sampling step of the correction [s].
+    pub step: f64,
+}
+
+impl Default for ZmpCorrection {
+    /// No correction; 50 ms sampling when enabled.
+    fn default() -> Self {
+        ZmpCorrection { iterations: 0, step: 0.05 }
+    }
+}
+
 /// Gait parameters. Times in seconds from the start of a cycle, lengths in
 /// metres, angles in radians (MODEL.md conventions).
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -87,6 +108,9 @@ pub struct GaitParams {
     pub first_swing: Side,
     /// Knee branch of the inverse kinematics.
     pub knee: KneeBend,
+    /// Optional multibody-ZMP correction (default: none).
+    #[cfg_attr(feature = "serde", serde(default))]
+    pub zmp_correction: ZmpCorrection,
 }
 
 impl Validate for GaitParams {
@@ -124,6 +148,14 @@ impl Validate for GaitParams {
         check_range("com.offset", self.com.offset, -1.0, 1.0)?;
         if let Some(h) = self.com.height {
             check_positive("com.height", h)?;
+        }
+        check_range("zmp_correction.iterations", self.zmp_correction.iterations as f64, 0.0, 100.0)?;
+        if !(self.zmp_correction.step > 0.0 && self.zmp_correction.step < self.double_support) {
+            return Err(ParamError::new(
+                "zmp_correction.step",
+                self.zmp_correction.step,
+                format!("in (0, double_support = {})", self.double_support),
+            ));
         }
         Ok(())
     }

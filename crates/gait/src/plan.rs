@@ -86,7 +86,10 @@ pub struct GaitPlan {
     /// `swings[k + 1]` is the motion of the foot that swings in cycle `k`,
     /// for `k = −1 ..= cycles − 1` (cycle −1's heel pivot is cycle 0's front foot).
     swings: Vec<Swing>,
+    /// The desired ZMP.
     zmp: ZmpProfile,
+    /// The ZMP that drives the pendulum: the desired one, or its corrected version.
+    drive: ZmpProfile,
     com: LipmSolution,
     com_height: f64,
 }
@@ -193,7 +196,12 @@ impl GaitPlan {
                 .collect(),
         };
         let com = lipm.solve_exact(&zmp, &bcs)?;
-        let plan = GaitPlan { robot: robot.clone(), params: *p, cycles, hip, swings, zmp, com, com_height };
+        let drive = zmp.clone();
+        let mut plan =
+            GaitPlan { robot: robot.clone(), params: *p, cycles, hip, swings, zmp, drive, com, com_height };
+        for _ in 0..p.zmp_correction.iterations {
+            plan.correct_zmp(&lipm, &bcs)?;
+        }
         // Check feasibility at every break point and on a 10 ms grid.
         let mut times: Vec<f64> =
             (0..=(plan.duration() / 0.01).round() as usize).map(|i| i as f64 * 0.01).collect();
@@ -205,6 +213,37 @@ impl GaitPlan {
             plan.reference(t.min(plan.duration()))?;
         }
         Ok(plan)
+    }
+
+    /// One correction step: sample the multibody ZMP error on a grid that
+    /// includes every knot of the desired ZMP, add it to the driving ZMP,
+    /// and solve the pendulum again from the plan's first to its last
+    /// boundary value (interior boundary values are dropped so that the
+    /// corrected CoM stays C² across cycles).
+    fn correct_zmp(&mut self, lipm: &Lipm, bcs: &[(f64, f64)]) -> Result<(), GaitError> {
+        let step = self.params.zmp_correction.step;
+        let mut times: Vec<f64> = self.zmp.knots().iter().map(|k| k.0).collect();
+        let (t0, t1) = self.zmp.horizon();
+        let n = ((t1 - t0) / step).ceil() as usize;
+        times.extend((1..n).map(|i| t0 + i as f64 * step));
+        times.sort_by(f64::total_cmp);
+        times.dedup_by(|a, b| (*a - *b).abs() < 1e-3 * step);
+        let mut knots = Vec::with_capacity(times.len());
+        for &t in &times {
+            let r = self.reference(t)?;
+            knots.push((t, self.drive.eval(t).0 + (r.zmp - self.multibody_zmp(&r))));
+        }
+        self.drive = ZmpProfile::new(knots)?;
+        let ends = [bcs[0], bcs[bcs.len() - 1]];
+        self.com = lipm.solve_exact(&self.drive, &ends)?;
+        Ok(())
+    }
+
+    /// The ZMP profile that drives the pendulum (the desired one unless
+    /// `zmp_correction` is on).
+    #[must_use]
+    pub fn drive_profile(&self) -> &ZmpProfile {
+        &self.drive
     }
 
     /// The robot the plan is for.

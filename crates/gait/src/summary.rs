@@ -110,6 +110,8 @@ pub struct PlanSummary {
     pub dt: f64,
     /// Inverted-pendulum height [m].
     pub com_height: f64,
+    /// Iterations of the multibody-ZMP correction (0: none).
+    pub zmp_correction_iterations: usize,
     /// `[min, max]` of each joint reference, by phase and coordinate name.
     pub joint_ranges: BTreeMap<String, [f64; 2]>,
     /// `[min, max]` of the absolute trunk angle [rad].
@@ -218,6 +220,7 @@ pub fn summarize(plan: &GaitPlan, dt: f64) -> Result<PlanSummary, GaitError> {
         duration: plan.duration(),
         dt,
         com_height: plan.com_height(),
+        zmp_correction_iterations: p.zmp_correction.iterations,
         joint_ranges: ranges,
         trunk_angle: trunk,
         ssp: stats[0],
@@ -242,7 +245,12 @@ impl fmt::Display for PlanSummary {
     fn fmt(&self, o: &mut fmt::Formatter<'_>) -> fmt::Result {
         let s = self;
         writeln!(o, "cycles {}  duration {} s  sampled every {} s", s.cycles, r(s.duration, 3), s.dt)?;
-        writeln!(o, "pendulum height {} m", r(s.com_height, 4))?;
+        writeln!(
+            o,
+            "pendulum height {} m, multibody-ZMP correction iterations {}",
+            r(s.com_height, 4),
+            s.zmp_correction_iterations
+        )?;
         writeln!(o, "joint ranges [rad]:")?;
         for (k, v) in &s.joint_ranges {
             writeln!(o, "  {k:<12} {:>8} .. {:>8}", r(v[0], 4), r(v[1], 4))?;
