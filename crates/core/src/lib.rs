@@ -10,7 +10,10 @@
 //! forward and z up, every angle counter-clockwise in the x–z plane from +x
 //! toward +z, `e(a) = (cos a, sin a)`.
 
+pub mod dynamics;
 pub mod linalg;
+
+pub use dynamics::{Dynamics, DynamicsTerms};
 
 use nalgebra::Vector2;
 use std::f64::consts::{PI, TAU};

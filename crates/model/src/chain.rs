@@ -3,7 +3,8 @@
 
 use crate::params::{Leg, RobotParams};
 use crate::tree::{BodySpec, Kin, PointCoeffs, ROOT, Tree};
-use biped_core::Side;
+pub use biped_core::DynamicsTerms;
+use biped_core::{Dynamics, Side};
 use nalgebra::{SMatrix, SVector, Vector2};
 
 /// The seven rigid bodies, by role. In the DSP "stance" is the rear leg and
@@ -162,17 +163,6 @@ impl SupportPolygon {
     pub fn margin(&self, x: f64) -> f64 {
         (x - self.lo).min(self.hi - x)
     }
-}
-
-/// `M`, `C` and `G` at one state.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct DynamicsTerms<const N: usize> {
-    /// Mass matrix `M(q)`.
-    pub mass: SMatrix<f64, N, N>,
-    /// Christoffel matrix `C(q, q̇)`.
-    pub coriolis: SMatrix<f64, N, N>,
-    /// Gravity vector `G(q)`.
-    pub gravity: SVector<f64, N>,
 }
 
 /// One kinematic chain of the robot: the SSP chain (`N = 6`,
@@ -630,5 +620,13 @@ impl<const N: usize> ChainState<'_, N> {
             a += t.point_jdot_qdot(&self.kin, &b.com) * b.mass;
         }
         a / t.total_mass
+    }
+}
+
+impl<const N: usize> Dynamics<N> for Chain<N> {
+    /// The free tree's terms ([`Chain::terms`]); for the DSP use the
+    /// reduced model instead.
+    fn terms(&self, q: &SVector<f64, N>, qd: &SVector<f64, N>) -> DynamicsTerms<N> {
+        Chain::terms(self, q, qd)
     }
 }

@@ -1,0 +1,179 @@
+//! Model-based tracking controllers for mechanical systems
+//! `M(q) q̈ + C(q, q̇) q̇ + G(q) = τ` (Takhmar et al. 2013, §4–5):
+//! computed torque, sliding mode with `sgn` or with a boundary layer, and
+//! sliding mode whose switching gain is regulated by the paper's fuzzy
+//! system.
+//!
+//! Controllers see the model only through [`biped_core::Dynamics`] (or the
+//! [`DynamicsTerms`] a caller evaluated), never a robot type, so this crate
+//! drives a manipulator as well as a biped phase.
+//!
+//! ```
+//! use biped_control::{Controller, SlidingMode, SlidingModeParams, PerJoint, ModelBound, Switching, EtaRule, State, Setpoint};
+//! use biped_core::DynamicsTerms;
+//! use nalgebra::{SMatrix, SVector};
+//! let params = SlidingModeParams {
+//!     lambda: PerJoint::All(5.0), eta: PerJoint::All(1.0), bound: ModelBound::Relative(0.2),
+//!     switching: Switching::Saturation { phi: PerJoint::All(0.1) }, eta_rule: EtaRule::Constant,
+//! };
+//! let mut smc = SlidingMode::<2>::new(&params)?;
+//! let terms = DynamicsTerms { mass: SMatrix::identity(), coriolis: SMatrix::zeros(), gravity: SVector::zeros() };
+//! let x = State { q: SVector::repeat(0.1), qd: SVector::zeros() };
+//! let r = Setpoint { q: SVector::zeros(), qd: SVector::zeros(), qdd: SVector::zeros() };
+//! let tau = smc.step(&terms, &x, &r, 1e-3);
+//! assert!(tau.iter().all(|t| *t < 0.0)); // pushes back toward the reference
+//! # Ok::<(), biped_control::ControlError>(())
+//! ```
+
+mod ctm;
+mod params;
+mod smc;
+
+pub use biped_core::{Dynamics, DynamicsTerms};
+pub use ctm::ComputedTorque;
+pub use params::{
+    ComputedTorqueParams, ControllerParams, EtaRule, FuzzyScope, ModelBound, PerJoint, SlidingModeParams,
+    Switching,
+};
+pub use smc::SlidingMode;
+
+use nalgebra::SVector;
+
+/// Measured state.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct State<const N: usize> {
+    /// Positions.
+    pub q: SVector<f64, N>,
+    /// Velocities.
+    pub qd: SVector<f64, N>,
+}
+
+/// Desired motion at the control instant.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Setpoint<const N: usize> {
+    /// `q_d`.
+    pub q: SVector<f64, N>,
+    /// `q̇_d`.
+    pub qd: SVector<f64, N>,
+    /// `q̈_d`.
+    pub qdd: SVector<f64, N>,
+}
+
+/// What a controller computed at its last step (for metrics and traces).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Diagnostics<const N: usize> {
+    /// Sliding variable `s` (zero for computed torque).
+    pub s: SVector<f64, N>,
+    /// `η` used (zero for computed torque).
+    pub eta: SVector<f64, N>,
+    /// Switching gain `K` (zero for computed torque).
+    pub gain: SVector<f64, N>,
+    /// Equivalent (model-based) part of the torque.
+    pub equivalent: SVector<f64, N>,
+}
+
+impl<const N: usize> Default for Diagnostics<N> {
+    fn default() -> Self {
+        let z = SVector::zeros();
+        Diagnostics { s: z, eta: z, gain: z, equivalent: z }
+    }
+}
+
+/// A tracking controller in `N` coordinates. A step is infallible and
+/// allocation-free; invalid gains are rejected at construction.
+pub trait Controller<const N: usize> {
+    /// Torque for the measured state `x` and setpoint `r`, given the model
+    /// terms at `x`; `dt` is the time since the previous step (for
+    /// integrators).
+    fn step(&mut self, terms: &DynamicsTerms<N>, x: &State<N>, r: &Setpoint<N>, dt: f64) -> SVector<f64, N>;
+
+    /// [`Controller::step`] with the terms evaluated from `model` at `x`.
+    fn control<D: Dynamics<N>>(
+        &mut self,
+        model: &D,
+        x: &State<N>,
+        r: &Setpoint<N>,
+        dt: f64,
+    ) -> SVector<f64, N>
+    where
+        Self: Sized,
+    {
+        let terms = model.terms(&x.q, &x.qd);
+        self.step(&terms, x, r, dt)
+    }
+
+    /// Forgets all memory (integrals, last outputs).
+    fn reset(&mut self);
+
+    /// What the last step computed.
+    fn diagnostics(&self) -> Diagnostics<N>;
+}
+
+/// Any controller of this crate (static dispatch).
+#[derive(Debug, Clone)]
+pub enum AnyController<const N: usize> {
+    /// Computed torque.
+    ComputedTorque(ComputedTorque<N>),
+    /// Sliding mode.
+    SlidingMode(SlidingMode<N>),
+}
+
+impl<const N: usize> AnyController<N> {
+    /// Builds the controller a parameter set describes.
+    pub fn new(params: &ControllerParams) -> Result<Self, ControlError> {
+        Ok(match params {
+            ControllerParams::ComputedTorque(p) => AnyController::ComputedTorque(ComputedTorque::new(p)?),
+            ControllerParams::SlidingMode(p) => AnyController::SlidingMode(SlidingMode::new(p)?),
+        })
+    }
+}
+
+impl<const N: usize> Controller<N> for AnyController<N> {
+    fn step(&mut self, terms: &DynamicsTerms<N>, x: &State<N>, r: &Setpoint<N>, dt: f64) -> SVector<f64, N> {
+        match self {
+            AnyController::ComputedTorque(c) => c.step(terms, x, r, dt),
+            AnyController::SlidingMode(c) => c.step(terms, x, r, dt),
+        }
+    }
+    fn reset(&mut self) {
+        match self {
+            AnyController::ComputedTorque(c) => c.reset(),
+            AnyController::SlidingMode(c) => c.reset(),
+        }
+    }
+    fn diagnostics(&self) -> Diagnostics<N> {
+        match self {
+            AnyController::ComputedTorque(c) => c.diagnostics(),
+            AnyController::SlidingMode(c) => c.diagnostics(),
+        }
+    }
+}
+
+/// Errors of controller construction.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[non_exhaustive]
+pub enum ControlError {
+    /// A gain is out of range.
+    #[error("gain `{field}` = {value}: allowed {allowed}")]
+    InvalidGain {
+        /// Field path.
+        field: String,
+        /// Value.
+        value: f64,
+        /// What is allowed.
+        allowed: &'static str,
+    },
+    /// A per-joint list has the wrong length.
+    #[error("gain `{field}` has {len} entries, the system has {expected} coordinates")]
+    WrongLength {
+        /// Field path.
+        field: String,
+        /// Entries given.
+        len: usize,
+        /// Coordinates of the system.
+        expected: usize,
+    },
+    /// The fuzzy regulator is invalid.
+    #[error("fuzzy regulator: {0}")]
+    Fuzzy(#[from] biped_fuzzy::FuzzyError),
+}

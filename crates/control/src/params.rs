@@ -1,0 +1,203 @@
+//! Controller parameters (RON-friendly), validated when a controller is built.
+
+use crate::ControlError;
+use biped_fuzzy::PaperEtaParams;
+use nalgebra::SVector;
+
+/// A gain for every joint: one value for all, or one per joint.
+#[derive(Debug, Clone, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(untagged))]
+pub enum PerJoint {
+    /// The same value for every joint.
+    All(f64),
+    /// One value per joint (length must match the phase's coordinates).
+    Each(Vec<f64>),
+}
+
+impl PerJoint {
+    /// The `N` values, checked: finite and `> 0` (or `≥ 0` with `allow_zero`).
+    pub fn resolve<const N: usize>(
+        &self,
+        field: &str,
+        allow_zero: bool,
+    ) -> Result<SVector<f64, N>, ControlError> {
+        let v: SVector<f64, N> = match self {
+            PerJoint::All(x) => SVector::repeat(*x),
+            PerJoint::Each(xs) => {
+                if xs.len() != N {
+                    return Err(ControlError::WrongLength {
+                        field: field.into(),
+                        len: xs.len(),
+                        expected: N,
+                    });
+                }
+                SVector::from_column_slice(xs)
+            }
+        };
+        for (i, &x) in v.iter().enumerate() {
+            let ok = x.is_finite() && (x > 0.0 || (allow_zero && x == 0.0));
+            if !ok {
+                return Err(ControlError::InvalidGain {
+                    field: format!("{field}[{i}]"),
+                    value: x,
+                    allowed: if allow_zero { "a finite value >= 0" } else { "a finite value > 0" },
+                });
+            }
+        }
+        Ok(v)
+    }
+}
+
+/// Computed torque: `τ = M(q̈_d − K_v ė − K_p e) + C q̇ + G`, `e = q − q_d`.
+#[derive(Debug, Clone, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(deny_unknown_fields))]
+pub struct ComputedTorqueParams {
+    /// Position gain `K_p` [1/s²].
+    pub kp: PerJoint,
+    /// Velocity gain `K_v` [1/s].
+    pub kv: PerJoint,
+}
+
+/// The bound `F` of the model error in Eq. 51, `k_i ≥ F_i + η_i`.
+#[derive(Debug, Clone, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(rename_all = "snake_case"))]
+pub enum ModelBound {
+    /// A constant bound per joint [N·m].
+    Constant(PerJoint),
+    /// An assumed relative parameter error `ρ` applied to the model's own
+    /// terms: `F = ρ (|M| |q̈_r| + |C| |q̇_r| + |G|)`, element-wise absolute
+    /// values (exact if every entry of `M`, `C`, `G` is off by at most `ρ`).
+    Relative(f64),
+}
+
+/// The discontinuity of the switching term.
+#[derive(Debug, Clone, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(rename_all = "snake_case"))]
+pub enum Switching {
+    /// `sgn(s)` (Eq. 47).
+    Sign,
+    /// `sat(s/φ)` inside a boundary layer of thickness `φ` (Eq. 52–53).
+    Saturation {
+        /// Boundary-layer thickness `φ` [rad/s].
+        phi: PerJoint,
+    },
+}
+
+/// Which gain the fuzzy output scales (the paper is ambiguous).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(rename_all = "snake_case"))]
+pub enum FuzzyScope {
+    /// `K = F + η_max η̂(s)`: only `η` is regulated, the model-error bound
+    /// `F` always switches in full (the literal reading of §5).
+    Eta,
+    /// `K = (F + η_max) η̂(s)`: the whole switching gain is regulated.
+    Gain,
+}
+
+/// How the sliding condition's `η` is chosen.
+#[derive(Debug, Clone, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(rename_all = "snake_case"))]
+pub enum EtaRule {
+    /// `η = η_max`, constant (ordinary SMC).
+    Constant,
+    /// The paper's fuzzy regulator: `η̂(s_i / φ_i)` on `[0, 1]` from the 11
+    /// input sets and Table 1's rules.
+    Fuzzy {
+        /// Scale of `s` for the fuzzy input sets [rad/s].
+        phi: PerJoint,
+        /// Membership functions (in units of `φ`).
+        sets: PaperEtaParams,
+        /// Divide `η̂` by its value for `|s| ≥ φ` (0.933 with the default
+        /// sets), so that the gain outside the layer is `η_max` exactly, as
+        /// for the other variants (fair comparison).
+        normalize: bool,
+        /// What the fuzzy output scales.
+        scope: FuzzyScope,
+    },
+}
+
+/// Sliding-mode control (Eq. 43–53): `s = ė + 2Λe + Λ²∫e`,
+/// `τ = M q̈_r + C q̇_r + G − K ∘ switch(s)`, `K = F + η`.
+#[derive(Debug, Clone, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(deny_unknown_fields))]
+pub struct SlidingModeParams {
+    /// `Λ` [1/s].
+    pub lambda: PerJoint,
+    /// `η` (constant) or `η_max` (fuzzy) [N·m].
+    pub eta: PerJoint,
+    /// Model-error bound `F`.
+    pub bound: ModelBound,
+    /// `sgn` or `sat`.
+    pub switching: Switching,
+    /// Constant or fuzzy `η`.
+    pub eta_rule: EtaRule,
+}
+
+/// Any controller of this crate, as read from a file.
+#[derive(Debug, Clone, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(rename_all = "snake_case"))]
+pub enum ControllerParams {
+    /// Computed torque.
+    ComputedTorque(ComputedTorqueParams),
+    /// Sliding mode (ordinary, boundary layer or fuzzy, by its fields).
+    SlidingMode(SlidingModeParams),
+}
+
+impl biped_core::Validate for ControllerParams {
+    /// Checks what does not depend on the number of joints (scalar gains
+    /// and the fuzzy sets); lengths are checked when a controller is built.
+    fn validate(&self) -> Result<(), biped_core::ParamError> {
+        let check = |g: &PerJoint, field: &str, zero: bool| -> Result<(), biped_core::ParamError> {
+            let vals: Vec<f64> = match g {
+                PerJoint::All(x) => vec![*x],
+                PerJoint::Each(v) => v.clone(),
+            };
+            for (i, x) in vals.iter().enumerate() {
+                if !(x.is_finite() && (*x > 0.0 || (zero && *x == 0.0))) {
+                    return Err(biped_core::ParamError::new(
+                        format!("{field}[{i}]"),
+                        x,
+                        if zero { "a finite value >= 0" } else { "a finite value > 0" },
+                    ));
+                }
+            }
+            Ok(())
+        };
+        match self {
+            ControllerParams::ComputedTorque(p) => {
+                check(&p.kp, "kp", false)?;
+                check(&p.kv, "kv", false)
+            }
+            ControllerParams::SlidingMode(p) => {
+                check(&p.lambda, "lambda", false)?;
+                check(&p.eta, "eta", true)?;
+                match &p.bound {
+                    ModelBound::Constant(f) => check(f, "bound", true)?,
+                    ModelBound::Relative(r) => {
+                        if !(r.is_finite() && *r >= 0.0) {
+                            return Err(biped_core::ParamError::new("bound", r, "a finite value >= 0"));
+                        }
+                    }
+                }
+                if let Switching::Saturation { phi } = &p.switching {
+                    check(phi, "switching.phi", false)?;
+                }
+                if let EtaRule::Fuzzy { phi, sets, .. } = &p.eta_rule {
+                    check(phi, "eta_rule.phi", false)?;
+                    biped_fuzzy::paper_eta_regulator(*sets).map_err(|e| {
+                        biped_core::ParamError::new("eta_rule.sets", e, "a valid set of memberships")
+                    })?;
+                }
+                Ok(())
+            }
+        }
+    }
+}

@@ -1,0 +1,171 @@
+//! Sliding-mode control with `sgn`, with a boundary layer, and with the
+//! fuzzy-regulated switching gain.
+
+use crate::params::{EtaRule, FuzzyScope, ModelBound, SlidingModeParams, Switching};
+use crate::{ControlError, Controller, Diagnostics, DynamicsTerms, Setpoint, State};
+use biped_fuzzy::{Engine, paper_eta_regulator};
+use nalgebra::SVector;
+
+#[derive(Debug, Clone)]
+enum Bound<const N: usize> {
+    Constant(SVector<f64, N>),
+    Relative(f64),
+}
+
+#[derive(Debug, Clone)]
+struct Fuzzy<const N: usize> {
+    engine: Engine<1>,
+    inv_phi: SVector<f64, N>,
+    /// 1 / η̂(saturated) if normalising, else 1.
+    scale: f64,
+    scope: FuzzyScope,
+}
+
+/// Sliding-mode controller (Eq. 43–53) with the switching-gain rule of §5.
+///
+/// With `e = q − q_d` and the integral `∫e` kept by the controller:
+/// `s = ė + 2Λe + Λ²∫e`, `q̇_r = q̇_d − 2Λe − Λ²∫e`, `q̈_r = q̈_d − 2Λė − Λ²e`,
+/// `τ = M q̈_r + C q̇_r + G − K ∘ switch(s)`, `K = F + η` (or, with the
+/// fuzzy rule, `F + η_max η̂(s/φ)` or `(F + η_max) η̂(s/φ)`).
+/// The integral is advanced with the step's `dt` (forward Euler) before `s`
+/// is formed.
+#[derive(Debug, Clone)]
+pub struct SlidingMode<const N: usize> {
+    lambda: SVector<f64, N>,
+    eta: SVector<f64, N>,
+    bound: Bound<N>,
+    /// `1/φ` of the boundary layer, `None` for `sgn`.
+    inv_layer: Option<SVector<f64, N>>,
+    fuzzy: Option<Fuzzy<N>>,
+    integral: SVector<f64, N>,
+    last: Diagnostics<N>,
+}
+
+impl<const N: usize> SlidingMode<N> {
+    /// Validates the parameters and builds the fuzzy regulator if any.
+    pub fn new(p: &SlidingModeParams) -> Result<Self, ControlError> {
+        let bound = match &p.bound {
+            ModelBound::Constant(f) => Bound::Constant(f.resolve("bound", true)?),
+            ModelBound::Relative(r) => {
+                if !(r.is_finite() && *r >= 0.0) {
+                    return Err(ControlError::InvalidGain {
+                        field: "bound".into(),
+                        value: *r,
+                        allowed: "a finite value >= 0",
+                    });
+                }
+                Bound::Relative(*r)
+            }
+        };
+        let inv_layer = match &p.switching {
+            Switching::Sign => None,
+            Switching::Saturation { phi } => Some(phi.resolve::<N>("switching.phi", false)?.map(|x| 1.0 / x)),
+        };
+        let fuzzy = match &p.eta_rule {
+            EtaRule::Constant => None,
+            EtaRule::Fuzzy { phi, sets, normalize, scope } => {
+                let mut sets = *sets;
+                sets.phi = 1.0;
+                let engine = paper_eta_regulator(sets)?;
+                let top = engine.eval_scalar(1.0e3);
+                let scale = if *normalize { 1.0 / top } else { 1.0 };
+                Some(Fuzzy {
+                    engine,
+                    inv_phi: phi.resolve::<N>("eta_rule.phi", false)?.map(|x| 1.0 / x),
+                    scale,
+                    scope: *scope,
+                })
+            }
+        };
+        Ok(SlidingMode {
+            lambda: p.lambda.resolve("lambda", false)?,
+            eta: p.eta.resolve("eta", true)?,
+            bound,
+            inv_layer,
+            fuzzy,
+            integral: SVector::zeros(),
+            last: Diagnostics::default(),
+        })
+    }
+
+    /// The error integral `∫e`.
+    #[must_use]
+    pub fn integral(&self) -> &SVector<f64, N> {
+        &self.integral
+    }
+
+    /// Replaces the error integral (to carry or remap it across a phase
+    /// switch; [`Controller::reset`] zeroes it).
+    pub fn set_integral(&mut self, integral: SVector<f64, N>) {
+        self.integral = integral;
+    }
+
+    /// The normalised fuzzy output `η̂(s)` for `s` in units of `φ`
+    /// (`None` without the fuzzy rule).
+    #[must_use]
+    pub fn fuzzy_eta(&self, s_over_phi: f64) -> Option<f64> {
+        self.fuzzy.as_ref().map(|f| f.engine.eval_scalar(s_over_phi) * f.scale)
+    }
+}
+
+impl<const N: usize> Controller<N> for SlidingMode<N> {
+    fn step(&mut self, terms: &DynamicsTerms<N>, x: &State<N>, r: &Setpoint<N>, dt: f64) -> SVector<f64, N> {
+        let e = x.q - r.q;
+        let ed = x.qd - r.qd;
+        self.integral += e * dt;
+        let l = &self.lambda;
+        let l2 = l.component_mul(l);
+        let qd_r = r.qd - (e.component_mul(l) * 2.0) - l2.component_mul(&self.integral);
+        let qdd_r = r.qdd - (ed.component_mul(l) * 2.0) - l2.component_mul(&e);
+        let s = x.qd - qd_r;
+        let equivalent = terms.torque(&qdd_r, &qd_r);
+        let f = match &self.bound {
+            Bound::Constant(f) => *f,
+            Bound::Relative(rho) => {
+                (terms.mass.abs() * qdd_r.abs() + terms.coriolis.abs() * qd_r.abs() + terms.gravity.abs())
+                    * *rho
+            }
+        };
+        let mut eta = self.eta;
+        let mut gain = f + eta;
+        if let Some(fz) = &self.fuzzy {
+            for i in 0..N {
+                let h = fz.engine.eval_scalar(s[i] * fz.inv_phi[i]) * fz.scale;
+                match fz.scope {
+                    FuzzyScope::Eta => {
+                        eta[i] = self.eta[i] * h;
+                        gain[i] = f[i] + eta[i];
+                    }
+                    FuzzyScope::Gain => {
+                        eta[i] = self.eta[i] * h;
+                        gain[i] = (f[i] + self.eta[i]) * h;
+                    }
+                }
+            }
+        }
+        let switch = match &self.inv_layer {
+            None => s.map(|v| {
+                if v > 0.0 {
+                    1.0
+                } else if v < 0.0 {
+                    -1.0
+                } else {
+                    0.0
+                }
+            }),
+            Some(inv) => s.component_mul(inv).map(|v| v.clamp(-1.0, 1.0)),
+        };
+        let tau = equivalent - gain.component_mul(&switch);
+        self.last = Diagnostics { s, eta, gain, equivalent };
+        tau
+    }
+
+    fn reset(&mut self) {
+        self.integral = SVector::zeros();
+        self.last = Diagnostics::default();
+    }
+
+    fn diagnostics(&self) -> Diagnostics<N> {
+        self.last
+    }
+}
