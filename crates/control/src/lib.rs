@@ -110,6 +110,9 @@ pub trait Controller<const N: usize> {
 }
 
 /// Any controller of this crate (static dispatch).
+// Built once, stepped in place: keeping the controllers inline avoids a
+// pointer chase per control step.
+#[allow(clippy::large_enum_variant)]
 #[derive(Debug, Clone)]
 pub enum AnyController<const N: usize> {
     /// Computed torque.

@@ -141,6 +141,8 @@ pub struct SlidingModeParams {
 }
 
 /// Any controller of this crate, as read from a file.
+// Read once per run: the size difference between variants does not matter.
+#[allow(clippy::large_enum_variant)]
 #[derive(Debug, Clone, PartialEq)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 #[cfg_attr(feature = "serde", serde(rename_all = "snake_case"))]
