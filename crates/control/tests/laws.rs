@@ -136,12 +136,10 @@ fn lyapunov_condition_of_eq_51_holds_when_f_bounds_the_model_error() {
                     if si > 0.05 { -d.eta[i] * si } else { si * (d.gain[i] - d.eta[i]) }
                 })
                 .sum();
-            if let Some((v0, b0)) = prev {
-                if outside {
-                    let vdot = (val - v0) / h;
-                    assert!(vdot <= 0.5 * (b0 + bound) + 1e-3, "t = {t}: V̇ = {vdot} > bound {bound}");
-                    checked += 1;
-                }
+            if let (Some((v0, b0)), true) = (prev, outside) {
+                let vdot = (val - v0) / h;
+                assert!(vdot <= 0.5 * (b0 + bound) + 1e-3, "t = {t}: V̇ = {vdot} > bound {bound}");
+                checked += 1;
             }
             prev = if outside { Some((val, bound)) } else { None };
         }
