@@ -3,6 +3,7 @@
 //! Thin by design: it parses arguments, reads files through `biped-config`,
 //! calls the library crates and prints. See `docs/cli.md`.
 
+mod control_cmd;
 mod model_cmd;
 mod plan_cmd;
 
@@ -22,6 +23,9 @@ enum Command {
     /// The robot model: reports and evaluation of states.
     #[command(subcommand)]
     Model(ModelCommand),
+    /// Controllers: inspect their parts.
+    #[command(subcommand)]
+    Control(ControlCommand),
     /// Plan a walk: joint references for a number of gait cycles.
     Plan {
         /// Robot parameter file (RON).
@@ -40,6 +44,27 @@ enum Command {
         #[arg(long, default_value_t = 0.005)]
         dt: f64,
         /// Print the summary as JSON.
+        #[arg(long)]
+        json: bool,
+    },
+}
+
+#[derive(Subcommand)]
+enum ControlCommand {
+    /// Print the fuzzy regulator's η for values of s given in units of φ.
+    Eta {
+        /// Controller parameter file (RON) with a fuzzy η rule.
+        #[arg(long, default_value = "fixtures/control/fuzzy.ron")]
+        controller: PathBuf,
+        /// Comma-separated values of s/φ.
+        #[arg(
+            long,
+            allow_hyphen_values = true,
+            value_delimiter = ',',
+            default_value = "-1.5,-1,-0.5,0,0.5,1,1.5"
+        )]
+        s: Vec<f64>,
+        /// Print JSON.
         #[arg(long)]
         json: bool,
     },
@@ -72,6 +97,9 @@ fn main() -> ExitCode {
     let result = match cli.command {
         Command::Model(ModelCommand::Report { robot, json }) => model_cmd::report(&robot, json),
         Command::Model(ModelCommand::Eval { robot, states }) => model_cmd::eval(&robot, &states),
+        Command::Control(ControlCommand::Eta { controller, s, json }) => {
+            control_cmd::eta(&controller, &s, json)
+        }
         Command::Plan { robot, gait, steps, out, dt, json } => {
             plan_cmd::plan(&robot, &gait, steps, out.as_deref(), dt, json)
         }

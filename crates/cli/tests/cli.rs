@@ -145,3 +145,25 @@ fn infeasible_or_invalid_gaits_are_reported() {
     let out = biped(&["plan", "--steps", "0"]);
     fails_with(&out, &["--steps 0"]);
 }
+
+#[test]
+fn control_eta_prints_the_fuzzy_surface() {
+    let out = biped(&[
+        "control",
+        "eta",
+        "--controller",
+        "fixtures/control/fuzzy.ron",
+        "--s",
+        "-1.5,-1,0,0.3,1.2",
+        "--json",
+    ]);
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    let vals: Vec<f64> =
+        v["values"].as_array().unwrap().iter().map(|x| x["eta_hat"].as_f64().unwrap()).collect();
+    assert_eq!(vals.len(), 5);
+    assert!((vals[0] - 1.0).abs() < 1e-12 && (vals[4] - 1.0).abs() < 1e-12, "{vals:?}");
+    assert!((vals[2] - (0.2 / 3.0) / (1.0 - 0.2 / 3.0)).abs() < 1e-9);
+    let out = biped(&["control", "eta", "--controller", "fixtures/control/smc.ron"]);
+    fails_with(&out, &["smc.ron", "constant"]);
+}
