@@ -203,3 +203,22 @@ impl biped_core::Validate for ControllerParams {
         }
     }
 }
+
+/// What happens to a controller's error integral at a phase switch or leg
+/// swap, when the coordinates change meaning.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(rename_all = "snake_case"))]
+pub enum IntegralPolicy {
+    /// Start from zero in every phase (default): no memory of errors
+    /// measured in other coordinates.
+    #[default]
+    Reset,
+    /// Keep the integral of each phase's controller from its previous
+    /// occurrence (same coordinates, other leg).
+    Carry,
+    /// Map the integral through the linear part of the coordinate change
+    /// (the caller applies the map with [`crate::SlidingMode::set_integral`];
+    /// coordinates with no counterpart start at zero).
+    Remap,
+}

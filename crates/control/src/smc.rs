@@ -100,6 +100,15 @@ impl<const N: usize> SlidingMode<N> {
         self.integral = integral;
     }
 
+    /// Applies `policy` at a phase switch: `Reset` zeroes the integral;
+    /// `Carry` and `Remap` leave it (for `Remap` the caller then sets the
+    /// mapped value).
+    pub fn on_switch(&mut self, policy: crate::IntegralPolicy) {
+        if policy == crate::IntegralPolicy::Reset {
+            self.integral = SVector::zeros();
+        }
+    }
+
     /// The normalised fuzzy output `η̂(s)` for `s` in units of `φ`
     /// (`None` without the fuzzy rule).
     #[must_use]

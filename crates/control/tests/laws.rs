@@ -221,6 +221,12 @@ fn invalid_gains_are_rejected_and_reset_forgets() {
     let r = reference(0.0);
     c.control(&arm, &State { q: r.q + Vector2::repeat(0.1), qd: r.qd }, &r, 0.01);
     assert!(c.integral().norm() > 0.0);
+    let kept = *c.integral();
+    c.on_switch(biped_control::IntegralPolicy::Carry);
+    assert_eq!(*c.integral(), kept);
+    c.on_switch(biped_control::IntegralPolicy::Reset);
+    assert_eq!(*c.integral(), Vector2::zeros());
+    c.set_integral(kept);
     c.reset();
     assert_eq!(*c.integral(), Vector2::zeros());
 }
