@@ -97,6 +97,19 @@ fn analytic_rates_match_finite_differences() {
     }
 }
 
+/// Whole-body CoM x, ẋ, ẍ of a joint motion.
+fn com_motion<const N: usize>(
+    c: &biped_model::Chain<N>,
+    q: &nalgebra::SVector<f64, N>,
+    qd: &nalgebra::SVector<f64, N>,
+    qdd: &nalgebra::SVector<f64, N>,
+    origin: f64,
+) -> (f64, f64, f64) {
+    let st = c.at(q, qd);
+    let j = st.com_jacobian();
+    (st.com(origin).x, (j * qd).x, (j * qdd + st.com_jdot_qdot()).x)
+}
+
 #[test]
 fn whole_body_com_follows_the_pendulum() {
     for (name, p) in common::fixtures() {
@@ -105,26 +118,8 @@ fn whole_body_com_follows_the_pendulum() {
         for t in interior_times(&plan) {
             let r = plan.reference(t).unwrap();
             let (x, v, a) = match r.joints {
-                Joints::Ssp { q, qd, qdd } => {
-                    let c = robot.ssp(r.stance);
-                    let jd: nalgebra::Vector2<f64> = Body::ALL
-                        .iter()
-                        .map(|&b| c.landmark_jdot_qdot(Landmark::Com(b), &q, &qd) * c.body_info(b).mass)
-                        .sum::<nalgebra::Vector2<f64>>()
-                        / c.total_mass();
-                    let j = c.com_jacobian(&q);
-                    (c.com(&q, r.origin).x, (j * qd).x, (j * qdd + jd).x)
-                }
-                Joints::Dsp { q, qd, qdd } => {
-                    let c = robot.dsp(r.stance);
-                    let jd: nalgebra::Vector2<f64> = Body::ALL
-                        .iter()
-                        .map(|&b| c.landmark_jdot_qdot(Landmark::Com(b), &q, &qd) * c.body_info(b).mass)
-                        .sum::<nalgebra::Vector2<f64>>()
-                        / c.total_mass();
-                    let j = c.com_jacobian(&q);
-                    (c.com(&q, r.origin).x, (j * qd).x, (j * qdd + jd).x)
-                }
+                Joints::Ssp { q, qd, qdd } => com_motion(robot.ssp(r.stance), &q, &qd, &qdd, r.origin),
+                Joints::Dsp { q, qd, qdd } => com_motion(robot.dsp(r.stance), &q, &qd, &qdd, r.origin),
             };
             assert!((x - r.com[0]).abs() < 1e-12, "{name} t = {t}: CoM x {x} vs {}", r.com[0]);
             assert!((v - r.com[1]).abs() < 1e-10, "{name} t = {t}: CoM ẋ");

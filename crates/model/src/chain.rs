@@ -465,23 +465,13 @@ impl<const N: usize> Chain<N> {
     /// Whole-body centre of mass.
     #[must_use]
     pub fn com(&self, q: &SVector<f64, N>, origin: f64) -> Vector2<f64> {
-        let kin = self.kin_q(q);
-        let mut c = Vector2::zeros();
-        for b in &self.tree.bodies {
-            c += self.tree.point(&kin, &b.com) * b.mass;
-        }
-        c / self.tree.total_mass + Vector2::new(origin, 0.0)
+        self.at(q, &SVector::zeros()).com(origin)
     }
 
     /// Jacobian of the whole-body centre of mass (2×N).
     #[must_use]
     pub fn com_jacobian(&self, q: &SVector<f64, N>) -> SMatrix<f64, 2, N> {
-        let kin = self.kin_q(q);
-        let mut j = SMatrix::<f64, 2, N>::zeros();
-        for b in &self.tree.bodies {
-            j += self.tree.point_jacobian_alpha(&kin, &b.com) * b.mass;
-        }
-        self.tree.columns_to_joints(j) / self.tree.total_mass
+        self.at(q, &SVector::zeros()).com_jacobian()
     }
 
     /// The ZMP by MODEL.md's formula over every body:
