@@ -342,3 +342,88 @@ pub(crate) fn split_torque(
         }
     }
 }
+
+/// The DSP as a 5-DOF system in the independent coordinates
+/// `β = [φ1, θ1, θ2, θ3, θ0]` alone: the front knee and ankle angles
+/// `θ4, θ5` follow in closed form from the heel staying at `heel` (a
+/// two-link solve from the front knee with the shank and the heel lever
+/// `b1`), so `M̂(β)`, `Ĉ(β, β̇)`, `Ĝ(β)` need no other state. Implements
+/// [`biped_core::Dynamics`] for controllers.
+#[derive(Debug, Clone, Copy)]
+pub struct ReducedDsp<'a> {
+    chain: &'a DspModel,
+    heel: Vector2<f64>,
+    origin: f64,
+    branch: f64,
+}
+
+impl<'a> ReducedDsp<'a> {
+    /// The reduced model around the configuration `q` (on the constraint)
+    /// with the rear toe at `origin`: the heel is fixed where `q` puts it and
+    /// the knee branch is the one `q` is on. `None` if no branch reproduces `q`.
+    #[must_use]
+    pub fn new(chain: &'a DspModel, q: &Vector7, origin: f64) -> Option<Self> {
+        let heel = chain.heel(q, origin);
+        for branch in [1.0, -1.0] {
+            let r = ReducedDsp { chain, heel, origin, branch };
+            if let Some(full) = r.full_coordinates(&Vector5::from_fn(|i, _| q[INDEPENDENT[i]])) {
+                let d = (full - q).map(|x| biped_core::wrap_near(x, 0.0)).abs().max();
+                if d < 1e-9 {
+                    return Some(r);
+                }
+            }
+        }
+        None
+    }
+
+    /// The fixed heel point.
+    #[must_use]
+    pub fn heel(&self) -> Vector2<f64> {
+        self.heel
+    }
+
+    /// `q` from `β`: `θ4, θ5` solved so the heel stays put; `None` if the
+    /// heel is out of the front shank's reach.
+    #[must_use]
+    pub fn full_coordinates(&self, beta: &Vector5) -> Option<Vector7> {
+        let mut q = Vector7::zeros();
+        for (j, &i) in INDEPENDENT.iter().enumerate() {
+            q[i] = beta[j];
+        }
+        let knee = self.chain.landmark(Landmark::SwingKnee, &q, self.origin);
+        let leg = self.chain.swing_leg();
+        let (a4, a_heel) = crate::ik::two_link(
+            knee,
+            self.heel,
+            leg.shank.length,
+            leg.foot.heel,
+            self.branch,
+            crate::ik::IkTarget::SwingAnkle,
+        )
+        .ok()?;
+        // ankle → heel points along α5 + π
+        let a3 = q[0] + q[1] + q[2] + q[3];
+        q[4] = biped_core::wrap_near(a4 - a3, 0.0);
+        q[5] = biped_core::wrap_near(a_heel - std::f64::consts::PI - a4, std::f64::consts::FRAC_PI_2);
+        Some(q)
+    }
+}
+
+impl biped_core::Dynamics<5> for ReducedDsp<'_> {
+    /// `M̂`, `Ĉ`, `Ĝ` at `(β, β̇)`; NaN where the heel is out of reach or
+    /// `Ψ` does not exist (a controller then outputs NaN, which a simulator
+    /// reports as divergence).
+    fn terms(&self, beta: &Vector5, beta_dot: &Vector5) -> biped_core::DynamicsTerms<5> {
+        let nan = biped_core::DynamicsTerms {
+            mass: SMatrix::repeat(f64::NAN),
+            coriolis: SMatrix::repeat(f64::NAN),
+            gravity: Vector5::repeat(f64::NAN),
+        };
+        let Some(q) = self.full_coordinates(beta) else { return nan };
+        let Some(psi) = self.chain.orthogonal_complement(&q) else { return nan };
+        match self.chain.reduced(&q, &(psi * beta_dot)) {
+            Some(r) => biped_core::DynamicsTerms { mass: r.mass, coriolis: r.coriolis, gravity: r.gravity },
+            None => nan,
+        }
+    }
+}

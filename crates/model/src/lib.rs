@@ -45,7 +45,8 @@ pub use chain::{
     Body, BodyInfo, Chain, DspModel, DynamicsTerms, Landmark, PointForce, SspModel, SupportPolygon,
 };
 pub use dsp::{
-    Baumgarte, DEPENDENT, DspAcceleration, DspReaction, INDEPENDENT, Reduced, TorqueSplit, Vector5, Vector7,
+    Baumgarte, DEPENDENT, DspAcceleration, DspReaction, INDEPENDENT, Reduced, ReducedDsp, TorqueSplit,
+    Vector5, Vector7,
 };
 pub use ik::{DspTarget, IkTarget, KneeBend, SSP_ANGLE_CENTRES, SspTarget, Unreachable, two_link};
 pub use maps::{HeelStrike, Impact, ImpactModel, ToeOff, plastic_impact, relabel, relabel_velocity};

@@ -178,3 +178,37 @@ fn external_force_enters_kkt_as_generalized_force() {
         - dsp.constraint_jacobian(&q).transpose() * kkt.heel_force;
     assert!(res.abs().max() < 1e-9);
 }
+
+#[test]
+fn reduced_dsp_in_beta_alone_reproduces_the_closed_chain() {
+    use biped_core::Dynamics;
+    let mut rng = Rng::new(25);
+    for robot in [paper(), asymmetric()] {
+        for side in [Side::Left, Side::Right] {
+            let dsp = robot.dsp(side);
+            for _ in 0..20 {
+                let toe = rng.uniform(-0.5, 0.5);
+                let q = common::dsp_q_on_ground(&mut rng, &robot, side, toe);
+                let red = biped_model::ReducedDsp::new(dsp, &q, toe).expect("a branch reproduces q");
+                let beta = Vector5::from_fn(|i, _| q[biped_model::INDEPENDENT[i]]);
+                let full = red.full_coordinates(&beta).unwrap();
+                assert!((full - q).abs().max() < 1e-9, "{full} vs {q}");
+                let bd = rng.vec::<5>(-1.0, 1.0);
+                let t = red.terms(&beta, &bd);
+                let r = dsp.reduced(&q, &(dsp.orthogonal_complement(&q).unwrap() * bd)).unwrap();
+                assert!((t.mass - r.mass).abs().max() < 1e-9 && (t.gravity - r.gravity).abs().max() < 1e-8);
+                assert!((t.coriolis - r.coriolis).abs().max() < 1e-8);
+                // a perturbed β keeps the heel where it was
+                let beta2 = beta + rng.vec::<5>(-0.02, 0.02);
+                let q2 = red.full_coordinates(&beta2).unwrap();
+                assert!((dsp.heel(&q2, toe) - red.heel()).norm() < 1e-12);
+                // M̂(β) is the mass matrix of a 5-DOF system: Ṁ̂ − 2Ĉ skew along β̇
+                let h = 1e-6;
+                let mdot = (red.terms(&(beta + bd * h), &bd).mass - red.terms(&(beta - bd * h), &bd).mass)
+                    / (2.0 * h);
+                let n = mdot - t.coriolis * 2.0;
+                assert!((n + n.transpose()).abs().max() < 1e-6 * (1.0 + mdot.abs().max()));
+            }
+        }
+    }
+}
