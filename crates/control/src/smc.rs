@@ -1,9 +1,10 @@
 //! Sliding-mode control with `sgn`, with a boundary layer, and with the
-//! fuzzy-regulated switching gain.
+//! fuzzy-regulated switching gain (the paper's regulator in closed form,
+//! `biped_fuzzy::PaperRegulator`, equal to the general exact engine).
 
 use crate::params::{EtaRule, FuzzyScope, ModelBound, SlidingModeParams, Switching};
 use crate::{ControlError, Controller, Diagnostics, DynamicsTerms, Setpoint, State};
-use biped_fuzzy::{Engine, paper_eta_regulator};
+use biped_fuzzy::PaperRegulator;
 use nalgebra::SVector;
 
 #[derive(Debug, Clone)]
@@ -14,7 +15,7 @@ enum Bound<const N: usize> {
 
 #[derive(Debug, Clone)]
 struct Fuzzy<const N: usize> {
-    engine: Engine<1>,
+    regulator: PaperRegulator,
     inv_phi: SVector<f64, N>,
     /// 1 / η̂(saturated) if normalising, else 1.
     scale: f64,
@@ -66,11 +67,11 @@ impl<const N: usize> SlidingMode<N> {
             EtaRule::Fuzzy { phi, sets, normalize, scope } => {
                 let mut sets = *sets;
                 sets.phi = 1.0;
-                let engine = paper_eta_regulator(sets)?;
-                let top = engine.eval_scalar(1.0e3);
+                let regulator = PaperRegulator::new(sets)?;
+                let top = regulator.eval(1.0e3);
                 let scale = if *normalize { 1.0 / top } else { 1.0 };
                 Some(Fuzzy {
-                    engine,
+                    regulator,
                     inv_phi: phi.resolve::<N>("eta_rule.phi", false)?.map(|x| 1.0 / x),
                     scale,
                     scope: *scope,
@@ -113,7 +114,7 @@ impl<const N: usize> SlidingMode<N> {
     /// (`None` without the fuzzy rule).
     #[must_use]
     pub fn fuzzy_eta(&self, s_over_phi: f64) -> Option<f64> {
-        self.fuzzy.as_ref().map(|f| f.engine.eval_scalar(s_over_phi) * f.scale)
+        self.fuzzy.as_ref().map(|f| f.regulator.eval(s_over_phi) * f.scale)
     }
 }
 
@@ -139,7 +140,7 @@ impl<const N: usize> Controller<N> for SlidingMode<N> {
         let mut gain = f + eta;
         if let Some(fz) = &self.fuzzy {
             for i in 0..N {
-                let h = fz.engine.eval_scalar(s[i] * fz.inv_phi[i]) * fz.scale;
+                let h = fz.regulator.eval(s[i] * fz.inv_phi[i]) * fz.scale;
                 match fz.scope {
                     FuzzyScope::Eta => {
                         eta[i] = self.eta[i] * h;

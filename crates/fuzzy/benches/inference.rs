@@ -2,7 +2,7 @@
 
 use std::hint::black_box;
 
-use biped_fuzzy::{Implication, InferenceConfig, PaperEtaParams, paper_eta_regulator};
+use biped_fuzzy::{Implication, InferenceConfig, PaperEtaParams, PaperRegulator, paper_eta_regulator};
 use criterion::{Criterion, criterion_group, criterion_main};
 
 fn bench(c: &mut Criterion) {
@@ -18,6 +18,8 @@ fn bench(c: &mut Criterion) {
     group.bench_function("eval_centroid_min_implication/s=0.37", |b| {
         b.iter(|| min_engine.eval_scalar(black_box(0.37)))
     });
+    let fast = PaperRegulator::new(PaperEtaParams::default()).expect("default parameters are valid");
+    group.bench_function("closed_form/s=0.37", |b| b.iter(|| fast.eval(black_box(0.37))));
     group.finish();
 }
 

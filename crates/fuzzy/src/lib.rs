@@ -84,7 +84,9 @@ pub use aggregate::{Aggregate, Piece};
 pub use engine::{AndOperator, Defuzzifier, Engine, Implication, InferenceConfig, Rule};
 pub use error::{Allowed, FuzzyError};
 pub use membership::{FuzzySet, Membership};
-pub use paper::{INPUT_SET_NAMES, OUTPUT_SET_NAMES, PAPER_RULES, PaperEtaParams, paper_eta_regulator};
+pub use paper::{
+    INPUT_SET_NAMES, OUTPUT_SET_NAMES, PAPER_RULES, PaperEtaParams, PaperRegulator, paper_eta_regulator,
+};
 pub use variable::LinguisticVariable;
 
 /// Largest number of sets the output variable of an [`Engine`] may have

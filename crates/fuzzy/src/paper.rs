@@ -154,3 +154,76 @@ pub fn paper_eta_regulator(params: PaperEtaParams) -> Result<Engine<1>, FuzzyErr
         .collect::<Result<Vec<_>, FuzzyError>>()?;
     Engine::new([input], output, rules, InferenceConfig::product_max(params.fallback))
 }
+
+/// The paper's regulator evaluated in closed form: the same result as
+/// [`paper_eta_regulator`] (to rounding), about ten times cheaper.
+///
+/// It uses the structure the regulator always has: at most two adjacent
+/// input sets fire, with memberships summing to one, and Table 1 sends them
+/// to two adjacent output triangles. The aggregate `max(w₁T_a, w₂T_b)` is
+/// then at most five linear pieces (the two scaled edges cross once between
+/// the peaks), integrated exactly.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PaperRegulator {
+    c: [f64; 11],
+    o: [f64; 6],
+    fallback: f64,
+}
+
+impl PaperRegulator {
+    /// Validates the parameters as [`paper_eta_regulator`] does.
+    ///
+    /// # Errors
+    /// As [`paper_eta_regulator`].
+    pub fn new(params: PaperEtaParams) -> Result<Self, FuzzyError> {
+        params.validate()?;
+        Ok(PaperRegulator {
+            c: params.input_centres.map(|v| v * params.phi),
+            o: params.output_centres,
+            fallback: params.fallback,
+        })
+    }
+
+    /// `η(s)`: centroid of the aggregated output. Allocation-free.
+    #[must_use]
+    pub fn eval(&self, s: f64) -> f64 {
+        if s.is_nan() {
+            return self.fallback;
+        }
+        let c = &self.c;
+        // firing input sets k, k + 1 with weights (1 − u, u)
+        let (k, u) = if s <= c[0] {
+            (0, 0.0)
+        } else if s >= c[10] {
+            (9, 1.0)
+        } else {
+            let k = c[1..10].partition_point(|&x| x <= s);
+            (k, (s - c[k]) / (c[k + 1] - c[k]))
+        };
+        // Table 1: input set i → output set |i − 5|
+        let (ja, jb) = ((k as i32 - 5).unsigned_abs() as usize, (k as i32 - 4).unsigned_abs() as usize);
+        let (lo, hi, w_lo, w_hi) = if ja < jb { (ja, jb, 1.0 - u, u) } else { (jb, ja, u, 1.0 - u) };
+        let o = &self.o;
+        let (mut area, mut moment) = (0.0, 0.0);
+        let mut piece = |x0: f64, y0: f64, x1: f64, y1: f64| {
+            let h = x1 - x0;
+            area += 0.5 * h * (y0 + y1);
+            moment += h / 6.0 * (y0 * (2.0 * x0 + x1) + y1 * (x0 + 2.0 * x1));
+        };
+        if lo > 0 {
+            piece(o[lo - 1], 0.0, o[lo], w_lo);
+        }
+        if w_lo > 0.0 && w_hi > 0.0 {
+            let f = w_lo / (w_lo + w_hi);
+            let (x, y) = (o[lo] + f * (o[hi] - o[lo]), w_lo * w_hi / (w_lo + w_hi));
+            piece(o[lo], w_lo, x, y);
+            piece(x, y, o[hi], w_hi);
+        } else {
+            piece(o[lo], w_lo, o[hi], w_hi);
+        }
+        if hi < 5 {
+            piece(o[hi], w_hi, o[hi + 1], 0.0);
+        }
+        if area > 0.0 { moment / area } else { self.fallback }
+    }
+}
