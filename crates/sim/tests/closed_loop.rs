@@ -1,0 +1,63 @@
+//! The closed loop on the shipped fixtures: on the exact model, computed
+//! torque walks the whole plan and tracks it closely (the only error is the
+//! sample-and-hold), the boundary-layer and fuzzy sliding modes walk a
+//! cycle, and a run (outcome, metrics, peak torque) is bit-for-bit
+//! repeatable.
+use biped_control::{AnyController, ControllerParams};
+use biped_gait::{GaitParams, GaitPlan};
+use biped_model::Robot;
+use biped_sim::{Outcome, SimSettings, Simulation, TrackingMetrics};
+
+fn robot() -> Robot {
+    Robot::new(ron::from_str(include_str!("../../../fixtures/robot/paper.ron")).unwrap()).unwrap()
+}
+
+fn controller(name: &str) -> ControllerParams {
+    let path = format!("{}/../../fixtures/control/{name}.ron", env!("CARGO_MANIFEST_DIR"));
+    ron::from_str(&std::fs::read_to_string(path).unwrap()).unwrap()
+}
+
+fn run(name: &str, cycles: usize) -> (Outcome, TrackingMetrics, f64) {
+    let robot = robot();
+    let p: GaitParams = ron::from_str(include_str!("../../../fixtures/gait/forward.ron")).unwrap();
+    let plan = GaitPlan::new(&robot, &p, cycles).unwrap();
+    let c = controller(name);
+    let mut sim = Simulation::new(
+        &plan,
+        &robot,
+        &robot,
+        AnyController::new(&c).unwrap(),
+        AnyController::new(&c).unwrap(),
+        SimSettings::default(),
+        vec![],
+    )
+    .unwrap();
+    let mut peak: f64 = 0.0;
+    let (o, m) = sim.run(|s| peak = s.torque.iter().fold(peak, |a, t| a.max(t.abs())));
+    (o, m, peak)
+}
+
+#[test]
+fn computed_torque_on_the_exact_model_walks_the_plan() {
+    let (outcome, m, peak) = run("ctm", 2);
+    println!("ctm: {outcome:?}, max error {:.3e} rad, peak torque {peak:.2} N m", m.max());
+    assert_eq!(outcome, Outcome::Completed);
+    assert!(m.max() < 1e-3, "max tracking error {}", m.max());
+}
+
+#[test]
+fn smooth_sliding_mode_variants_walk_a_cycle_on_the_exact_model() {
+    for name in ["smc-bl", "fuzzy"] {
+        let (outcome, m, peak) = run(name, 1);
+        println!("{name}: {outcome:?}, max error {:.3e} rad, peak torque {peak:.2} N m", m.max());
+        assert_eq!(outcome, Outcome::Completed, "{name}");
+        assert!(m.max() < 5e-3, "{name}: max tracking error {}", m.max());
+    }
+}
+
+#[test]
+fn runs_are_repeatable_to_the_bit() {
+    let a = run("smc", 1);
+    let b = run("smc", 1);
+    assert_eq!(format!("{a:?}"), format!("{b:?}"));
+}
