@@ -11,9 +11,11 @@
 
 mod closed_loop;
 mod metrics;
+mod uncertainty;
 
 pub use closed_loop::{Disturbance, FallReason, Outcome, Sample, SimSettings, Simulation};
 pub use metrics::{JointStats, TrackingMetrics};
+pub use uncertainty::Uncertainty;
 
 /// Errors that prevent a simulation from starting.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]

@@ -1,0 +1,53 @@
+//! The "real" robot: the nominal parameters scaled per body.
+
+use biped_core::{ParamError, Validate, check_range};
+use biped_model::{Leg, Link, RobotParams};
+
+/// Relative errors of the real robot against the nominal model: every mass
+/// and inertia of a body is multiplied by `1 + error` (the paper tests a
+/// model up to 100 % off). Lengths and centre-of-mass offsets are kept, so
+/// the kinematics (and the plan) are the same for both.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct Uncertainty {
+    /// Trunk mass and inertia error (e.g. 1.0: twice as heavy).
+    pub trunk: f64,
+    /// Thighs.
+    pub thigh: f64,
+    /// Shanks.
+    pub shank: f64,
+    /// Feet.
+    pub foot: f64,
+}
+
+impl Uncertainty {
+    /// The same relative error on every body.
+    #[must_use]
+    pub fn uniform(error: f64) -> Self {
+        Uncertainty { trunk: error, thigh: error, shank: error, foot: error }
+    }
+
+    /// The real robot's parameters.
+    #[must_use]
+    pub fn apply(&self, p: &RobotParams) -> RobotParams {
+        let link = |l: Link, e: f64| Link { mass: l.mass * (1.0 + e), inertia: l.inertia * (1.0 + e), ..l };
+        let leg = |l: Leg| Leg {
+            thigh: link(l.thigh, self.thigh),
+            shank: link(l.shank, self.shank),
+            foot: biped_model::Foot {
+                mass: l.foot.mass * (1.0 + self.foot),
+                inertia: l.foot.inertia * (1.0 + self.foot),
+                ..l.foot
+            },
+        };
+        RobotParams { trunk: link(p.trunk, self.trunk), left: leg(p.left), right: leg(p.right), ..*p }
+    }
+}
+
+impl Validate for Uncertainty {
+    fn validate(&self) -> Result<(), ParamError> {
+        check_range("trunk", self.trunk, -0.9, 10.0)?;
+        check_range("thigh", self.thigh, -0.9, 10.0)?;
+        check_range("shank", self.shank, -0.9, 10.0)?;
+        check_range("foot", self.foot, -0.9, 10.0)
+    }
+}
