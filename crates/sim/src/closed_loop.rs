@@ -121,6 +121,24 @@ pub struct Sample {
     pub error: [f64; 6],
     /// Motor torques `[τ1..τ5, τ0]` held over the period [N·m].
     pub torque: [f64; 6],
+    /// Ground contact of the real robot at the sample, under that torque.
+    pub contact: ContactState,
+}
+
+/// The real robot's ground contact at one instant.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ContactState {
+    /// ZMP by the model formula from the simulated accelerations [m]
+    /// (ignores external forces).
+    pub zmp: f64,
+    /// Centre of pressure of the ground reactions [m].
+    pub cop: f64,
+    /// Support polygon `[lo, hi]` [m].
+    pub support: [f64; 2],
+    /// Smallest normal force over the contacts [N].
+    pub normal_min: f64,
+    /// Largest required friction coefficient `|F_t| / F_n` over the contacts.
+    pub friction: f64,
 }
 
 #[derive(Debug, Clone, Copy)]
@@ -265,7 +283,12 @@ impl<'a> Simulation<'a> {
                 _ => return (fell(t, FallReason::Plan), metrics),
             };
             metrics.push(r.phase, &error[..if r.phase == Phase::Ssp { 6 } else { 5 }]);
-            observe(&Sample { t, phase: r.phase, stance, error, torque: u.into() });
+            self.forces_at(t);
+            let contact = match self.contact(&plant, &u) {
+                Ok(c) => c,
+                Err(reason) => return (fell(t, reason), metrics),
+            };
+            observe(&Sample { t, phase: r.phase, stance, error, torque: u.into(), contact });
             if let Some((joint, e)) = error.iter().enumerate().find(|(_, e)| e.abs() > self.settings.runaway)
             {
                 return (fell(t, FallReason::Runaway { joint, error: *e }), metrics);
@@ -289,10 +312,12 @@ impl<'a> Simulation<'a> {
                     }
                 }
             }
-            let t1 = t + dt;
-            self.forces_at(t1);
-            if let Some(reason) = self.contact_check(&plant, &u) {
-                return (fell(t1, reason), metrics);
+            let finite = match &plant {
+                Plant::Ssp { q, qd, .. } => q.iter().chain(qd.iter()).all(|x| x.is_finite()),
+                Plant::Dsp { q, qd, .. } => q.iter().chain(qd.iter()).all(|x| x.is_finite()),
+            };
+            if !finite {
+                return (fell(t + dt, FallReason::Diverged), metrics);
             }
         }
         (Outcome::Completed, metrics)
@@ -305,42 +330,57 @@ impl<'a> Simulation<'a> {
         }
     }
 
-    /// Contacts are checked, not assumed: normal forces positive, the
-    /// stance foot's centre of pressure inside its sole.
-    fn contact_check(&self, plant: &Plant, u: &SVector<f64, 6>) -> Option<FallReason> {
+    /// Contacts are checked, not assumed: the real robot's reactions under
+    /// the torque `u` at the current state; a negative normal force is a
+    /// lift-off, a single-support centre of pressure outside the sole a tip.
+    fn contact(&self, plant: &Plant, u: &SVector<f64, 6>) -> Result<ContactState, FallReason> {
         let ext = &self.active;
+        let ratio = |f: Vector2<f64>| (f.x / f.y).abs();
         match plant {
             Plant::Ssp { stance, origin, q, qd } => {
-                if !(q.iter().chain(qd.iter()).all(|x| x.is_finite())) {
-                    return Some(FallReason::Diverged);
-                }
                 let m = self.real.ssp(*stance);
                 let qdd = m.forward_dynamics(q, qd, u, ext);
                 let r = m.ground_reaction(q, qd, &qdd, ext, *origin);
-                if !(r.force.y > 0.0) {
-                    return Some(FallReason::LiftOff { contact: "stance foot", normal_force: r.force.y });
-                }
                 let sp = m.support_polygon(*origin);
-                if !(sp.margin(r.cop) >= 0.0) {
-                    return Some(FallReason::Tipping { cop: r.cop, support: [sp.lo, sp.hi] });
+                if !(r.force.y.is_finite() && r.cop.is_finite()) {
+                    return Err(FallReason::Diverged);
                 }
-                None
+                if !(r.force.y > 0.0) {
+                    return Err(FallReason::LiftOff { contact: "stance foot", normal_force: r.force.y });
+                }
+                if !(sp.margin(r.cop) >= 0.0) {
+                    return Err(FallReason::Tipping { cop: r.cop, support: [sp.lo, sp.hi] });
+                }
+                Ok(ContactState {
+                    zmp: m.zmp(q, qd, &qdd, *origin),
+                    cop: r.cop,
+                    support: [sp.lo, sp.hi],
+                    normal_min: r.force.y,
+                    friction: ratio(r.force),
+                })
             }
             Plant::Dsp { rear, origin, heel, q, qd } => {
-                if !(q.iter().chain(qd.iter()).all(|x| x.is_finite())) {
-                    return Some(FallReason::Diverged);
-                }
                 let m = self.real.dsp(*rear);
                 let b = Baumgarte { heel: *heel, a: self.settings.baumgarte, b: self.settings.baumgarte };
                 let acc = m.constrained_dynamics(q, qd, u, ext, Some(&b), *origin);
                 let r = m.ground_reactions(q, qd, &acc, ext, *origin);
+                let sp = m.support_polygon(q, *origin, 1e-6);
+                if !(r.toe.y.is_finite() && r.heel.y.is_finite()) {
+                    return Err(FallReason::Diverged);
+                }
                 if !(r.toe.y > 0.0) {
-                    return Some(FallReason::LiftOff { contact: "rear toe", normal_force: r.toe.y });
+                    return Err(FallReason::LiftOff { contact: "rear toe", normal_force: r.toe.y });
                 }
                 if !(r.heel.y > 0.0) {
-                    return Some(FallReason::LiftOff { contact: "front heel", normal_force: r.heel.y });
+                    return Err(FallReason::LiftOff { contact: "front heel", normal_force: r.heel.y });
                 }
-                None
+                Ok(ContactState {
+                    zmp: m.zmp(q, qd, &acc.qdd, *origin),
+                    cop: r.cop,
+                    support: [sp.lo, sp.hi],
+                    normal_min: r.toe.y.min(r.heel.y),
+                    friction: ratio(r.toe).max(ratio(r.heel)),
+                })
             }
         }
     }

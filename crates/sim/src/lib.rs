@@ -13,7 +13,7 @@ mod closed_loop;
 mod metrics;
 mod uncertainty;
 
-pub use closed_loop::{Disturbance, FallReason, Outcome, Sample, SimSettings, Simulation};
+pub use closed_loop::{ContactState, Disturbance, FallReason, Outcome, Sample, SimSettings, Simulation};
 pub use metrics::{JointStats, TrackingMetrics};
 pub use uncertainty::Uncertainty;
 

@@ -61,3 +61,32 @@ fn runs_are_repeatable_to_the_bit() {
     let b = run("smc", 1);
     assert_eq!(format!("{a:?}"), format!("{b:?}"));
 }
+
+#[test]
+fn centre_of_pressure_equals_the_zmp_of_the_simulated_motion() {
+    let robot = robot();
+    let p: GaitParams = ron::from_str(include_str!("../../../fixtures/gait/forward.ron")).unwrap();
+    let plan = GaitPlan::new(&robot, &p, 1).unwrap();
+    let c = controller("smc-bl");
+    let mut sim = Simulation::new(
+        &plan,
+        &robot,
+        &robot,
+        AnyController::new(&c).unwrap(),
+        AnyController::new(&c).unwrap(),
+        SimSettings::default(),
+        vec![],
+    )
+    .unwrap();
+    let (mut worst, mut n, mut min_margin): (f64, usize, f64) = (0.0, 0, f64::INFINITY);
+    let (outcome, _) = sim.run(|s| {
+        worst = worst.max((s.contact.zmp - s.contact.cop).abs());
+        min_margin =
+            min_margin.min((s.contact.cop - s.contact.support[0]).min(s.contact.support[1] - s.contact.cop));
+        n += 1;
+    });
+    assert_eq!(outcome, Outcome::Completed);
+    assert_eq!(n, 3500);
+    assert!(worst < 1e-9, "ZMP and CoP differ by {worst:e} m");
+    assert!(min_margin > 0.0);
+}

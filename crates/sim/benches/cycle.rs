@@ -1,0 +1,40 @@
+//! A full 3.5 s gait cycle at 1 kHz (forward gait, nominal robot), for the
+//! fuzzy and the boundary-layer sliding modes, with the default 4 RK4
+//! substeps per control period.
+use biped_control::{AnyController, ControllerParams};
+use biped_gait::{GaitParams, GaitPlan};
+use biped_model::Robot;
+use biped_sim::{SimSettings, Simulation};
+use criterion::{Criterion, criterion_group, criterion_main};
+
+fn bench(c: &mut Criterion) {
+    let robot =
+        Robot::new(ron::from_str(include_str!("../../../fixtures/robot/paper.ron")).unwrap()).unwrap();
+    let p: GaitParams = ron::from_str(include_str!("../../../fixtures/gait/forward.ron")).unwrap();
+    let plan = GaitPlan::new(&robot, &p, 1).unwrap();
+    let mut group = c.benchmark_group("cycle_1khz");
+    group.sample_size(20);
+    for name in ["fuzzy", "smc-bl"] {
+        let path = format!("{}/../../fixtures/control/{name}.ron", env!("CARGO_MANIFEST_DIR"));
+        let params: ControllerParams = ron::from_str(&std::fs::read_to_string(path).unwrap()).unwrap();
+        group.bench_function(name, |b| {
+            b.iter(|| {
+                let mut sim = Simulation::new(
+                    &plan,
+                    &robot,
+                    &robot,
+                    AnyController::new(&params).unwrap(),
+                    AnyController::new(&params).unwrap(),
+                    SimSettings::default(),
+                    vec![],
+                )
+                .unwrap();
+                sim.run(|_| {})
+            })
+        });
+    }
+    group.finish();
+}
+
+criterion_group!(benches, bench);
+criterion_main!(benches);
