@@ -14,7 +14,8 @@ use nalgebra::{SVector, Vector2, Vector6};
 pub struct SimSettings {
     /// Control period [s] (default 1e-3: 1 kHz).
     pub control_dt: f64,
-    /// RK4 substeps per control period (default 4).
+    /// RK4 substeps per control period (default 1: at 1 kHz one RK4 step per
+    /// period is converged to ~1e-10, see docs/performance.md).
     pub substeps: usize,
     /// Baumgarte gain `a = b` of the DSP heel constraint [1/s] (default 20).
     pub baumgarte: f64,
@@ -30,7 +31,7 @@ impl Default for SimSettings {
     fn default() -> Self {
         SimSettings {
             control_dt: 1e-3,
-            substeps: 4,
+            substeps: 1,
             baumgarte: 20.0,
             split: TorqueSplit::default(),
             integral: IntegralPolicy::Reset,

@@ -90,3 +90,41 @@ fn centre_of_pressure_equals_the_zmp_of_the_simulated_motion() {
     assert!(worst < 1e-9, "ZMP and CoP differ by {worst:e} m");
     assert!(min_margin > 0.0);
 }
+
+/// The last sample of a one-cycle run (tracking errors and torques).
+fn last_sample(name: &str, substeps: usize) -> Vec<f64> {
+    let robot = robot();
+    let p: GaitParams = ron::from_str(include_str!("../../../fixtures/gait/forward.ron")).unwrap();
+    let plan = GaitPlan::new(&robot, &p, 1).unwrap();
+    let c = controller(name);
+    let settings = SimSettings { substeps, ..SimSettings::default() };
+    let mut sim = Simulation::new(
+        &plan,
+        &robot,
+        &robot,
+        AnyController::new(&c).unwrap(),
+        AnyController::new(&c).unwrap(),
+        settings,
+        vec![],
+    )
+    .unwrap();
+    let mut last = Vec::new();
+    let (outcome, _) = sim.run(|s| {
+        last = s.error.to_vec();
+        last.extend_from_slice(&s.torque);
+    });
+    assert_eq!(outcome, Outcome::Completed);
+    last
+}
+
+#[test]
+fn halving_the_integration_step_converges_at_fourth_order() {
+    let diff = |a: &[f64], b: &[f64]| a.iter().zip(b).map(|(x, y)| (x - y).abs()).fold(0.0, f64::max);
+    for name in ["ctm", "fuzzy"] {
+        let (s1, s2, s4) = (last_sample(name, 1), last_sample(name, 2), last_sample(name, 4));
+        let (d12, d24) = (diff(&s1, &s2), diff(&s2, &s4));
+        // one RK4 step per 1 ms control period is already converged
+        assert!(d12 < 1e-8, "{name}: halving the step changes the final sample by {d12:e}");
+        assert!(d12 > 4.0 * d24, "{name}: no convergence ({d12:e} then {d24:e})");
+    }
+}
