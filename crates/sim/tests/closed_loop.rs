@@ -17,23 +17,26 @@ fn controller(name: &str) -> ControllerParams {
     ron::from_str(&std::fs::read_to_string(path).unwrap()).unwrap()
 }
 
-fn run(name: &str, cycles: usize) -> (Outcome, TrackingMetrics, f64) {
+/// A run of the forward gait on the exact model with controller fixture `name`.
+fn simulate(
+    name: &str,
+    cycles: usize,
+    settings: SimSettings,
+    observe: impl FnMut(&biped_sim::Sample),
+) -> (Outcome, TrackingMetrics) {
     let robot = robot();
     let p: GaitParams = ron::from_str(include_str!("../../../fixtures/gait/forward.ron")).unwrap();
     let plan = GaitPlan::new(&robot, &p, cycles).unwrap();
     let c = controller(name);
-    let mut sim = Simulation::new(
-        &plan,
-        &robot,
-        &robot,
-        AnyController::new(&c).unwrap(),
-        AnyController::new(&c).unwrap(),
-        SimSettings::default(),
-        vec![],
-    )
-    .unwrap();
+    let (ssp, dsp) = (AnyController::new(&c).unwrap(), AnyController::new(&c).unwrap());
+    Simulation::new(&plan, &robot, &robot, ssp, dsp, settings, vec![]).unwrap().run(observe)
+}
+
+fn run(name: &str, cycles: usize) -> (Outcome, TrackingMetrics, f64) {
     let mut peak: f64 = 0.0;
-    let (o, m) = sim.run(|s| peak = s.torque.iter().fold(peak, |a, t| a.max(t.abs())));
+    let (o, m) = simulate(name, cycles, SimSettings::default(), |s| {
+        peak = s.torque.iter().fold(peak, |a, t| a.max(t.abs()))
+    });
     (o, m, peak)
 }
 
@@ -64,22 +67,8 @@ fn runs_are_repeatable_to_the_bit() {
 
 #[test]
 fn centre_of_pressure_equals_the_zmp_of_the_simulated_motion() {
-    let robot = robot();
-    let p: GaitParams = ron::from_str(include_str!("../../../fixtures/gait/forward.ron")).unwrap();
-    let plan = GaitPlan::new(&robot, &p, 1).unwrap();
-    let c = controller("smc-bl");
-    let mut sim = Simulation::new(
-        &plan,
-        &robot,
-        &robot,
-        AnyController::new(&c).unwrap(),
-        AnyController::new(&c).unwrap(),
-        SimSettings::default(),
-        vec![],
-    )
-    .unwrap();
     let (mut worst, mut n, mut min_margin): (f64, usize, f64) = (0.0, 0, f64::INFINITY);
-    let (outcome, _) = sim.run(|s| {
+    let (outcome, _) = simulate("smc-bl", 1, SimSettings::default(), |s| {
         worst = worst.max((s.contact.zmp - s.contact.cop).abs());
         min_margin =
             min_margin.min((s.contact.cop - s.contact.support[0]).min(s.contact.support[1] - s.contact.cop));
@@ -93,23 +82,8 @@ fn centre_of_pressure_equals_the_zmp_of_the_simulated_motion() {
 
 /// The last sample of a one-cycle run (tracking errors and torques).
 fn last_sample(name: &str, substeps: usize) -> Vec<f64> {
-    let robot = robot();
-    let p: GaitParams = ron::from_str(include_str!("../../../fixtures/gait/forward.ron")).unwrap();
-    let plan = GaitPlan::new(&robot, &p, 1).unwrap();
-    let c = controller(name);
-    let settings = SimSettings { substeps, ..SimSettings::default() };
-    let mut sim = Simulation::new(
-        &plan,
-        &robot,
-        &robot,
-        AnyController::new(&c).unwrap(),
-        AnyController::new(&c).unwrap(),
-        settings,
-        vec![],
-    )
-    .unwrap();
     let mut last = Vec::new();
-    let (outcome, _) = sim.run(|s| {
+    let (outcome, _) = simulate(name, 1, SimSettings { substeps, ..SimSettings::default() }, |s| {
         last = s.error.to_vec();
         last.extend_from_slice(&s.torque);
     });
