@@ -315,7 +315,11 @@ impl<'a> Simulation<'a> {
             }
             let finite = match &plant {
                 Plant::Ssp { q, qd, .. } => q.iter().chain(qd.iter()).all(|x| x.is_finite()),
-                Plant::Dsp { q, qd, .. } => q.iter().chain(qd.iter()).all(|x| x.is_finite()),
+                Plant::Dsp { rear, origin, heel, q, qd } => {
+                    let drift = (self.real.dsp(*rear).heel(q, *origin) - heel).norm();
+                    metrics.max_heel_drift = metrics.max_heel_drift.max(drift);
+                    q.iter().chain(qd.iter()).all(|x| x.is_finite())
+                }
             };
             if !finite {
                 return (fell(t + dt, FallReason::Diverged), metrics);

@@ -35,6 +35,9 @@ pub struct TrackingMetrics {
     pub ssp: [JointStats; 6],
     /// Double support, per independent coordinate.
     pub dsp: [JointStats; 5],
+    /// Largest distance of the real front heel from where it struck during
+    /// the double supports (constraint drift of the integration) [m].
+    pub max_heel_drift: f64,
 }
 
 impl TrackingMetrics {

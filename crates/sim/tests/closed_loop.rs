@@ -46,6 +46,9 @@ fn computed_torque_on_the_exact_model_walks_the_plan() {
     println!("ctm: {outcome:?}, max error {:.3e} rad, peak torque {peak:.2} N m", m.max());
     assert_eq!(outcome, Outcome::Completed);
     assert!(m.max() < 1e-3, "max tracking error {}", m.max());
+    // the integrated closed chain keeps its heel (Baumgarte-stabilised KKT)
+    assert!(m.max_heel_drift < 1e-9, "heel drift {:e} m", m.max_heel_drift);
+    println!("heel drift {:e} m", m.max_heel_drift);
 }
 
 #[test]
