@@ -161,14 +161,16 @@ pub struct Simulation<'a> {
     active: Vec<PointForce>,
 }
 
+/// One RK4 step; `first` is the acceleration at the start if already known.
 fn rk4<const N: usize>(
     q: &mut SVector<f64, N>,
     v: &mut SVector<f64, N>,
     h: f64,
+    first: Option<SVector<f64, N>>,
     mut f: impl FnMut(&SVector<f64, N>, &SVector<f64, N>) -> SVector<f64, N>,
 ) {
     let (q0, v0) = (*q, *v);
-    let a1 = f(&q0, &v0);
+    let a1 = first.unwrap_or_else(|| f(&q0, &v0));
     let (q2, v2) = (q0 + v0 * (h / 2.0), v0 + a1 * (h / 2.0));
     let a2 = f(&q2, &v2);
     let (q3, v3) = (q0 + v2 * (h / 2.0), v0 + a2 * (h / 2.0));
@@ -285,7 +287,7 @@ impl<'a> Simulation<'a> {
             };
             metrics.push(r.phase, &error[..if r.phase == Phase::Ssp { 6 } else { 5 }]);
             self.forces_at(t);
-            let contact = match self.contact(&plant, &u) {
+            let (contact, qdd0) = match self.contact(&plant, &u) {
                 Ok(c) => c,
                 Err(reason) => return (fell(t, reason), metrics),
             };
@@ -299,17 +301,20 @@ impl<'a> Simulation<'a> {
             for j in 0..self.settings.substeps {
                 self.forces_at(t + j as f64 * h);
                 let ext = &self.active;
+                // the contact check already evaluated the first stage of the first substep
+                let first = (j == 0).then_some(qdd0);
                 match &mut plant {
                     Plant::Ssp { stance, q, qd, .. } => {
                         let m = self.real.ssp(*stance);
-                        rk4(q, qd, h, |q, v| m.forward_dynamics(q, v, &u, ext));
+                        let first = first.map(|a| a.fixed_rows::<6>(0).into_owned());
+                        rk4(q, qd, h, first, |q, v| m.forward_dynamics(q, v, &u, ext));
                     }
                     Plant::Dsp { rear, origin, heel, q, qd } => {
                         let m = self.real.dsp(*rear);
                         let b =
                             Baumgarte { heel: *heel, a: self.settings.baumgarte, b: self.settings.baumgarte };
                         let o = *origin;
-                        rk4(q, qd, h, |q, v| m.constrained_dynamics(q, v, &u, ext, Some(&b), o).qdd);
+                        rk4(q, qd, h, first, |q, v| m.constrained_dynamics(q, v, &u, ext, Some(&b), o).qdd);
                     }
                 }
             }
@@ -338,7 +343,9 @@ impl<'a> Simulation<'a> {
     /// Contacts are checked, not assumed: the real robot's reactions under
     /// the torque `u` at the current state; a negative normal force is a
     /// lift-off, a single-support centre of pressure outside the sole a tip.
-    fn contact(&self, plant: &Plant, u: &SVector<f64, 6>) -> Result<ContactState, FallReason> {
+    /// Also returns the acceleration it computed (SSP padded to 7 entries),
+    /// which is the first RK4 stage of the period.
+    fn contact(&self, plant: &Plant, u: &SVector<f64, 6>) -> Result<(ContactState, Vector7), FallReason> {
         let ext = &self.active;
         let ratio = |f: Vector2<f64>| (f.x / f.y).abs();
         match plant {
@@ -356,13 +363,14 @@ impl<'a> Simulation<'a> {
                 if !(sp.margin(r.cop) >= 0.0) {
                     return Err(FallReason::Tipping { cop: r.cop, support: [sp.lo, sp.hi] });
                 }
-                Ok(ContactState {
+                let state = ContactState {
                     zmp: m.zmp(q, qd, &qdd, *origin),
                     cop: r.cop,
                     support: [sp.lo, sp.hi],
                     normal_min: r.force.y,
                     friction: ratio(r.force),
-                })
+                };
+                Ok((state, Vector7::from_fn(|i, _| if i < 6 { qdd[i] } else { 0.0 })))
             }
             Plant::Dsp { rear, origin, heel, q, qd } => {
                 let m = self.real.dsp(*rear);
@@ -379,13 +387,14 @@ impl<'a> Simulation<'a> {
                 if !(r.heel.y > 0.0) {
                     return Err(FallReason::LiftOff { contact: "front heel", normal_force: r.heel.y });
                 }
-                Ok(ContactState {
+                let state = ContactState {
                     zmp: m.zmp(q, qd, &acc.qdd, *origin),
                     cop: r.cop,
                     support: [sp.lo, sp.hi],
                     normal_min: r.toe.y.min(r.heel.y),
                     friction: ratio(r.toe).max(ratio(r.heel)),
-                })
+                };
+                Ok((state, acc.qdd))
             }
         }
     }
