@@ -167,18 +167,13 @@ pub(crate) fn eval(robot_path: &Path, states_path: &Path) -> Result<()> {
     for (i, s) in states.iter().enumerate() {
         out.push(eval_state(&robot, s, i).with_context(|| format!("{}", states_path.display()))?);
     }
-    println!("{}", serde_json::to_string_pretty(&json!({"robot": robot.params_json(), "states": out}))?);
+    println!(
+        "{}",
+        serde_json::to_string_pretty(
+            &json!({"robot": {"total_mass": robot.params().total_mass(), "gravity": robot.params().gravity}, "states": out})
+        )?
+    );
     Ok(())
-}
-
-trait ParamsJson {
-    fn params_json(&self) -> Value;
-}
-
-impl ParamsJson for Robot {
-    fn params_json(&self) -> Value {
-        json!({"total_mass": self.params().total_mass(), "gravity": self.params().gravity})
-    }
 }
 
 /// The reference pose of the report: a mid-stride SSP configuration.

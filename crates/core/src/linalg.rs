@@ -82,12 +82,6 @@ impl<const N: usize> SmallCholesky<N> {
     pub fn inverse(&self) -> SMatrix<f64, N, N> {
         self.solve_matrix(&SMatrix::<f64, N, N>::identity())
     }
-
-    /// `log det A`.
-    #[must_use]
-    pub fn ln_determinant(&self) -> f64 {
-        (0..N).map(|i| 2.0 * self.l[i][i].ln()).sum()
-    }
 }
 
 /// Solves `A x = b` for a small square matrix by Gaussian elimination with

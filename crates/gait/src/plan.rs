@@ -1,7 +1,7 @@
 //! The gait plan: foot, hip and CoM motion for a number of cycles, and the
 //! joint references they give through the inverse kinematics.
 
-use crate::foot::{Contact, FootState, Swing, hip_spline};
+use crate::foot::{FootState, Swing, hip_spline};
 use crate::lipm::{Lipm, LipmSolution, ZmpProfile};
 use crate::spline::QuinticSpline;
 use crate::{ComBoundary, GaitError, GaitParams};
@@ -517,12 +517,5 @@ impl GaitPlan {
     pub fn foot(&self, side: Side, t: f64) -> FootState {
         let (_, moving, other) = self.feet_at(t);
         if moving.side == side { moving.state(t) } else { other.state(t) }
-    }
-
-    /// The phases' contact states, for documentation and tests.
-    #[must_use]
-    pub fn contacts(&self, t: f64) -> (Contact, Contact) {
-        let (_, moving, other) = self.feet_at(t);
-        (moving.state(t).contact, other.state(t).contact)
     }
 }
