@@ -5,6 +5,7 @@ use crate::foot::{FootState, Swing, hip_spline};
 use crate::lipm::{Lipm, LipmSolution, ZmpProfile};
 use crate::spline::QuinticSpline;
 use crate::{ComBoundary, GaitError, GaitParams};
+use biped_core::linalg::lu_solve;
 use biped_core::{Phase, Side, Validate};
 use biped_model::{Body, Chain, DspTarget, Landmark, Robot, SspTarget, SupportPolygon, Vector7};
 use nalgebra::{SMatrix, SVector, Vector2, Vector6};
@@ -143,11 +144,6 @@ fn periodic_com(lipm: &Lipm, p: &GaitParams) -> Result<f64, GaitError> {
         });
     }
     Ok(-f0 / slope)
-}
-
-/// Solves `J ẋ = v` for a small square task Jacobian; `None` if singular.
-fn solve<const N: usize>(j: &SMatrix<f64, N, N>, v: &SVector<f64, N>) -> Option<SVector<f64, N>> {
-    biped_core::linalg::lu_solve(j, v)
 }
 
 impl GaitPlan {
@@ -470,7 +466,7 @@ impl GaitPlan {
             v[o + 4] = foot.angle[d];
         };
         fill(&mut v, 1);
-        let mut qd = solve(&j, &v).ok_or_else(singular)?;
+        let mut qd = lu_solve(&j, &v).ok_or_else(singular)?;
         fill(&mut a, 2);
         let moving = chain.at(&q, &qd);
         let bias_h = moving.landmark_jdot_qdot(Landmark::Hip);
@@ -479,7 +475,7 @@ impl GaitPlan {
         a[o + 1] -= bias_h.y;
         a[o + 2] -= bias_a.x;
         a[o + 3] -= bias_a.y;
-        let mut qdd = solve(&j, &a).ok_or_else(singular)?;
+        let mut qdd = lu_solve(&j, &a).ok_or_else(singular)?;
 
         // Trunk: the legs do not depend on θ0, so their part of q, q̇, q̈ is final.
         let m = chain.total_mass();

@@ -430,19 +430,19 @@ impl<const N: usize> Chain<N> {
     /// Position of a landmark (world frame).
     #[must_use]
     pub fn landmark(&self, lm: Landmark, q: &SVector<f64, N>, origin: f64) -> Vector2<f64> {
-        self.tree.point(&self.kin_q(q), self.coeffs(lm)) + Vector2::new(origin, 0.0)
+        self.at(q, &SVector::zeros()).landmark(lm, origin)
     }
 
     /// Velocity of a landmark.
     #[must_use]
     pub fn landmark_velocity(&self, lm: Landmark, q: &SVector<f64, N>, qd: &SVector<f64, N>) -> Vector2<f64> {
-        self.tree.point_velocity(&self.kin(q, qd), self.coeffs(lm))
+        self.at(q, qd).landmark_velocity(lm)
     }
 
     /// Jacobian `∂p/∂q` of a landmark (2×N).
     #[must_use]
     pub fn landmark_jacobian(&self, lm: Landmark, q: &SVector<f64, N>) -> SMatrix<f64, 2, N> {
-        self.tree.point_jacobian(&self.kin_q(q), self.coeffs(lm))
+        self.at(q, &SVector::zeros()).landmark_jacobian(lm)
     }
 
     /// `J̇(q, q̇) q̇` of a landmark: its acceleration at `q̈ = 0`.
@@ -453,7 +453,7 @@ impl<const N: usize> Chain<N> {
         q: &SVector<f64, N>,
         qd: &SVector<f64, N>,
     ) -> Vector2<f64> {
-        self.tree.point_jdot_qdot(&self.kin(q, qd), self.coeffs(lm))
+        self.at(q, qd).landmark_jdot_qdot(lm)
     }
 
     /// Generalized force `Jᵀ F` of a force applied at a landmark.

@@ -149,8 +149,7 @@ impl SspModel {
             // exact, not up to round-off: the rear foot stays flat
             plus[0] = 0.0;
         }
-        let ke = |v: &Vector7| 0.5 * (v.transpose() * m * v)[0];
-        let energy_lost = (ke(&qd7) - ke(&plus)).max(0.0);
+        let energy_lost = (dsp.kinetic_energy(&q7, &qd7) - dsp.kinetic_energy(&q7, &plus)).max(0.0);
         Some(HeelStrike {
             q: q7,
             qd: plus,
@@ -207,10 +206,9 @@ impl DspModel {
                 j[(2, c)] = if c <= 5 { 1.0 } else { 0.0 };
             }
             let (plus, imp) = plastic_impact(&m, &j, qd)?;
-            let ke = |v: &Vector7| 0.5 * (v.transpose() * m * v)[0];
             impact = Some(Impact {
                 impulse: Vector2::new(imp[0], imp[1]),
-                energy_lost: (ke(qd) - ke(&plus)).max(0.0),
+                energy_lost: (self.kinetic_energy(q, qd) - self.kinetic_energy(q, &plus)).max(0.0),
                 rear_foot_held: false,
             });
             qd_plus = plus;
