@@ -1,70 +1,20 @@
 //! The closed loop: sample-and-hold control of the real robot.
 
-use crate::{SimError, TrackingMetrics};
+use crate::integrate::{Dopri, rk4};
+use crate::metrics::{Metrics, Recorder};
+use crate::noise::Gaussian;
+use crate::settings::{ContactPolicy, Integrator, MAX_DELAY};
+use crate::{Disturbance, SimError, SimSettings};
 use biped_control::{AnyController, Controller, DynamicsTerms, IntegralPolicy, Setpoint, State};
-use biped_core::{Phase, Side, Validate, check_positive, check_range, wrap_near};
-use biped_gait::{GaitPlan, Joints};
-use biped_model::{
-    Baumgarte, INDEPENDENT, ImpactModel, Landmark, PointForce, Robot, TorqueSplit, Vector5, Vector7,
-};
+use biped_core::{Phase, Side, Validate, wrap_near};
+use biped_gait::{GaitPlan, Joints, Reference};
+use biped_model::{Baumgarte, INDEPENDENT, ImpactModel, PointForce, Robot, Vector5, Vector7};
 use nalgebra::{SVector, Vector2, Vector6};
-
-/// Simulation settings (plain data; units in the field docs).
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct SimSettings {
-    /// Control period [s] (default 1e-3: 1 kHz).
-    pub control_dt: f64,
-    /// RK4 substeps per control period (default 1: at 1 kHz one RK4 step per
-    /// period is converged to ~1e-10, see docs/performance.md).
-    pub substeps: usize,
-    /// Baumgarte gain `a = b` of the DSP heel constraint [1/s] (default 20).
-    pub baumgarte: f64,
-    /// How the DSP controller's `τ̂` is split over the six motors.
-    pub split: TorqueSplit,
-    /// What happens to controller integrals at phase switches.
-    pub integral: IntegralPolicy,
-    /// A joint tracking error beyond this ends the run as a runaway [rad] (default 1).
-    pub runaway: f64,
-}
-
-impl Default for SimSettings {
-    fn default() -> Self {
-        SimSettings {
-            control_dt: 1e-3,
-            substeps: 1,
-            baumgarte: 20.0,
-            split: TorqueSplit::default(),
-            integral: IntegralPolicy::Reset,
-            runaway: 1.0,
-        }
-    }
-}
-
-impl Validate for SimSettings {
-    fn validate(&self) -> Result<(), biped_core::ParamError> {
-        check_range("control_dt", self.control_dt, 1e-6, 0.1)?;
-        check_range("substeps", self.substeps as f64, 1.0, 1000.0)?;
-        check_positive("baumgarte", self.baumgarte)?;
-        check_positive("runaway", self.runaway)
-    }
-}
-
-/// A force on the real robot, active on `[start, end)` (constant, step with
-/// `end = ∞`, or pulse).
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Disturbance {
-    /// Where it acts.
-    pub at: Landmark,
-    /// The force [N].
-    pub force: Vector2<f64>,
-    /// Start [s].
-    pub start: f64,
-    /// End [s].
-    pub end: f64,
-}
+use serde::Serialize;
 
 /// Why a run ended early.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+#[serde(tag = "kind", rename_all = "snake_case")]
 pub enum FallReason {
     /// The state stopped being finite.
     Diverged,
@@ -91,12 +41,37 @@ pub enum FallReason {
     },
     /// The reduced model or the torque split was singular.
     Singular,
+    /// The adaptive integrator needed more steps than allowed in a period.
+    StepFailure,
     /// The plan could not be evaluated or disagrees with the plant's phase.
     Plan,
 }
 
+impl std::fmt::Display for FallReason {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            FallReason::Diverged => write!(f, "diverged (non-finite state)"),
+            FallReason::LiftOff { contact, normal_force } => {
+                write!(f, "lift-off of the {contact} (normal force {normal_force:.2} N)")
+            }
+            FallReason::Tipping { cop, support } => write!(
+                f,
+                "tipping (centre of pressure {cop:.4} m outside [{:.4}, {:.4}] m)",
+                support[0], support[1]
+            ),
+            FallReason::Runaway { joint, error } => {
+                write!(f, "runaway of coordinate {joint} (error {error:.3} rad)")
+            }
+            FallReason::Singular => write!(f, "singular reduced model or torque split"),
+            FallReason::StepFailure => write!(f, "adaptive integrator exceeded its step budget"),
+            FallReason::Plan => write!(f, "plan could not be evaluated"),
+        }
+    }
+}
+
 /// How a run ended.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+#[serde(tag = "status", rename_all = "snake_case")]
 pub enum Outcome {
     /// The whole plan was walked.
     Completed,
@@ -109,7 +84,16 @@ pub enum Outcome {
     },
 }
 
-/// What the loop reports at each control sample.
+impl std::fmt::Display for Outcome {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            Outcome::Completed => write!(f, "completed"),
+            Outcome::Fell { t, reason } => write!(f, "fell at {t:.3} s: {reason}"),
+        }
+    }
+}
+
+/// What the loop reports at each control sample (a trace row).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Sample {
     /// Time [s].
@@ -118,10 +102,30 @@ pub struct Sample {
     pub phase: Phase,
     /// Stance (rear) leg.
     pub stance: Side,
-    /// Tracking error (SSP `[θ1..θ5, θ0]`; DSP `[φ1, θ1, θ2, θ3, θ0, 0]`) [rad].
+    /// Real robot's coordinates (SSP `[θ1..θ5, θ0, 0]`, DSP
+    /// `[φ1, θ1..θ5, θ0]`) [rad].
+    pub q: [f64; 7],
+    /// Their rates [rad/s].
+    pub qd: [f64; 7],
+    /// Desired controlled coordinates (SSP `[θ1..θ5, θ0]`; DSP
+    /// `[φ1, θ1, θ2, θ3, θ0, 0]`) [rad].
+    pub desired: [f64; 6],
+    /// Tracking error, true state minus desired, same order [rad].
     pub error: [f64; 6],
-    /// Motor torques `[τ1..τ5, τ0]` held over the period [N·m].
+    /// Sliding variable of the active controller, same order [rad/s]
+    /// (0 for computed torque).
+    pub s: [f64; 6],
+    /// `η` the controller used (the fuzzy-regulated value for the fuzzy
+    /// sliding mode), same order [N·m].
+    pub eta: [f64; 6],
+    /// Switching gain `K` the controller used, same order [N·m].
+    pub gain: [f64; 6],
+    /// Motor torques `[τ1..τ5, τ0]` the controller commanded [N·m].
+    pub command: [f64; 6],
+    /// Motor torques applied over the period (after delay and limits) [N·m].
     pub torque: [f64; 6],
+    /// The plan's ZMP [m].
+    pub zmp_plan: f64,
     /// Ground contact of the real robot at the sample, under that torque.
     pub contact: ContactState,
 }
@@ -136,16 +140,79 @@ pub struct ContactState {
     pub cop: f64,
     /// Support polygon `[lo, hi]` [m].
     pub support: [f64; 2],
+    /// Ground forces `[F_x, F_z]` on the stance foot (SSP) or the rear toe
+    /// (DSP) [N].
+    pub rear: [f64; 2],
+    /// Ground force on the front heel (DSP; zero in SSP) [N].
+    pub front: [f64; 2],
     /// Smallest normal force over the contacts [N].
     pub normal_min: f64,
     /// Largest required friction coefficient `|F_t| / F_n` over the contacts.
     pub friction: f64,
 }
 
+impl ContactState {
+    /// Signed distance of the centre of pressure to the support polygon
+    /// (positive inside) [m].
+    #[must_use]
+    pub fn margin(&self) -> f64 {
+        (self.cop - self.support[0]).min(self.support[1] - self.cop)
+    }
+}
+
 #[derive(Debug, Clone, Copy)]
-enum Plant {
+pub(crate) enum Plant {
     Ssp { stance: Side, origin: f64, q: Vector6<f64>, qd: Vector6<f64> },
     Dsp { rear: Side, origin: f64, heel: Vector2<f64>, q: Vector7, qd: Vector7 },
+}
+
+impl Plant {
+    fn finite(&self) -> bool {
+        match self {
+            Plant::Ssp { q, qd, .. } => q.iter().chain(qd.iter()).all(|x| x.is_finite()),
+            Plant::Dsp { q, qd, .. } => q.iter().chain(qd.iter()).all(|x| x.is_finite()),
+        }
+    }
+
+    /// Coordinates and rates padded to 7 entries.
+    fn state(&self) -> ([f64; 7], [f64; 7]) {
+        let mut out = ([0.0; 7], [0.0; 7]);
+        match self {
+            Plant::Ssp { q, qd, .. } => {
+                out.0[..6].copy_from_slice(q.as_slice());
+                out.1[..6].copy_from_slice(qd.as_slice());
+            }
+            Plant::Dsp { q, qd, .. } => {
+                out.0.copy_from_slice(q.as_slice());
+                out.1.copy_from_slice(qd.as_slice());
+            }
+        }
+        out
+    }
+
+    /// The six motor rates `[θ̇1..θ̇5, θ̇0]`.
+    fn motor_rates(&self) -> [f64; 6] {
+        let (_, qd) = self.state();
+        match self {
+            Plant::Ssp { .. } => qd[..6].try_into().unwrap_or_default(),
+            Plant::Dsp { .. } => qd[1..].try_into().unwrap_or_default(),
+        }
+    }
+
+    /// Total mechanical energy of the real robot [J].
+    #[cfg(test)]
+    pub(crate) fn energy(&self, robot: &Robot) -> f64 {
+        match self {
+            Plant::Ssp { stance, q, qd, .. } => {
+                let m = robot.ssp(*stance);
+                m.kinetic_energy(q, qd) + m.potential_energy(q)
+            }
+            Plant::Dsp { rear, q, qd, .. } => {
+                let m = robot.dsp(*rear);
+                m.kinetic_energy(q, qd) + m.potential_energy(q)
+            }
+        }
+    }
 }
 
 /// One closed-loop run.
@@ -159,26 +226,12 @@ pub struct Simulation<'a> {
     settings: SimSettings,
     pushes: Vec<Disturbance>,
     active: Vec<PointForce>,
-}
-
-/// One RK4 step; `first` is the acceleration at the start if already known.
-fn rk4<const N: usize>(
-    q: &mut SVector<f64, N>,
-    v: &mut SVector<f64, N>,
-    h: f64,
-    first: Option<SVector<f64, N>>,
-    mut f: impl FnMut(&SVector<f64, N>, &SVector<f64, N>) -> SVector<f64, N>,
-) {
-    let (q0, v0) = (*q, *v);
-    let a1 = first.unwrap_or_else(|| f(&q0, &v0));
-    let (q2, v2) = (q0 + v0 * (h / 2.0), v0 + a1 * (h / 2.0));
-    let a2 = f(&q2, &v2);
-    let (q3, v3) = (q0 + v2 * (h / 2.0), v0 + a2 * (h / 2.0));
-    let a3 = f(&q3, &v3);
-    let (q4, v4) = (q0 + v3 * h, v0 + a3 * h);
-    let a4 = f(&q4, &v4);
-    *q = q0 + (v0 + v2 * 2.0 + v3 * 2.0 + v4) * (h / 6.0);
-    *v = v0 + (a1 + a2 * 2.0 + a3 * 2.0 + a4) * (h / 6.0);
+    dopri: Option<Dopri>,
+    noise: Option<Gaussian>,
+    /// Last commands, newest at `(head) % len`.
+    delay_line: [[f64; 6]; MAX_DELAY + 1],
+    commands: usize,
+    recorder: Recorder,
 }
 
 impl<'a> Simulation<'a> {
@@ -193,25 +246,57 @@ impl<'a> Simulation<'a> {
         pushes: Vec<Disturbance>,
     ) -> Result<Self, SimError> {
         settings.validate()?;
+        for (i, p) in pushes.iter().enumerate() {
+            p.validate().map_err(|e| e.within(&format!("disturbances[{i}]")))?;
+        }
         let n = pushes.len();
-        Ok(Simulation { plan, real, nominal, ssp, dsp, settings, pushes, active: Vec::with_capacity(n) })
+        let recorder = Recorder::new(&settings).map_err(|e| {
+            biped_core::ParamError::new("metrics.cutoff_hz", settings.metrics.cutoff_hz, e.to_string())
+        })?;
+        let dopri = match settings.integrator {
+            Integrator::Rk4 { .. } => None,
+            Integrator::Adaptive { rtol, atol, max_steps } => {
+                Some(Dopri { rtol, atol, max_steps, h: settings.control_dt })
+            }
+        };
+        Ok(Simulation {
+            plan,
+            real,
+            nominal,
+            ssp,
+            dsp,
+            settings,
+            pushes,
+            active: Vec::with_capacity(n),
+            dopri,
+            noise: settings.noise.map(|n| Gaussian::new(n.seed)),
+            delay_line: [[0.0; 6]; MAX_DELAY + 1],
+            commands: 0,
+            recorder,
+        })
     }
 
     fn forces_at(&mut self, t: f64) {
         self.active.clear();
         for p in &self.pushes {
-            if t >= p.start && t < p.end {
-                self.active.push(PointForce { at: p.at, force: p.force });
+            if p.active(t) {
+                self.active.push(PointForce { at: p.at, force: Vector2::from(p.force) });
             }
         }
     }
 
-    /// Runs the plan; `observe` sees every control sample.
-    pub fn run(&mut self, mut observe: impl FnMut(&Sample)) -> (Outcome, TrackingMetrics) {
-        let mut metrics = TrackingMetrics::default();
+    /// Runs the plan; `observe` sees every control sample. Returns how the
+    /// run ended and its metrics (over the samples before the end).
+    pub fn run(&mut self, mut observe: impl FnMut(&Sample)) -> (Outcome, Metrics) {
+        let mut rec = self.recorder.clone();
+        let outcome = self.walk(&mut rec, &mut observe);
+        (outcome, rec.finish())
+    }
+
+    fn walk(&mut self, rec: &mut Recorder, observe: &mut impl FnMut(&Sample)) -> Outcome {
         let fell = |t, reason| Outcome::Fell { t, reason };
-        let Ok(r0) = self.plan.reference(0.0) else { return (fell(0.0, FallReason::Plan), metrics) };
-        let Joints::Dsp { q, qd, .. } = r0.joints else { return (fell(0.0, FallReason::Plan), metrics) };
+        let Ok(r0) = self.plan.reference(0.0) else { return fell(0.0, FallReason::Plan) };
+        let Joints::Dsp { q, qd, .. } = r0.joints else { return fell(0.0, FallReason::Plan) };
         let mut plant = Plant::Dsp {
             rear: r0.stance,
             origin: r0.origin,
@@ -223,131 +308,249 @@ impl<'a> Simulation<'a> {
         let n = (self.plan.duration() / dt).round() as usize;
         for k in 0..n {
             let t = k as f64 * dt;
-            let Ok(r) = self.plan.reference(t) else { return (fell(t, FallReason::Plan), metrics) };
-            // phase switches of the real robot, at the plan's instants
-            plant = match (plant, r.phase) {
-                (Plant::Ssp { stance, origin, q, qd }, Phase::Dsp) => {
-                    let Some(hs) = self.real.ssp(stance).heel_strike(
-                        self.real.dsp(stance),
-                        &q,
-                        &qd,
-                        origin,
-                        ImpactModel::Unilateral,
-                    ) else {
-                        return (fell(t, FallReason::Singular), metrics);
-                    };
-                    self.switch();
-                    Plant::Dsp { rear: stance, origin: hs.origin, heel: hs.heel, q: hs.q, qd: hs.qd }
-                }
-                (Plant::Dsp { rear, origin, q, qd, .. }, Phase::Ssp) => {
-                    let Some(to) = self.real.dsp(rear).toe_off(&q, &qd, origin) else {
-                        return (fell(t, FallReason::Singular), metrics);
-                    };
-                    self.switch();
-                    Plant::Ssp { stance: rear.other(), origin: to.origin, q: to.q, qd: to.qd }
-                }
-                (p, _) => p,
+            let Ok(r) = self.plan.reference(t) else { return fell(t, FallReason::Plan) };
+            if let Err(reason) = self.switch_phase(&mut plant, &r, rec) {
+                return fell(t, reason);
+            }
+            let (desired, error, command, stance) = match self.control(&plant, &r) {
+                Ok(c) => c,
+                Err(reason) => return fell(t, reason),
             };
-            let mut error = [0.0; 6];
-            let (u, stance) = match (&plant, r.joints) {
-                (Plant::Ssp { stance, q, qd, .. }, Joints::Ssp { q: rq, qd: rqd, qdd: rqdd })
-                    if *stance == r.stance =>
-                {
-                    let terms = self.nominal.ssp(*stance).terms(q, qd);
-                    for i in 0..6 {
-                        error[i] = wrap_near(q[i] - rq[i], 0.0);
-                    }
-                    let x = State { q: rq + Vector6::from(error), qd: *qd };
-                    let tau = self.ssp.step(&terms, &x, &Setpoint { q: rq, qd: rqd, qdd: rqdd }, dt);
-                    (tau, *stance)
-                }
-                (Plant::Dsp { rear, q, qd, .. }, Joints::Dsp { q: rq, qd: rqd, qdd: rqdd })
-                    if *rear == r.stance =>
-                {
-                    let Some(red) = self.nominal.dsp(*rear).reduced(q, qd) else {
-                        return (fell(t, FallReason::Singular), metrics);
-                    };
-                    let pick = |v: &Vector7| Vector5::from_fn(|i, _| v[INDEPENDENT[i]]);
-                    let (b, bd, rb) = (pick(q), pick(qd), pick(&rq));
-                    for i in 0..5 {
-                        error[i] = wrap_near(b[i] - rb[i], 0.0);
-                    }
-                    let terms =
-                        DynamicsTerms { mass: red.mass, coriolis: red.coriolis, gravity: red.gravity };
-                    let x = State { q: rb + Vector5::from_fn(|i, _| error[i]), qd: bd };
-                    let tau_hat =
-                        self.dsp.step(&terms, &x, &Setpoint { q: rb, qd: pick(&rqd), qdd: pick(&rqdd) }, dt);
-                    let Some(u) = self.nominal.dsp(*rear).split_torque(&red, &tau_hat, &self.settings.split)
-                    else {
-                        return (fell(t, FallReason::Singular), metrics);
-                    };
-                    (u, *rear)
-                }
-                _ => return (fell(t, FallReason::Plan), metrics),
-            };
-            metrics.push(r.phase, &error[..if r.phase == Phase::Ssp { 6 } else { 5 }]);
+            let torque = self.actuate(command);
             self.forces_at(t);
+            let u = Vector6::from(torque);
             let (contact, qdd0) = match self.contact(&plant, &u) {
                 Ok(c) => c,
-                Err(reason) => return (fell(t, reason), metrics),
+                Err(reason) => return fell(t, reason),
             };
-            observe(&Sample { t, phase: r.phase, stance, error, torque: u.into(), contact });
+            let [s, eta, gain] = self.sliding(r.phase);
+            let (q, qd) = plant.state();
+            let sample = Sample {
+                t,
+                phase: r.phase,
+                stance,
+                q,
+                qd,
+                desired,
+                error,
+                s,
+                eta,
+                gain,
+                command,
+                torque,
+                zmp_plan: r.zmp,
+                contact,
+            };
+            rec.sample(&sample, &plant.motor_rates(), dt);
+            observe(&sample);
             if let Some((joint, e)) = error.iter().enumerate().find(|(_, e)| e.abs() > self.settings.runaway)
             {
-                return (fell(t, FallReason::Runaway { joint, error: *e }), metrics);
+                return fell(t, FallReason::Runaway { joint, error: *e });
             }
-            // integrate the real robot over the period with the torque held
-            let h = dt / self.settings.substeps as f64;
-            for j in 0..self.settings.substeps {
-                self.forces_at(t + j as f64 * h);
-                let ext = &self.active;
-                // the contact check already evaluated the first stage of the first substep
-                let first = (j == 0).then_some(qdd0);
-                match &mut plant {
-                    Plant::Ssp { stance, q, qd, .. } => {
-                        let m = self.real.ssp(*stance);
-                        let first = first.map(|a| a.fixed_rows::<6>(0).into_owned());
-                        rk4(q, qd, h, first, |q, v| m.forward_dynamics(q, v, &u, ext));
-                    }
-                    Plant::Dsp { rear, origin, heel, q, qd } => {
-                        let m = self.real.dsp(*rear);
-                        let b =
-                            Baumgarte { heel: *heel, a: self.settings.baumgarte, b: self.settings.baumgarte };
-                        let o = *origin;
-                        rk4(q, qd, h, first, |q, v| m.constrained_dynamics(q, v, &u, ext, Some(&b), o).qdd);
-                    }
-                }
+            if let Err(reason) = self.integrate(&mut plant, &u, qdd0, t) {
+                return fell(t + dt, reason);
             }
-            let finite = match &plant {
-                Plant::Ssp { q, qd, .. } => q.iter().chain(qd.iter()).all(|x| x.is_finite()),
-                Plant::Dsp { rear, origin, heel, q, qd } => {
-                    let drift = (self.real.dsp(*rear).heel(q, *origin) - heel).norm();
-                    metrics.max_heel_drift = metrics.max_heel_drift.max(drift);
-                    q.iter().chain(qd.iter()).all(|x| x.is_finite())
-                }
-            };
-            if !finite {
-                return (fell(t + dt, FallReason::Diverged), metrics);
+            if let Plant::Dsp { rear, origin, heel, q, .. } = &plant {
+                rec.heel_drift((self.real.dsp(*rear).heel(q, *origin) - heel).norm());
+            }
+            if !plant.finite() {
+                return fell(t + dt, FallReason::Diverged);
             }
         }
-        (Outcome::Completed, metrics)
+        Outcome::Completed
     }
 
-    fn switch(&mut self) {
+    /// The real robot's phase switches, at the plan's instants.
+    fn switch_phase(
+        &mut self,
+        plant: &mut Plant,
+        r: &Reference,
+        rec: &mut Recorder,
+    ) -> Result<(), FallReason> {
+        let next = match (*plant, r.phase) {
+            (Plant::Ssp { stance, origin, q, qd }, Phase::Dsp) => {
+                let hs = self
+                    .real
+                    .ssp(stance)
+                    .heel_strike(self.real.dsp(stance), &q, &qd, origin, ImpactModel::Unilateral)
+                    .ok_or(FallReason::Singular)?;
+                rec.heel_strike(&hs.impact);
+                Plant::Dsp { rear: stance, origin: hs.origin, heel: hs.heel, q: hs.q, qd: hs.qd }
+            }
+            (Plant::Dsp { rear, origin, q, qd, .. }, Phase::Ssp) => {
+                let to = self.real.dsp(rear).toe_off(&q, &qd, origin).ok_or(FallReason::Singular)?;
+                rec.toe_off(&to);
+                Plant::Ssp { stance: rear.other(), origin: to.origin, q: to.q, qd: to.qd }
+            }
+            _ => return Ok(()),
+        };
+        *plant = next;
+        rec.phase_switch();
         if self.settings.integral == IntegralPolicy::Reset {
             self.ssp.reset();
             self.dsp.reset();
         }
+        Ok(())
+    }
+
+    /// Adds the measurement noise to a true value.
+    fn measure(&mut self, x: f64, position: bool) -> f64 {
+        match (&mut self.noise, &self.settings.noise) {
+            (Some(g), Some(n)) => x + g.sample() * if position { n.position } else { n.velocity },
+            _ => x,
+        }
+    }
+
+    /// The controller of the plant's phase: desired coordinates, true error,
+    /// commanded motor torques and stance side.
+    #[allow(clippy::type_complexity)]
+    fn control(
+        &mut self,
+        plant: &Plant,
+        r: &Reference,
+    ) -> Result<([f64; 6], [f64; 6], [f64; 6], Side), FallReason> {
+        let dt = self.settings.control_dt;
+        let (mut desired, mut error) = ([0.0; 6], [0.0; 6]);
+        match (plant, r.joints) {
+            (Plant::Ssp { stance, q, qd, .. }, Joints::Ssp { q: rq, qd: rqd, qdd: rqdd })
+                if *stance == r.stance =>
+            {
+                for i in 0..6 {
+                    error[i] = wrap_near(q[i] - rq[i], 0.0);
+                    desired[i] = rq[i];
+                }
+                // what the controller sees: measured angles (unwrapped near the
+                // reference) and rates
+                let mq = Vector6::from_fn(|i, _| rq[i] + self.measure(error[i], true));
+                let mqd = Vector6::from_fn(|i, _| self.measure(qd[i], false));
+                let terms = self.nominal.ssp(*stance).terms(&mq, &mqd);
+                let x = State { q: mq, qd: mqd };
+                let tau = self.ssp.step(&terms, &x, &Setpoint { q: rq, qd: rqd, qdd: rqdd }, dt);
+                Ok((desired, error, tau.into(), *stance))
+            }
+            (Plant::Dsp { rear, q, qd, .. }, Joints::Dsp { q: rq, qd: rqd, qdd: rqdd })
+                if *rear == r.stance =>
+            {
+                let mq = Vector7::from_fn(|i, _| rq[i] + self.measure(wrap_near(q[i] - rq[i], 0.0), true));
+                let mqd = Vector7::from_fn(|i, _| self.measure(qd[i], false));
+                let m = self.nominal.dsp(*rear);
+                let red = m.reduced(&mq, &mqd).ok_or(FallReason::Singular)?;
+                let pick = |v: &Vector7| Vector5::from_fn(|i, _| v[INDEPENDENT[i]]);
+                let rb = pick(&rq);
+                for i in 0..5 {
+                    error[i] = wrap_near(q[INDEPENDENT[i]] - rb[i], 0.0);
+                    desired[i] = rb[i];
+                }
+                let terms = DynamicsTerms { mass: red.mass, coriolis: red.coriolis, gravity: red.gravity };
+                let x = State { q: pick(&mq), qd: pick(&mqd) };
+                let tau_hat =
+                    self.dsp.step(&terms, &x, &Setpoint { q: rb, qd: pick(&rqd), qdd: pick(&rqdd) }, dt);
+                let u = m.split_torque(&red, &tau_hat, &self.settings.split).ok_or(FallReason::Singular)?;
+                Ok((desired, error, u.into(), *rear))
+            }
+            _ => Err(FallReason::Plan),
+        }
+    }
+
+    /// The active controller's sliding variable, `η` and switching gain,
+    /// padded to 6.
+    fn sliding(&self, phase: Phase) -> [[f64; 6]; 3] {
+        let mut out = [[0.0; 6]; 3];
+        match phase {
+            Phase::Ssp => {
+                let d = self.ssp.diagnostics();
+                for (o, v) in out.iter_mut().zip([d.s, d.eta, d.gain]) {
+                    o.copy_from_slice(v.as_slice());
+                }
+            }
+            Phase::Dsp => {
+                let d = self.dsp.diagnostics();
+                for (o, v) in out.iter_mut().zip([d.s, d.eta, d.gain]) {
+                    o[..5].copy_from_slice(v.as_slice());
+                }
+            }
+        }
+        out
+    }
+
+    /// The motors: the command of `delay` samples ago, clipped to the limits.
+    fn actuate(&mut self, command: [f64; 6]) -> [f64; 6] {
+        let len = MAX_DELAY + 1;
+        self.delay_line[self.commands % len] = command;
+        self.commands += 1;
+        let age = self.settings.delay.min(self.commands - 1);
+        let mut u = self.delay_line[(self.commands - 1 - age) % len];
+        if let Some(limit) = &self.settings.torque_limit {
+            for (u, l) in u.iter_mut().zip(limit) {
+                *u = u.clamp(-l, *l);
+            }
+        }
+        u
+    }
+
+    /// Integrates the real robot over one control period with `u` held;
+    /// `qdd0` is the acceleration at the start (the contact check's).
+    fn integrate(
+        &mut self,
+        plant: &mut Plant,
+        u: &SVector<f64, 6>,
+        qdd0: Vector7,
+        t: f64,
+    ) -> Result<(), FallReason> {
+        let dt = self.settings.control_dt;
+        let substeps = match self.settings.integrator {
+            Integrator::Rk4 { substeps } => substeps,
+            Integrator::Adaptive { .. } => 1,
+        };
+        let h = dt / substeps as f64;
+        for j in 0..substeps {
+            self.forces_at(t + j as f64 * h);
+            let ext = &self.active;
+            let first = (j == 0).then_some(qdd0);
+            let ok = match plant {
+                Plant::Ssp { stance, q, qd, .. } => {
+                    let m = self.real.ssp(*stance);
+                    let first = first.map(|a| a.fixed_rows::<6>(0).into_owned());
+                    let f = |q: &Vector6<f64>, v: &Vector6<f64>| m.forward_dynamics(q, v, u, ext);
+                    match &mut self.dopri {
+                        None => {
+                            rk4(q, qd, h, first, f);
+                            true
+                        }
+                        Some(d) => d.advance(q, qd, h, first, f).is_some(),
+                    }
+                }
+                Plant::Dsp { rear, origin, heel, q, qd } => {
+                    let m = self.real.dsp(*rear);
+                    let b = Baumgarte { heel: *heel, a: self.settings.baumgarte, b: self.settings.baumgarte };
+                    let o = *origin;
+                    let f = |q: &Vector7, v: &Vector7| m.constrained_dynamics(q, v, u, ext, Some(&b), o).qdd;
+                    match &mut self.dopri {
+                        None => {
+                            rk4(q, qd, h, first, f);
+                            true
+                        }
+                        Some(d) => d.advance(q, qd, h, first, f).is_some(),
+                    }
+                }
+            };
+            if !ok {
+                return Err(if plant.finite() { FallReason::StepFailure } else { FallReason::Diverged });
+            }
+        }
+        Ok(())
     }
 
     /// Contacts are checked, not assumed: the real robot's reactions under
     /// the torque `u` at the current state; a negative normal force is a
-    /// lift-off, a single-support centre of pressure outside the sole a tip.
-    /// Also returns the acceleration it computed (SSP padded to 7 entries),
-    /// which is the first RK4 stage of the period.
+    /// lift-off, a single-support centre of pressure outside the sole a tip
+    /// (a failure unless the contact policy only records it). Also returns
+    /// the acceleration it computed (SSP padded to 7 entries), which is the
+    /// first integration stage of the period.
     fn contact(&self, plant: &Plant, u: &SVector<f64, 6>) -> Result<(ContactState, Vector7), FallReason> {
         let ext = &self.active;
         let ratio = |f: Vector2<f64>| (f.x / f.y).abs();
+        let strict = self.settings.contact == ContactPolicy::End;
         match plant {
             Plant::Ssp { stance, origin, q, qd } => {
                 let m = self.real.ssp(*stance);
@@ -357,16 +560,18 @@ impl<'a> Simulation<'a> {
                 if !(r.force.y.is_finite() && r.cop.is_finite()) {
                     return Err(FallReason::Diverged);
                 }
-                if !(r.force.y > 0.0) {
+                if strict && !(r.force.y > 0.0) {
                     return Err(FallReason::LiftOff { contact: "stance foot", normal_force: r.force.y });
                 }
-                if !(sp.margin(r.cop) >= 0.0) {
+                if strict && !(sp.margin(r.cop) >= 0.0) {
                     return Err(FallReason::Tipping { cop: r.cop, support: [sp.lo, sp.hi] });
                 }
                 let state = ContactState {
                     zmp: m.zmp(q, qd, &qdd, *origin),
                     cop: r.cop,
                     support: [sp.lo, sp.hi],
+                    rear: r.force.into(),
+                    front: [0.0; 2],
                     normal_min: r.force.y,
                     friction: ratio(r.force),
                 };
@@ -381,20 +586,93 @@ impl<'a> Simulation<'a> {
                 if !(r.toe.y.is_finite() && r.heel.y.is_finite()) {
                     return Err(FallReason::Diverged);
                 }
-                if !(r.toe.y > 0.0) {
+                if strict && !(r.toe.y > 0.0) {
                     return Err(FallReason::LiftOff { contact: "rear toe", normal_force: r.toe.y });
                 }
-                if !(r.heel.y > 0.0) {
+                if strict && !(r.heel.y > 0.0) {
                     return Err(FallReason::LiftOff { contact: "front heel", normal_force: r.heel.y });
                 }
                 let state = ContactState {
                     zmp: m.zmp(q, qd, &acc.qdd, *origin),
                     cop: r.cop,
                     support: [sp.lo, sp.hi],
+                    rear: r.toe.into(),
+                    front: r.heel.into(),
                     normal_min: r.toe.y.min(r.heel.y),
                     friction: ratio(r.toe).max(ratio(r.heel)),
                 };
                 Ok((state, acc.qdd))
+            }
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use biped_control::ControllerParams;
+    use biped_gait::GaitParams;
+
+    /// Unactuated runs conserve energy: the passive robot (zero torque, no
+    /// push) integrated by the simulator's own integration path, in both
+    /// phases and with both integrators, keeps its total energy, and the
+    /// closed chain keeps its heel.
+    #[test]
+    fn unactuated_motion_conserves_energy_and_the_heel() {
+        let robot =
+            Robot::new(ron::from_str(include_str!("../../../fixtures/robot/paper.ron")).unwrap()).unwrap();
+        let p: GaitParams = ron::from_str(include_str!("../../../fixtures/gait/forward.ron")).unwrap();
+        let plan = GaitPlan::new(&robot, &p, 1).unwrap();
+        let c: ControllerParams = ron::from_str(include_str!("../../../fixtures/control/ctm.ron")).unwrap();
+        let adaptive = Integrator::Adaptive { rtol: 1e-10, atol: 1e-12, max_steps: 10_000 };
+        for integrator in [Integrator::Rk4 { substeps: 1 }, adaptive] {
+            let settings = SimSettings { integrator, ..SimSettings::default() };
+            let mut sim = Simulation::new(
+                &plan,
+                &robot,
+                &robot,
+                AnyController::new(&c).unwrap(),
+                AnyController::new(&c).unwrap(),
+                settings,
+                vec![],
+            )
+            .unwrap();
+            // the plan's states at the middle of a double and a single support,
+            // released with zero torque for 0.3 s (300 periods)
+            for t in [0.35, 2.0] {
+                let r = plan.reference(t).unwrap();
+                let mut plant = match r.joints {
+                    Joints::Ssp { q, qd, .. } => Plant::Ssp { stance: r.stance, origin: r.origin, q, qd },
+                    Joints::Dsp { q, qd, .. } => Plant::Dsp {
+                        rear: r.stance,
+                        origin: r.origin,
+                        heel: robot.dsp(r.stance).heel(&q, r.origin),
+                        q,
+                        qd,
+                    },
+                };
+                let u = SVector::<f64, 6>::zeros();
+                let e0 = plant.energy(&robot);
+                let mut worst: f64 = 0.0;
+                for k in 0..300 {
+                    let (_, qdd0) = sim.contact(&plant, &u).unwrap_or_else(|_| {
+                        // the passive robot falls; only the integration matters here
+                        let saved = sim.settings.contact;
+                        sim.settings.contact = ContactPolicy::Record;
+                        let out = sim.contact(&plant, &u).unwrap();
+                        sim.settings.contact = saved;
+                        out
+                    });
+                    sim.integrate(&mut plant, &u, qdd0, k as f64 * 1e-3).unwrap();
+                    worst = worst.max((plant.energy(&robot) - e0).abs());
+                }
+                let scale = robot.params().total_mass() * 9.81 * 1.0;
+                println!("{integrator:?} t0 = {t}: energy drift {worst:.3e} J");
+                assert!(worst < 1e-6 * scale, "{integrator:?}, t0 = {t}: energy drift {worst:e} J");
+                if let Plant::Dsp { rear, origin, heel, q, .. } = &plant {
+                    let drift = (robot.dsp(*rear).heel(q, *origin) - heel).norm();
+                    assert!(drift < 1e-8, "heel drift {drift:e} m");
+                }
             }
         }
     }

@@ -5,16 +5,29 @@
 //! heel-strike and toe-off maps at the plan's switches, external pushes, and
 //! contact checks that end a run with a typed [`Outcome`] instead of a panic.
 //!
-//! This first version covers the closed loop, the outcomes and tracking
-//! metrics; scenarios, chattering and ZMP metrics and traces follow
-//! (see the repository's issue tracker).
+//! Every run streams its [`Metrics`] (tracking, chattering, ZMP, contact,
+//! impacts, effort; O(1) memory) and hands each control [`Sample`] to an
+//! observer (for traces). Options: an adaptive Dormand–Prince integrator,
+//! measurement noise, torque limits, a control delay, and a contact policy
+//! that records failures instead of ending the run.
+//!
+//! This crate does no I/O; `biped-study` reads scenario files and writes
+//! traces.
 
+mod chatter;
 mod closed_loop;
+mod integrate;
 mod metrics;
+mod noise;
+mod settings;
 mod uncertainty;
 
-pub use closed_loop::{ContactState, Disturbance, FallReason, Outcome, Sample, SimSettings, Simulation};
-pub use metrics::{JointStats, TrackingMetrics};
+pub use chatter::{ChatterError, ChatterMeter, ChatterStats, SwitchCounter};
+pub use closed_loop::{ContactState, FallReason, Outcome, Sample, Simulation};
+pub use metrics::{
+    Chatter, ChatterMetrics, ContactMetrics, EffortMetrics, JointStats, Metrics, TrackingMetrics, ZmpMetrics,
+};
+pub use settings::{ContactPolicy, Disturbance, Integrator, MAX_DELAY, MetricSettings, Noise, SimSettings};
 pub use uncertainty::Uncertainty;
 
 /// Errors that prevent a simulation from starting.

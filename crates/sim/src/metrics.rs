@@ -1,13 +1,18 @@
-//! Streamed tracking metrics: O(1) memory per run.
+//! Streamed run metrics: O(1) memory per run (formulas in docs/metrics.md).
 
+use crate::chatter::{ChatterError, ChatterMeter, ChatterStats, SwitchCounter};
+use crate::{Sample, SimSettings};
 use biped_core::Phase;
+use biped_model::{Impact, ToeOff};
+use serde::Serialize;
 
 /// RMS and maximum of one joint's tracking error in one phase.
-#[derive(Debug, Clone, Copy, PartialEq, Default)]
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize)]
 pub struct JointStats {
     /// Samples.
     pub samples: usize,
     /// Sum of squared errors (for the RMS).
+    #[serde(skip)]
     sum_sq: f64,
     /// Max |error| [rad].
     pub max: f64,
@@ -25,11 +30,19 @@ impl JointStats {
     pub fn rms(&self) -> f64 {
         if self.samples == 0 { 0.0 } else { (self.sum_sq / self.samples as f64).sqrt() }
     }
+
+    fn pooled<'a>(all: impl Iterator<Item = &'a JointStats>) -> JointStats {
+        all.fold(JointStats::default(), |a, s| JointStats {
+            samples: a.samples + s.samples,
+            sum_sq: a.sum_sq + s.sum_sq,
+            max: a.max.max(s.max),
+        })
+    }
 }
 
 /// Tracking error per joint and phase, SSP coordinates `[θ1..θ5, θ0]` and
 /// DSP independent coordinates `[φ1, θ1, θ2, θ3, θ0]`.
-#[derive(Debug, Clone, PartialEq, Default)]
+#[derive(Debug, Clone, PartialEq, Default, Serialize)]
 pub struct TrackingMetrics {
     /// Single support, per coordinate.
     pub ssp: [JointStats; 6],
@@ -41,7 +54,7 @@ pub struct TrackingMetrics {
 }
 
 impl TrackingMetrics {
-    pub(crate) fn push(&mut self, phase: Phase, error: &[f64]) {
+    fn push(&mut self, phase: Phase, error: &[f64]) {
         match phase {
             Phase::Ssp => self.ssp.iter_mut().zip(error).for_each(|(s, e)| s.push(*e)),
             Phase::Dsp => self.dsp.iter_mut().zip(error).for_each(|(s, e)| s.push(*e)),
@@ -52,5 +65,284 @@ impl TrackingMetrics {
     #[must_use]
     pub fn max(&self) -> f64 {
         self.ssp.iter().chain(&self.dsp).map(|s| s.max).fold(0.0, f64::max)
+    }
+
+    /// RMS over every joint and sample of both phases [rad].
+    #[must_use]
+    pub fn rms(&self) -> f64 {
+        JointStats::pooled(self.ssp.iter().chain(&self.dsp)).rms()
+    }
+}
+
+/// Chattering of one motor's commanded torque, or of one coordinate's
+/// sliding variable, in one phase.
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize)]
+pub struct Chatter {
+    /// Samples whose whole low-pass window lies in one phase segment.
+    pub samples: usize,
+    /// RMS of the torque above the cutoff [N·m].
+    pub hf_rms: f64,
+    /// Total variation of the torque over those samples [N·m].
+    pub tv: f64,
+    /// Total variation of the low-passed torque [N·m].
+    pub tv_low: f64,
+    /// `tv / tv_low` (1 for a constant torque).
+    pub tv_ratio: f64,
+    /// Sign changes of the sliding variable of the same index per second
+    /// (with hysteresis) [1/s].
+    pub switching_rate: f64,
+}
+
+/// Chattering per phase: index = motor `[τ1..τ5, τ0]` for the torque
+/// metrics, controller coordinate for the switching rate (DSP: 5 used).
+#[derive(Debug, Clone, PartialEq, Default, Serialize)]
+pub struct ChatterMetrics {
+    /// Single support.
+    pub ssp: [Chatter; 6],
+    /// Double support.
+    pub dsp: [Chatter; 6],
+}
+
+impl ChatterMetrics {
+    /// RMS of the high-frequency torque over all motors and both phases [N·m].
+    #[must_use]
+    pub fn hf_rms(&self) -> f64 {
+        let (n, sq) =
+            self.ssp.iter().chain(&self.dsp).fold((0usize, 0.0), |(n, sq), c| {
+                (n + c.samples, sq + c.samples as f64 * c.hf_rms * c.hf_rms)
+            });
+        if n == 0 { 0.0 } else { (sq / n as f64).sqrt() }
+    }
+
+    /// Largest total-variation ratio over motors and phases.
+    #[must_use]
+    pub fn max_tv_ratio(&self) -> f64 {
+        self.ssp.iter().chain(&self.dsp).map(|c| c.tv_ratio).fold(1.0, f64::max)
+    }
+
+    /// Largest switching rate over coordinates and phases [1/s].
+    #[must_use]
+    pub fn max_switching_rate(&self) -> f64 {
+        self.ssp.iter().chain(&self.dsp).map(|c| c.switching_rate).fold(0.0, f64::max)
+    }
+}
+
+/// ZMP of the real robot (the centre of pressure of the ground reactions,
+/// which includes the effect of pushes) against the plan and the support.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct ZmpMetrics {
+    /// Largest `|CoP − planned ZMP|` [m].
+    pub max_deviation: f64,
+    /// RMS of `CoP − planned ZMP` [m].
+    pub rms_deviation: f64,
+    /// Smallest signed distance of the CoP to the support polygon
+    /// (negative: outside) [m].
+    pub min_margin: f64,
+    /// Time with the CoP outside the support polygon [s].
+    pub time_outside: f64,
+}
+
+impl Default for ZmpMetrics {
+    fn default() -> Self {
+        ZmpMetrics { max_deviation: 0.0, rms_deviation: 0.0, min_margin: f64::INFINITY, time_outside: 0.0 }
+    }
+}
+
+/// Ground contact and phase-switch impacts.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct ContactMetrics {
+    /// Smallest normal force over the contacts and samples [N].
+    pub min_normal: f64,
+    /// Largest required friction coefficient `|F_t|/F_n`.
+    pub max_friction: f64,
+    /// Time with a non-positive normal force (only non-zero when the
+    /// contact policy records failures instead of ending the run) [s].
+    pub time_lift_off: f64,
+    /// Heel strikes.
+    pub heel_strikes: usize,
+    /// Kinetic energy lost in all heel strikes [J].
+    pub heel_strike_energy_lost: f64,
+    /// Largest heel-strike impulse magnitude [N·s].
+    pub max_heel_impulse: f64,
+    /// Toe-offs.
+    pub toe_offs: usize,
+    /// Largest front-foot angle error at a toe-off (the real foot is not
+    /// flat when the plan lands it; the map makes it flat) [rad].
+    pub max_toe_off_foot_angle: f64,
+    /// Largest front-ankle height error at a toe-off [m].
+    pub max_toe_off_ankle_height: f64,
+    /// Kinetic energy lost in the toe-off landing impacts [J].
+    pub toe_off_energy_lost: f64,
+}
+
+impl Default for ContactMetrics {
+    fn default() -> Self {
+        ContactMetrics {
+            min_normal: f64::INFINITY,
+            max_friction: 0.0,
+            time_lift_off: 0.0,
+            heel_strikes: 0,
+            heel_strike_energy_lost: 0.0,
+            max_heel_impulse: 0.0,
+            toe_offs: 0,
+            max_toe_off_foot_angle: 0.0,
+            max_toe_off_ankle_height: 0.0,
+            toe_off_energy_lost: 0.0,
+        }
+    }
+}
+
+/// Actuator effort per motor `[τ1..τ5, τ0]`.
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize)]
+pub struct EffortMetrics {
+    /// Peak `|τ|` applied [N·m].
+    pub peak: [f64; 6],
+    /// `∫ |τ_i q̇_i| dt` (positive and negative work, no regeneration) [J].
+    pub work: [f64; 6],
+}
+
+impl EffortMetrics {
+    /// Largest peak over the motors [N·m].
+    #[must_use]
+    pub fn max_peak(&self) -> f64 {
+        self.peak.iter().fold(0.0, |a, b| a.max(*b))
+    }
+
+    /// Work summed over the motors [J].
+    #[must_use]
+    pub fn total_work(&self) -> f64 {
+        self.work.iter().sum()
+    }
+}
+
+/// Everything a run measures.
+#[derive(Debug, Clone, PartialEq, Default, Serialize)]
+pub struct Metrics {
+    /// Simulated time (samples × control period) [s].
+    pub duration: f64,
+    /// Control samples.
+    pub samples: usize,
+    /// Tracking errors.
+    pub tracking: TrackingMetrics,
+    /// Chattering of the commanded torque and the sliding variables.
+    pub chattering: ChatterMetrics,
+    /// ZMP.
+    pub zmp: ZmpMetrics,
+    /// Contact and impacts.
+    pub contact: ContactMetrics,
+    /// Effort.
+    pub effort: EffortMetrics,
+}
+
+/// Accumulates [`Metrics`] sample by sample.
+#[derive(Debug, Clone)]
+pub(crate) struct Recorder {
+    dt: f64,
+    metrics: Metrics,
+    zmp_sq: f64,
+    /// Torque meters per phase (SSP, DSP) and motor.
+    torque: [[ChatterMeter; 6]; 2],
+    /// Sliding-variable switch counters per phase and coordinate.
+    switches: [[SwitchCounter; 6]; 2],
+}
+
+fn phase_index(p: Phase) -> usize {
+    match p {
+        Phase::Ssp => 0,
+        Phase::Dsp => 1,
+    }
+}
+
+impl Recorder {
+    pub(crate) fn new(s: &SimSettings) -> Result<Self, ChatterError> {
+        let meter = ChatterMeter::new(1.0 / s.control_dt, s.metrics.cutoff_hz)?;
+        let counter = SwitchCounter::new(s.metrics.hysteresis)?;
+        Ok(Recorder {
+            dt: s.control_dt,
+            metrics: Metrics::default(),
+            zmp_sq: 0.0,
+            torque: std::array::from_fn(|_| std::array::from_fn(|_| meter.clone())),
+            switches: [[counter; 6]; 2],
+        })
+    }
+
+    pub(crate) fn sample(&mut self, s: &Sample, motor_rates: &[f64; 6], dt: f64) {
+        let m = &mut self.metrics;
+        m.samples += 1;
+        let used = if s.phase == Phase::Ssp { 6 } else { 5 };
+        m.tracking.push(s.phase, &s.error[..used]);
+        let p = phase_index(s.phase);
+        for i in 0..6 {
+            self.torque[p][i].push(s.command[i]);
+        }
+        for i in 0..used {
+            self.switches[p][i].push(s.s[i]);
+        }
+        let c = &s.contact;
+        let dev = c.cop - s.zmp_plan;
+        m.zmp.max_deviation = m.zmp.max_deviation.max(dev.abs());
+        self.zmp_sq += dev * dev;
+        let margin = c.margin();
+        m.zmp.min_margin = m.zmp.min_margin.min(margin);
+        if !(margin >= 0.0) {
+            m.zmp.time_outside += dt;
+        }
+        m.contact.min_normal = m.contact.min_normal.min(c.normal_min);
+        m.contact.max_friction = m.contact.max_friction.max(c.friction);
+        if !(c.normal_min > 0.0) {
+            m.contact.time_lift_off += dt;
+        }
+        for i in 0..6 {
+            m.effort.peak[i] = m.effort.peak[i].max(s.torque[i].abs());
+            m.effort.work[i] += (s.torque[i] * motor_rates[i]).abs() * dt;
+        }
+    }
+
+    pub(crate) fn heel_drift(&mut self, d: f64) {
+        let t = &mut self.metrics.tracking;
+        t.max_heel_drift = t.max_heel_drift.max(d);
+    }
+
+    pub(crate) fn phase_switch(&mut self) {
+        self.torque.iter_mut().flatten().for_each(ChatterMeter::restart);
+        self.switches.iter_mut().flatten().for_each(SwitchCounter::restart);
+    }
+
+    pub(crate) fn heel_strike(&mut self, i: &Impact) {
+        let c = &mut self.metrics.contact;
+        c.heel_strikes += 1;
+        c.heel_strike_energy_lost += i.energy_lost;
+        c.max_heel_impulse = c.max_heel_impulse.max(i.impulse.norm());
+    }
+
+    pub(crate) fn toe_off(&mut self, t: &ToeOff) {
+        let c = &mut self.metrics.contact;
+        c.toe_offs += 1;
+        c.max_toe_off_foot_angle = c.max_toe_off_foot_angle.max(t.foot_angle_error.abs());
+        c.max_toe_off_ankle_height = c.max_toe_off_ankle_height.max(t.ankle_height_error.abs());
+        c.toe_off_energy_lost += t.impact.map_or(0.0, |i| i.energy_lost);
+    }
+
+    pub(crate) fn finish(mut self) -> Metrics {
+        let m = &mut self.metrics;
+        m.duration = m.samples as f64 * self.dt;
+        if m.samples > 0 {
+            m.zmp.rms_deviation = (self.zmp_sq / m.samples as f64).sqrt();
+        }
+        for (p, phase) in [&mut m.chattering.ssp, &mut m.chattering.dsp].into_iter().enumerate() {
+            for (i, c) in phase.iter_mut().enumerate() {
+                let st: ChatterStats = self.torque[p][i].stats();
+                let sw = &self.switches[p][i];
+                *c = Chatter {
+                    samples: st.samples,
+                    hf_rms: st.hf_rms,
+                    tv: st.tv,
+                    tv_low: st.tv_low,
+                    tv_ratio: st.tv_ratio,
+                    switching_rate: sw.rate(self.dt),
+                };
+            }
+        }
+        self.metrics
     }
 }

@@ -6,7 +6,7 @@
 use biped_control::{AnyController, ControllerParams};
 use biped_gait::{GaitParams, GaitPlan};
 use biped_model::Robot;
-use biped_sim::{Outcome, SimSettings, Simulation, TrackingMetrics};
+use biped_sim::{Integrator, Metrics, Outcome, SimSettings, Simulation};
 
 fn robot() -> Robot {
     Robot::new(ron::from_str(include_str!("../../../fixtures/robot/paper.ron")).unwrap()).unwrap()
@@ -23,7 +23,7 @@ fn simulate(
     cycles: usize,
     settings: SimSettings,
     observe: impl FnMut(&biped_sim::Sample),
-) -> (Outcome, TrackingMetrics) {
+) -> (Outcome, Metrics) {
     let robot = robot();
     let p: GaitParams = ron::from_str(include_str!("../../../fixtures/gait/forward.ron")).unwrap();
     let plan = GaitPlan::new(&robot, &p, cycles).unwrap();
@@ -32,7 +32,7 @@ fn simulate(
     Simulation::new(&plan, &robot, &robot, ssp, dsp, settings, vec![]).unwrap().run(observe)
 }
 
-fn run(name: &str, cycles: usize) -> (Outcome, TrackingMetrics, f64) {
+fn run(name: &str, cycles: usize) -> (Outcome, Metrics, f64) {
     let mut peak: f64 = 0.0;
     let (o, m) = simulate(name, cycles, SimSettings::default(), |s| {
         peak = s.torque.iter().fold(peak, |a, t| a.max(t.abs()))
@@ -43,21 +43,21 @@ fn run(name: &str, cycles: usize) -> (Outcome, TrackingMetrics, f64) {
 #[test]
 fn computed_torque_on_the_exact_model_walks_the_plan() {
     let (outcome, m, peak) = run("ctm", 2);
-    println!("ctm: {outcome:?}, max error {:.3e} rad, peak torque {peak:.2} N m", m.max());
+    println!("ctm: {outcome:?}, max error {:.3e} rad, peak torque {peak:.2} N m", m.tracking.max());
     assert_eq!(outcome, Outcome::Completed);
-    assert!(m.max() < 1e-3, "max tracking error {}", m.max());
+    assert!(m.tracking.max() < 1e-3, "max tracking error {}", m.tracking.max());
     // the integrated closed chain keeps its heel (Baumgarte-stabilised KKT)
-    assert!(m.max_heel_drift < 1e-9, "heel drift {:e} m", m.max_heel_drift);
-    println!("heel drift {:e} m", m.max_heel_drift);
+    assert!(m.tracking.max_heel_drift < 1e-9, "heel drift {:e} m", m.tracking.max_heel_drift);
+    println!("heel drift {:e} m", m.tracking.max_heel_drift);
 }
 
 #[test]
 fn smooth_sliding_mode_variants_walk_a_cycle_on_the_exact_model() {
     for name in ["smc-bl", "fuzzy"] {
         let (outcome, m, peak) = run(name, 1);
-        println!("{name}: {outcome:?}, max error {:.3e} rad, peak torque {peak:.2} N m", m.max());
+        println!("{name}: {outcome:?}, max error {:.3e} rad, peak torque {peak:.2} N m", m.tracking.max());
         assert_eq!(outcome, Outcome::Completed, "{name}");
-        assert!(m.max() < 5e-3, "{name}: max tracking error {}", m.max());
+        assert!(m.tracking.max() < 5e-3, "{name}: max tracking error {}", m.tracking.max());
     }
 }
 
@@ -86,10 +86,15 @@ fn centre_of_pressure_equals_the_zmp_of_the_simulated_motion() {
 /// The last sample of a one-cycle run (tracking errors and torques).
 fn last_sample(name: &str, substeps: usize) -> Vec<f64> {
     let mut last = Vec::new();
-    let (outcome, _) = simulate(name, 1, SimSettings { substeps, ..SimSettings::default() }, |s| {
-        last = s.error.to_vec();
-        last.extend_from_slice(&s.torque);
-    });
+    let (outcome, _) = simulate(
+        name,
+        1,
+        SimSettings { integrator: Integrator::Rk4 { substeps }, ..SimSettings::default() },
+        |s| {
+            last = s.error.to_vec();
+            last.extend_from_slice(&s.torque);
+        },
+    );
     assert_eq!(outcome, Outcome::Completed);
     last
 }

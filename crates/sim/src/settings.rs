@@ -1,0 +1,204 @@
+//! Simulation settings and disturbances (plain data, serde).
+
+use biped_control::IntegralPolicy;
+use biped_core::{ParamError, Validate, check_positive, check_range};
+use biped_model::{Landmark, TorqueSplit};
+use serde::{Deserialize, Serialize};
+
+/// Longest supported control delay [samples].
+pub const MAX_DELAY: usize = 64;
+
+/// How the real robot is integrated over one control period.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Integrator {
+    /// Classical fixed-step RK4 with `substeps` steps per control period.
+    Rk4 {
+        /// Steps per period (at 1 kHz one step is converged to ~1e-10).
+        substeps: usize,
+    },
+    /// Dormand–Prince 5(4) with per-step error control (max-norm of the
+    /// error estimate against `atol + rtol·|x|`), restarted at every control
+    /// sample because the torque jumps there.
+    Adaptive {
+        /// Relative tolerance.
+        rtol: f64,
+        /// Absolute tolerance [rad, rad/s].
+        atol: f64,
+        /// More accepted + rejected steps than this in one period ends the
+        /// run as [`crate::FallReason::StepFailure`].
+        max_steps: usize,
+    },
+}
+
+impl Default for Integrator {
+    fn default() -> Self {
+        Integrator::Rk4 { substeps: 1 }
+    }
+}
+
+/// What a contact failure (lift-off, centre of pressure outside the
+/// support polygon) does.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum ContactPolicy {
+    /// End the run with [`crate::Outcome::Fell`] (default: contacts are
+    /// unilateral, a real foot would lift or tip).
+    #[default]
+    End,
+    /// Keep the feet glued (the idealisation the paper's simulations
+    /// imply) and only count the time the contact would have failed.
+    Record,
+}
+
+/// Gaussian measurement noise on the state the controllers see
+/// (deterministic: a seeded SplitMix64 stream with Box–Muller).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct Noise {
+    /// Standard deviation of every measured angle [rad].
+    pub position: f64,
+    /// Standard deviation of every measured angular velocity [rad/s].
+    pub velocity: f64,
+    /// Seed of the stream.
+    pub seed: u64,
+}
+
+/// Parameters of the chattering metrics (docs/metrics.md).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(default)]
+pub struct MetricSettings {
+    /// Cutoff of the zero-phase Gaussian low-pass that separates the
+    /// torque's high-frequency part [Hz] (default 20).
+    pub cutoff_hz: f64,
+    /// Hysteresis of the `sign(s)` switching counter [rad/s] (default 1e-3).
+    pub hysteresis: f64,
+}
+
+impl Default for MetricSettings {
+    fn default() -> Self {
+        MetricSettings { cutoff_hz: 20.0, hysteresis: 1e-3 }
+    }
+}
+
+/// Simulation settings (plain data; units in the field docs). Missing
+/// fields take their defaults when read from a file.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct SimSettings {
+    /// Control period [s] (default 1e-3: 1 kHz).
+    pub control_dt: f64,
+    /// Integrator of the real robot between samples (default one RK4 step
+    /// per period).
+    pub integrator: Integrator,
+    /// Baumgarte gain `a = b` of the DSP heel constraint [1/s] (default 20).
+    pub baumgarte: f64,
+    /// How the DSP controller's `τ̂` is split over the six motors.
+    pub split: TorqueSplit,
+    /// What happens to controller integrals at phase switches.
+    pub integral: IntegralPolicy,
+    /// A joint tracking error beyond this ends the run as a runaway [rad] (default 1).
+    pub runaway: f64,
+    /// Motor torque limits `[τ1..τ5, τ0]` [N·m]: the applied torque is
+    /// clipped (the controller is not told). `None`: unlimited.
+    pub torque_limit: Option<[f64; 6]>,
+    /// Control delay [samples]: the torque applied over period `k` is the
+    /// one computed at `k − delay` (the first command before that). 0..=64.
+    pub delay: usize,
+    /// Measurement noise. `None`: exact measurements.
+    pub noise: Option<Noise>,
+    /// Contact failures end the run (default) or are only counted.
+    pub contact: ContactPolicy,
+    /// Chattering metric parameters.
+    pub metrics: MetricSettings,
+}
+
+impl Default for SimSettings {
+    fn default() -> Self {
+        SimSettings {
+            control_dt: 1e-3,
+            integrator: Integrator::default(),
+            baumgarte: 20.0,
+            split: TorqueSplit::default(),
+            integral: IntegralPolicy::Reset,
+            runaway: 1.0,
+            torque_limit: None,
+            delay: 0,
+            noise: None,
+            contact: ContactPolicy::End,
+            metrics: MetricSettings::default(),
+        }
+    }
+}
+
+impl Validate for SimSettings {
+    fn validate(&self) -> Result<(), ParamError> {
+        check_range("control_dt", self.control_dt, 1e-6, 0.1)?;
+        match self.integrator {
+            Integrator::Rk4 { substeps } => check_range("integrator.substeps", substeps as f64, 1.0, 1000.0)?,
+            Integrator::Adaptive { rtol, atol, max_steps } => {
+                check_range("integrator.rtol", rtol, 1e-14, 1e-2)?;
+                check_range("integrator.atol", atol, 1e-16, 1e-2)?;
+                check_range("integrator.max_steps", max_steps as f64, 1.0, 1e6)?;
+            }
+        }
+        check_positive("baumgarte", self.baumgarte)?;
+        check_positive("runaway", self.runaway)?;
+        if let Some(limit) = &self.torque_limit {
+            for (i, l) in limit.iter().enumerate() {
+                check_positive(&format!("torque_limit[{i}]"), *l)?;
+            }
+        }
+        check_range("delay", self.delay as f64, 0.0, MAX_DELAY as f64)?;
+        if let Some(n) = &self.noise {
+            check_range("noise.position", n.position, 0.0, 1.0)?;
+            check_range("noise.velocity", n.velocity, 0.0, 100.0)?;
+        }
+        check_positive("metrics.cutoff_hz", self.metrics.cutoff_hz)?;
+        check_range("metrics.cutoff_hz", self.metrics.cutoff_hz, 0.0, 0.5 / self.control_dt)?;
+        check_range("metrics.hysteresis", self.metrics.hysteresis, 0.0, 1e6)?;
+        if let TorqueSplit::MinimumNorm { weights } = &self.split {
+            for (i, w) in weights.iter().enumerate() {
+                check_positive(&format!("split.weights[{i}]"), *w)?;
+            }
+        }
+        Ok(())
+    }
+}
+
+/// A force on the real robot at a body point, active on `[start, end)`:
+/// constant (`start = 0`, no end), a step (no end), or a pulse.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Disturbance {
+    /// Where it acts (e.g. `hip`).
+    pub at: Landmark,
+    /// The force `[x, z]` [N] (world frame).
+    pub force: [f64; 2],
+    /// Start [s].
+    pub start: f64,
+    /// End [s]; `None`: it stays on.
+    #[serde(default)]
+    pub end: Option<f64>,
+}
+
+impl Disturbance {
+    /// Whether it acts at `t`.
+    #[must_use]
+    pub fn active(&self, t: f64) -> bool {
+        t >= self.start && self.end.is_none_or(|end| t < end)
+    }
+}
+
+impl Validate for Disturbance {
+    fn validate(&self) -> Result<(), ParamError> {
+        check_range("force[0]", self.force[0], -1e5, 1e5)?;
+        check_range("force[1]", self.force[1], -1e5, 1e5)?;
+        check_range("start", self.start, 0.0, 1e6)?;
+        if let Some(end) = self.end
+            && !(end > self.start && end.is_finite())
+        {
+            return Err(ParamError::new("end", end, "a finite time after start"));
+        }
+        Ok(())
+    }
+}

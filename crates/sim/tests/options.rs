@@ -1,0 +1,129 @@
+//! The simulator's options and metrics on real runs of the shipped
+//! fixtures: the adaptive integrator agrees with RK4, torque limits and the
+//! control delay act as specified, noise is seeded and repeatable, the
+//! contact policy `record` keeps a failing run going and counts the time,
+//! the streamed metrics equal their recomputation from the samples, and the
+//! chattering metrics separate `sgn` from the smooth sliding modes.
+use biped_control::{AnyController, ControllerParams};
+use biped_gait::{GaitParams, GaitPlan};
+use biped_model::Robot;
+use biped_sim::{ContactPolicy, Integrator, Metrics, Noise, Outcome, Sample, SimSettings, Simulation};
+
+fn simulate(name: &str, settings: SimSettings) -> (Outcome, Metrics, Vec<Sample>) {
+    let robot =
+        Robot::new(ron::from_str(include_str!("../../../fixtures/robot/paper.ron")).unwrap()).unwrap();
+    let p: GaitParams = ron::from_str(include_str!("../../../fixtures/gait/forward.ron")).unwrap();
+    let plan = GaitPlan::new(&robot, &p, 1).unwrap();
+    let path = format!("{}/../../fixtures/control/{name}.ron", env!("CARGO_MANIFEST_DIR"));
+    let c: ControllerParams = ron::from_str(&std::fs::read_to_string(path).unwrap()).unwrap();
+    let (ssp, dsp) = (AnyController::new(&c).unwrap(), AnyController::new(&c).unwrap());
+    let mut samples = Vec::new();
+    let (o, m) =
+        Simulation::new(&plan, &robot, &robot, ssp, dsp, settings, vec![]).unwrap().run(|s| samples.push(*s));
+    (o, m, samples)
+}
+
+fn max_diff(a: &[f64], b: &[f64]) -> f64 {
+    a.iter().zip(b).map(|(x, y)| (x - y).abs()).fold(0.0, f64::max)
+}
+
+#[test]
+fn adaptive_integrator_agrees_with_rk4() {
+    let adaptive = Integrator::Adaptive { rtol: 1e-10, atol: 1e-12, max_steps: 10_000 };
+    let (o1, _, a) = simulate("fuzzy", SimSettings::default());
+    let (o2, _, b) = simulate("fuzzy", SimSettings { integrator: adaptive, ..SimSettings::default() });
+    assert_eq!((o1, o2), (Outcome::Completed, Outcome::Completed));
+    let (la, lb) = (a.last().unwrap(), b.last().unwrap());
+    let d = max_diff(&la.q, &lb.q).max(max_diff(&la.qd, &lb.qd));
+    println!("RK4 vs Dormand-Prince (1e-10): final state differs by {d:.2e}");
+    assert!(d < 1e-7, "final states differ by {d:e}");
+}
+
+#[test]
+fn torque_limits_clip_and_the_delay_shifts_the_commands() {
+    let limit = 8.0;
+    let (_, m, samples) =
+        simulate("fuzzy", SimSettings { torque_limit: Some([limit; 6]), ..Default::default() });
+    assert!(samples.iter().all(|s| s.torque.iter().all(|t| t.abs() <= limit)));
+    assert!(samples.iter().any(|s| s.command.iter().any(|t| t.abs() > limit)), "limit never reached");
+    assert_eq!(m.effort.max_peak(), limit);
+    for (s, c) in samples.iter().flat_map(|s| s.torque.iter().zip(&s.command)) {
+        assert_eq!(*s, c.clamp(-limit, limit));
+    }
+    let d = 3;
+    let (_, _, samples) = simulate("ctm", SimSettings { delay: d, ..Default::default() });
+    for k in 0..samples.len() {
+        let source = k.saturating_sub(d);
+        assert_eq!(samples[k].torque, samples[source].command, "sample {k}");
+    }
+}
+
+#[test]
+fn noise_is_seeded_repeatable_and_zero_noise_is_exact() {
+    let noisy = |seed, sd| SimSettings {
+        noise: Some(Noise { position: sd, velocity: 10.0 * sd, seed }),
+        ..SimSettings::default()
+    };
+    let bits = |v: &[Sample]| v.iter().flat_map(|s| s.command).map(f64::to_bits).collect::<Vec<_>>();
+    let (_, _, a) = simulate("smc-bl", noisy(7, 1e-4));
+    let (_, _, b) = simulate("smc-bl", noisy(7, 1e-4));
+    let (_, _, c) = simulate("smc-bl", noisy(8, 1e-4));
+    let (_, _, z) = simulate("smc-bl", noisy(7, 0.0));
+    let (_, _, exact) = simulate("smc-bl", SimSettings::default());
+    assert_eq!(bits(&a), bits(&b));
+    assert_ne!(bits(&a), bits(&c));
+    assert_eq!(bits(&z), bits(&exact));
+}
+
+#[test]
+fn streamed_metrics_equal_their_recomputation_from_the_samples() {
+    let (o, m, samples) = simulate("smc-bl", SimSettings::default());
+    assert_eq!(o, Outcome::Completed);
+    assert_eq!(m.samples, samples.len());
+    let dt = 1e-3;
+    let min_margin = samples.iter().map(|s| s.contact.margin()).fold(f64::INFINITY, f64::min);
+    let max_dev = samples.iter().map(|s| (s.contact.cop - s.zmp_plan).abs()).fold(0.0, f64::max);
+    let min_normal = samples.iter().map(|s| s.contact.normal_min).fold(f64::INFINITY, f64::min);
+    assert_eq!(m.zmp.min_margin, min_margin);
+    assert_eq!(m.zmp.max_deviation, max_dev);
+    assert_eq!(m.contact.min_normal, min_normal);
+    // motor work from the samples: SSP rates are q̇[0..6], DSP rates q̇[1..7]
+    let mut work = [0.0; 6];
+    for s in &samples {
+        let off = if s.phase == biped_core::Phase::Ssp { 0 } else { 1 };
+        for i in 0..6 {
+            work[i] += (s.torque[i] * s.qd[i + off]).abs() * dt;
+        }
+    }
+    assert!(max_diff(&work, &m.effort.work) < 1e-9, "{work:?} vs {:?}", m.effort.work);
+    // one cycle: one toe-off (t = 0.7 s) and one heel strike (t = 3.5 s is the end)
+    assert_eq!(m.contact.toe_offs, 1);
+    assert!(m.contact.max_toe_off_foot_angle < 1e-3);
+}
+
+#[test]
+fn record_policy_keeps_a_failing_run_and_the_metrics_separate_sgn_from_smooth_laws() {
+    // at 1 kHz the sampled sgn law is unstable on the light foot coordinates
+    // even with glued feet (it runs away in 12 ms); at 5 kHz it stays bounded
+    let record = SimSettings { contact: ContactPolicy::Record, control_dt: 2e-4, ..SimSettings::default() };
+    let (strict, _, _) = simulate("smc", SimSettings { contact: ContactPolicy::End, ..record });
+    assert!(matches!(strict, Outcome::Fell { .. }), "sgn SMC lifts a foot off: {strict:?}");
+    let (o, sgn, _) = simulate("smc", record);
+    assert_eq!(o, Outcome::Completed);
+    assert!(sgn.contact.time_lift_off > 0.0);
+    for name in ["smc-bl", "fuzzy"] {
+        let (o, smooth, _) = simulate(name, record);
+        assert_eq!(o, Outcome::Completed);
+        let (a, b) = (sgn.chattering.hf_rms(), smooth.chattering.hf_rms());
+        println!("{name}: high-frequency torque RMS sgn {a:.3} vs {b:.3} N m");
+        println!(
+            "{name}: switching rate sgn {:.0}/s vs {:.0}/s, TV ratio {:.1} vs {:.1}",
+            sgn.chattering.max_switching_rate(),
+            smooth.chattering.max_switching_rate(),
+            sgn.chattering.max_tv_ratio(),
+            smooth.chattering.max_tv_ratio()
+        );
+        assert!(a > 5.0 * b, "{name}: sgn {a} vs {b}");
+        assert!(sgn.chattering.max_tv_ratio() > smooth.chattering.max_tv_ratio());
+    }
+}
