@@ -6,6 +6,7 @@
 mod control_cmd;
 mod model_cmd;
 mod plan_cmd;
+mod simulate_cmd;
 
 use clap::{Parser, Subcommand};
 use std::path::PathBuf;
@@ -44,6 +45,21 @@ enum Command {
         #[arg(long, default_value_t = 0.005)]
         dt: f64,
         /// Print the summary as JSON.
+        #[arg(long)]
+        json: bool,
+    },
+    /// Simulate a scenario (robot, gait, controller, uncertainty, pushes,
+    /// settings) and print its metrics. Exit status 2 if the robot fell.
+    Simulate {
+        /// Scenario file (RON), e.g. fixtures/scenarios/paper-fuzzy.ron.
+        scenario: PathBuf,
+        /// Write every control sample as CSV here (columns in docs/metrics.md).
+        #[arg(long)]
+        trace: Option<PathBuf>,
+        /// Override the scenario's number of gait cycles.
+        #[arg(long)]
+        cycles: Option<usize>,
+        /// Print the outcome and metrics as JSON.
         #[arg(long)]
         json: bool,
     },
@@ -95,6 +111,13 @@ enum ModelCommand {
 fn main() -> ExitCode {
     let cli = Cli::parse();
     let result = match cli.command {
+        Command::Simulate { scenario, trace, cycles, json } => {
+            match simulate_cmd::simulate(&scenario, trace.as_deref(), cycles, json) {
+                Ok(true) => Ok(()),
+                Ok(false) => return ExitCode::from(2),
+                Err(e) => Err(e),
+            }
+        }
         Command::Model(ModelCommand::Report { robot, json }) => model_cmd::report(&robot, json),
         Command::Model(ModelCommand::Eval { robot, states }) => model_cmd::eval(&robot, &states),
         Command::Control(ControlCommand::Eta { controller, s, json }) => {

@@ -6,16 +6,27 @@ use biped_core::Phase;
 use biped_model::{Impact, ToeOff};
 use serde::Serialize;
 
-/// RMS and maximum of one joint's tracking error in one phase.
-#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize)]
+/// RMS and maximum of one joint's tracking error in one phase
+/// (serialised as `{samples, rms, max}`).
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct JointStats {
     /// Samples.
     pub samples: usize,
     /// Sum of squared errors (for the RMS).
-    #[serde(skip)]
     sum_sq: f64,
     /// Max |error| [rad].
     pub max: f64,
+}
+
+impl Serialize for JointStats {
+    fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        use serde::ser::SerializeStruct;
+        let mut st = s.serialize_struct("JointStats", 3)?;
+        st.serialize_field("samples", &self.samples)?;
+        st.serialize_field("rms", &self.rms())?;
+        st.serialize_field("max", &self.max)?;
+        st.end()
+    }
 }
 
 impl JointStats {

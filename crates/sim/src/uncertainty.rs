@@ -7,8 +7,15 @@ use biped_model::{Leg, Link, RobotParams};
 /// and inertia of a body is multiplied by `1 + error` (the paper tests a
 /// model up to 100 % off). Lengths and centre-of-mass offsets are kept, so
 /// the kinematics (and the plan) are the same for both.
-#[derive(Debug, Clone, Copy, PartialEq, Default)]
+///
+/// `all` applies to every body on top of its own error: the factor of a
+/// body is `(1 + all)(1 + body)` (so a sweep over `all` is the paper's
+/// "model n % off").
+#[derive(Debug, Clone, Copy, PartialEq, Default, serde::Serialize, serde::Deserialize)]
+#[serde(default, deny_unknown_fields)]
 pub struct Uncertainty {
+    /// Error of every body (e.g. 1.0: the whole robot twice as heavy).
+    pub all: f64,
     /// Trunk mass and inertia error (e.g. 1.0: twice as heavy).
     pub trunk: f64,
     /// Thighs.
@@ -23,19 +30,20 @@ impl Uncertainty {
     /// The same relative error on every body.
     #[must_use]
     pub fn uniform(error: f64) -> Self {
-        Uncertainty { trunk: error, thigh: error, shank: error, foot: error }
+        Uncertainty { all: error, ..Uncertainty::default() }
     }
 
     /// The real robot's parameters.
     #[must_use]
     pub fn apply(&self, p: &RobotParams) -> RobotParams {
-        let link = |l: Link, e: f64| Link { mass: l.mass * (1.0 + e), inertia: l.inertia * (1.0 + e), ..l };
+        let k = |e: f64| (1.0 + self.all) * (1.0 + e);
+        let link = |l: Link, e: f64| Link { mass: l.mass * k(e), inertia: l.inertia * k(e), ..l };
         let leg = |l: Leg| Leg {
             thigh: link(l.thigh, self.thigh),
             shank: link(l.shank, self.shank),
             foot: biped_model::Foot {
-                mass: l.foot.mass * (1.0 + self.foot),
-                inertia: l.foot.inertia * (1.0 + self.foot),
+                mass: l.foot.mass * k(self.foot),
+                inertia: l.foot.inertia * k(self.foot),
                 ..l.foot
             },
         };
@@ -45,6 +53,7 @@ impl Uncertainty {
 
 impl Validate for Uncertainty {
     fn validate(&self) -> Result<(), ParamError> {
+        check_range("all", self.all, -0.9, 10.0)?;
         check_range("trunk", self.trunk, -0.9, 10.0)?;
         check_range("thigh", self.thigh, -0.9, 10.0)?;
         check_range("shank", self.shank, -0.9, 10.0)?;

@@ -1,0 +1,72 @@
+//! The study layer of `biped`: scenario files (robot, gait, controller,
+//! uncertainty, pushes and settings, inline or by file reference), runs with
+//! their metrics, CSV traces, metric tables, and the paper's reproduction
+//! (comparison report and figures) and sweeps used by `biped simulate` and
+//! `cargo xtask`.
+//!
+//! Unlike the numeric crates this one reads and writes files; it never
+//! prints.
+//!
+//! ```no_run
+//! use biped_study::Scenario;
+//! use std::path::Path;
+//! let path = Path::new("fixtures/scenarios/paper-fuzzy.ron");
+//! let report = Scenario::load(path)?.prepare(path)?.run(|_| {})?;
+//! println!("{}", biped_study::metrics_table(&report));
+//! # Ok::<(), biped_study::StudyError>(())
+//! ```
+
+mod scenario;
+mod table;
+mod trace;
+
+pub use scenario::{Prepared, RunReport, Scenario, ScenarioFile, Source, StudyTags};
+pub use table::metrics_table;
+pub use trace::{TraceWriter, trace_header};
+
+use std::path::PathBuf;
+
+/// Why a study step failed.
+#[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
+pub enum StudyError {
+    /// A file could not be read or parsed, or holds an invalid value.
+    #[error(transparent)]
+    Config(#[from] biped_config::ConfigError),
+    /// A value of a resolved scenario is not allowed.
+    #[error("{path}: field `{field}` = {value} is not allowed: must be {allowed}")]
+    Invalid {
+        /// The scenario.
+        path: PathBuf,
+        /// Dotted field path.
+        field: String,
+        /// The value.
+        value: String,
+        /// What is allowed.
+        allowed: String,
+    },
+    /// The gait cannot be planned.
+    #[error("{path}: gait plan: {source}")]
+    Plan {
+        /// The scenario.
+        path: PathBuf,
+        /// Why.
+        source: biped_gait::GaitError,
+    },
+    /// The simulation could not start.
+    #[error("{path}: simulation: {source}")]
+    Sim {
+        /// The scenario.
+        path: PathBuf,
+        /// Why.
+        source: biped_sim::SimError,
+    },
+    /// Writing an output failed.
+    #[error("{path}: cannot write: {source}")]
+    Io {
+        /// The file.
+        path: PathBuf,
+        /// The OS error.
+        source: std::io::Error,
+    },
+}

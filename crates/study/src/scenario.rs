@@ -1,0 +1,257 @@
+//! Scenario files: robot + gait + controller + uncertainty + disturbances +
+//! settings, each part inline or by file reference.
+
+use crate::StudyError;
+use biped_control::{AnyController, ControlError, ControllerParams};
+use biped_core::{ParamError, Validate};
+use biped_gait::{GaitParams, GaitPlan};
+use biped_model::{Robot, RobotParams};
+use biped_sim::{Disturbance, Metrics, Outcome, Sample, SimSettings, Simulation, Uncertainty};
+use serde::{Deserialize, Serialize};
+use std::path::{Path, PathBuf};
+
+/// A part of a scenario: a file (relative to the scenario file) or inline.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Source<T> {
+    /// `file("../robot/paper.ron")`.
+    File(PathBuf),
+    /// `inline(...)`.
+    Inline(T),
+}
+
+/// Where a scenario sits in the comparison study (`cargo xtask reproduce`
+/// groups scenarios by these labels into a controllers × conditions table).
+#[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct StudyTags {
+    /// Controller label (a table row).
+    pub controller: String,
+    /// Condition label (a table column).
+    pub condition: String,
+}
+
+/// A scenario as written in a file (parts may be file references).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ScenarioFile {
+    /// Short name (used in tables and file names).
+    pub name: String,
+    /// One line on what it reproduces.
+    #[serde(default)]
+    pub description: String,
+    /// Place in the comparison study, if any.
+    #[serde(default)]
+    pub study: Option<StudyTags>,
+    /// Nominal robot (the controllers' model).
+    pub robot: Source<RobotParams>,
+    /// Gait.
+    pub gait: Source<GaitParams>,
+    /// Gait cycles to walk (default 1).
+    #[serde(default = "one")]
+    pub cycles: usize,
+    /// Controller of both phases (or of the SSP if `dsp_controller` is set).
+    pub controller: Source<ControllerParams>,
+    /// A different controller for the double support.
+    #[serde(default)]
+    pub dsp_controller: Option<Source<ControllerParams>>,
+    /// Errors of the real robot against the nominal one.
+    #[serde(default)]
+    pub uncertainty: Uncertainty,
+    /// Pushes.
+    #[serde(default)]
+    pub disturbances: Vec<Disturbance>,
+    /// Simulation settings (defaults for missing fields).
+    #[serde(default)]
+    pub settings: SimSettings,
+}
+
+fn one() -> usize {
+    1
+}
+
+/// A scenario with every part resolved (what sweeps modify and runs use).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Scenario {
+    /// Short name.
+    pub name: String,
+    /// One line on what it reproduces.
+    pub description: String,
+    /// Place in the comparison study, if any.
+    pub study: Option<StudyTags>,
+    /// Nominal robot.
+    pub robot: RobotParams,
+    /// Gait.
+    pub gait: GaitParams,
+    /// Gait cycles.
+    pub cycles: usize,
+    /// Controller of both phases (or of the SSP if `dsp_controller` is set).
+    pub controller: ControllerParams,
+    /// A different controller for the double support.
+    pub dsp_controller: Option<ControllerParams>,
+    /// Errors of the real robot.
+    pub uncertainty: Uncertainty,
+    /// Pushes.
+    pub disturbances: Vec<Disturbance>,
+    /// Simulation settings.
+    pub settings: SimSettings,
+}
+
+/// What a run gives.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct RunReport {
+    /// Scenario name.
+    pub scenario: String,
+    /// How it ended.
+    pub outcome: Outcome,
+    /// What it measured.
+    pub metrics: Metrics,
+}
+
+fn control_error(path: &Path, field: &str, e: ControlError) -> StudyError {
+    let (f, value, allowed) = match &e {
+        ControlError::InvalidGain { field, value, allowed } => (field.clone(), value.to_string(), allowed.to_string()),
+        ControlError::WrongLength { field, len, expected } => {
+            (field.clone(), format!("{len} entries"), format!("{expected} entries"))
+        }
+        other => (String::new(), String::new(), other.to_string()),
+    };
+    let field = if f.is_empty() { field.to_owned() } else { format!("{field}.{f}") };
+    StudyError::Invalid { path: path.to_owned(), field, value, allowed }
+}
+
+fn model_error(path: &Path, parent: &str, e: biped_model::ModelError) -> StudyError {
+    match e {
+        biped_model::ModelError::InvalidParameter(p) => invalid(path, p.within(parent)),
+        other => StudyError::Invalid {
+            path: path.to_owned(),
+            field: parent.to_owned(),
+            value: String::new(),
+            allowed: other.to_string(),
+        },
+    }
+}
+
+fn invalid(path: &Path, e: ParamError) -> StudyError {
+    StudyError::Invalid { path: path.to_owned(), field: e.field, value: e.value, allowed: e.allowed }
+}
+
+impl Validate for ScenarioFile {
+    fn validate(&self) -> Result<(), ParamError> {
+        if self.name.is_empty() || !self.name.chars().all(|c| c.is_ascii_alphanumeric() || "-_".contains(c)) {
+            return Err(ParamError::new("name", format!("{:?}", self.name), "letters, digits, '-' or '_'"));
+        }
+        biped_core::check_range("cycles", self.cycles as f64, 1.0, 1000.0)?;
+        self.uncertainty.validate().map_err(|e| e.within("uncertainty"))?;
+        for (i, d) in self.disturbances.iter().enumerate() {
+            d.validate().map_err(|e| e.within(&format!("disturbances[{i}]")))?;
+        }
+        self.settings.validate().map_err(|e| e.within("settings"))
+    }
+}
+
+impl ScenarioFile {
+    /// Reads and validates a scenario file (its references are not read).
+    pub fn load(path: &Path) -> Result<Self, StudyError> {
+        Ok(biped_config::load(path)?)
+    }
+
+    /// Resolves the file references relative to `dir` (the scenario's folder).
+    pub fn resolve(self, dir: &Path) -> Result<Scenario, StudyError> {
+        fn get<T: serde::de::DeserializeOwned + Validate>(s: Source<T>, dir: &Path) -> Result<T, StudyError> {
+            match s {
+                Source::File(p) => Ok(biped_config::load(&dir.join(p))?),
+                Source::Inline(t) => Ok(t),
+            }
+        }
+        Ok(Scenario {
+            name: self.name,
+            description: self.description,
+            study: self.study,
+            robot: get(self.robot, dir)?,
+            gait: get(self.gait, dir)?,
+            cycles: self.cycles,
+            controller: get(self.controller, dir)?,
+            dsp_controller: self.dsp_controller.map(|c| get(c, dir)).transpose()?,
+            uncertainty: self.uncertainty,
+            disturbances: self.disturbances,
+            settings: self.settings,
+        })
+    }
+}
+
+impl Scenario {
+    /// Reads a scenario file and the files it references.
+    pub fn load(path: &Path) -> Result<Self, StudyError> {
+        let dir = path.parent().unwrap_or(Path::new("."));
+        ScenarioFile::load(path)?.resolve(dir)
+    }
+
+    /// Builds the robots, the plan and checks the controllers; `path` names
+    /// the scenario in errors.
+    pub fn prepare(&self, path: &Path) -> Result<Prepared, StudyError> {
+        let nominal = Robot::new(self.robot).map_err(|e| model_error(path, "robot", e))?;
+        let real_params = self.uncertainty.apply(&self.robot);
+        let real = Robot::new(real_params).map_err(|e| model_error(path, "uncertainty", e))?;
+        self.settings.validate().map_err(|e| invalid(path, e.within("settings")))?;
+        self.uncertainty.validate().map_err(|e| invalid(path, e.within("uncertainty")))?;
+        let plan = GaitPlan::new(&nominal, &self.gait, self.cycles)
+            .map_err(|e| StudyError::Plan { path: path.to_owned(), source: e })?;
+        let dsp = self.dsp_controller.as_ref().unwrap_or(&self.controller);
+        AnyController::<6>::new(&self.controller).map_err(|e| control_error(path, "controller", e))?;
+        let field = if self.dsp_controller.is_some() { "dsp_controller" } else { "controller" };
+        AnyController::<5>::new(dsp).map_err(|e| control_error(path, field, e))?;
+        Ok(Prepared { scenario: self.clone(), path: path.to_owned(), nominal, real, plan })
+    }
+}
+
+/// A scenario ready to run (robots and plan built).
+#[derive(Debug, Clone)]
+pub struct Prepared {
+    scenario: Scenario,
+    path: PathBuf,
+    nominal: Robot,
+    real: Robot,
+    plan: GaitPlan,
+}
+
+impl Prepared {
+    /// The scenario.
+    #[must_use]
+    pub fn scenario(&self) -> &Scenario {
+        &self.scenario
+    }
+
+    /// The gait plan.
+    #[must_use]
+    pub fn plan(&self) -> &GaitPlan {
+        &self.plan
+    }
+
+    /// The nominal robot.
+    #[must_use]
+    pub fn nominal(&self) -> &Robot {
+        &self.nominal
+    }
+
+    /// The real robot.
+    #[must_use]
+    pub fn real(&self) -> &Robot {
+        &self.real
+    }
+
+    /// Runs it; `observe` sees every control sample.
+    pub fn run(&self, observe: impl FnMut(&Sample)) -> Result<RunReport, StudyError> {
+        let s = &self.scenario;
+        let path = &self.path;
+        let ssp = AnyController::new(&s.controller).map_err(|e| control_error(path, "controller", e))?;
+        let dsp = AnyController::new(s.dsp_controller.as_ref().unwrap_or(&s.controller))
+            .map_err(|e| control_error(path, "dsp_controller", e))?;
+        let mut sim =
+            Simulation::new(&self.plan, &self.real, &self.nominal, ssp, dsp, s.settings, s.disturbances.clone())
+                .map_err(|e| StudyError::Sim { path: path.clone(), source: e })?;
+        let (outcome, metrics) = sim.run(observe);
+        Ok(RunReport { scenario: s.name.clone(), outcome, metrics })
+    }
+}

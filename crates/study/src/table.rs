@@ -1,0 +1,90 @@
+//! The metrics of one run as a text table.
+
+use crate::RunReport;
+use std::fmt::Write;
+
+fn row(out: &mut String, label: &str, values: impl IntoIterator<Item = f64>, scale: f64, prec: usize) {
+    let _ = write!(out, "  {label:<22}");
+    for v in values {
+        let _ = write!(out, " {:>9.prec$}", v * scale);
+    }
+    out.push('\n');
+}
+
+fn head(out: &mut String, label: &str, names: &[&str]) {
+    let _ = write!(out, "{label:<24}");
+    for n in names {
+        let _ = write!(out, " {n:>9}");
+    }
+    out.push('\n');
+}
+
+/// A plain-text table of a run's outcome and metrics (units in the rows).
+#[must_use]
+pub fn metrics_table(r: &RunReport) -> String {
+    let m = &r.metrics;
+    let mut o = String::new();
+    let _ = writeln!(o, "scenario {}: {}", r.scenario, r.outcome);
+    let _ = writeln!(o, "simulated {:.3} s ({} control samples)\n", m.duration, m.samples);
+    const SSP: [&str; 6] = ["θ1", "θ2", "θ3", "θ4", "θ5", "θ0"];
+    const DSP: [&str; 5] = ["φ1", "θ1", "θ2", "θ3", "θ0"];
+    const MOTORS: [&str; 6] = ["τ1", "τ2", "τ3", "τ4", "τ5", "τ0"];
+    let t = &m.tracking;
+    head(&mut o, "tracking error [mrad]", &SSP);
+    row(&mut o, "SSP RMS", t.ssp.iter().map(|s| s.rms()), 1e3, 3);
+    row(&mut o, "SSP max", t.ssp.iter().map(|s| s.max), 1e3, 3);
+    head(&mut o, "", &DSP);
+    row(&mut o, "DSP RMS", t.dsp.iter().map(|s| s.rms()), 1e3, 3);
+    row(&mut o, "DSP max", t.dsp.iter().map(|s| s.max), 1e3, 3);
+    let _ = writeln!(o, "  {:<22} {:>9.3} (max {:.3})\n", "all RMS", t.rms() * 1e3, t.max() * 1e3);
+    let c = &m.chattering;
+    head(&mut o, "chattering (command)", &MOTORS);
+    row(&mut o, "SSP HF RMS [N m]", c.ssp.iter().map(|c| c.hf_rms), 1.0, 4);
+    row(&mut o, "SSP TV ratio", c.ssp.iter().map(|c| c.tv_ratio), 1.0, 2);
+    row(&mut o, "DSP HF RMS [N m]", c.dsp.iter().map(|c| c.hf_rms), 1.0, 4);
+    row(&mut o, "DSP TV ratio", c.dsp.iter().map(|c| c.tv_ratio), 1.0, 2);
+    head(&mut o, "sign(s) switches [1/s]", &["s1", "s2", "s3", "s4", "s5", "s6"]);
+    row(&mut o, "SSP", c.ssp.iter().map(|c| c.switching_rate), 1.0, 1);
+    row(&mut o, "DSP", c.dsp.iter().take(5).map(|c| c.switching_rate), 1.0, 1);
+    let _ = writeln!(
+        o,
+        "  {:<22} HF RMS {:.4} N m, max TV ratio {:.2}, max switching {:.1}/s\n",
+        "overall",
+        c.hf_rms(),
+        c.max_tv_ratio(),
+        c.max_switching_rate()
+    );
+    let e = &m.effort;
+    head(&mut o, "effort", &MOTORS);
+    row(&mut o, "peak |τ| [N m]", e.peak, 1.0, 3);
+    row(&mut o, "∫|τ q̇| dt [J]", e.work, 1.0, 3);
+    let _ = writeln!(o, "  {:<22} {:.3} J\n", "total work", e.total_work());
+    let z = &m.zmp;
+    let _ = writeln!(
+        o,
+        "ZMP (CoP of the real robot)  max deviation from plan {:.2} mm, RMS {:.2} mm, min margin {:.2} mm, time outside {:.3} s",
+        z.max_deviation * 1e3,
+        z.rms_deviation * 1e3,
+        z.min_margin * 1e3,
+        z.time_outside
+    );
+    let k = &m.contact;
+    let _ = writeln!(
+        o,
+        "contact  min normal force {:.2} N, max friction ratio {:.4}, lift-off time {:.3} s",
+        k.min_normal, k.max_friction, k.time_lift_off
+    );
+    let _ = writeln!(
+        o,
+        "impacts  {} heel strikes (energy lost {:.4} J, max impulse {:.4} N s); {} toe-offs (max foot angle error {:.2e} rad, ankle height {:.2e} m, energy lost {:.4} J)",
+        k.heel_strikes,
+        k.heel_strike_energy_lost,
+        k.max_heel_impulse,
+        k.toe_offs,
+        k.max_toe_off_foot_angle,
+        k.max_toe_off_ankle_height,
+        k.toe_off_energy_lost
+    );
+    let _ = writeln!(o, "integration  max heel drift {:.2e} m", t.max_heel_drift);
+    o
+}
