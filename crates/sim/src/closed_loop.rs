@@ -102,6 +102,9 @@ pub struct Sample {
     pub phase: Phase,
     /// Stance (rear) leg.
     pub stance: Side,
+    /// World x of the chain's root: the stance ankle (SSP) or the rear toe
+    /// (DSP), as the model's `origin` argument [m].
+    pub origin: f64,
     /// Real robot's coordinates (SSP `[θ1..θ5, θ0, 0]`, DSP
     /// `[φ1, θ1..θ5, θ0]`) [rad].
     pub q: [f64; 7],
@@ -188,6 +191,12 @@ impl Plant {
             }
         }
         out
+    }
+
+    fn origin(&self) -> f64 {
+        match self {
+            Plant::Ssp { origin, .. } | Plant::Dsp { origin, .. } => *origin,
+        }
     }
 
     /// The six motor rates `[θ̇1..θ̇5, θ̇0]`.
@@ -329,6 +338,7 @@ impl<'a> Simulation<'a> {
                 t,
                 phase: r.phase,
                 stance,
+                origin: plant.origin(),
                 q,
                 qd,
                 desired,

@@ -16,6 +16,7 @@
 //! # Ok::<(), biped_study::StudyError>(())
 //! ```
 
+pub mod figures;
 mod scenario;
 mod table;
 mod trace;
