@@ -4,8 +4,11 @@
 //! and the numerics live in the library crates.
 
 mod ci;
+mod reproduce;
+mod sweep;
 
 use clap::{Parser, Subcommand};
+use std::path::PathBuf;
 use std::process::ExitCode;
 
 #[derive(Parser)]
@@ -19,12 +22,72 @@ struct Cli {
 enum Task {
     /// Run what CI runs: format check, clippy with warnings denied, the tests.
     Ci,
+    /// Reproduce the paper's study: run every tagged scenario, write the
+    /// comparison report and the figures.
+    Reproduce {
+        /// Output folder.
+        #[arg(long, default_value = "target/reproduce")]
+        out: PathBuf,
+        /// Folder of scenario files.
+        #[arg(long, default_value = "fixtures/scenarios")]
+        scenarios: PathBuf,
+        /// Override every scenario's number of gait cycles.
+        #[arg(long)]
+        cycles: Option<usize>,
+    },
+    /// Run a parameter sweep (see docs/sweeps.md).
+    Sweep(SweepArgs),
+}
+
+#[derive(clap::Args)]
+#[command(args_conflicts_with_subcommands = true)]
+struct SweepArgs {
+    #[command(subcommand)]
+    merge: Option<SweepCommand>,
+    /// Sweep spec (RON), e.g. fixtures/sweeps/uncertainty.ron.
+    #[arg(long)]
+    spec: Option<PathBuf>,
+    /// Results CSV (default target/sweeps/<spec name>.csv).
+    #[arg(long)]
+    out: Option<PathBuf>,
+    /// Parallel jobs (results are identical whatever the number).
+    #[arg(long, default_value_t = 2)]
+    jobs: usize,
+    /// Skip cases already in the output file.
+    #[arg(long)]
+    resume: bool,
+    /// Run only shard i of N (`i/N`, 0-based).
+    #[arg(long)]
+    shard: Option<biped_sweep::Shard>,
+}
+
+#[derive(Subcommand)]
+enum SweepCommand {
+    /// Join shard CSVs, checking that no case is missing or duplicated.
+    Merge {
+        /// Sweep spec the shards ran.
+        #[arg(long)]
+        spec: PathBuf,
+        /// Merged CSV.
+        #[arg(long)]
+        out: PathBuf,
+        /// Shard CSVs.
+        inputs: Vec<PathBuf>,
+    },
 }
 
 fn main() -> ExitCode {
     let cli = Cli::parse();
     let result = match cli.task {
         Task::Ci => ci::run(),
+        Task::Reproduce { out, scenarios, cycles } => reproduce::run(&out, &scenarios, cycles),
+        Task::Sweep(SweepArgs { merge: Some(SweepCommand::Merge { spec, out, inputs }), .. }) => {
+            sweep::merge(&spec, &out, &inputs)
+        }
+        Task::Sweep(SweepArgs { spec: Some(spec), out, jobs, resume, shard, .. }) => {
+            sweep::run(&spec, out, jobs, resume, shard)
+        }
+        Task::Sweep(_) => Err(anyhow::anyhow!("sweep: give --spec FILE (or the `merge` subcommand)")),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -6,7 +6,12 @@ use std::fs::File;
 use std::io::BufWriter;
 use std::path::Path;
 
-pub(crate) fn simulate(path: &Path, trace: Option<&Path>, cycles: Option<usize>, as_json: bool) -> Result<bool> {
+pub(crate) fn simulate(
+    path: &Path,
+    trace: Option<&Path>,
+    cycles: Option<usize>,
+    as_json: bool,
+) -> Result<bool> {
     let mut scenario = Scenario::load(path)?;
     if let Some(c) = cycles {
         if c == 0 {

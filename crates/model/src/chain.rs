@@ -55,7 +55,7 @@ impl Body {
         }
     }
 
-    fn index(self) -> usize {
+    pub(crate) fn index(self) -> usize {
         self as usize
     }
 }
@@ -478,18 +478,7 @@ impl<const N: usize> Chain<N> {
     /// `[Σ m(z̈+g)x − Σ m ẍ z + Σ I α̈] / Σ m(z̈+g)`.
     #[must_use]
     pub fn zmp(&self, q: &SVector<f64, N>, qd: &SVector<f64, N>, qdd: &SVector<f64, N>, origin: f64) -> f64 {
-        let kin = self.kin(q, qd);
-        let add = self.tree.absolute(qdd);
-        let g = self.tree.gravity;
-        let (mut num, mut den) = (0.0, 0.0);
-        for b in &self.tree.bodies {
-            let p = self.tree.point(&kin, &b.com) + Vector2::new(origin, 0.0);
-            let a = self.tree.point_acceleration(&kin, &b.com, &add);
-            let w = b.mass * (a.y + g);
-            num += w * p.x - b.mass * a.x * p.y + b.segment.map_or(0.0, |s| b.inertia * add[s]);
-            den += w;
-        }
-        num / den
+        self.at(q, qd).zmp(qdd, origin)
     }
 
     /// Total ground reaction force: `Σ m p̈ + m g e_z − Σ F_ext`.
@@ -501,14 +490,7 @@ impl<const N: usize> Chain<N> {
         qdd: &SVector<f64, N>,
         external: &[PointForce],
     ) -> Vector2<f64> {
-        let kin = self.kin(q, qd);
-        let add = self.tree.absolute(qdd);
-        let mut f =
-            self.tree.momentum_rate(&kin, &add) + Vector2::new(0.0, self.tree.total_mass * self.tree.gravity);
-        for e in external {
-            f -= e.force;
-        }
-        f
+        self.at(q, qd).total_ground_force(qdd, external)
     }
 
     /// Moment about the point `o` of the ground reactions
@@ -550,11 +532,40 @@ impl<const N: usize> Chain<N> {
 /// method equals the [`Chain`] method of the same name at that state.
 #[derive(Debug, Clone, Copy)]
 pub struct ChainState<'a, const N: usize> {
-    chain: &'a Chain<N>,
-    kin: Kin<N>,
+    pub(crate) chain: &'a Chain<N>,
+    pub(crate) kin: Kin<N>,
 }
 
 impl<const N: usize> ChainState<'_, N> {
+    /// ZMP x of the motion with accelerations `q̈` (see [`Chain::zmp`]).
+    #[must_use]
+    pub fn zmp(&self, qdd: &SVector<f64, N>, origin: f64) -> f64 {
+        let tree = &self.chain.tree;
+        let add = tree.absolute(qdd);
+        let g = tree.gravity;
+        let (mut num, mut den) = (0.0, 0.0);
+        for b in &tree.bodies {
+            let p = tree.point(&self.kin, &b.com) + Vector2::new(origin, 0.0);
+            let a = tree.point_acceleration(&self.kin, &b.com, &add);
+            let w = b.mass * (a.y + g);
+            num += w * p.x - b.mass * a.x * p.y + b.segment.map_or(0.0, |s| b.inertia * add[s]);
+            den += w;
+        }
+        num / den
+    }
+
+    /// Total ground reaction force (see [`Chain::total_ground_force`]).
+    #[must_use]
+    pub fn total_ground_force(&self, qdd: &SVector<f64, N>, external: &[PointForce]) -> Vector2<f64> {
+        let tree = &self.chain.tree;
+        let add = tree.absolute(qdd);
+        let mut f = tree.momentum_rate(&self.kin, &add) + Vector2::new(0.0, tree.total_mass * tree.gravity);
+        for e in external {
+            f -= e.force;
+        }
+        f
+    }
+
     /// Position of a landmark.
     #[must_use]
     pub fn landmark(&self, lm: Landmark, origin: f64) -> Vector2<f64> {

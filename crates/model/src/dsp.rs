@@ -98,6 +98,51 @@ impl Default for TorqueSplit {
     }
 }
 
+impl crate::chain::ChainState<'_, 7> {
+    /// Ground reactions at the two contacts (see [`DspModel::ground_reactions`]).
+    #[must_use]
+    pub fn ground_reactions(
+        &self,
+        acc: &DspAcceleration,
+        external: &[PointForce],
+        origin: f64,
+    ) -> DspReaction {
+        let total = self.total_ground_force(&acc.qdd, external);
+        let toe = total - acc.heel_force;
+        // The point on the ground (z = 0) about which the two contact forces
+        // have no moment; the heel is on the ground in a consistent state,
+        // its height is kept so that the identity with the ZMP holds anyway.
+        let p = self.landmark(Landmark::SwingHeel, origin);
+        let lam = acc.heel_force;
+        let cop = (origin * toe.y + p.x * lam.y - p.y * lam.x) / total.y;
+        DspReaction { toe, heel: acc.heel_force, cop }
+    }
+
+    /// The support region (see [`DspModel::support_polygon`]); only the
+    /// positions of this state are used.
+    #[must_use]
+    pub fn support_polygon(&self, origin: f64, flat_tol: f64) -> SupportPolygon {
+        let x = |lm| self.landmark(lm, origin).x;
+        let (toe, heel) = (x(Landmark::StanceToe), x(Landmark::SwingHeel));
+        let (mut lo, mut hi) = (toe.min(heel), toe.max(heel));
+        // body angles in (−π, π] from the cached sines and cosines
+        let angle = |b: crate::Body| {
+            self.chain.tree.bodies[b.index()].segment.map_or(0.0, |k| self.kin.sin[k].atan2(self.kin.cos[k]))
+        };
+        if angle(crate::Body::StanceFoot).abs() <= flat_tol {
+            let h = x(Landmark::StanceHeel);
+            lo = lo.min(h);
+            hi = hi.max(h);
+        }
+        if angle(crate::Body::SwingFoot).abs() <= flat_tol {
+            let t = x(Landmark::SwingToe);
+            lo = lo.min(t);
+            hi = hi.max(t);
+        }
+        SupportPolygon { lo, hi }
+    }
+}
+
 /// Ground reactions in the DSP.
 #[derive(Debug, Clone, Copy, PartialEq)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize))]
@@ -234,15 +279,7 @@ impl DspModel {
         external: &[PointForce],
         origin: f64,
     ) -> DspReaction {
-        let total = self.total_ground_force(q, qd, &acc.qdd, external);
-        let toe = total - acc.heel_force;
-        // The point on the ground (z = 0) about which the two contact forces
-        // have no moment; the heel is on the ground in a consistent state,
-        // its height is kept so that the identity with the ZMP holds anyway.
-        let p = self.heel(q, origin);
-        let lam = acc.heel_force;
-        let cop = (origin * toe.y + p.x * lam.y - p.y * lam.x) / total.y;
-        DspReaction { toe, heel: acc.heel_force, cop }
+        self.at(q, qd).ground_reactions(acc, external, origin)
     }
 
     /// The support region: the hull of the ground contacts, which are the
@@ -251,21 +288,7 @@ impl DspModel {
     /// may overlap along x).
     #[must_use]
     pub fn support_polygon(&self, q: &Vector7, origin: f64, flat_tol: f64) -> SupportPolygon {
-        let x = |lm| self.landmark(lm, q, origin).x;
-        let (toe, heel) = (x(Landmark::StanceToe), self.heel(q, origin).x);
-        let (mut lo, mut hi) = (toe.min(heel), toe.max(heel));
-        if q[0].abs() <= flat_tol {
-            let h = x(Landmark::StanceHeel);
-            lo = lo.min(h);
-            hi = hi.max(h);
-        }
-        let front = biped_core::wrap_near(self.body_angle(crate::Body::SwingFoot, q), 0.0);
-        if front.abs() <= flat_tol {
-            let t = x(Landmark::SwingToe);
-            lo = lo.min(t);
-            hi = hi.max(t);
-        }
-        SupportPolygon { lo, hi }
+        self.at(q, &Vector7::zeros()).support_polygon(origin, flat_tol)
     }
 }
 

@@ -1,8 +1,19 @@
 //! Single support: the stance foot flat and fixed, six actuated coordinates.
 
-use crate::chain::{Landmark, PointForce, SspModel, SupportPolygon};
+use crate::chain::{ChainState, Landmark, PointForce, SspModel, SupportPolygon};
 use biped_core::linalg::SmallCholesky;
 use nalgebra::{SVector, Vector2, Vector6};
+
+impl ChainState<'_, 6> {
+    /// Ground reaction on the stance foot (see [`SspModel::ground_reaction`]).
+    #[must_use]
+    pub fn ground_reaction(&self, qdd: &Vector6<f64>, external: &[PointForce], origin: f64) -> SspReaction {
+        let add = self.chain.tree.absolute(qdd);
+        let force = self.total_ground_force(qdd, external);
+        let ankle_moment = self.chain.ground_moment_about(&self.kin, &add, Vector2::zeros(), external);
+        SspReaction { force, ankle_moment, cop: origin + ankle_moment / force.y }
+    }
+}
 
 /// Ground reaction on the stance foot in the SSP.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -56,11 +67,7 @@ impl SspModel {
         external: &[PointForce],
         origin: f64,
     ) -> SspReaction {
-        let kin = self.kin(q, qd);
-        let add = self.tree.absolute(qdd);
-        let force = self.total_ground_force(q, qd, qdd, external);
-        let ankle_moment = self.ground_moment_about(&kin, &add, Vector2::zeros(), external);
-        SspReaction { force, ankle_moment, cop: origin + ankle_moment / force.y }
+        self.at(q, qd).ground_reaction(qdd, external, origin)
     }
 
     /// The stance foot's sole, `[x_ankle − b1, x_ankle + b2]`.

@@ -32,6 +32,22 @@ fn bench(c: &mut Criterion) {
                 sim.run(|_| {})
             })
         });
+        let table = biped_sim::ReferenceTable::new(&plan, 1e-3).unwrap();
+        group.bench_function(format!("{name}_tabulated"), |b| {
+            b.iter(|| {
+                let sim = Simulation::new(
+                    &plan,
+                    &robot,
+                    &robot,
+                    AnyController::new(&params).unwrap(),
+                    AnyController::new(&params).unwrap(),
+                    SimSettings::default(),
+                    vec![],
+                )
+                .unwrap();
+                sim.with_references(&table).unwrap().run(|_| {})
+            })
+        });
     }
     group.finish();
 }

@@ -318,10 +318,21 @@ impl ChatterMeter {
         let xc = self.ring[(self.head + self.half) % len];
         let (newer, older) = self.ring.split_at(self.head);
         let (w_older, w_newer) = self.weights.split_at(older.len());
-        let mut h = 0.0;
-        for (xi, w) in older.iter().zip(w_older).chain(newer.iter().zip(w_newer)) {
-            h += w * (xc - xi);
+        // four independent accumulators (the sum is a dependency chain otherwise)
+        let mut acc = [0.0; 4];
+        for (xs, ws) in [(older, w_older), (newer, w_newer)] {
+            let (xc4, wc4) = (xs.chunks_exact(4), ws.chunks_exact(4));
+            let (xr, wr) = (xc4.remainder(), wc4.remainder());
+            for (x4, w4) in xc4.zip(wc4) {
+                for j in 0..4 {
+                    acc[j] += w4[j] * (xc - x4[j]);
+                }
+            }
+            for (xi, w) in xr.iter().zip(wr) {
+                acc[0] += w * (xc - xi);
+            }
         }
+        let h = (acc[0] + acc[1]) + (acc[2] + acc[3]);
         let y = xc - h;
         self.samples += 1;
         self.sum_sq += h * h;

@@ -4,7 +4,7 @@ use crate::integrate::{Dopri, rk4};
 use crate::metrics::{Metrics, Recorder};
 use crate::noise::Gaussian;
 use crate::settings::{ContactPolicy, Integrator, MAX_DELAY};
-use crate::{Disturbance, SimError, SimSettings};
+use crate::{Disturbance, ReferenceTable, SimError, SimSettings};
 use biped_control::{AnyController, Controller, DynamicsTerms, IntegralPolicy, Setpoint, State};
 use biped_core::{Phase, Side, Validate, wrap_near};
 use biped_gait::{GaitPlan, Joints, Reference};
@@ -228,6 +228,7 @@ impl Plant {
 #[derive(Debug, Clone)]
 pub struct Simulation<'a> {
     plan: &'a GaitPlan,
+    table: Option<&'a ReferenceTable>,
     real: &'a Robot,
     nominal: &'a Robot,
     ssp: AnyController<6>,
@@ -270,6 +271,7 @@ impl<'a> Simulation<'a> {
         };
         Ok(Simulation {
             plan,
+            table: None,
             real,
             nominal,
             ssp,
@@ -283,6 +285,22 @@ impl<'a> Simulation<'a> {
             commands: 0,
             recorder,
         })
+    }
+
+    /// Runs on `table` (the plan tabulated at the control period) instead
+    /// of evaluating the plan at every sample: same results, faster.
+    pub fn with_references(mut self, table: &'a ReferenceTable) -> Result<Self, SimError> {
+        let n = (self.plan.duration() / self.settings.control_dt).round() as usize;
+        if table.dt().to_bits() != self.settings.control_dt.to_bits() || table.references().len() != n {
+            return Err(SimError::Table(format!(
+                "{} samples at dt = {} s, the run needs {n} at dt = {} s",
+                table.references().len(),
+                table.dt(),
+                self.settings.control_dt
+            )));
+        }
+        self.table = Some(table);
+        Ok(self)
     }
 
     fn forces_at(&mut self, t: f64) {
@@ -317,7 +335,13 @@ impl<'a> Simulation<'a> {
         let n = (self.plan.duration() / dt).round() as usize;
         for k in 0..n {
             let t = k as f64 * dt;
-            let Ok(r) = self.plan.reference(t) else { return fell(t, FallReason::Plan) };
+            let r = match self.table {
+                Some(table) => table.references()[k],
+                None => match self.plan.reference(t) {
+                    Ok(r) => r,
+                    Err(_) => return fell(t, FallReason::Plan),
+                },
+            };
             if let Err(reason) = self.switch_phase(&mut plant, &r, rec) {
                 return fell(t, reason);
             }
@@ -565,7 +589,8 @@ impl<'a> Simulation<'a> {
             Plant::Ssp { stance, origin, q, qd } => {
                 let m = self.real.ssp(*stance);
                 let qdd = m.forward_dynamics(q, qd, u, ext);
-                let r = m.ground_reaction(q, qd, &qdd, ext, *origin);
+                let st = m.at(q, qd);
+                let r = st.ground_reaction(&qdd, ext, *origin);
                 let sp = m.support_polygon(*origin);
                 if !(r.force.y.is_finite() && r.cop.is_finite()) {
                     return Err(FallReason::Diverged);
@@ -577,7 +602,7 @@ impl<'a> Simulation<'a> {
                     return Err(FallReason::Tipping { cop: r.cop, support: [sp.lo, sp.hi] });
                 }
                 let state = ContactState {
-                    zmp: m.zmp(q, qd, &qdd, *origin),
+                    zmp: st.zmp(&qdd, *origin),
                     cop: r.cop,
                     support: [sp.lo, sp.hi],
                     rear: r.force.into(),
@@ -591,8 +616,9 @@ impl<'a> Simulation<'a> {
                 let m = self.real.dsp(*rear);
                 let b = Baumgarte { heel: *heel, a: self.settings.baumgarte, b: self.settings.baumgarte };
                 let acc = m.constrained_dynamics(q, qd, u, ext, Some(&b), *origin);
-                let r = m.ground_reactions(q, qd, &acc, ext, *origin);
-                let sp = m.support_polygon(q, *origin, 1e-6);
+                let st = m.at(q, qd);
+                let r = st.ground_reactions(&acc, ext, *origin);
+                let sp = st.support_polygon(*origin, 1e-6);
                 if !(r.toe.y.is_finite() && r.heel.y.is_finite()) {
                     return Err(FallReason::Diverged);
                 }
@@ -603,7 +629,7 @@ impl<'a> Simulation<'a> {
                     return Err(FallReason::LiftOff { contact: "front heel", normal_force: r.heel.y });
                 }
                 let state = ContactState {
-                    zmp: m.zmp(q, qd, &acc.qdd, *origin),
+                    zmp: st.zmp(&acc.qdd, *origin),
                     cop: r.cop,
                     support: [sp.lo, sp.hi],
                     rear: r.toe.into(),

@@ -20,6 +20,7 @@ mod integrate;
 mod metrics;
 mod noise;
 mod settings;
+mod table;
 mod uncertainty;
 
 pub use chatter::{ChatterError, ChatterMeter, ChatterStats, SwitchCounter};
@@ -28,6 +29,7 @@ pub use metrics::{
     Chatter, ChatterMetrics, ContactMetrics, EffortMetrics, JointStats, Metrics, TrackingMetrics, ZmpMetrics,
 };
 pub use settings::{ContactPolicy, Disturbance, Integrator, MAX_DELAY, MetricSettings, Noise, SimSettings};
+pub use table::ReferenceTable;
 pub use uncertainty::Uncertainty;
 
 /// Errors that prevent a simulation from starting.
@@ -40,4 +42,7 @@ pub enum SimError {
     /// The plan could not be evaluated.
     #[error("gait plan: {0}")]
     Gait(#[from] biped_gait::GaitError),
+    /// A reference table does not match the plan or the control period.
+    #[error("reference table: {0}")]
+    Table(String),
 }

@@ -127,3 +127,23 @@ fn record_policy_keeps_a_failing_run_and_the_metrics_separate_sgn_from_smooth_la
         assert!(sgn.chattering.max_tv_ratio() > smooth.chattering.max_tv_ratio());
     }
 }
+
+#[test]
+fn a_run_on_a_reference_table_is_bit_identical_to_a_live_run() {
+    let robot =
+        Robot::new(ron::from_str(include_str!("../../../fixtures/robot/paper.ron")).unwrap()).unwrap();
+    let p: GaitParams = ron::from_str(include_str!("../../../fixtures/gait/forward.ron")).unwrap();
+    let plan = GaitPlan::new(&robot, &p, 1).unwrap();
+    let c: ControllerParams = ron::from_str(include_str!("../../../fixtures/control/fuzzy.ron")).unwrap();
+    let table = biped_sim::ReferenceTable::new(&plan, 1e-3).unwrap();
+    let sim = || {
+        let (ssp, dsp) = (AnyController::new(&c).unwrap(), AnyController::new(&c).unwrap());
+        Simulation::new(&plan, &robot, &robot, ssp, dsp, SimSettings::default(), vec![]).unwrap()
+    };
+    let (o1, m1) = sim().run(|_| {});
+    let (o2, m2) = sim().with_references(&table).unwrap().run(|_| {});
+    assert_eq!(format!("{o1:?} {m1:?}"), format!("{o2:?} {m2:?}"));
+    // a table of another period is refused
+    let other = biped_sim::ReferenceTable::new(&plan, 5e-4).unwrap();
+    assert!(sim().with_references(&other).is_err());
+}

@@ -16,12 +16,17 @@
 //! # Ok::<(), biped_study::StudyError>(())
 //! ```
 
+mod figure_set;
 pub mod figures;
+pub mod reproduce;
 mod scenario;
+mod summary;
+pub mod sweep;
 mod table;
 mod trace;
 
 pub use scenario::{Prepared, RunReport, Scenario, ScenarioFile, Source, StudyTags};
+pub use summary::Summary;
 pub use table::metrics_table;
 pub use trace::{TraceWriter, trace_header};
 
@@ -61,6 +66,14 @@ pub enum StudyError {
         path: PathBuf,
         /// Why.
         source: biped_sim::SimError,
+    },
+    /// A sweep spec is invalid or a sweep failed.
+    #[error("{path}: {message}")]
+    Sweep {
+        /// The spec.
+        path: PathBuf,
+        /// What went wrong.
+        message: String,
     },
     /// Writing an output failed.
     #[error("{path}: cannot write: {source}")]

@@ -111,7 +111,9 @@ pub struct RunReport {
 
 fn control_error(path: &Path, field: &str, e: ControlError) -> StudyError {
     let (f, value, allowed) = match &e {
-        ControlError::InvalidGain { field, value, allowed } => (field.clone(), value.to_string(), allowed.to_string()),
+        ControlError::InvalidGain { field, value, allowed } => {
+            (field.clone(), value.to_string(), allowed.to_string())
+        }
         ControlError::WrongLength { field, len, expected } => {
             (field.clone(), format!("{len} entries"), format!("{expected} entries"))
         }
@@ -248,9 +250,16 @@ impl Prepared {
         let ssp = AnyController::new(&s.controller).map_err(|e| control_error(path, "controller", e))?;
         let dsp = AnyController::new(s.dsp_controller.as_ref().unwrap_or(&s.controller))
             .map_err(|e| control_error(path, "dsp_controller", e))?;
-        let mut sim =
-            Simulation::new(&self.plan, &self.real, &self.nominal, ssp, dsp, s.settings, s.disturbances.clone())
-                .map_err(|e| StudyError::Sim { path: path.clone(), source: e })?;
+        let mut sim = Simulation::new(
+            &self.plan,
+            &self.real,
+            &self.nominal,
+            ssp,
+            dsp,
+            s.settings,
+            s.disturbances.clone(),
+        )
+        .map_err(|e| StudyError::Sim { path: path.clone(), source: e })?;
         let (outcome, metrics) = sim.run(observe);
         Ok(RunReport { scenario: s.name.clone(), outcome, metrics })
     }

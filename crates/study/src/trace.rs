@@ -20,7 +20,15 @@ pub fn trace_header() -> Vec<String> {
     group(&mut h, "tau", 6);
     h.extend(
         [
-            "zmp_plan", "zmp", "cop", "support_lo", "support_hi", "rear_fx", "rear_fz", "front_fx", "front_fz",
+            "zmp_plan",
+            "zmp",
+            "cop",
+            "support_lo",
+            "support_hi",
+            "rear_fx",
+            "rear_fz",
+            "front_fx",
+            "front_fz",
             "friction",
         ]
         .map(String::from),
@@ -65,18 +73,17 @@ impl<W: Write> TraceWriter<W> {
             c.front[1],
             c.friction,
         ];
-        for v in s
-            .q
-            .iter()
-            .chain(&s.qd)
-            .chain(&s.desired)
-            .chain(&s.error)
-            .chain(&s.s)
-            .chain(&s.eta)
-            .chain(&s.gain)
-            .chain(&s.command)
-            .chain(&s.torque)
-            .chain(&scalars)
+        for v in
+            s.q.iter()
+                .chain(&s.qd)
+                .chain(&s.desired)
+                .chain(&s.error)
+                .chain(&s.s)
+                .chain(&s.eta)
+                .chain(&s.gain)
+                .chain(&s.command)
+                .chain(&s.torque)
+                .chain(&scalars)
         {
             let _ = write!(l, ",{v}");
         }

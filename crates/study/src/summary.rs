@@ -1,0 +1,105 @@
+//! The headline numbers of a run: one flat row for tables and sweep CSVs.
+
+use crate::RunReport;
+use biped_sim::Outcome;
+use serde::Serialize;
+
+/// Headline metrics of one run (units in the names; docs/metrics.md).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct Summary {
+    /// 1 if the whole plan was walked, else 0.
+    pub completed: f64,
+    /// Simulated time [s] (where it fell if it did).
+    pub t_end_s: f64,
+    /// RMS tracking error over all coordinates and samples [mrad].
+    pub rms_error_mrad: f64,
+    /// Largest tracking error [mrad].
+    pub max_error_mrad: f64,
+    /// RMS of the commanded torque above the chattering cutoff [N·m].
+    pub hf_torque_rms_nm: f64,
+    /// Largest total-variation ratio of a motor torque.
+    pub max_tv_ratio: f64,
+    /// Largest `sign(s)` switching rate [1/s].
+    pub max_switch_rate_hz: f64,
+    /// Largest CoP deviation from the planned ZMP [mm].
+    pub zmp_max_dev_mm: f64,
+    /// Smallest CoP margin to the support polygon [mm].
+    pub zmp_min_margin_mm: f64,
+    /// Smallest contact normal force [N].
+    pub min_normal_n: f64,
+    /// Largest required friction coefficient.
+    pub max_friction: f64,
+    /// Largest applied motor torque [N·m].
+    pub peak_torque_nm: f64,
+    /// Motor work `Σ ∫|τ_i q̇_i| dt` [J].
+    pub work_j: f64,
+    /// Largest front-foot angle error at a toe-off [mrad].
+    pub toe_off_foot_angle_mrad: f64,
+}
+
+impl Summary {
+    /// Column names, in the order of [`Summary::values`].
+    pub const COLUMNS: [&'static str; 14] = [
+        "completed",
+        "t_end_s",
+        "rms_error_mrad",
+        "max_error_mrad",
+        "hf_torque_rms_nm",
+        "max_tv_ratio",
+        "max_switch_rate_hz",
+        "zmp_max_dev_mm",
+        "zmp_min_margin_mm",
+        "min_normal_n",
+        "max_friction",
+        "peak_torque_nm",
+        "work_j",
+        "toe_off_foot_angle_mrad",
+    ];
+
+    /// The summary of a run.
+    #[must_use]
+    pub fn of(r: &RunReport) -> Self {
+        let m = &r.metrics;
+        let (completed, t_end) = match r.outcome {
+            Outcome::Completed => (1.0, m.duration),
+            Outcome::Fell { t, .. } => (0.0, t),
+        };
+        Summary {
+            completed,
+            t_end_s: t_end,
+            rms_error_mrad: m.tracking.rms() * 1e3,
+            max_error_mrad: m.tracking.max() * 1e3,
+            hf_torque_rms_nm: m.chattering.hf_rms(),
+            max_tv_ratio: m.chattering.max_tv_ratio(),
+            max_switch_rate_hz: m.chattering.max_switching_rate(),
+            zmp_max_dev_mm: m.zmp.max_deviation * 1e3,
+            zmp_min_margin_mm: m.zmp.min_margin * 1e3,
+            min_normal_n: m.contact.min_normal,
+            max_friction: m.contact.max_friction,
+            peak_torque_nm: m.effort.max_peak(),
+            work_j: m.effort.total_work(),
+            toe_off_foot_angle_mrad: m.contact.max_toe_off_foot_angle * 1e3,
+        }
+    }
+
+    /// The values, in the order of [`Summary::COLUMNS`].
+    #[must_use]
+    pub fn values(&self) -> Vec<f64> {
+        vec![
+            self.completed,
+            self.t_end_s,
+            self.rms_error_mrad,
+            self.max_error_mrad,
+            self.hf_torque_rms_nm,
+            self.max_tv_ratio,
+            self.max_switch_rate_hz,
+            self.zmp_max_dev_mm,
+            self.zmp_min_margin_mm,
+            self.min_normal_n,
+            self.max_friction,
+            self.peak_torque_nm,
+            self.work_j,
+            self.toe_off_foot_angle_mrad,
+        ]
+    }
+}

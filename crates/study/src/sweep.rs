@@ -1,0 +1,136 @@
+//! Parameter sweeps over scenarios (`cargo xtask sweep`): a
+//! [`biped_sweep::SweepSpec`] whose `base` is a scenario file, every case
+//! a modified scenario run to its [`Summary`].
+
+use crate::{Scenario, StudyError, Summary};
+use biped_plot::{Axes, Figure, Heatmap, Series, Style};
+use biped_sweep::{Case, CaseResult, SweepSpec, Table};
+use std::path::{Path, PathBuf};
+
+/// A sweep ready to run: its spec, base scenario and cases.
+#[derive(Debug, Clone)]
+pub struct Sweep {
+    /// The spec file.
+    pub path: PathBuf,
+    /// The spec.
+    pub spec: SweepSpec,
+    /// The base scenario (resolved).
+    pub base: Scenario,
+    /// The base scenario's file.
+    pub base_path: PathBuf,
+    /// Every case.
+    pub cases: Vec<Case>,
+}
+
+fn sweep_error(path: &Path, e: biped_sweep::SweepError) -> StudyError {
+    StudyError::Sweep { path: path.to_owned(), message: e.to_string() }
+}
+
+impl Sweep {
+    /// Reads a sweep spec and its base scenario (relative to the spec).
+    pub fn load(path: &Path) -> Result<Self, StudyError> {
+        let text = std::fs::read_to_string(path)
+            .map_err(|source| StudyError::Io { path: path.to_owned(), source })?;
+        let spec = SweepSpec::from_ron(&text).map_err(|e| sweep_error(path, e))?;
+        let base_path = path.parent().unwrap_or(Path::new(".")).join(&spec.base);
+        let base = Scenario::load(&base_path)?;
+        let cases = spec.cases().map_err(|e| sweep_error(path, e))?;
+        // every case must at least produce a scenario (catches typos in paths up front)
+        if let Some(first) = cases.first() {
+            biped_sweep::apply(&base, first).map_err(|e| sweep_error(path, e))?;
+        }
+        Ok(Sweep { path: path.to_owned(), spec, base, base_path, cases })
+    }
+
+    /// The metric columns of the results.
+    #[must_use]
+    pub fn columns() -> Vec<String> {
+        Summary::COLUMNS.iter().map(|c| (*c).to_owned()).collect()
+    }
+
+    /// Runs one case: its status (`completed`, `fell: …` or `error: …`)
+    /// and summary values.
+    #[must_use]
+    pub fn run_case(&self, case: &Case) -> CaseResult {
+        let n = Summary::COLUMNS.len();
+        let scenario: Scenario = match biped_sweep::apply(&self.base, case) {
+            Ok(s) => s,
+            Err(e) => return CaseResult::failed(format!("error: {e}"), n),
+        };
+        let report = match scenario.prepare(&self.base_path).and_then(|p| p.run(|_| {})) {
+            Ok(r) => r,
+            Err(e) => return CaseResult::failed(format!("error: {e}"), n),
+        };
+        let values = Summary::of(&report).values();
+        match report.outcome {
+            biped_sim::Outcome::Completed => CaseResult::completed(values),
+            o => CaseResult { status: format!("{o}"), values },
+        }
+    }
+}
+
+/// A summary figure of a sweep's results: for one axis, the headline
+/// metrics against the parameter (lines); for two axes, heatmaps of the
+/// RMS error, the high-frequency torque and the completion over the
+/// parameter grid. `None` for more axes or non-numeric parameters.
+#[must_use]
+pub fn summary_figure(sweep: &Sweep, table: &Table) -> Option<Figure> {
+    let names = sweep.spec.param_columns();
+    let num = |row: &Vec<String>, col: usize| row.get(col).and_then(|v| v.parse::<f64>().ok());
+    let col = |name: &str| table.column(name);
+    let title = format!("sweep {}", sweep.path.file_stem().map(|s| s.to_string_lossy()).unwrap_or_default());
+    match names.as_slice() {
+        [x] => {
+            let xc = col(x)?;
+            let mut fig = Figure::new(title).columns(2);
+            for (metric, label) in [
+                ("rms_error_mrad", "RMS tracking error [mrad]"),
+                ("hf_torque_rms_nm", "HF torque RMS [N m]"),
+                ("zmp_min_margin_mm", "ZMP margin [mm]"),
+                ("t_end_s", "time walked [s]"),
+            ] {
+                let mc = col(metric)?;
+                let pts: Vec<(f64, f64)> = table
+                    .rows
+                    .iter()
+                    .filter_map(|r| Some((num(r, xc)?, num(r, mc).unwrap_or(f64::NAN))))
+                    .collect();
+                fig = fig.panel(
+                    Axes::new(label, x.as_str(), label).series(Series::new(metric, pts).style(Style::Line)),
+                );
+            }
+            Some(fig)
+        }
+        [x, y] => {
+            let (xc, yc) = (col(x)?, col(y)?);
+            let mut xs: Vec<f64> = table.rows.iter().filter_map(|r| num(r, xc)).collect();
+            let mut ys: Vec<f64> = table.rows.iter().filter_map(|r| num(r, yc)).collect();
+            for v in [&mut xs, &mut ys] {
+                v.sort_by(f64::total_cmp);
+                v.dedup();
+            }
+            let mut fig = Figure::new(title).columns(3);
+            for (metric, label) in [
+                ("rms_error_mrad", "RMS tracking error [mrad]"),
+                ("hf_torque_rms_nm", "HF torque RMS [N m]"),
+                ("t_end_s", "time walked [s]"),
+            ] {
+                let mc = col(metric)?;
+                let mut z = vec![vec![f64::NAN; xs.len()]; ys.len()];
+                for r in &table.rows {
+                    let (Some(vx), Some(vy)) = (num(r, xc), num(r, yc)) else { continue };
+                    let ix = xs.iter().position(|v| *v == vx)?;
+                    let iy = ys.iter().position(|v| *v == vy)?;
+                    z[iy][ix] = num(r, mc).unwrap_or(f64::NAN);
+                }
+                fig = fig.panel(Heatmap::new(label, x.as_str(), y.as_str(), label).data(
+                    xs.clone(),
+                    ys.clone(),
+                    z,
+                ));
+            }
+            Some(fig)
+        }
+        _ => None,
+    }
+}

@@ -1,0 +1,106 @@
+//! Scenario files: every shipped scenario and sweep loads and prepares;
+//! bad scenarios fail with the file, the field, the value and what is
+//! allowed; a trace has one row per sample with the documented header.
+use biped_study::sweep::Sweep;
+use biped_study::{Scenario, StudyError, TraceWriter, trace_header};
+use std::path::{Path, PathBuf};
+
+fn fixtures(dir: &str) -> Vec<PathBuf> {
+    let d = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../fixtures").join(dir);
+    let mut v: Vec<PathBuf> = std::fs::read_dir(d).unwrap().map(|e| e.unwrap().path()).collect();
+    v.sort();
+    v
+}
+
+#[test]
+fn every_shipped_scenario_and_sweep_loads_and_prepares() {
+    let scenarios = fixtures("scenarios");
+    assert!(scenarios.len() >= 16);
+    for p in &scenarios {
+        let s = Scenario::load(p).unwrap_or_else(|e| panic!("{e}"));
+        assert_eq!(p.file_stem().unwrap().to_str().unwrap(), s.name, "name matches the file");
+        assert!(s.study.is_some(), "{}: tagged", p.display());
+        s.prepare(p).unwrap_or_else(|e| panic!("{e}"));
+    }
+    for p in fixtures("sweeps") {
+        let sweep = Sweep::load(&p).unwrap_or_else(|e| panic!("{e}"));
+        assert!(!sweep.cases.is_empty());
+        for c in &sweep.cases {
+            biped_sweep::apply(&sweep.base, c).unwrap_or_else(|e| panic!("{}: {e}", p.display()));
+        }
+    }
+}
+
+fn write_scenario(dir: &Path, text: &str) -> PathBuf {
+    let p = dir.join("bad.ron");
+    std::fs::write(&p, text).unwrap();
+    p
+}
+
+fn base(dir: &Path, extra: &str) -> String {
+    let f = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../fixtures");
+    let _ = dir;
+    format!(
+        "(name: \"bad\", robot: file(\"{r}\"), gait: file(\"{g}\"), controller: file(\"{c}\"), {extra})",
+        r = f.join("robot/paper.ron").display(),
+        g = f.join("gait/forward.ron").display(),
+        c = f.join("control/fuzzy.ron").display(),
+    )
+}
+
+fn error_of(text: &str) -> String {
+    let dir = tempfile::tempdir().unwrap();
+    let p = write_scenario(dir.path(), text);
+    let e: StudyError = Scenario::load(&p).and_then(|s| s.prepare(&p).map(|_| ())).unwrap_err();
+    e.to_string()
+}
+
+#[test]
+fn bad_scenarios_are_reported_with_file_field_value_and_rule() {
+    let d = tempfile::tempdir().unwrap();
+    let e = error_of(&base(d.path(), "settings: (control_dt: -1.0)"));
+    assert!(e.contains("bad.ron") && e.contains("settings.control_dt") && e.contains("-1"), "{e}");
+    let e = error_of(&base(d.path(), "uncertainty: (all: -2.0)"));
+    assert!(e.contains("uncertainty.all") && e.contains("-2"), "{e}");
+    let e = error_of(&base(
+        d.path(),
+        "disturbances: [(at: hip, force: (20.0, 0.0), start: 1.0, end: Some(0.5))]",
+    ));
+    assert!(e.contains("disturbances[0].end"), "{e}");
+    let e = error_of(&base(d.path(), "cycles: 0"));
+    assert!(e.contains("cycles") && e.contains('0'), "{e}");
+    let e = error_of(&base(d.path(), "colour: 3"));
+    assert!(e.contains("bad.ron:") && e.contains("colour"), "unknown field: {e}");
+    let e =
+        error_of("(name: \"bad\", robot: file(\"missing.ron\"), gait: file(\"x\"), controller: file(\"y\"))");
+    assert!(e.contains("missing.ron") && e.contains("cannot read"), "{e}");
+    let e = error_of(&base(d.path(), "settings: (integrator: rk4(substeps: 0))"));
+    assert!(e.contains("settings.integrator.substeps"), "{e}");
+}
+
+#[test]
+fn a_trace_has_the_documented_header_and_one_row_per_sample() {
+    let p = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../fixtures/scenarios/paper-fuzzy.ron");
+    let mut s = Scenario::load(&p).unwrap();
+    s.cycles = 1;
+    let mut w = TraceWriter::new(Vec::new()).unwrap();
+    let mut n = 0;
+    let report = s.prepare(&p).unwrap().run(|x| {
+        w.push(x).unwrap();
+        n += 1;
+    });
+    assert_eq!(report.unwrap().metrics.samples, n);
+    let text = String::from_utf8(w.finish().unwrap()).unwrap();
+    let lines: Vec<&str> = text.lines().collect();
+    assert_eq!(lines.len(), n + 1);
+    let header = trace_header();
+    assert_eq!(lines[0], header.join(","));
+    for l in &lines[1..] {
+        assert_eq!(l.split(',').count(), header.len());
+    }
+    // the first row is the plan's initial state: zero error
+    let row: Vec<&str> = lines[1].split(',').collect();
+    let e0 = header.iter().position(|h| h == "e0").unwrap();
+    assert_eq!(row[e0].parse::<f64>().unwrap(), 0.0);
+    assert_eq!(row[1], "dsp");
+}

@@ -1,0 +1,84 @@
+//! `cargo xtask sweep`: run a sweep spec (parallel, streamed, resumable,
+//! shardable) and plot its summary; `cargo xtask sweep merge` joins shards.
+
+use anyhow::{Context, Result, bail};
+use biped_study::sweep::{Sweep, summary_figure};
+use biped_sweep::{Progress, RunOptions, Shard};
+use indicatif::{ProgressBar, ProgressStyle};
+use std::path::{Path, PathBuf};
+
+/// Default output of a spec: `target/sweeps/<name>.csv`.
+fn default_out(spec: &Path) -> PathBuf {
+    let stem = spec.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_else(|| "sweep".into());
+    PathBuf::from("target/sweeps").join(format!("{stem}.csv"))
+}
+
+pub(crate) fn run(
+    spec: &Path,
+    out: Option<PathBuf>,
+    jobs: usize,
+    resume: bool,
+    shard: Option<Shard>,
+) -> Result<()> {
+    let sweep = Sweep::load(spec)?;
+    let out = out.unwrap_or_else(|| default_out(spec));
+    if let Some(dir) = out.parent().filter(|d| !d.as_os_str().is_empty()) {
+        std::fs::create_dir_all(dir).with_context(|| format!("{}: cannot create", dir.display()))?;
+    }
+    let total = sweep.cases.iter().filter(|c| shard.is_none_or(|s| s.contains(c.index))).count();
+    let bar = ProgressBar::new(total as u64);
+    bar.set_style(
+        ProgressStyle::with_template("{bar:40} {pos}/{len} cases  {msg}  [{elapsed_precise}, ETA {eta}]")
+            .context("progress template")?,
+    );
+    let options = RunOptions { jobs, resume, shard, param_columns: Some(sweep.spec.param_columns()) };
+    let started = std::time::Instant::now();
+    let summary = biped_sweep::run(
+        &sweep.cases,
+        &Sweep::columns(),
+        &out,
+        &options,
+        |case| sweep.run_case(case),
+        |p: &Progress| {
+            bar.set_position((p.done + p.skipped) as u64);
+            bar.set_message(format!("{} failed, {} skipped", p.failed, p.skipped));
+        },
+    )
+    .with_context(|| format!("sweep {}", spec.display()))?;
+    bar.finish();
+    let secs = started.elapsed().as_secs_f64();
+    eprintln!(
+        "{}: {} cases run ({} did not complete), {} skipped, in {secs:.2} s ({:.1} cases/s) -> {}",
+        spec.display(),
+        summary.done,
+        summary.failed,
+        summary.skipped,
+        summary.done as f64 / secs.max(1e-9),
+        out.display()
+    );
+    if shard.is_none() {
+        plot(&sweep, &out)?;
+    }
+    Ok(())
+}
+
+fn plot(sweep: &Sweep, csv: &Path) -> Result<()> {
+    let table = biped_sweep::read_results(csv)?;
+    if let Some(fig) = summary_figure(sweep, &table) {
+        let svg = csv.with_extension("svg");
+        std::fs::write(&svg, fig.to_svg()).with_context(|| format!("{}: cannot write", svg.display()))?;
+        eprintln!("summary plot -> {}", svg.display());
+    }
+    Ok(())
+}
+
+pub(crate) fn merge(spec: &Path, out: &Path, inputs: &[PathBuf]) -> Result<()> {
+    if inputs.is_empty() {
+        bail!("merge: no input CSVs given");
+    }
+    let sweep = Sweep::load(spec)?;
+    let s = biped_sweep::merge(inputs, out, &sweep.cases)
+        .with_context(|| format!("merge into {}", out.display()))?;
+    eprintln!("{} rows ({} did not complete) -> {}", s.done, s.failed, out.display());
+    plot(&sweep, out)
+}
