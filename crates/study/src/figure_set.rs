@@ -1,13 +1,114 @@
-//! The figure set of the reproduction (filled in once `figures` lands).
+//! The figure set of the reproduction: the paper's Figs. 9–13 and the
+//! comparisons, written as SVG files.
 
 use crate::StudyError;
-use crate::reproduce::Cell;
+use crate::figures::{
+    RunTrace, eta_surface, push_figure, stick_figures, swing_foot_figure, torque_figure, tracking_figure,
+    walking_animation,
+};
+use crate::reproduce::{Cell, write_file};
+use biped_sim::ContactPolicy;
 use std::path::{Path, PathBuf};
 
+fn trace(c: &Cell) -> RunTrace {
+    let label = format!("{} ({})", c.controller, c.condition);
+    RunTrace::new(label, c.samples.clone()).with_disturbances(c.scenario.disturbances.clone())
+}
+
+/// The ordinary SMC where it can run at all: 5 kHz sampling, feet glued
+/// (contact failures only counted), one cycle.
+fn sgn_glued(sgn: &Cell) -> Result<RunTrace, StudyError> {
+    let mut s = sgn.scenario.clone();
+    s.settings.control_dt = 2e-4;
+    s.settings.contact = ContactPolicy::Record;
+    s.cycles = 1;
+    let mut samples = Vec::new();
+    s.prepare(&sgn.path)?.run(|x| samples.push(*x))?;
+    Ok(RunTrace::new("SMC sgn, 5 kHz, feet glued", samples))
+}
+
+/// Writes the figures under `dir`; returns `(file name relative to the
+/// report, caption)` for each.
 pub(crate) fn write_study_figures(
-    _cells: &[Cell],
-    _dir: &Path,
-    _written: &mut Vec<PathBuf>,
+    cells: &[Cell],
+    dir: &Path,
+    written: &mut Vec<PathBuf>,
 ) -> Result<Vec<(String, String)>, StudyError> {
-    Ok(Vec::new())
+    let find = |ctrl: &str, cond: &str| cells.iter().find(|c| c.controller == ctrl && c.condition == cond);
+    let mut out = Vec::new();
+    let mut put = |name: &str, svg: String, caption: String| -> Result<(), StudyError> {
+        write_file(&dir.join(name), &svg, written)?;
+        out.push((format!("figures/{name}"), caption));
+        Ok(())
+    };
+    let Some(fuzzy) = find("fuzzy SMC", "nominal") else { return Ok(out) };
+    let prepared = fuzzy.scenario.prepare(&fuzzy.path)?;
+    put(
+        "fig09-swing-foot.svg",
+        swing_foot_figure(prepared.plan()).to_svg(),
+        "Fig. 9: planned swing ankle x, z, foot angle and vertical speed over a cycle".into(),
+    )?;
+    let ft = trace(fuzzy);
+    put(
+        "fig10-stick-figures.svg",
+        stick_figures(prepared.real(), &ft, 0.25),
+        "Fig. 10: stick figures of the simulated fuzzy-SMC walk every 0.25 s".into(),
+    )?;
+    put(
+        "fig10-walking.svg",
+        walking_animation(prepared.real(), &ft, 25.0),
+        "animated walk (fuzzy SMC, nominal) with the CoP and the support polygon (open in a browser)".into(),
+    )?;
+    let nominal: Vec<RunTrace> = cells.iter().filter(|c| c.condition == "nominal").map(trace).collect();
+    let sgn = find("SMC sgn", "nominal").map(sgn_glued).transpose()?;
+    let mut fig11: Vec<&RunTrace> = nominal.iter().filter(|r| !r.label.starts_with("SMC sgn")).collect();
+    if let Some(s) = &sgn {
+        fig11.insert(0, s);
+    }
+    put(
+        "fig11-12-tracking.svg",
+        tracking_figure("Joint tracking errors and ZMP, nominal model (Figs. 11, 12)", &fig11).to_svg(),
+        "Figs. 11/12: tracking errors per phase and ZMP of each controller on the nominal model (the sgn SMC \
+         only at 5 kHz with glued feet: at 1 kHz it lifts the front heel within 2 ms)"
+            .into(),
+    )?;
+    put(
+        "torques-nominal.svg",
+        torque_figure("Commanded motor torques, nominal model", &fig11).to_svg(),
+        "commanded torques of the controllers side by side (chattering shows in the zoom)".into(),
+    )?;
+    let model: Vec<RunTrace> = cells
+        .iter()
+        .filter(|c| c.controller == "fuzzy SMC" && c.condition != "20 N push")
+        .map(trace)
+        .collect();
+    let model_refs: Vec<&RunTrace> = model.iter().collect();
+    put(
+        "fuzzy-model-error.svg",
+        tracking_figure("Fuzzy SMC under model error", &model_refs).to_svg(),
+        "fuzzy SMC tracking and ZMP: nominal, model 100 % heavier, real robot 100 % heavier".into(),
+    )?;
+    if let Some(p) = find("fuzzy SMC", "20 N push") {
+        put(
+            "fig13-push.svg",
+            push_figure(&trace(p)).to_svg(),
+            "Fig. 13: 20 N push at the hip — force, errors, ZMP, reactions and friction ratio (fuzzy SMC)"
+                .into(),
+        )?;
+        let pushes: Vec<RunTrace> = cells.iter().filter(|c| c.condition == "20 N push").map(trace).collect();
+        let refs: Vec<&RunTrace> = pushes.iter().collect();
+        put(
+            "push-tracking.svg",
+            tracking_figure("Tracking and ZMP under the 20 N push, all controllers", &refs).to_svg(),
+            "every controller under the 20 N push".into(),
+        )?;
+    }
+    if let Some(f) = eta_surface(&fuzzy.scenario.controller) {
+        put(
+            "fuzzy-eta.svg",
+            f.to_svg(),
+            "the fuzzy regulator's η̂(s/φ) (Table 1, product–max–centroid)".into(),
+        )?;
+    }
+    Ok(out)
 }
