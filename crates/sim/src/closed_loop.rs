@@ -242,6 +242,37 @@ pub struct Simulation<'a> {
     delay_line: [[f64; 6]; MAX_DELAY + 1],
     commands: usize,
     recorder: Recorder,
+    /// Re-initialisation of the setpoint after a phase switch.
+    blend: Blend,
+}
+
+/// The setpoint offset that starts at the measured error after a phase
+/// switch and fades out smoothly: `o(t) = (e0 + ė0 t) s(t/T)` with the
+/// quintic `s(τ) = 1 − 10τ³ + 15τ⁴ − 6τ⁵` (so `o(0) = e0`, `ȯ(0) = ė0`,
+/// and `o`, `ȯ`, `ö` vanish at `T`).
+#[derive(Debug, Clone, Copy, Default)]
+struct Blend {
+    pending: bool,
+    active: bool,
+    t0: f64,
+    e0: [f64; 6],
+    ed0: [f64; 6],
+}
+
+impl Blend {
+    /// Offset, rate and acceleration of coordinate `i` at `t` for length `len`.
+    fn offset(&self, t: f64, len: f64, i: usize) -> (f64, f64, f64) {
+        let tau = (t - self.t0) / len;
+        if !self.active || tau >= 1.0 {
+            return (0.0, 0.0, 0.0);
+        }
+        let dt = t - self.t0;
+        let s = 1.0 - tau.powi(3) * (10.0 - 15.0 * tau + 6.0 * tau * tau);
+        let s1 = -30.0 * tau * tau * (1.0 - tau).powi(2) / len;
+        let s2 = -60.0 * tau * (1.0 - tau) * (1.0 - 2.0 * tau) / (len * len);
+        let base = self.e0[i] + self.ed0[i] * dt;
+        (base * s, self.ed0[i] * s + base * s1, 2.0 * self.ed0[i] * s1 + base * s2)
+    }
 }
 
 impl<'a> Simulation<'a> {
@@ -284,6 +315,7 @@ impl<'a> Simulation<'a> {
             delay_line: [[0.0; 6]; MAX_DELAY + 1],
             commands: 0,
             recorder,
+            blend: Blend::default(),
         })
     }
 
@@ -420,6 +452,7 @@ impl<'a> Simulation<'a> {
         };
         *plant = next;
         rec.phase_switch();
+        self.blend = Blend { pending: self.settings.blend > 0.0, ..Blend::default() };
         if self.settings.integral == IntegralPolicy::Reset {
             self.ssp.reset();
             self.dsp.reset();
@@ -459,7 +492,8 @@ impl<'a> Simulation<'a> {
                 let mqd = Vector6::from_fn(|i, _| self.measure(qd[i], false));
                 let terms = self.nominal.ssp(*stance).terms(&mq, &mqd);
                 let x = State { q: mq, qd: mqd };
-                let tau = self.ssp.step(&terms, &x, &Setpoint { q: rq, qd: rqd, qdd: rqdd }, dt);
+                let sp = self.blended(r.t, Setpoint { q: rq, qd: rqd, qdd: rqdd }, &x);
+                let tau = self.ssp.step(&terms, &x, &sp, dt);
                 Ok((desired, error, tau.into(), *stance))
             }
             (Plant::Dsp { rear, q, qd, .. }, Joints::Dsp { q: rq, qd: rqd, qdd: rqdd })
@@ -477,13 +511,39 @@ impl<'a> Simulation<'a> {
                 }
                 let terms = DynamicsTerms { mass: red.mass, coriolis: red.coriolis, gravity: red.gravity };
                 let x = State { q: pick(&mq), qd: pick(&mqd) };
-                let tau_hat =
-                    self.dsp.step(&terms, &x, &Setpoint { q: rb, qd: pick(&rqd), qdd: pick(&rqdd) }, dt);
+                let sp = self.blended(r.t, Setpoint { q: rb, qd: pick(&rqd), qdd: pick(&rqdd) }, &x);
+                let tau_hat = self.dsp.step(&terms, &x, &sp, dt);
                 let u = m.split_torque(&red, &tau_hat, &self.settings.split).ok_or(FallReason::Singular)?;
                 Ok((desired, error, u.into(), *rear))
             }
             _ => Err(FallReason::Plan),
         }
+    }
+
+    /// The setpoint with the post-switch offset (settings `blend`); arms
+    /// the offset at the first sample after a switch from the measured
+    /// error.
+    fn blended<const N: usize>(&mut self, t: f64, mut sp: Setpoint<N>, x: &State<N>) -> Setpoint<N> {
+        let len = self.settings.blend;
+        if len <= 0.0 {
+            return sp;
+        }
+        if self.blend.pending {
+            for i in 0..N {
+                self.blend.e0[i] = x.q[i] - sp.q[i];
+                self.blend.ed0[i] = x.qd[i] - sp.qd[i];
+            }
+            self.blend.t0 = t;
+            self.blend.pending = false;
+            self.blend.active = true;
+        }
+        for i in 0..N {
+            let (o, od, odd) = self.blend.offset(t, len, i);
+            sp.q[i] += o;
+            sp.qd[i] += od;
+            sp.qdd[i] += odd;
+        }
+        sp
     }
 
     /// The active controller's sliding variable, `η` and switching gain,
@@ -648,6 +708,26 @@ mod tests {
     use super::*;
     use biped_control::ControllerParams;
     use biped_gait::GaitParams;
+
+    /// The setpoint blend starts at the error and its rate, and it and its
+    /// two derivatives vanish at the end (finite differences agree).
+    #[test]
+    fn blend_offset_starts_at_the_error_and_fades_out_smoothly() {
+        let b = Blend { pending: false, active: true, t0: 1.0, e0: [0.02; 6], ed0: [-0.3; 6] };
+        let len = 0.2;
+        let (o, od, odd) = b.offset(1.0, len, 0);
+        assert!((o - 0.02).abs() < 1e-15 && (od + 0.3).abs() < 1e-15, "{o} {od} {odd}");
+        let end = b.offset(1.0 + len * (1.0 - 1e-9), len, 3);
+        assert!(end.0.abs() < 1e-12 && end.1.abs() < 1e-9 && end.2.abs() < 1e-6, "{end:?}");
+        assert_eq!(b.offset(1.0 + 2.0 * len, len, 0), (0.0, 0.0, 0.0));
+        let h = 1e-6;
+        for t in [1.03, 1.1, 1.17] {
+            let (p, m) = (b.offset(t + h, len, 1), b.offset(t - h, len, 1));
+            let c = b.offset(t, len, 1);
+            assert!(((p.0 - m.0) / (2.0 * h) - c.1).abs() < 1e-6);
+            assert!(((p.1 - m.1) / (2.0 * h) - c.2).abs() < 1e-4);
+        }
+    }
 
     /// Unactuated runs conserve energy: the passive robot (zero torque, no
     /// push) integrated by the simulator's own integration path, in both

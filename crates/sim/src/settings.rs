@@ -108,6 +108,12 @@ pub struct SimSettings {
     pub noise: Option<Noise>,
     /// Contact failures end the run (default) or are only counted.
     pub contact: ContactPolicy,
+    /// Setpoint re-initialisation after each phase switch [s]: the
+    /// controllers track the plan plus an offset that starts at the
+    /// measured error (position and rate) and fades out over this time
+    /// (quintic), instead of seeing the whole error at once. 0 (default):
+    /// off, as in the paper. Tracking metrics stay against the plan.
+    pub blend: f64,
     /// Chattering metric parameters.
     pub metrics: MetricSettings,
 }
@@ -125,6 +131,7 @@ impl Default for SimSettings {
             delay: 0,
             noise: None,
             contact: ContactPolicy::End,
+            blend: 0.0,
             metrics: MetricSettings::default(),
         }
     }
@@ -149,6 +156,7 @@ impl Validate for SimSettings {
             }
         }
         check_range("delay", self.delay as f64, 0.0, MAX_DELAY as f64)?;
+        check_range("blend", self.blend, 0.0, 10.0)?;
         if let Some(n) = &self.noise {
             check_range("noise.position", n.position, 0.0, 1.0)?;
             check_range("noise.velocity", n.velocity, 0.0, 100.0)?;

@@ -51,12 +51,22 @@ pub fn study_scenarios(dir: &Path) -> Result<Vec<(PathBuf, Scenario)>, StudyErro
     Ok(out)
 }
 
+/// What to override when running the study's scenarios.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct Overrides {
+    /// Gait cycles of every scenario.
+    pub cycles: Option<usize>,
+    /// Contact policy of every scenario (e.g. `record`: the paper's
+    /// implicit glued feet).
+    pub contact: Option<biped_sim::ContactPolicy>,
+}
+
 /// Runs the scenarios (in parallel; each run is independent and
-/// deterministic), overriding their cycles if asked, keeping the samples
-/// if asked. The order of the result is the order of `scenarios`.
+/// deterministic) with `overrides`, keeping the samples if asked. The
+/// order of the result is the order of `scenarios`.
 pub fn run_cells(
     scenarios: &[(PathBuf, Scenario)],
-    cycles: Option<usize>,
+    overrides: Overrides,
     keep_samples: bool,
 ) -> Result<Vec<Cell>, StudyError> {
     use rayon::prelude::*;
@@ -64,8 +74,11 @@ pub fn run_cells(
         .par_iter()
         .map(|(path, s)| {
             let mut s = s.clone();
-            if let Some(c) = cycles {
+            if let Some(c) = overrides.cycles {
                 s.cycles = c;
+            }
+            if let Some(c) = overrides.contact {
+                s.settings.contact = c;
             }
             let mut samples = Vec::new();
             let report = s.prepare(path)?.run(|x| {
@@ -149,6 +162,19 @@ fn outcome_text(o: &Outcome) -> String {
     }
 }
 
+/// The cells in table order: controllers, then conditions, in the
+/// canonical order (unknown labels after, in order of appearance).
+#[must_use]
+pub fn sorted_cells(cells: &[Cell]) -> Vec<&Cell> {
+    let mut out = Vec::new();
+    for ctrl in ordered(cells.iter().map(|c| c.controller.clone()), &CONTROLLERS) {
+        for cond in ordered(cells.iter().map(|c| c.condition.clone()), &CONDITIONS) {
+            out.extend(cells.iter().filter(|c| c.controller == ctrl && c.condition == cond));
+        }
+    }
+    out
+}
+
 /// The comparison table (Markdown): one row per controller and condition.
 #[must_use]
 pub fn comparison_table(cells: &[Cell]) -> String {
@@ -158,9 +184,10 @@ pub fn comparison_table(cells: &[Cell]) -> String {
          sgn(s) switches [1/s] | ZMP dev [mm] | ZMP margin [mm] | min F_n [N] | friction | peak τ [N m] | work [J] |\n",
     );
     o.push_str("|---|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n");
-    for ctrl in ordered(cells.iter().map(|c| c.controller.clone()), &CONTROLLERS) {
-        for cond in ordered(cells.iter().map(|c| c.condition.clone()), &CONDITIONS) {
-            for c in cells.iter().filter(|c| c.controller == ctrl && c.condition == cond) {
+    for c in sorted_cells(cells) {
+        let (ctrl, cond) = (&c.controller, &c.condition);
+        {
+            {
                 let s = c.summary();
                 let _ = writeln!(
                     o,
@@ -205,6 +232,18 @@ pub struct Claim {
 pub fn claims(cells: &[Cell]) -> Vec<Claim> {
     let mut out = Vec::new();
     let walked = |c: &Cell| c.report.outcome == Outcome::Completed;
+    // walking is physically possible only if the CoP stayed in the support
+    // (with glued feet a run can "walk" with the CoP far outside)
+    let physical = |c: &Cell| walked(c) && c.report.metrics.zmp.min_margin >= 0.0;
+    let verdict = |c: &Cell, ok: bool| {
+        if ok && physical(c) {
+            "holds"
+        } else if ok && walked(c) {
+            "holds only with glued feet"
+        } else {
+            "does not hold"
+        }
+    };
     let sgn = find(cells, "SMC sgn", "nominal");
     let fuzzy = find(cells, "fuzzy SMC", "nominal");
     let bl = find(cells, "SMC boundary layer", "nominal");
@@ -273,12 +312,14 @@ pub fn claims(cells: &[Cell]) -> Vec<Claim> {
             let s = f.summary();
             out.push(Claim {
                 claim: "Tracking stays almost the same with parameters up to 100 % off (§6)",
-                verdict: if walked(f) && s.max_error_mrad < 20.0 { "holds" } else { "does not hold" },
+                verdict: verdict(f, s.max_error_mrad < 20.0),
                 evidence: format!(
-                    "{cond} ({reading}): {}, RMS error {} mrad, max {} mrad (threshold for 'almost the same': walks, max < 20 mrad)",
+                    "{cond} ({reading}): {}, RMS error {} mrad, max {} mrad, ZMP margin {} mm (threshold for \
+                     'almost the same': walks, max < 20 mrad; physical: margin ≥ 0)",
                     outcome_text(&f.report.outcome),
                     sig(s.rms_error_mrad),
-                    sig(s.max_error_mrad)
+                    sig(s.max_error_mrad),
+                    sig(s.zmp_min_margin_mm)
                 ),
             });
         }
@@ -293,7 +334,7 @@ pub fn claims(cells: &[Cell]) -> Vec<Claim> {
             .collect();
         out.push(Claim {
             claim: "A constant 20 N push at the hip is rejected with vanishing errors (§6, Fig. 13)",
-            verdict: if walked(f) { "holds" } else { "does not hold" },
+            verdict: verdict(f, true),
             evidence: format!(
                 "fuzzy SMC: {}, max error {} mrad, ZMP margin {} mm; {}. Statics: tracking the unchanged plan, the \
                  ground must take the push, moving the CoP by F·h/(m g) ≈ 20·0.9/(14.4·9.81) = 0.127 m, more than \
@@ -307,7 +348,7 @@ pub fn claims(cells: &[Cell]) -> Vec<Claim> {
         out.push(Claim {
             claim: "Under the push the reaction forces avoid sliding on ordinary friction (§6, Fig. 13d)",
             verdict: if walked(f) && s.max_friction < 0.5 {
-                "holds"
+                verdict(f, true)
             } else if s.max_friction < 0.5 {
                 "holds until the fall"
             } else {
@@ -325,7 +366,7 @@ pub fn claims(cells: &[Cell]) -> Vec<Claim> {
         let s = f.summary();
         out.push(Claim {
             claim: "The ZMP stays in the support polygon and its error vanishes in a short period (§6, Fig. 12)",
-            verdict: if walked(f) && s.zmp_min_margin_mm > 0.0 { "holds" } else { "does not hold" },
+            verdict: verdict(f, true),
             evidence: format!(
                 "fuzzy SMC nominal: CoP deviation from the planned ZMP up to {} mm (RMS {} mm), smallest margin {} mm",
                 sig(s.zmp_max_dev_mm),
@@ -375,9 +416,10 @@ pub fn comparison_csv(cells: &[Cell]) -> String {
     o
 }
 
-/// The whole report (Markdown).
+/// The whole report (Markdown); `glued` are the same runs with contact
+/// failures only counted.
 #[must_use]
-pub fn report_markdown(cells: &[Cell], figures: &[(String, String)]) -> String {
+pub fn report_markdown(cells: &[Cell], glued: &[Cell], figures: &[(String, String)]) -> String {
     let mut o = String::new();
     o.push_str("# Reproduction of Takhmar et al. (2013)\n\n");
     o.push_str(
@@ -402,8 +444,36 @@ pub fn report_markdown(cells: &[Cell], figures: &[(String, String)]) -> String {
          against the planned ZMP and the support polygon; friction: largest |F_t|/F_n. A run that falls is \
          measured up to the fall.\n\n",
     );
+    if !glued.is_empty() {
+        o.push_str(
+            "### The same runs with the feet glued\n\nThe paper does not say whether its simulations checked the \
+             contacts. Here every contact failure (lift-off, centre of pressure outside the support) is only \
+             counted (`contact: record`): the feet are held to the ground as bilateral joints, as a simulation \
+             that assumes the contacts would do. This separates what the controller does from what the contacts \
+             allow. A run can still end by runaway (an error above 1 rad) or divergence.\n\n",
+        );
+        o.push_str(&comparison_table(glued));
+        o.push_str("\nExtra columns for these runs (time the contacts would have failed):\n\n");
+        o.push_str("| controller | condition | lift-off time [s] | CoP outside [s] |\n|---|---|---:|---:|\n");
+        for c in sorted_cells(glued) {
+            let m = &c.report.metrics;
+            let _ = writeln!(
+                o,
+                "| {} | {} | {} | {} |",
+                c.controller,
+                c.condition,
+                sig(m.contact.time_lift_off),
+                sig(m.zmp.time_outside)
+            );
+        }
+        o.push('\n');
+    }
     o.push_str("## The paper's claims\n\n");
     o.push_str(&claims_markdown(&claims(cells)));
+    if !glued.is_empty() {
+        o.push_str("\nWith the feet glued (the same checks on the runs above):\n\n");
+        o.push_str(&claims_markdown(&claims(glued)));
+    }
     if !figures.is_empty() {
         o.push_str("\n## Figures\n\n");
         for (file, caption) in figures {
@@ -421,11 +491,14 @@ pub fn write_reproduction(
     cycles: Option<usize>,
 ) -> Result<Vec<PathBuf>, StudyError> {
     let list = study_scenarios(scenarios)?;
-    let cells = run_cells(&list, cycles, true)?;
+    let cells = run_cells(&list, Overrides { cycles, contact: None }, true)?;
+    let glued =
+        run_cells(&list, Overrides { cycles, contact: Some(biped_sim::ContactPolicy::Record) }, false)?;
     let mut written = Vec::new();
     let figures = crate::figure_set::write_study_figures(&cells, &out.join("figures"), &mut written)?;
     write(&out.join("comparison.csv"), &comparison_csv(&cells), &mut written)?;
-    write(&out.join("report.md"), &report_markdown(&cells, &figures), &mut written)?;
+    write(&out.join("comparison-glued.csv"), &comparison_csv(&glued), &mut written)?;
+    write(&out.join("report.md"), &report_markdown(&cells, &glued, &figures), &mut written)?;
     Ok(written)
 }
 

@@ -6,9 +6,12 @@ use biped_control::{AnyController, ControlError, ControllerParams};
 use biped_core::{ParamError, Validate};
 use biped_gait::{GaitParams, GaitPlan};
 use biped_model::{Robot, RobotParams};
-use biped_sim::{Disturbance, Metrics, Outcome, Sample, SimSettings, Simulation, Uncertainty};
+use biped_sim::{
+    Disturbance, Metrics, Outcome, ReferenceTable, Sample, SimSettings, Simulation, Uncertainty,
+};
 use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
+use std::sync::Arc;
 
 /// A part of a scenario: a file (relative to the scenario file) or inline.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -204,7 +207,18 @@ impl Scenario {
         AnyController::<6>::new(&self.controller).map_err(|e| control_error(path, "controller", e))?;
         let field = if self.dsp_controller.is_some() { "dsp_controller" } else { "controller" };
         AnyController::<5>::new(dsp).map_err(|e| control_error(path, field, e))?;
-        Ok(Prepared { scenario: self.clone(), path: path.to_owned(), nominal, real, plan })
+        let table = Arc::new(
+            ReferenceTable::new(&plan, self.settings.control_dt)
+                .map_err(|e| StudyError::Sim { path: path.to_owned(), source: e })?,
+        );
+        Ok(Prepared {
+            scenario: self.clone(),
+            path: path.to_owned(),
+            nominal,
+            real,
+            plan: Arc::new(plan),
+            table,
+        })
     }
 }
 
@@ -215,7 +229,9 @@ pub struct Prepared {
     path: PathBuf,
     nominal: Robot,
     real: Robot,
-    plan: GaitPlan,
+    plan: Arc<GaitPlan>,
+    /// The plan at every control sample (shared by variants with the same plan).
+    table: Arc<ReferenceTable>,
 }
 
 impl Prepared {
@@ -229,6 +245,33 @@ impl Prepared {
     #[must_use]
     pub fn plan(&self) -> &GaitPlan {
         &self.plan
+    }
+
+    /// A variant of this scenario (e.g. a sweep case): the plan and its
+    /// table are shared when the variant has the same nominal robot, gait,
+    /// cycles and control period, which makes many runs of one plan cheap.
+    pub fn variant(&self, scenario: &Scenario) -> Result<Prepared, StudyError> {
+        let s = &self.scenario;
+        let same_plan = scenario.robot == s.robot
+            && scenario.gait == s.gait
+            && scenario.cycles == s.cycles
+            && scenario.settings.control_dt.to_bits() == s.settings.control_dt.to_bits();
+        if !same_plan {
+            return scenario.prepare(&self.path);
+        }
+        let path = &self.path;
+        let real = Robot::new(scenario.uncertainty.apply(&scenario.robot))
+            .map_err(|e| model_error(path, "uncertainty", e))?;
+        scenario.settings.validate().map_err(|e| invalid(path, e.within("settings")))?;
+        scenario.uncertainty.validate().map_err(|e| invalid(path, e.within("uncertainty")))?;
+        Ok(Prepared {
+            scenario: scenario.clone(),
+            path: path.clone(),
+            nominal: self.nominal.clone(),
+            real,
+            plan: Arc::clone(&self.plan),
+            table: Arc::clone(&self.table),
+        })
     }
 
     /// The nominal robot.

@@ -2,7 +2,7 @@
 //! [`biped_sweep::SweepSpec`] whose `base` is a scenario file, every case
 //! a modified scenario run to its [`Summary`].
 
-use crate::{Scenario, StudyError, Summary};
+use crate::{Prepared, Scenario, StudyError, Summary};
 use biped_plot::{Axes, Figure, Heatmap, Series, Style};
 use biped_sweep::{Case, CaseResult, SweepSpec, Table};
 use std::path::{Path, PathBuf};
@@ -20,6 +20,8 @@ pub struct Sweep {
     pub base_path: PathBuf,
     /// Every case.
     pub cases: Vec<Case>,
+    /// The base prepared once (cases with the same plan share it).
+    prepared: Prepared,
 }
 
 fn sweep_error(path: &Path, e: biped_sweep::SweepError) -> StudyError {
@@ -39,7 +41,16 @@ impl Sweep {
         if let Some(first) = cases.first() {
             biped_sweep::apply(&base, first).map_err(|e| sweep_error(path, e))?;
         }
-        Ok(Sweep { path: path.to_owned(), spec, base, base_path, cases })
+        let prepared = base.prepare(&base_path)?;
+        Ok(Sweep { path: path.to_owned(), spec, base, base_path, cases, prepared })
+    }
+
+    /// Runs every case over `cycles` gait cycles instead of the base's
+    /// (a shorter horizon for tests and benchmarks).
+    pub fn set_cycles(&mut self, cycles: usize) -> Result<(), StudyError> {
+        self.base.cycles = cycles;
+        self.prepared = self.base.prepare(&self.base_path)?;
+        Ok(())
     }
 
     /// The metric columns of the results.
@@ -57,7 +68,7 @@ impl Sweep {
             Ok(s) => s,
             Err(e) => return CaseResult::failed(format!("error: {e}"), n),
         };
-        let report = match scenario.prepare(&self.base_path).and_then(|p| p.run(|_| {})) {
+        let report = match self.prepared.variant(&scenario).and_then(|p| p.run(|_| {})) {
             Ok(r) => r,
             Err(e) => return CaseResult::failed(format!("error: {e}"), n),
         };

@@ -104,3 +104,20 @@ fn a_trace_has_the_documented_header_and_one_row_per_sample() {
     assert_eq!(row[e0].parse::<f64>().unwrap(), 0.0);
     assert_eq!(row[1], "dsp");
 }
+
+#[test]
+fn a_variant_sharing_the_plan_runs_exactly_as_a_fresh_preparation() {
+    let p = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../fixtures/scenarios/paper-fuzzy.ron");
+    let mut base = Scenario::load(&p).unwrap();
+    base.cycles = 1;
+    let prepared = base.prepare(&p).unwrap();
+    let mut v = base.clone();
+    v.uncertainty.all = 0.3;
+    let a = prepared.variant(&v).unwrap().run(|_| {}).unwrap();
+    let b = v.prepare(&p).unwrap().run(|_| {}).unwrap();
+    assert_eq!(format!("{a:?}"), format!("{b:?}"));
+    // a variant with another gait gets its own plan
+    v.gait.z_max = 0.09;
+    let c = prepared.variant(&v).unwrap();
+    assert_eq!(c.plan().params().z_max, 0.09);
+}
