@@ -49,7 +49,9 @@ pub use dsp::{
     Vector5, Vector7,
 };
 pub use ik::{DspTarget, IkTarget, KneeBend, SSP_ANGLE_CENTRES, SspTarget, Unreachable, two_link};
-pub use maps::{HeelStrike, Impact, ImpactModel, ToeOff, plastic_impact, relabel, relabel_velocity};
+pub use maps::{
+    HeelStrike, Impact, ImpactModel, ToeOff, ToeOffProjection, plastic_impact, relabel, relabel_velocity,
+};
 pub use params::{Foot, Leg, Link, RobotParams};
 pub use ssp::SspReaction;
 

@@ -182,15 +182,46 @@ pub fn relabel_velocity(thetad: &Vector6<f64>) -> Vector6<f64> {
     Vector6::new(-thetad[4], -thetad[3], -thetad[2], -thetad[1], -thetad[0], thetad[5] - thetad[2])
 }
 
+/// How toe-off puts a front foot that is not exactly flat onto the ground
+/// (the SSP assumes a flat stance foot).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(rename_all = "snake_case"))]
+pub enum ToeOffProjection {
+    /// The foot turns flat about its ankle joint; every other body keeps
+    /// its absolute angle (the stance-ankle coordinate absorbs the foot
+    /// angle). The body moves only by the ankle's height error. Default:
+    /// a landing foot moves, not the robot.
+    #[default]
+    KeepBody,
+    /// The joint angles are kept and the foot is declared flat: the whole
+    /// robot turns by the foot-angle error about the ankle (the plain
+    /// relabelling of Eq. 30).
+    KeepJoints,
+}
+
 impl DspModel {
+    /// Toe-off at the DSP state `(q, q̇)` with the rear toe at `origin`, with
+    /// the default [`ToeOffProjection::KeepBody`] (see [`DspModel::toe_off_with`]).
+    #[must_use]
+    pub fn toe_off(&self, q: &Vector7, qd: &Vector7, origin: f64) -> Option<ToeOff> {
+        self.toe_off_with(q, qd, origin, ToeOffProjection::KeepBody)
+    }
+
     /// Toe-off at the DSP state `(q, q̇)` with the rear toe at `origin`: the
     /// front foot becomes the stance foot and the chain is re-rooted at its
     /// ankle. If the front foot is still rotating, its toe landing is a
-    /// plastic impact onto `{heel fixed, α̇5 = 0}` first. The relabelling
-    /// assumes the front foot flat; its angle and ankle height at the switch
-    /// are reported, not corrected.
+    /// plastic impact onto `{heel fixed, α̇5 = 0}` first. A foot that is not
+    /// flat is put flat by `projection`; its angle and ankle height at the
+    /// switch are reported.
     #[must_use]
-    pub fn toe_off(&self, q: &Vector7, qd: &Vector7, origin: f64) -> Option<ToeOff> {
+    pub fn toe_off_with(
+        &self,
+        q: &Vector7,
+        qd: &Vector7,
+        origin: f64,
+        projection: ToeOffProjection,
+    ) -> Option<ToeOff> {
         let foot = wrap_near(self.body_angle(Body::SwingFoot, q), 0.0);
         let alpha_dot = self.segment_angles(qd)[5];
         let mut qd_plus = *qd;
@@ -216,8 +247,13 @@ impl DspModel {
         let theta = Vector6::from_fn(|i, _| q[i + 1]);
         let thetad = Vector6::from_fn(|i, _| qd_plus[i + 1]);
         let ankle = self.landmark(Landmark::SwingAnkle, q, origin);
+        let mut q_ssp = relabel(&theta);
+        if projection == ToeOffProjection::KeepBody {
+            // the new stance shank's absolute angle is α4 + π = foot + π − θ5
+            q_ssp[0] = wrap_near(q_ssp[0] + foot, SSP_ANGLE_CENTRES[0]);
+        }
         Some(ToeOff {
-            q: relabel(&theta),
+            q: q_ssp,
             qd: relabel_velocity(&thetad),
             origin: ankle.x,
             foot_angle_error: foot,

@@ -179,3 +179,60 @@ fn heel_strike_at_rest_heel_loses_nothing() {
     assert!(hs.impact.impulse.norm() < 1e-10 && hs.impact.energy_lost < 1e-12);
     assert!(wrap_near(hs.q[0], 0.0) == 0.0);
 }
+
+/// A front foot that is not flat at toe-off: `KeepBody` turns only the foot
+/// (every other body keeps its absolute angle, the body moves by the ankle
+/// height error alone), `KeepJoints` turns the whole robot by the foot
+/// angle.
+#[test]
+fn toe_off_projections_turn_the_foot_or_the_robot() {
+    use biped_model::ToeOffProjection;
+    let mut rng = Rng::new(44);
+    let robot = paper();
+    let rear = Side::Left;
+    let dsp = robot.dsp(rear);
+    let new = robot.ssp(rear.other());
+    let bodies = [
+        Body::StanceShank,
+        Body::StanceThigh,
+        Body::Trunk,
+        Body::SwingThigh,
+        Body::SwingShank,
+        Body::SwingFoot,
+    ];
+    let old_of = |b: Body| match b {
+        Body::StanceShank => Body::SwingShank,
+        Body::StanceThigh => Body::SwingThigh,
+        Body::SwingThigh => Body::StanceThigh,
+        Body::SwingShank => Body::StanceShank,
+        Body::SwingFoot => Body::StanceFoot,
+        other => other,
+    };
+    for _ in 0..20 {
+        let toe = 0.3;
+        let mut q = flat_front(&mut rng, &robot, rear, toe);
+        // tilt the front foot about its ankle by a small angle (heel off the ground a little)
+        let tilt = rng.uniform(-0.03, 0.03);
+        q[5] += tilt;
+        let qd = Vector7::zeros();
+        let keep = dsp.toe_off_with(&q, &qd, toe, ToeOffProjection::KeepBody).unwrap();
+        let joints = dsp.toe_off_with(&q, &qd, toe, ToeOffProjection::KeepJoints).unwrap();
+        assert!((keep.foot_angle_error - tilt).abs() < 1e-9);
+        for b in bodies {
+            let before = dsp.body_angle(old_of(b), &q);
+            // modulo π: a shank or thigh points the other way in the new chain
+            let m = |x: f64| {
+                let y = x.rem_euclid(std::f64::consts::PI);
+                if y > std::f64::consts::FRAC_PI_2 { y - std::f64::consts::PI } else { y }
+            };
+            let k = m(new.body_angle(b, &keep.q) - before);
+            let j = m(new.body_angle(b, &joints.q) - before);
+            assert!(k.abs() < 1e-9, "{b:?}: keep_body turned it by {k}");
+            assert!((j + tilt).abs() < 1e-9, "{b:?}: keep_joints turned it by {j}, tilt {tilt}");
+        }
+        // the hip moves only by the ankle's height error with keep_body
+        let hip_before = dsp.landmark(Landmark::Hip, &q, toe);
+        let hip_after = new.landmark(Landmark::Hip, &keep.q, keep.origin);
+        assert!((hip_after - hip_before - Vector2::new(0.0, -keep.ankle_height_error)).norm() < 1e-9);
+    }
+}

@@ -444,7 +444,11 @@ impl<'a> Simulation<'a> {
                 Plant::Dsp { rear: stance, origin: hs.origin, heel: hs.heel, q: hs.q, qd: hs.qd }
             }
             (Plant::Dsp { rear, origin, q, qd, .. }, Phase::Ssp) => {
-                let to = self.real.dsp(rear).toe_off(&q, &qd, origin).ok_or(FallReason::Singular)?;
+                let to = self
+                    .real
+                    .dsp(rear)
+                    .toe_off_with(&q, &qd, origin, self.settings.toe_off)
+                    .ok_or(FallReason::Singular)?;
                 rec.toe_off(&to);
                 Plant::Ssp { stance: rear.other(), origin: to.origin, q: to.q, qd: to.qd }
             }

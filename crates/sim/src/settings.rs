@@ -2,7 +2,7 @@
 
 use biped_control::IntegralPolicy;
 use biped_core::{ParamError, Validate, check_positive, check_range};
-use biped_model::{Landmark, TorqueSplit};
+use biped_model::{Landmark, ToeOffProjection, TorqueSplit};
 use serde::{Deserialize, Serialize};
 
 /// Longest supported control delay [samples].
@@ -108,6 +108,9 @@ pub struct SimSettings {
     pub noise: Option<Noise>,
     /// Contact failures end the run (default) or are only counted.
     pub contact: ContactPolicy,
+    /// How toe-off puts a front foot that is not flat onto the ground
+    /// (default `keep_body`: the foot turns, the body does not).
+    pub toe_off: ToeOffProjection,
     /// Setpoint re-initialisation after each phase switch [s]: the
     /// controllers track the plan plus an offset that starts at the
     /// measured error (position and rate) and fades out over this time
@@ -131,6 +134,7 @@ impl Default for SimSettings {
             delay: 0,
             noise: None,
             contact: ContactPolicy::End,
+            toe_off: ToeOffProjection::KeepBody,
             blend: 0.0,
             metrics: MetricSettings::default(),
         }
