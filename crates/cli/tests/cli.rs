@@ -167,3 +167,51 @@ fn control_eta_prints_the_fuzzy_surface() {
     let out = biped(&["control", "eta", "--controller", "fixtures/control/smc.ron"]);
     fails_with(&out, &["smc.ron", "constant"]);
 }
+
+#[test]
+fn simulate_prints_metrics_writes_a_trace_and_reports_falls_by_exit_status() {
+    let trace = std::env::temp_dir().join(format!("biped-cli-trace-{}.csv", std::process::id()));
+    let out = biped(&[
+        "simulate",
+        "fixtures/scenarios/paper-fuzzy.ron",
+        "--cycles",
+        "1",
+        "--json",
+        "--trace",
+        trace.to_str().unwrap(),
+    ]);
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(v["outcome"]["status"], "completed");
+    assert_eq!(v["metrics"]["samples"], 3500);
+    assert!(v["metrics"]["tracking"]["ssp"][0]["rms"].as_f64().unwrap() > 0.0);
+    let text = std::fs::read_to_string(&trace).unwrap();
+    assert_eq!(text.lines().count(), 3501);
+    assert!(text.starts_with("t,phase,stance,q0,"));
+    let _ = std::fs::remove_file(&trace);
+    // the ordinary SMC lifts the front heel: exit status 2, outcome printed
+    let out = biped(&["simulate", "fixtures/scenarios/paper-smc.ron"]);
+    assert_eq!(out.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&out.stdout).contains("lift-off of the front heel"));
+}
+
+#[test]
+fn simulate_rejects_bad_scenarios_with_located_messages() {
+    let fx = root().join("fixtures");
+    let bad = scratch(
+        "bad-scenario.ron",
+        &format!(
+            "(name: \"x\", robot: file(\"{}\"), gait: file(\"{}\"), controller: file(\"{}\"), settings: (delay: 100))",
+            fx.join("robot/paper.ron").display(),
+            fx.join("gait/forward.ron").display(),
+            fx.join("control/fuzzy.ron").display()
+        ),
+    );
+    let out = biped(&["simulate", bad.to_str().unwrap()]);
+    fails_with(&out, &["bad-scenario.ron", "settings.delay", "100"]);
+    assert_eq!(out.status.code(), Some(1));
+    let out = biped(&["simulate", "fixtures/scenarios/paper-fuzzy.ron", "--cycles", "0"]);
+    fails_with(&out, &["--cycles"]);
+    let out = biped(&["simulate", "no/such/file.ron"]);
+    fails_with(&out, &["no/such/file.ron"]);
+}

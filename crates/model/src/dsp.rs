@@ -99,6 +99,40 @@ impl Default for TorqueSplit {
 }
 
 impl crate::chain::ChainState<'_, 7> {
+    /// Constrained dynamics at this state (see [`DspModel::constrained_dynamics`]).
+    #[must_use]
+    pub fn constrained_dynamics(
+        &self,
+        u: &SVector<f64, 6>,
+        external: &[PointForce],
+        stabilisation: Option<&Baumgarte>,
+        origin: f64,
+    ) -> DspAcceleration {
+        let nan = DspAcceleration { qdd: Vector7::repeat(f64::NAN), heel_force: Vector2::repeat(f64::NAN) };
+        let (c, kin) = (self.chain, &self.kin);
+        let heel = c.coeffs(Landmark::SwingHeel);
+        let d = c.tree.d_matrix(kin);
+        let tau = motor_vector(u);
+        let b = c.tree.segment_torques(&tau) + c.external_alpha(kin, external)
+            - c.tree.coriolis_alpha(kin)
+            - c.tree.gravity_alpha(kin);
+        let a = c.tree.point_jacobian_alpha(kin, heel);
+        let mut target = -c.tree.point_jdot_qdot(kin, heel);
+        if let Some(s) = stabilisation {
+            let p = c.tree.point(kin, heel) + Vector2::new(origin, 0.0);
+            let v = a * kin.rate;
+            target -= v * (2.0 * s.a) + (p - s.heel) * (s.b * s.b);
+        }
+        let Some(ch) = SmallCholesky::new(&d) else { return nan };
+        let free = ch.solve(&b);
+        let y = ch.solve_matrix(&a.transpose());
+        let schur: Matrix2<f64> = a * y;
+        let Some(inv) = schur.try_inverse() else { return nan };
+        let lambda = inv * (target - a * free);
+        let add = free + y * lambda;
+        DspAcceleration { qdd: c.tree.relative(&add), heel_force: lambda }
+    }
+
     /// Ground reactions at the two contacts (see [`DspModel::ground_reactions`]).
     #[must_use]
     pub fn ground_reactions(
@@ -189,29 +223,7 @@ impl DspModel {
         stabilisation: Option<&Baumgarte>,
         origin: f64,
     ) -> DspAcceleration {
-        let nan = DspAcceleration { qdd: Vector7::repeat(f64::NAN), heel_force: Vector2::repeat(f64::NAN) };
-        let kin = self.kin(q, qd);
-        let heel = self.coeffs(Landmark::SwingHeel);
-        let d = self.tree.d_matrix(&kin);
-        let tau = motor_vector(u);
-        let b = self.tree.segment_torques(&tau) + self.external_alpha(&kin, external)
-            - self.tree.coriolis_alpha(&kin)
-            - self.tree.gravity_alpha(&kin);
-        let a = self.tree.point_jacobian_alpha(&kin, heel);
-        let mut target = -self.tree.point_jdot_qdot(&kin, heel);
-        if let Some(s) = stabilisation {
-            let p = self.tree.point(&kin, heel) + Vector2::new(origin, 0.0);
-            let v = a * kin.rate;
-            target -= v * (2.0 * s.a) + (p - s.heel) * (s.b * s.b);
-        }
-        let Some(ch) = SmallCholesky::new(&d) else { return nan };
-        let free = ch.solve(&b);
-        let y = ch.solve_matrix(&a.transpose());
-        let schur: Matrix2<f64> = a * y;
-        let Some(inv) = schur.try_inverse() else { return nan };
-        let lambda = inv * (target - a * free);
-        let add = free + y * lambda;
-        DspAcceleration { qdd: self.tree.relative(&add), heel_force: lambda }
+        self.at(q, qd).constrained_dynamics(u, external, stabilisation, origin)
     }
 
     /// `Ψ(q)` (7×5), or `None` where the front knee and ankle cannot absorb

@@ -5,6 +5,20 @@ use biped_core::linalg::SmallCholesky;
 use nalgebra::{SVector, Vector2, Vector6};
 
 impl ChainState<'_, 6> {
+    /// Forward dynamics at this state (see [`SspModel::forward_dynamics`]).
+    #[must_use]
+    pub fn forward_dynamics(&self, tau: &Vector6<f64>, external: &[PointForce]) -> Vector6<f64> {
+        let (c, kin) = (self.chain, &self.kin);
+        let d = c.tree.d_matrix(kin);
+        let rhs = c.tree.segment_torques(tau) + c.external_alpha(kin, external)
+            - c.tree.coriolis_alpha(kin)
+            - c.tree.gravity_alpha(kin);
+        match SmallCholesky::new(&d) {
+            Some(ch) => c.tree.relative(&ch.solve(&rhs)),
+            None => SVector::repeat(f64::NAN),
+        }
+    }
+
     /// Ground reaction on the stance foot (see [`SspModel::ground_reaction`]).
     #[must_use]
     pub fn ground_reaction(&self, qdd: &Vector6<f64>, external: &[PointForce], origin: f64) -> SspReaction {
@@ -42,15 +56,7 @@ impl SspModel {
         tau: &Vector6<f64>,
         external: &[PointForce],
     ) -> Vector6<f64> {
-        let kin = self.kin(q, qd);
-        let d = self.tree.d_matrix(&kin);
-        let rhs = self.tree.segment_torques(tau) + self.external_alpha(&kin, external)
-            - self.tree.coriolis_alpha(&kin)
-            - self.tree.gravity_alpha(&kin);
-        match SmallCholesky::new(&d) {
-            Some(ch) => self.tree.relative(&ch.solve(&rhs)),
-            None => SVector::repeat(f64::NAN),
-        }
+        self.at(q, qd).forward_dynamics(tau, external)
     }
 
     /// Ground reaction on the stance foot for a motion `(q, q̇, q̈)` under

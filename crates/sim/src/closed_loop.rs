@@ -652,8 +652,8 @@ impl<'a> Simulation<'a> {
         match plant {
             Plant::Ssp { stance, origin, q, qd } => {
                 let m = self.real.ssp(*stance);
-                let qdd = m.forward_dynamics(q, qd, u, ext);
                 let st = m.at(q, qd);
+                let qdd = st.forward_dynamics(u, ext);
                 let r = st.ground_reaction(&qdd, ext, *origin);
                 let sp = m.support_polygon(*origin);
                 if !(r.force.y.is_finite() && r.cop.is_finite()) {
@@ -679,8 +679,8 @@ impl<'a> Simulation<'a> {
             Plant::Dsp { rear, origin, heel, q, qd } => {
                 let m = self.real.dsp(*rear);
                 let b = Baumgarte { heel: *heel, a: self.settings.baumgarte, b: self.settings.baumgarte };
-                let acc = m.constrained_dynamics(q, qd, u, ext, Some(&b), *origin);
                 let st = m.at(q, qd);
+                let acc = st.constrained_dynamics(u, ext, Some(&b), *origin);
                 let r = st.ground_reactions(&acc, ext, *origin);
                 let sp = st.support_polygon(*origin, 1e-6);
                 if !(r.toe.y.is_finite() && r.heel.y.is_finite()) {

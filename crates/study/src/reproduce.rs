@@ -257,7 +257,8 @@ pub fn claims(cells: &[Cell]) -> Vec<Claim> {
                 "holds (more strongly)",
                 format!(
                     "with sgn the sampled (1 kHz) controller does not even complete the first double support: {}; \
-                     its torque jumps by up to {} N m between samples",
+                     peak torque {} N m (the control-rate sweep shows the chattering where sgn can run: \
+                     fixtures/sweeps/control-rate.ron, docs/reproduce.md)",
                     s.report.outcome,
                     sig(sum.peak_torque_nm)
                 ),
