@@ -246,6 +246,56 @@ pub struct Simulation<'a> {
     blend: Blend,
 }
 
+/// A run in progress ([`Simulation::start`]): step it one control period
+/// at a time, then [`Run::finish`].
+#[derive(Debug)]
+pub struct Run<'s, 'a> {
+    sim: &'s mut Simulation<'a>,
+    plant: Plant,
+    k: usize,
+    n: usize,
+    recorder: Recorder,
+    done: Option<Outcome>,
+}
+
+impl Run<'_, '_> {
+    /// Advances one control period and returns its sample; `None` once the
+    /// run has ended ([`Run::outcome`] says how). The sample at which a run
+    /// ends (e.g. a runaway) is still returned.
+    pub fn step(&mut self) -> Option<Sample> {
+        if self.done.is_some() {
+            return None;
+        }
+        if self.k >= self.n {
+            self.done = Some(Outcome::Completed);
+            return None;
+        }
+        let k = self.k;
+        self.k += 1;
+        match self.sim.advance(&mut self.plant, k, &mut self.recorder) {
+            Ok(s) => Some(s),
+            Err((sample, outcome)) => {
+                self.done = Some(outcome);
+                sample
+            }
+        }
+    }
+
+    /// How the run ended, once it has.
+    #[must_use]
+    pub fn outcome(&self) -> Option<Outcome> {
+        self.done
+    }
+
+    /// Steps to the end (if not there yet) and returns the outcome and the
+    /// metrics.
+    pub fn finish(mut self) -> (Outcome, Metrics) {
+        while self.step().is_some() {}
+        let outcome = self.done.unwrap_or(Outcome::Completed);
+        (outcome, self.recorder.finish())
+    }
+}
+
 /// The setpoint offset that starts at the measured error after a phase
 /// switch and fades out smoothly: `o(t) = (e0 + ė0 t) s(t/T)` with the
 /// quintic `s(τ) = 1 − 10τ³ + 15τ⁴ − 6τ⁵` (so `o(0) = e0`, `ȯ(0) = ė0`,
@@ -347,83 +397,103 @@ impl<'a> Simulation<'a> {
     /// Runs the plan; `observe` sees every control sample. Returns how the
     /// run ended and its metrics (over the samples before the end).
     pub fn run(&mut self, mut observe: impl FnMut(&Sample)) -> (Outcome, Metrics) {
-        let mut rec = self.recorder.clone();
-        let outcome = self.walk(&mut rec, &mut observe);
-        (outcome, rec.finish())
+        let mut run = self.start();
+        while let Some(sample) = run.step() {
+            observe(&sample);
+        }
+        run.finish()
     }
 
-    fn walk(&mut self, rec: &mut Recorder, observe: &mut impl FnMut(&Sample)) -> Outcome {
-        let fell = |t, reason| Outcome::Fell { t, reason };
-        let Ok(r0) = self.plan.reference(0.0) else { return fell(0.0, FallReason::Plan) };
-        let Joints::Dsp { q, qd, .. } = r0.joints else { return fell(0.0, FallReason::Plan) };
-        let mut plant = Plant::Dsp {
-            rear: r0.stance,
-            origin: r0.origin,
-            heel: self.real.dsp(r0.stance).heel(&q, r0.origin),
-            q,
-            qd,
-        };
-        let dt = self.settings.control_dt;
-        let n = (self.plan.duration() / dt).round() as usize;
-        for k in 0..n {
-            let t = k as f64 * dt;
-            let r = match self.table {
-                Some(table) => table.references()[k],
-                None => match self.plan.reference(t) {
-                    Ok(r) => r,
-                    Err(_) => return fell(t, FallReason::Plan),
-                },
-            };
-            if let Err(reason) = self.switch_phase(&mut plant, &r, rec) {
-                return fell(t, reason);
-            }
-            let (desired, error, command, stance) = match self.control(&plant, &r) {
-                Ok(c) => c,
-                Err(reason) => return fell(t, reason),
-            };
-            let torque = self.actuate(command);
-            self.forces_at(t);
-            let u = Vector6::from(torque);
-            let (contact, qdd0) = match self.contact(&plant, &u) {
-                Ok(c) => c,
-                Err(reason) => return fell(t, reason),
-            };
-            let [s, eta, gain] = self.sliding(r.phase);
-            let (q, qd) = plant.state();
-            let sample = Sample {
-                t,
-                phase: r.phase,
-                stance,
-                origin: plant.origin(),
+    /// Starts a run to be stepped one control period at a time
+    /// ([`Run::step`]); every start begins afresh (controllers reset, noise
+    /// reseeded, delay line cleared), so runs of one simulation repeat.
+    pub fn start(&mut self) -> Run<'_, 'a> {
+        self.ssp.reset();
+        self.dsp.reset();
+        self.noise = self.settings.noise.map(|n| Gaussian::new(n.seed));
+        self.delay_line = [[0.0; 6]; MAX_DELAY + 1];
+        self.commands = 0;
+        self.blend = Blend::default();
+        if let Some(d) = &mut self.dopri {
+            d.h = self.settings.control_dt;
+        }
+        let recorder = self.recorder.clone();
+        let n = (self.plan.duration() / self.settings.control_dt).round() as usize;
+        let initial = self.plan.reference(0.0).ok().and_then(|r0| match r0.joints {
+            Joints::Dsp { q, qd, .. } => Some(Plant::Dsp {
+                rear: r0.stance,
+                origin: r0.origin,
+                heel: self.real.dsp(r0.stance).heel(&q, r0.origin),
                 q,
                 qd,
-                desired,
-                error,
-                s,
-                eta,
-                gain,
-                command,
-                torque,
-                zmp_plan: r.zmp,
-                contact,
-            };
-            rec.sample(&sample, &plant.motor_rates(), dt);
-            observe(&sample);
-            if let Some((joint, e)) = error.iter().enumerate().find(|(_, e)| e.abs() > self.settings.runaway)
-            {
-                return fell(t, FallReason::Runaway { joint, error: *e });
-            }
-            if let Err(reason) = self.integrate(&mut plant, &u, qdd0, t) {
-                return fell(t + dt, reason);
-            }
-            if let Plant::Dsp { rear, origin, heel, q, .. } = &plant {
-                rec.heel_drift((self.real.dsp(*rear).heel(q, *origin) - heel).norm());
-            }
-            if !plant.finite() {
-                return fell(t + dt, FallReason::Diverged);
-            }
+            }),
+            Joints::Ssp { .. } => None,
+        });
+        let (plant, done) = match initial {
+            Some(p) => (p, None),
+            None => (
+                Plant::Ssp { stance: Side::Left, origin: 0.0, q: Vector6::zeros(), qd: Vector6::zeros() },
+                Some(Outcome::Fell { t: 0.0, reason: FallReason::Plan }),
+            ),
+        };
+        Run { sim: self, plant, k: 0, n, recorder, done }
+    }
+
+    /// One control period from sample `k`: the sample, and the outcome if
+    /// the run ended with it (the sample is still reported).
+    fn advance(
+        &mut self,
+        plant: &mut Plant,
+        k: usize,
+        rec: &mut Recorder,
+    ) -> Result<Sample, (Option<Sample>, Outcome)> {
+        let dt = self.settings.control_dt;
+        let t = k as f64 * dt;
+        let fell = |t, reason| Outcome::Fell { t, reason };
+        let r = match self.table {
+            Some(table) => table.references()[k],
+            None => self.plan.reference(t).map_err(|_| (None, fell(t, FallReason::Plan)))?,
+        };
+        self.switch_phase(plant, &r, rec).map_err(|reason| (None, fell(t, reason)))?;
+        let (desired, error, command, stance) =
+            self.control(plant, &r).map_err(|reason| (None, fell(t, reason)))?;
+        let torque = self.actuate(command);
+        self.forces_at(t);
+        let u = Vector6::from(torque);
+        let (contact, qdd0) = self.contact(plant, &u).map_err(|reason| (None, fell(t, reason)))?;
+        let [s, eta, gain] = self.sliding(r.phase);
+        let (q, qd) = plant.state();
+        let sample = Sample {
+            t,
+            phase: r.phase,
+            stance,
+            origin: plant.origin(),
+            q,
+            qd,
+            desired,
+            error,
+            s,
+            eta,
+            gain,
+            command,
+            torque,
+            zmp_plan: r.zmp,
+            contact,
+        };
+        rec.sample(&sample, &plant.motor_rates(), dt);
+        if let Some((joint, e)) = error.iter().enumerate().find(|(_, e)| e.abs() > self.settings.runaway) {
+            return Err((Some(sample), fell(t, FallReason::Runaway { joint, error: *e })));
         }
-        Outcome::Completed
+        if let Err(reason) = self.integrate(plant, &u, qdd0, t) {
+            return Err((Some(sample), fell(t + dt, reason)));
+        }
+        if let Plant::Dsp { rear, origin, heel, q, .. } = &*plant {
+            rec.heel_drift((self.real.dsp(*rear).heel(q, *origin) - heel).norm());
+        }
+        if !plant.finite() {
+            return Err((Some(sample), fell(t + dt, FallReason::Diverged)));
+        }
+        Ok(sample)
     }
 
     /// The real robot's phase switches, at the plan's instants.

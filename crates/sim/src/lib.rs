@@ -24,7 +24,7 @@ mod table;
 mod uncertainty;
 
 pub use chatter::{ChatterError, ChatterMeter, ChatterStats, SwitchCounter};
-pub use closed_loop::{ContactState, FallReason, Outcome, Sample, Simulation};
+pub use closed_loop::{ContactState, FallReason, Outcome, Run, Sample, Simulation};
 pub use metrics::{
     Chatter, ChatterMetrics, ContactMetrics, EffortMetrics, JointStats, Metrics, TrackingMetrics, ZmpMetrics,
 };

@@ -147,3 +147,28 @@ fn a_run_on_a_reference_table_is_bit_identical_to_a_live_run() {
     let other = biped_sim::ReferenceTable::new(&plan, 5e-4).unwrap();
     assert!(sim().with_references(&other).is_err());
 }
+
+#[test]
+fn stepping_a_run_gives_the_samples_and_metrics_of_run_and_restarts_afresh() {
+    let robot =
+        Robot::new(ron::from_str(include_str!("../../../fixtures/robot/paper.ron")).unwrap()).unwrap();
+    let p: GaitParams = ron::from_str(include_str!("../../../fixtures/gait/forward.ron")).unwrap();
+    let plan = GaitPlan::new(&robot, &p, 1).unwrap();
+    let c: ControllerParams = ron::from_str(include_str!("../../../fixtures/control/smc-bl.ron")).unwrap();
+    let settings =
+        SimSettings { noise: Some(Noise { position: 1e-4, velocity: 1e-3, seed: 3 }), ..Default::default() };
+    let (ssp, dsp) = (AnyController::new(&c).unwrap(), AnyController::new(&c).unwrap());
+    let mut sim = Simulation::new(&plan, &robot, &robot, ssp, dsp, settings, vec![]).unwrap();
+    let mut a = Vec::new();
+    let (oa, ma) = sim.run(|s| a.push(*s));
+    let mut run = sim.start();
+    let mut b = Vec::new();
+    while let Some(s) = run.step() {
+        b.push(s);
+    }
+    assert_eq!(run.outcome(), Some(oa));
+    let (ob, mb) = run.finish();
+    assert_eq!(oa, ob);
+    assert_eq!(format!("{ma:?}"), format!("{mb:?}"));
+    assert_eq!(a, b);
+}

@@ -1,0 +1,62 @@
+//! One closed-loop step (fuzzy SMC control + one RK4 plant step + contact
+//! check + metrics) in the single and in the double support, on the
+//! tabulated forward gait with the nominal robot. Measured with
+//! `iter_custom`: runs are started outside the timing and stepped to the
+//! phase first.
+use biped_control::{AnyController, ControllerParams};
+use biped_gait::{GaitParams, GaitPlan};
+use biped_model::Robot;
+use biped_sim::{ReferenceTable, SimSettings, Simulation};
+use criterion::{Criterion, criterion_group, criterion_main};
+use std::hint::black_box;
+use std::time::{Duration, Instant};
+
+fn bench(c: &mut Criterion) {
+    let robot =
+        Robot::new(ron::from_str(include_str!("../../../fixtures/robot/paper.ron")).unwrap()).unwrap();
+    let p: GaitParams = ron::from_str(include_str!("../../../fixtures/gait/forward.ron")).unwrap();
+    let plan = GaitPlan::new(&robot, &p, 1).unwrap();
+    let table = ReferenceTable::new(&plan, 1e-3).unwrap();
+    let params: ControllerParams =
+        ron::from_str(include_str!("../../../fixtures/control/fuzzy.ron")).unwrap();
+    let mut sim = Simulation::new(
+        &plan,
+        &robot,
+        &robot,
+        AnyController::new(&params).unwrap(),
+        AnyController::new(&params).unwrap(),
+        SimSettings::default(),
+        vec![],
+    )
+    .unwrap()
+    .with_references(&table)
+    .unwrap();
+    let mut group = c.benchmark_group("closed_loop_step");
+    // (phase, samples to skip first, steps available in the phase)
+    for (name, skip, room) in [("dsp", 5usize, 690u64), ("ssp", 800, 2600)] {
+        group.bench_function(name, |b| {
+            b.iter_custom(|iters| {
+                let mut total = Duration::ZERO;
+                let mut left = iters;
+                while left > 0 {
+                    let mut run = sim.start();
+                    for _ in 0..skip {
+                        run.step();
+                    }
+                    let m = left.min(room);
+                    let t0 = Instant::now();
+                    for _ in 0..m {
+                        black_box(run.step());
+                    }
+                    total += t0.elapsed();
+                    left -= m;
+                }
+                total
+            })
+        });
+    }
+    group.finish();
+}
+
+criterion_group!(benches, bench);
+criterion_main!(benches);
