@@ -441,6 +441,9 @@ impl<'a> Simulation<'a> {
 
     /// One control period from sample `k`: the sample, and the outcome if
     /// the run ended with it (the sample is still reported).
+    // The error carries the last sample by value: boxing it would allocate
+    // on the hot path's exit only, but keeping one shape is simpler.
+    #[allow(clippy::result_large_err)]
     fn advance(
         &mut self,
         plant: &mut Plant,
