@@ -1,6 +1,7 @@
 //! A full 3.5 s gait cycle at 1 kHz (forward gait, nominal robot), for the
-//! fuzzy and the boundary-layer sliding modes, with the default 4 RK4
-//! substeps per control period.
+//! fuzzy and the boundary-layer sliding modes, with the default of one RK4 step
+//! per control period, evaluating the plan live and from a
+//! `ReferenceTable`.
 use biped_control::{AnyController, ControllerParams};
 use biped_gait::{GaitParams, GaitPlan};
 use biped_model::Robot;
@@ -17,36 +18,22 @@ fn bench(c: &mut Criterion) {
     for name in ["fuzzy", "smc-bl"] {
         let path = format!("{}/../../fixtures/control/{name}.ron", env!("CARGO_MANIFEST_DIR"));
         let params: ControllerParams = ron::from_str(&std::fs::read_to_string(path).unwrap()).unwrap();
-        group.bench_function(name, |b| {
-            b.iter(|| {
-                let mut sim = Simulation::new(
-                    &plan,
-                    &robot,
-                    &robot,
-                    AnyController::new(&params).unwrap(),
-                    AnyController::new(&params).unwrap(),
-                    SimSettings::default(),
-                    vec![],
-                )
-                .unwrap();
-                sim.run(|_| {})
-            })
-        });
+        let sim = || {
+            Simulation::new(
+                &plan,
+                &robot,
+                &robot,
+                AnyController::new(&params).unwrap(),
+                AnyController::new(&params).unwrap(),
+                SimSettings::default(),
+                vec![],
+            )
+            .unwrap()
+        };
+        group.bench_function(name, |b| b.iter(|| sim().run(|_| {})));
         let table = biped_sim::ReferenceTable::new(&plan, 1e-3).unwrap();
         group.bench_function(format!("{name}_tabulated"), |b| {
-            b.iter(|| {
-                let sim = Simulation::new(
-                    &plan,
-                    &robot,
-                    &robot,
-                    AnyController::new(&params).unwrap(),
-                    AnyController::new(&params).unwrap(),
-                    SimSettings::default(),
-                    vec![],
-                )
-                .unwrap();
-                sim.with_references(&table).unwrap().run(|_| {})
-            })
+            b.iter(|| sim().with_references(&table).unwrap().run(|_| {}))
         });
     }
     group.finish();
