@@ -251,12 +251,7 @@ impl Prepared {
     /// table are shared when the variant has the same nominal robot, gait,
     /// cycles and control period, which makes many runs of one plan cheap.
     pub fn variant(&self, scenario: &Scenario) -> Result<Prepared, StudyError> {
-        let s = &self.scenario;
-        let same_plan = scenario.robot == s.robot
-            && scenario.gait == s.gait
-            && scenario.cycles == s.cycles
-            && scenario.settings.control_dt.to_bits() == s.settings.control_dt.to_bits();
-        if !same_plan {
+        if !self.same_plan(scenario) {
             return scenario.prepare(&self.path);
         }
         let path = &self.path;
@@ -272,6 +267,17 @@ impl Prepared {
             plan: Arc::clone(&self.plan),
             table: Arc::clone(&self.table),
         })
+    }
+
+    /// Whether `scenario` has this one's plan (nominal robot, gait, cycles
+    /// and control period), so that [`Prepared::variant`] shares it.
+    #[must_use]
+    pub fn same_plan(&self, scenario: &Scenario) -> bool {
+        let s = &self.scenario;
+        scenario.robot == s.robot
+            && scenario.gait == s.gait
+            && scenario.cycles == s.cycles
+            && scenario.settings.control_dt.to_bits() == s.settings.control_dt.to_bits()
     }
 
     /// The nominal robot.
@@ -302,6 +308,7 @@ impl Prepared {
             s.settings,
             s.disturbances.clone(),
         )
+        .and_then(|sim| sim.with_references(&self.table))
         .map_err(|e| StudyError::Sim { path: path.clone(), source: e })?;
         let (outcome, metrics) = sim.run(observe);
         Ok(RunReport { scenario: s.name.clone(), outcome, metrics })

@@ -6,9 +6,10 @@ use crate::{Prepared, Scenario, StudyError, Summary};
 use biped_plot::{Axes, Figure, Heatmap, Series, Style};
 use biped_sweep::{Case, CaseResult, SweepSpec, Table};
 use std::path::{Path, PathBuf};
+use std::sync::Mutex;
 
 /// A sweep ready to run: its spec, base scenario and cases.
-#[derive(Debug, Clone)]
+#[derive(Debug)]
 pub struct Sweep {
     /// The spec file.
     pub path: PathBuf,
@@ -20,9 +21,13 @@ pub struct Sweep {
     pub base_path: PathBuf,
     /// Every case.
     pub cases: Vec<Case>,
-    /// The base prepared once (cases with the same plan share it).
-    prepared: Prepared,
+    /// Prepared plans, shared by the cases with the same plan (a few at
+    /// most: sweeps over gait parameters prepare each case).
+    plans: Mutex<Vec<Prepared>>,
 }
+
+/// How many distinct plans a sweep keeps prepared.
+const PLAN_CACHE: usize = 8;
 
 fn sweep_error(path: &Path, e: biped_sweep::SweepError) -> StudyError {
     StudyError::Sweep { path: path.to_owned(), message: e.to_string() }
@@ -42,15 +47,33 @@ impl Sweep {
             biped_sweep::apply(&base, first).map_err(|e| sweep_error(path, e))?;
         }
         let prepared = base.prepare(&base_path)?;
-        Ok(Sweep { path: path.to_owned(), spec, base, base_path, cases, prepared })
+        Ok(Sweep { path: path.to_owned(), spec, base, base_path, cases, plans: Mutex::new(vec![prepared]) })
     }
 
     /// Runs every case over `cycles` gait cycles instead of the base's
     /// (a shorter horizon for tests and benchmarks).
     pub fn set_cycles(&mut self, cycles: usize) -> Result<(), StudyError> {
         self.base.cycles = cycles;
-        self.prepared = self.base.prepare(&self.base_path)?;
+        let prepared = self.base.prepare(&self.base_path)?;
+        self.plans = Mutex::new(vec![prepared]);
         Ok(())
+    }
+
+    /// The case prepared, sharing a cached plan when it has one.
+    fn prepare(&self, scenario: &Scenario) -> Result<Prepared, StudyError> {
+        let cached = {
+            let plans = self.plans.lock().unwrap_or_else(std::sync::PoisonError::into_inner);
+            plans.iter().find(|p| p.same_plan(scenario)).map(|p| p.variant(scenario))
+        };
+        if let Some(v) = cached {
+            return v;
+        }
+        let fresh = scenario.prepare(&self.base_path)?;
+        let mut plans = self.plans.lock().unwrap_or_else(std::sync::PoisonError::into_inner);
+        if plans.len() < PLAN_CACHE {
+            plans.push(fresh.clone());
+        }
+        Ok(fresh)
     }
 
     /// The metric columns of the results.
@@ -68,7 +91,7 @@ impl Sweep {
             Ok(s) => s,
             Err(e) => return CaseResult::failed(format!("error: {e}"), n),
         };
-        let report = match self.prepared.variant(&scenario).and_then(|p| p.run(|_| {})) {
+        let report = match self.prepare(&scenario).and_then(|p| p.run(|_| {})) {
             Ok(r) => r,
             Err(e) => return CaseResult::failed(format!("error: {e}"), n),
         };
