@@ -59,6 +59,15 @@ pub struct PaperEtaParams {
     /// Output when no rule fires (only possible for a NaN input, since the
     /// shoulders cover the whole line).
     pub fallback: f64,
+    /// Make the output set Z a full triangle centred on the first output
+    /// centre (its left foot mirrored below it, the output universe extended
+    /// to there) instead of the half-triangle cut by the universe: then
+    /// `η̂(0)` equals that centre (0 by default) and the regulated gain
+    /// vanishes on the sliding surface. Off by default (the paper's sets give
+    /// `η̂(0) = 0.0667`); a variant to test the paper's "elimination" as
+    /// intended.
+    #[cfg_attr(feature = "serde", serde(default))]
+    pub symmetric_zero: bool,
 }
 
 impl Default for PaperEtaParams {
@@ -68,6 +77,7 @@ impl Default for PaperEtaParams {
             output_centres: [0.0, 0.2, 0.4, 0.6, 0.8, 1.0],
             phi: 1.0,
             fallback: 0.0,
+            symmetric_zero: false,
         }
     }
 }
@@ -140,6 +150,7 @@ pub fn paper_eta_regulator(params: PaperEtaParams) -> Result<Engine<1>, FuzzyErr
     let mut output_sets = Vec::with_capacity(6);
     for (i, name) in OUTPUT_SET_NAMES.iter().enumerate() {
         let m = match i {
+            0 if params.symmetric_zero => Membership::Triangle { a: 2.0 * o[0] - o[1], b: o[0], c: o[1] },
             0 => Membership::Triangle { a: o[0], b: o[0], c: o[1] },
             5 => Membership::Triangle { a: o[4], b: o[5], c: o[5] },
             _ => Membership::Triangle { a: o[i - 1], b: o[i], c: o[i + 1] },
@@ -147,7 +158,8 @@ pub fn paper_eta_regulator(params: PaperEtaParams) -> Result<Engine<1>, FuzzyErr
         output_sets.push(FuzzySet::new(*name, m)?);
     }
     let input = LinguisticVariable::new("s", c[0], c[10], input_sets)?;
-    let output = LinguisticVariable::new("eta", o[0], o[5], output_sets)?;
+    let lo = if params.symmetric_zero { 2.0 * o[0] - o[1] } else { o[0] };
+    let output = LinguisticVariable::new("eta", lo, o[5], output_sets)?;
     let rules = PAPER_RULES
         .iter()
         .map(|&(a, b)| Ok(Rule::siso(input.index_of(a)?, output.index_of(b)?)))
@@ -168,6 +180,7 @@ pub struct PaperRegulator {
     c: [f64; 11],
     o: [f64; 6],
     fallback: f64,
+    symmetric_zero: bool,
 }
 
 impl PaperRegulator {
@@ -181,6 +194,7 @@ impl PaperRegulator {
             c: params.input_centres.map(|v| v * params.phi),
             o: params.output_centres,
             fallback: params.fallback,
+            symmetric_zero: params.symmetric_zero,
         })
     }
 
@@ -212,6 +226,8 @@ impl PaperRegulator {
         };
         if lo > 0 {
             piece(o[lo - 1], 0.0, o[lo], w_lo);
+        } else if self.symmetric_zero {
+            piece(2.0 * o[0] - o[1], 0.0, o[0], w_lo);
         }
         if w_lo > 0.0 && w_hi > 0.0 {
             let f = w_lo / (w_lo + w_hi);

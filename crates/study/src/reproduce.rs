@@ -114,7 +114,7 @@ fn ordered(labels: impl Iterator<Item = String>, preferred: &[&str]) -> Vec<Stri
     all
 }
 
-const CONTROLLERS: [&str; 4] = ["CTM", "SMC sgn", "SMC boundary layer", "fuzzy SMC"];
+const CONTROLLERS: [&str; 5] = ["CTM", "SMC sgn", "SMC boundary layer", "fuzzy SMC", "fuzzy SMC, η̂(0) = 0"];
 const CONDITIONS: [&str; 4] = ["nominal", "model +100 %", "real +100 %", "20 N push"];
 
 /// A number with 3 significant digits (stable across machines, readable).
@@ -303,6 +303,37 @@ pub fn claims(cells: &[Cell]) -> Vec<Claim> {
         }
         out.push(Claim {
             claim: "The fuzzy-regulated switching gain eliminates chattering (title, §5, Fig. 12)",
+            verdict,
+            evidence: ev,
+        });
+    }
+    // 2b. the same with a regulator that vanishes on the surface (not in the paper)
+    if let Some(z) = find(cells, "fuzzy SMC, η̂(0) = 0", "nominal") {
+        let zs = z.summary();
+        let verdict = if walked(z) && zs.max_switch_rate_hz < 1.0 && zs.hf_torque_rms_nm < 0.05 {
+            "holds"
+        } else {
+            "does not hold"
+        };
+        let mut ev = format!(
+            "with a full Z output triangle (η̂(0) = 0, fixtures/control/fuzzy-zero.ron, otherwise the paper's \
+             regulator): {}, HF torque RMS {} N m, max TV ratio {}, sign(s) switches {} /s, RMS error {} mrad",
+            outcome_text(&z.report.outcome),
+            sig(zs.hf_torque_rms_nm),
+            sig(zs.max_tv_ratio),
+            sig(zs.max_switch_rate_hz),
+            sig(zs.rms_error_mrad)
+        );
+        if let Some(f) = fuzzy {
+            let _ = write!(
+                ev,
+                " (the paper's sets: HF torque RMS {} N m, RMS error {} mrad)",
+                sig(f.summary().hf_torque_rms_nm),
+                sig(f.summary().rms_error_mrad)
+            );
+        }
+        out.push(Claim {
+            claim: "… and it does if the regulated gain vanishes on the sliding surface (this project's variant)",
             verdict,
             evidence: ev,
         });
