@@ -5,7 +5,8 @@
 //! heel-strike and toe-off maps at the plan's switches, external pushes, and
 //! contact checks that end a run with a typed [`Outcome`] instead of a panic.
 //!
-//! Every run streams its [`Metrics`] (tracking, chattering, ZMP, contact,
+//! [`Simulation::run`] walks the whole plan; [`Simulation::start`] gives a
+//! [`Run`] to step one control period at a time. Every run streams its [`Metrics`] (tracking, chattering, ZMP, contact,
 //! impacts, effort; O(1) memory) and hands each control [`Sample`] to an
 //! observer (for traces). Options: an adaptive Dormand–Prince integrator,
 //! measurement noise, torque limits, a control delay, and a contact policy
