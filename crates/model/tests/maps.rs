@@ -192,14 +192,7 @@ fn toe_off_projections_turn_the_foot_or_the_robot() {
     let rear = Side::Left;
     let dsp = robot.dsp(rear);
     let new = robot.ssp(rear.other());
-    let bodies = [
-        Body::StanceShank,
-        Body::StanceThigh,
-        Body::Trunk,
-        Body::SwingThigh,
-        Body::SwingShank,
-        Body::SwingFoot,
-    ];
+    let bodies = &Body::ALL[1..]; // all but the new stance foot, which is put flat
     let old_of = |b: Body| match b {
         Body::StanceShank => Body::SwingShank,
         Body::StanceThigh => Body::SwingThigh,
@@ -218,7 +211,7 @@ fn toe_off_projections_turn_the_foot_or_the_robot() {
         let keep = dsp.toe_off_with(&q, &qd, toe, ToeOffProjection::KeepBody).unwrap();
         let joints = dsp.toe_off_with(&q, &qd, toe, ToeOffProjection::KeepJoints).unwrap();
         assert!((keep.foot_angle_error - tilt).abs() < 1e-9);
-        for b in bodies {
+        for &b in bodies {
             let before = dsp.body_angle(old_of(b), &q);
             // modulo π: a shank or thigh points the other way in the new chain
             let m = |x: f64| {

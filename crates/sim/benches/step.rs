@@ -3,34 +3,18 @@
 //! tabulated forward gait with the nominal robot. Measured with
 //! `iter_custom`: runs are started outside the timing and stepped to the
 //! phase first.
-use biped_control::{AnyController, ControllerParams};
-use biped_gait::{GaitParams, GaitPlan};
-use biped_model::Robot;
-use biped_sim::{ReferenceTable, SimSettings, Simulation};
+mod common;
+
+use biped_sim::ReferenceTable;
 use criterion::{Criterion, criterion_group, criterion_main};
 use std::hint::black_box;
 use std::time::{Duration, Instant};
 
 fn bench(c: &mut Criterion) {
-    let robot =
-        Robot::new(ron::from_str(include_str!("../../../fixtures/robot/paper.ron")).unwrap()).unwrap();
-    let p: GaitParams = ron::from_str(include_str!("../../../fixtures/gait/forward.ron")).unwrap();
-    let plan = GaitPlan::new(&robot, &p, 1).unwrap();
+    let (robot, plan) = common::robot_and_plan();
     let table = ReferenceTable::new(&plan, 1e-3).unwrap();
-    let params: ControllerParams =
-        ron::from_str(include_str!("../../../fixtures/control/fuzzy.ron")).unwrap();
-    let mut sim = Simulation::new(
-        &plan,
-        &robot,
-        &robot,
-        AnyController::new(&params).unwrap(),
-        AnyController::new(&params).unwrap(),
-        SimSettings::default(),
-        vec![],
-    )
-    .unwrap()
-    .with_references(&table)
-    .unwrap();
+    let params = common::controller("fuzzy");
+    let mut sim = common::simulation(&plan, &robot, &params).with_references(&table).unwrap();
     let mut group = c.benchmark_group("closed_loop_step");
     // (phase, samples to skip first, steps available in the phase)
     for (name, skip, room) in [("dsp", 5usize, 690u64), ("ssp", 800, 2600)] {

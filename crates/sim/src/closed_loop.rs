@@ -1,6 +1,6 @@
 //! The closed loop: sample-and-hold control of the real robot.
 
-use crate::integrate::{Dopri, rk4};
+use crate::integrate::{Dopri, step};
 use crate::metrics::{Metrics, Recorder};
 use crate::noise::Gaussian;
 use crate::settings::{ContactPolicy, Integrator, MAX_DELAY};
@@ -159,7 +159,7 @@ impl ContactState {
     /// (positive inside) [m].
     #[must_use]
     pub fn margin(&self) -> f64 {
-        (self.cop - self.support[0]).min(self.support[1] - self.cop)
+        biped_model::SupportPolygon { lo: self.support[0], hi: self.support[1] }.margin(self.cop)
     }
 }
 
@@ -236,14 +236,40 @@ pub struct Simulation<'a> {
     settings: SimSettings,
     pushes: Vec<Disturbance>,
     active: Vec<PointForce>,
+    recorder: Recorder,
+    /// What a run changes as it goes (rebuilt by every start).
+    state: RunState,
+}
+
+/// The mutable state of one run besides the plant and the controllers.
+#[derive(Debug, Clone)]
+struct RunState {
+    /// The adaptive integrator and its step size, if used.
     dopri: Option<Dopri>,
     noise: Option<Gaussian>,
-    /// Last commands, newest at `(head) % len`.
+    /// Last commands, the newest at `(commands − 1) % len`.
     delay_line: [[f64; 6]; MAX_DELAY + 1],
     commands: usize,
-    recorder: Recorder,
     /// Re-initialisation of the setpoint after a phase switch.
     blend: Blend,
+}
+
+impl RunState {
+    fn new(s: &SimSettings) -> Self {
+        let dopri = match s.integrator {
+            Integrator::Rk4 { .. } => None,
+            Integrator::Adaptive { rtol, atol, max_steps } => {
+                Some(Dopri { rtol, atol, max_steps, h: s.control_dt })
+            }
+        };
+        RunState {
+            dopri,
+            noise: s.noise.map(|n| Gaussian::new(n.seed)),
+            delay_line: [[0.0; 6]; MAX_DELAY + 1],
+            commands: 0,
+            blend: Blend::default(),
+        }
+    }
 }
 
 /// A run in progress ([`Simulation::start`]): step it one control period
@@ -344,12 +370,6 @@ impl<'a> Simulation<'a> {
         let recorder = Recorder::new(&settings).map_err(|e| {
             biped_core::ParamError::new("metrics.cutoff_hz", settings.metrics.cutoff_hz, e.to_string())
         })?;
-        let dopri = match settings.integrator {
-            Integrator::Rk4 { .. } => None,
-            Integrator::Adaptive { rtol, atol, max_steps } => {
-                Some(Dopri { rtol, atol, max_steps, h: settings.control_dt })
-            }
-        };
         Ok(Simulation {
             plan,
             table: None,
@@ -360,12 +380,8 @@ impl<'a> Simulation<'a> {
             settings,
             pushes,
             active: Vec::with_capacity(n),
-            dopri,
-            noise: settings.noise.map(|n| Gaussian::new(n.seed)),
-            delay_line: [[0.0; 6]; MAX_DELAY + 1],
-            commands: 0,
             recorder,
-            blend: Blend::default(),
+            state: RunState::new(&settings),
         })
     }
 
@@ -410,13 +426,7 @@ impl<'a> Simulation<'a> {
     pub fn start(&mut self) -> Run<'_, 'a> {
         self.ssp.reset();
         self.dsp.reset();
-        self.noise = self.settings.noise.map(|n| Gaussian::new(n.seed));
-        self.delay_line = [[0.0; 6]; MAX_DELAY + 1];
-        self.commands = 0;
-        self.blend = Blend::default();
-        if let Some(d) = &mut self.dopri {
-            d.h = self.settings.control_dt;
-        }
+        self.state = RunState::new(&self.settings);
         let recorder = self.recorder.clone();
         let n = (self.plan.duration() / self.settings.control_dt).round() as usize;
         let initial = self.plan.reference(0.0).ok().and_then(|r0| match r0.joints {
@@ -453,13 +463,17 @@ impl<'a> Simulation<'a> {
         let dt = self.settings.control_dt;
         let t = k as f64 * dt;
         let fell = |t, reason| Outcome::Fell { t, reason };
+        let live;
         let r = match self.table {
-            Some(table) => table.references()[k],
-            None => self.plan.reference(t).map_err(|_| (None, fell(t, FallReason::Plan)))?,
+            Some(table) => &table.references()[k],
+            None => {
+                live = self.plan.reference(t).map_err(|_| (None, fell(t, FallReason::Plan)))?;
+                &live
+            }
         };
-        self.switch_phase(plant, &r, rec).map_err(|reason| (None, fell(t, reason)))?;
+        self.switch_phase(plant, r, rec).map_err(|reason| (None, fell(t, reason)))?;
         let (desired, error, command, stance) =
-            self.control(plant, &r).map_err(|reason| (None, fell(t, reason)))?;
+            self.control(plant, r).map_err(|reason| (None, fell(t, reason)))?;
         let torque = self.actuate(command);
         self.forces_at(t);
         let u = Vector6::from(torque);
@@ -529,7 +543,7 @@ impl<'a> Simulation<'a> {
         };
         *plant = next;
         rec.phase_switch();
-        self.blend = Blend { pending: self.settings.blend > 0.0, ..Blend::default() };
+        self.state.blend = Blend { pending: self.settings.blend > 0.0, ..Blend::default() };
         if self.settings.integral == IntegralPolicy::Reset {
             self.ssp.reset();
             self.dsp.reset();
@@ -539,7 +553,7 @@ impl<'a> Simulation<'a> {
 
     /// Adds the measurement noise to a true value.
     fn measure(&mut self, x: f64, position: bool) -> f64 {
-        match (&mut self.noise, &self.settings.noise) {
+        match (&mut self.state.noise, &self.settings.noise) {
             (Some(g), Some(n)) => x + g.sample() * if position { n.position } else { n.velocity },
             _ => x,
         }
@@ -605,17 +619,17 @@ impl<'a> Simulation<'a> {
         if len <= 0.0 {
             return sp;
         }
-        if self.blend.pending {
+        if self.state.blend.pending {
             for i in 0..N {
-                self.blend.e0[i] = x.q[i] - sp.q[i];
-                self.blend.ed0[i] = x.qd[i] - sp.qd[i];
+                self.state.blend.e0[i] = x.q[i] - sp.q[i];
+                self.state.blend.ed0[i] = x.qd[i] - sp.qd[i];
             }
-            self.blend.t0 = t;
-            self.blend.pending = false;
-            self.blend.active = true;
+            self.state.blend.t0 = t;
+            self.state.blend.pending = false;
+            self.state.blend.active = true;
         }
         for i in 0..N {
-            let (o, od, odd) = self.blend.offset(t, len, i);
+            let (o, od, odd) = self.state.blend.offset(t, len, i);
             sp.q[i] += o;
             sp.qd[i] += od;
             sp.qdd[i] += odd;
@@ -647,10 +661,10 @@ impl<'a> Simulation<'a> {
     /// The motors: the command of `delay` samples ago, clipped to the limits.
     fn actuate(&mut self, command: [f64; 6]) -> [f64; 6] {
         let len = MAX_DELAY + 1;
-        self.delay_line[self.commands % len] = command;
-        self.commands += 1;
-        let age = self.settings.delay.min(self.commands - 1);
-        let mut u = self.delay_line[(self.commands - 1 - age) % len];
+        self.state.delay_line[self.state.commands % len] = command;
+        self.state.commands += 1;
+        let age = self.settings.delay.min(self.state.commands - 1);
+        let mut u = self.state.delay_line[(self.state.commands - 1 - age) % len];
         if let Some(limit) = &self.settings.torque_limit {
             for (u, l) in u.iter_mut().zip(limit) {
                 *u = u.clamp(-l, *l);
@@ -683,26 +697,14 @@ impl<'a> Simulation<'a> {
                     let m = self.real.ssp(*stance);
                     let first = first.map(|a| a.fixed_rows::<6>(0).into_owned());
                     let f = |q: &Vector6<f64>, v: &Vector6<f64>| m.forward_dynamics(q, v, u, ext);
-                    match &mut self.dopri {
-                        None => {
-                            rk4(q, qd, h, first, f);
-                            true
-                        }
-                        Some(d) => d.advance(q, qd, h, first, f).is_some(),
-                    }
+                    step(self.state.dopri.as_mut(), q, qd, h, first, f)
                 }
                 Plant::Dsp { rear, origin, heel, q, qd } => {
                     let m = self.real.dsp(*rear);
                     let b = Baumgarte { heel: *heel, a: self.settings.baumgarte, b: self.settings.baumgarte };
                     let o = *origin;
                     let f = |q: &Vector7, v: &Vector7| m.constrained_dynamics(q, v, u, ext, Some(&b), o).qdd;
-                    match &mut self.dopri {
-                        None => {
-                            rk4(q, qd, h, first, f);
-                            true
-                        }
-                        Some(d) => d.advance(q, qd, h, first, f).is_some(),
-                    }
+                    step(self.state.dopri.as_mut(), q, qd, h, first, f)
                 }
             };
             if !ok {
@@ -819,7 +821,8 @@ mod tests {
         let c: ControllerParams = ron::from_str(include_str!("../../../fixtures/control/ctm.ron")).unwrap();
         let adaptive = Integrator::Adaptive { rtol: 1e-10, atol: 1e-12, max_steps: 10_000 };
         for integrator in [Integrator::Rk4 { substeps: 1 }, adaptive] {
-            let settings = SimSettings { integrator, ..SimSettings::default() };
+            let settings =
+                SimSettings { integrator, contact: ContactPolicy::Record, ..SimSettings::default() };
             let mut sim = Simulation::new(
                 &plan,
                 &robot,
@@ -848,14 +851,8 @@ mod tests {
                 let e0 = plant.energy(&robot);
                 let mut worst: f64 = 0.0;
                 for k in 0..300 {
-                    let (_, qdd0) = sim.contact(&plant, &u).unwrap_or_else(|_| {
-                        // the passive robot falls; only the integration matters here
-                        let saved = sim.settings.contact;
-                        sim.settings.contact = ContactPolicy::Record;
-                        let out = sim.contact(&plant, &u).unwrap();
-                        sim.settings.contact = saved;
-                        out
-                    });
+                    // contacts recorded only: the passive robot falls, only the integration matters
+                    let (_, qdd0) = sim.contact(&plant, &u).unwrap();
                     sim.integrate(&mut plant, &u, qdd0, k as f64 * 1e-3).unwrap();
                     worst = worst.max((plant.energy(&robot) - e0).abs());
                 }

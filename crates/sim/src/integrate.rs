@@ -24,6 +24,25 @@ pub(crate) fn rk4<const N: usize>(
     *v = v0 + (a1 + a2 * 2.0 + a3 * 2.0 + a4) * (h / 6.0);
 }
 
+/// One integration step of size `h`: RK4, or the adaptive integrator if
+/// given; `false` if the adaptive one failed.
+pub(crate) fn step<const N: usize>(
+    dopri: Option<&mut Dopri>,
+    q: &mut V<N>,
+    v: &mut V<N>,
+    h: f64,
+    first: Option<V<N>>,
+    f: impl FnMut(&V<N>, &V<N>) -> V<N>,
+) -> bool {
+    match dopri {
+        None => {
+            rk4(q, v, h, first, f);
+            true
+        }
+        Some(d) => d.advance(q, v, h, first, f).is_some(),
+    }
+}
+
 /// Error-controlled Dormand–Prince 5(4) (FSAL, local extrapolation).
 #[derive(Debug, Clone, Copy)]
 pub(crate) struct Dopri {
