@@ -36,21 +36,10 @@ use std::path::PathBuf;
 #[derive(Debug, thiserror::Error)]
 #[non_exhaustive]
 pub enum StudyError {
-    /// A file could not be read or parsed, or holds an invalid value.
+    /// A file could not be read or parsed, or holds an invalid value (also
+    /// an invalid value of a resolved scenario, e.g. a sweep case).
     #[error(transparent)]
     Config(#[from] biped_config::ConfigError),
-    /// A value of a resolved scenario is not allowed.
-    #[error("{path}: field `{field}` = {value} is not allowed: must be {allowed}")]
-    Invalid {
-        /// The scenario.
-        path: PathBuf,
-        /// Dotted field path.
-        field: String,
-        /// The value.
-        value: String,
-        /// What is allowed.
-        allowed: String,
-    },
     /// The gait cannot be planned.
     #[error("{path}: gait plan: {source}")]
     Plan {

@@ -420,7 +420,8 @@ pub fn claims_markdown(claims: &[Claim]) -> String {
     o
 }
 
-fn write(path: &Path, text: &str, written: &mut Vec<PathBuf>) -> Result<(), StudyError> {
+/// Writes `text` to `path` (creating its folder) and records it in `written`.
+pub(crate) fn write_file(path: &Path, text: &str, written: &mut Vec<PathBuf>) -> Result<(), StudyError> {
     if let Some(dir) = path.parent() {
         std::fs::create_dir_all(dir).map_err(|source| StudyError::Io { path: dir.to_owned(), source })?;
     }
@@ -528,13 +529,8 @@ pub fn write_reproduction(
         run_cells(&list, Overrides { cycles, contact: Some(biped_sim::ContactPolicy::Record) }, false)?;
     let mut written = Vec::new();
     let figures = crate::figure_set::write_study_figures(&cells, &out.join("figures"), &mut written)?;
-    write(&out.join("comparison.csv"), &comparison_csv(&cells), &mut written)?;
-    write(&out.join("comparison-glued.csv"), &comparison_csv(&glued), &mut written)?;
-    write(&out.join("report.md"), &report_markdown(&cells, &glued, &figures), &mut written)?;
+    write_file(&out.join("comparison.csv"), &comparison_csv(&cells), &mut written)?;
+    write_file(&out.join("comparison-glued.csv"), &comparison_csv(&glued), &mut written)?;
+    write_file(&out.join("report.md"), &report_markdown(&cells, &glued, &figures), &mut written)?;
     Ok(written)
-}
-
-/// Writes one figure (used by the figure set).
-pub(crate) fn write_file(path: &Path, text: &str, written: &mut Vec<PathBuf>) -> Result<(), StudyError> {
-    write(path, text, written)
 }

@@ -123,23 +123,26 @@ fn control_error(path: &Path, field: &str, e: ControlError) -> StudyError {
         other => (String::new(), String::new(), other.to_string()),
     };
     let field = if f.is_empty() { field.to_owned() } else { format!("{field}.{f}") };
-    StudyError::Invalid { path: path.to_owned(), field, value, allowed }
+    invalid(path, ParamError { field, value, allowed })
 }
 
 fn model_error(path: &Path, parent: &str, e: biped_model::ModelError) -> StudyError {
     match e {
         biped_model::ModelError::InvalidParameter(p) => invalid(path, p.within(parent)),
-        other => StudyError::Invalid {
-            path: path.to_owned(),
-            field: parent.to_owned(),
-            value: String::new(),
-            allowed: other.to_string(),
-        },
+        other => invalid(
+            path,
+            ParamError { field: parent.to_owned(), value: String::new(), allowed: other.to_string() },
+        ),
     }
 }
 
 fn invalid(path: &Path, e: ParamError) -> StudyError {
-    StudyError::Invalid { path: path.to_owned(), field: e.field, value: e.value, allowed: e.allowed }
+    StudyError::Config(biped_config::ConfigError::Invalid {
+        path: path.to_owned(),
+        field: e.field,
+        value: e.value,
+        allowed: e.allowed,
+    })
 }
 
 impl Validate for ScenarioFile {
@@ -193,20 +196,32 @@ impl Scenario {
         ScenarioFile::load(path)?.resolve(dir)
     }
 
+    /// The real robot (the nominal one with the uncertainty), after
+    /// checking the settings and the uncertainty.
+    fn real_robot(&self, path: &Path) -> Result<Robot, StudyError> {
+        self.settings.validate().map_err(|e| invalid(path, e.within("settings")))?;
+        self.uncertainty.validate().map_err(|e| invalid(path, e.within("uncertainty")))?;
+        Robot::new(self.uncertainty.apply(&self.robot)).map_err(|e| model_error(path, "uncertainty", e))
+    }
+
+    /// The SSP and DSP controllers (fresh).
+    fn controllers(&self, path: &Path) -> Result<(AnyController<6>, AnyController<5>), StudyError> {
+        let ssp = AnyController::new(&self.controller).map_err(|e| control_error(path, "controller", e))?;
+        let (dsp, field) = match &self.dsp_controller {
+            Some(c) => (c, "dsp_controller"),
+            None => (&self.controller, "controller"),
+        };
+        Ok((ssp, AnyController::new(dsp).map_err(|e| control_error(path, field, e))?))
+    }
+
     /// Builds the robots, the plan and checks the controllers; `path` names
     /// the scenario in errors.
     pub fn prepare(&self, path: &Path) -> Result<Prepared, StudyError> {
         let nominal = Robot::new(self.robot).map_err(|e| model_error(path, "robot", e))?;
-        let real_params = self.uncertainty.apply(&self.robot);
-        let real = Robot::new(real_params).map_err(|e| model_error(path, "uncertainty", e))?;
-        self.settings.validate().map_err(|e| invalid(path, e.within("settings")))?;
-        self.uncertainty.validate().map_err(|e| invalid(path, e.within("uncertainty")))?;
+        let real = self.real_robot(path)?;
         let plan = GaitPlan::new(&nominal, &self.gait, self.cycles)
             .map_err(|e| StudyError::Plan { path: path.to_owned(), source: e })?;
-        let dsp = self.dsp_controller.as_ref().unwrap_or(&self.controller);
-        AnyController::<6>::new(&self.controller).map_err(|e| control_error(path, "controller", e))?;
-        let field = if self.dsp_controller.is_some() { "dsp_controller" } else { "controller" };
-        AnyController::<5>::new(dsp).map_err(|e| control_error(path, field, e))?;
+        self.controllers(path)?;
         let table = Arc::new(
             ReferenceTable::new(&plan, self.settings.control_dt)
                 .map_err(|e| StudyError::Sim { path: path.to_owned(), source: e })?,
@@ -254,16 +269,11 @@ impl Prepared {
         if !self.same_plan(scenario) {
             return scenario.prepare(&self.path);
         }
-        let path = &self.path;
-        let real = Robot::new(scenario.uncertainty.apply(&scenario.robot))
-            .map_err(|e| model_error(path, "uncertainty", e))?;
-        scenario.settings.validate().map_err(|e| invalid(path, e.within("settings")))?;
-        scenario.uncertainty.validate().map_err(|e| invalid(path, e.within("uncertainty")))?;
         Ok(Prepared {
             scenario: scenario.clone(),
-            path: path.clone(),
+            real: scenario.real_robot(&self.path)?,
+            path: self.path.clone(),
             nominal: self.nominal.clone(),
-            real,
             plan: Arc::clone(&self.plan),
             table: Arc::clone(&self.table),
         })
@@ -296,9 +306,7 @@ impl Prepared {
     pub fn run(&self, observe: impl FnMut(&Sample)) -> Result<RunReport, StudyError> {
         let s = &self.scenario;
         let path = &self.path;
-        let ssp = AnyController::new(&s.controller).map_err(|e| control_error(path, "controller", e))?;
-        let dsp = AnyController::new(s.dsp_controller.as_ref().unwrap_or(&s.controller))
-            .map_err(|e| control_error(path, "dsp_controller", e))?;
+        let (ssp, dsp) = s.controllers(path)?;
         let mut sim = Simulation::new(
             &self.plan,
             &self.real,

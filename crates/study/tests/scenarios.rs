@@ -37,9 +37,8 @@ fn write_scenario(dir: &Path, text: &str) -> PathBuf {
     p
 }
 
-fn base(dir: &Path, extra: &str) -> String {
+fn base(extra: &str) -> String {
     let f = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../fixtures");
-    let _ = dir;
     format!(
         "(name: \"bad\", robot: file(\"{r}\"), gait: file(\"{g}\"), controller: file(\"{c}\"), {extra})",
         r = f.join("robot/paper.ron").display(),
@@ -57,24 +56,20 @@ fn error_of(text: &str) -> String {
 
 #[test]
 fn bad_scenarios_are_reported_with_file_field_value_and_rule() {
-    let d = tempfile::tempdir().unwrap();
-    let e = error_of(&base(d.path(), "settings: (control_dt: -1.0)"));
+    let e = error_of(&base("settings: (control_dt: -1.0)"));
     assert!(e.contains("bad.ron") && e.contains("settings.control_dt") && e.contains("-1"), "{e}");
-    let e = error_of(&base(d.path(), "uncertainty: (all: -2.0)"));
+    let e = error_of(&base("uncertainty: (all: -2.0)"));
     assert!(e.contains("uncertainty.all") && e.contains("-2"), "{e}");
-    let e = error_of(&base(
-        d.path(),
-        "disturbances: [(at: hip, force: (20.0, 0.0), start: 1.0, end: Some(0.5))]",
-    ));
+    let e = error_of(&base("disturbances: [(at: hip, force: (20.0, 0.0), start: 1.0, end: Some(0.5))]"));
     assert!(e.contains("disturbances[0].end"), "{e}");
-    let e = error_of(&base(d.path(), "cycles: 0"));
+    let e = error_of(&base("cycles: 0"));
     assert!(e.contains("cycles") && e.contains('0'), "{e}");
-    let e = error_of(&base(d.path(), "colour: 3"));
+    let e = error_of(&base("colour: 3"));
     assert!(e.contains("bad.ron:") && e.contains("colour"), "unknown field: {e}");
     let e =
         error_of("(name: \"bad\", robot: file(\"missing.ron\"), gait: file(\"x\"), controller: file(\"y\"))");
     assert!(e.contains("missing.ron") && e.contains("cannot read"), "{e}");
-    let e = error_of(&base(d.path(), "settings: (integrator: rk4(substeps: 0))"));
+    let e = error_of(&base("settings: (integrator: rk4(substeps: 0))"));
     assert!(e.contains("settings.integrator.substeps"), "{e}");
 }
 
