@@ -152,7 +152,7 @@ impl Error for ChatterError {}
 ///
 /// The default (no samples) has `tv_ratio = 1`, consistent with
 /// `tv = tv_low = 0`.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
 pub struct ChatterStats {
     /// Number of centred samples (windows entirely inside a segment).
     pub samples: usize,

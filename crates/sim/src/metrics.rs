@@ -89,16 +89,11 @@ impl TrackingMetrics {
 /// sliding variable, in one phase.
 #[derive(Debug, Clone, Copy, PartialEq, Default, Serialize)]
 pub struct Chatter {
-    /// Samples whose whole low-pass window lies in one phase segment.
-    pub samples: usize,
-    /// RMS of the torque above the cutoff [N·m].
-    pub hf_rms: f64,
-    /// Total variation of the torque over those samples [N·m].
-    pub tv: f64,
-    /// Total variation of the low-passed torque [N·m].
-    pub tv_low: f64,
-    /// `tv / tv_low` (1 for a constant torque).
-    pub tv_ratio: f64,
+    /// The torque's high-frequency RMS [N·m], total variations [N·m] and
+    /// their ratio over the samples whose whole low-pass window lies in one
+    /// phase segment (serialised flat).
+    #[serde(flatten)]
+    pub torque: ChatterStats,
     /// Sign changes of the sliding variable of the same index per second
     /// (with hysteresis) [1/s].
     pub switching_rate: f64,
@@ -118,17 +113,13 @@ impl ChatterMetrics {
     /// RMS of the high-frequency torque over all motors and both phases [N·m].
     #[must_use]
     pub fn hf_rms(&self) -> f64 {
-        let (n, sq) =
-            self.ssp.iter().chain(&self.dsp).fold((0usize, 0.0), |(n, sq), c| {
-                (n + c.samples, sq + c.samples as f64 * c.hf_rms * c.hf_rms)
-            });
-        if n == 0 { 0.0 } else { (sq / n as f64).sqrt() }
+        self.ssp.iter().chain(&self.dsp).fold(ChatterStats::default(), |a, c| a.combine(&c.torque)).hf_rms
     }
 
     /// Largest total-variation ratio over motors and phases.
     #[must_use]
     pub fn max_tv_ratio(&self) -> f64 {
-        self.ssp.iter().chain(&self.dsp).map(|c| c.tv_ratio).fold(1.0, f64::max)
+        self.ssp.iter().chain(&self.dsp).map(|c| c.torque.tv_ratio).fold(1.0, f64::max)
     }
 
     /// Largest switching rate over coordinates and phases [1/s].
@@ -342,15 +333,9 @@ impl Recorder {
         }
         for (p, phase) in [&mut m.chattering.ssp, &mut m.chattering.dsp].into_iter().enumerate() {
             for (i, c) in phase.iter_mut().enumerate() {
-                let st: ChatterStats = self.torque[p][i].stats();
-                let sw = &self.switches[p][i];
                 *c = Chatter {
-                    samples: st.samples,
-                    hf_rms: st.hf_rms,
-                    tv: st.tv,
-                    tv_low: st.tv_low,
-                    tv_ratio: st.tv_ratio,
-                    switching_rate: sw.rate(self.dt),
+                    torque: self.torque[p][i].stats(),
+                    switching_rate: self.switches[p][i].rate(self.dt),
                 };
             }
         }
