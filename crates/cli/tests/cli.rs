@@ -184,10 +184,12 @@ fn simulate_prints_metrics_writes_a_trace_and_reports_falls_by_exit_status() {
     let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
     assert_eq!(v["outcome"]["status"], "completed");
     assert_eq!(v["metrics"]["samples"], 3500);
-    assert!(v["metrics"]["tracking"]["ssp"][0]["rms"].as_f64().unwrap() > 0.0);
+    assert!(v["metrics"]["tracking"]["ssp"]["theta1"]["rms"].as_f64().unwrap() > 0.0);
+    assert!(v["metrics"]["contact"]["max_penetration"].as_f64().is_some());
+    assert!(v["metrics"]["contact"]["events"].as_array().is_some_and(|e| !e.is_empty()));
     let text = std::fs::read_to_string(&trace).unwrap();
     assert_eq!(text.lines().count(), 3501);
-    assert!(text.starts_with("t,phase,stance,q0,"));
+    assert!(text.starts_with("t,plan_t,phase,stance,event,phi1,theta1,"));
     let _ = std::fs::remove_file(&trace);
     // the ordinary SMC lifts the front heel: exit status 2, outcome printed
     let out = biped(&["simulate", "fixtures/scenarios/paper-smc.ron"]);

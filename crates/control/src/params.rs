@@ -217,8 +217,4 @@ pub enum IntegralPolicy {
     /// Keep the integral of each phase's controller from its previous
     /// occurrence (same coordinates, other leg).
     Carry,
-    /// Map the integral through the linear part of the coordinate change
-    /// (the caller applies the map with [`crate::SlidingMode::set_integral`];
-    /// coordinates with no counterpart start at zero).
-    Remap,
 }

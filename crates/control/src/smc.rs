@@ -95,15 +95,14 @@ impl<const N: usize> SlidingMode<N> {
         &self.integral
     }
 
-    /// Replaces the error integral (to carry or remap it across a phase
-    /// switch; [`Controller::reset`] zeroes it).
+    /// Replaces the error integral (e.g. to map it across a phase switch;
+    /// [`Controller::reset`] zeroes it).
     pub fn set_integral(&mut self, integral: SVector<f64, N>) {
         self.integral = integral;
     }
 
     /// Applies `policy` at a phase switch: `Reset` zeroes the integral;
-    /// `Carry` and `Remap` leave it (for `Remap` the caller then sets the
-    /// mapped value).
+    /// `Carry` leaves it.
     pub fn on_switch(&mut self, policy: crate::IntegralPolicy) {
         if policy == crate::IntegralPolicy::Reset {
             self.integral = SVector::zeros();

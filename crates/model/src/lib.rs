@@ -38,11 +38,13 @@ mod ik;
 mod maps;
 mod params;
 pub mod rnea;
+mod signals;
 mod ssp;
 mod tree;
 
 pub use chain::{
-    Body, BodyInfo, Chain, DspModel, DynamicsTerms, Landmark, PointForce, SspModel, SupportPolygon,
+    Body, BodyInfo, Chain, ChainState, DspModel, DynamicsTerms, Landmark, PointForce, SspModel,
+    SupportPolygon,
 };
 pub use dsp::{
     Baumgarte, DEPENDENT, DspAcceleration, DspReaction, INDEPENDENT, Reduced, ReducedDsp, TorqueSplit,
@@ -50,9 +52,13 @@ pub use dsp::{
 };
 pub use ik::{DspTarget, IkTarget, KneeBend, SSP_ANGLE_CENTRES, SspTarget, Unreachable, two_link};
 pub use maps::{
-    HeelStrike, Impact, ImpactModel, ToeOff, ToeOffProjection, plastic_impact, relabel, relabel_velocity,
+    HeelStrike, Impact, ImpactModel, ToeOff, ToeOffProjection, plastic_impact, relabel, relabel_torque,
+    relabel_velocity,
 };
 pub use params::{Foot, Leg, Link, RobotParams};
+pub use signals::{
+    Coordinate, DSP_COORDINATES, DSP_INDEPENDENT, Motor, SSP_COORDINATES, controlled, coordinates,
+};
 pub use ssp::SspReaction;
 
 use biped_core::{ParamError, Side, Validate};

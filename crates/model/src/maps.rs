@@ -182,6 +182,16 @@ pub fn relabel_velocity(thetad: &Vector6<f64>) -> Vector6<f64> {
     Vector6::new(-thetad[4], -thetad[3], -thetad[2], -thetad[1], -thetad[0], thetad[5] - thetad[2])
 }
 
+/// The motor torques `[τ1..τ5, τ0]` of one stance leg's labelling in the
+/// other's: the same physical torques, so that the power `τ·q̇` is kept
+/// (`τ' = Rᵀ τ` with `R` the matrix of [`relabel_velocity`], an involution):
+/// `τ1' = −τ5`, `τ2' = −τ4`, `τ3' = −τ3 − τ0`, `τ4' = −τ2`, `τ5' = −τ1`,
+/// `τ0' = τ0`. It is its own inverse.
+#[must_use]
+pub fn relabel_torque(tau: &Vector6<f64>) -> Vector6<f64> {
+    Vector6::new(-tau[4], -tau[3], -tau[2] - tau[5], -tau[1], -tau[0], tau[5])
+}
+
 /// How toe-off puts a front foot that is not exactly flat onto the ground
 /// (the SSP assumes a flat stance foot).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]

@@ -5,7 +5,7 @@
 mod common;
 
 use biped_core::{Side, wrap_near};
-use biped_model::{Body, ImpactModel, Landmark, Vector7, relabel, relabel_velocity};
+use biped_model::{Body, ImpactModel, Landmark, Vector7, relabel, relabel_torque, relabel_velocity};
 use common::{Rng, asymmetric, paper};
 use nalgebra::{Vector2, Vector6};
 
@@ -33,6 +33,21 @@ fn relabel_is_an_involution() {
         assert!((back - q).abs().max() < 1e-12, "{back} vs {q}");
         let v = rng.vec::<6>(-1.0, 1.0);
         assert!((relabel_velocity(&relabel_velocity(&v)) - v).abs().max() < 1e-15);
+    }
+}
+
+/// The same physical motor torques in the other leg's labelling deliver the
+/// same power on the same physical motion (`τ'·q̇' = τ·q̇`), and the map is
+/// its own inverse.
+#[test]
+fn relabelled_torques_keep_the_power() {
+    let mut rng = Rng::new(42);
+    for _ in 0..200 {
+        let (tau, v) = (rng.vec::<6>(-50.0, 50.0), rng.vec::<6>(-3.0, 3.0));
+        let p = tau.dot(&v);
+        let p2 = relabel_torque(&tau).dot(&relabel_velocity(&v));
+        assert!((p - p2).abs() < 1e-12 * (1.0 + p.abs()), "{p} vs {p2}");
+        assert!((relabel_torque(&relabel_torque(&tau)) - tau).abs().max() < 1e-13);
     }
 }
 

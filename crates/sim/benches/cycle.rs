@@ -12,11 +12,20 @@ fn bench(c: &mut Criterion) {
     group.sample_size(20);
     for name in ["fuzzy", "smc-bl"] {
         let params = common::controller(name);
-        let sim = || common::simulation(&plan, &robot, &params);
-        group.bench_function(name, |b| b.iter(|| sim().run(|_| {})));
+        let sim = common::simulation(&plan, &robot);
+        group.bench_function(name, |b| {
+            b.iter(|| {
+                let (ssp, dsp) = common::controllers(&params);
+                sim.run(ssp, dsp, |_| {})
+            })
+        });
         let table = biped_sim::ReferenceTable::new(&plan, 1e-3).unwrap();
+        let tabulated = common::simulation(&plan, &robot).with_references(&table).unwrap();
         group.bench_function(format!("{name}_tabulated"), |b| {
-            b.iter(|| sim().with_references(&table).unwrap().run(|_| {}))
+            b.iter(|| {
+                let (ssp, dsp) = common::controllers(&params);
+                tabulated.run(ssp, dsp, |_| {})
+            })
         });
     }
     group.finish();

@@ -14,7 +14,7 @@ fn bench(c: &mut Criterion) {
     let (robot, plan) = common::robot_and_plan();
     let table = ReferenceTable::new(&plan, 1e-3).unwrap();
     let params = common::controller("fuzzy");
-    let mut sim = common::simulation(&plan, &robot, &params).with_references(&table).unwrap();
+    let sim = common::simulation(&plan, &robot).with_references(&table).unwrap();
     let mut group = c.benchmark_group("closed_loop_step");
     // (phase, samples to skip first, steps available in the phase)
     for (name, skip, room) in [("dsp", 5usize, 690u64), ("ssp", 800, 2600)] {
@@ -23,7 +23,8 @@ fn bench(c: &mut Criterion) {
                 let mut total = Duration::ZERO;
                 let mut left = iters;
                 while left > 0 {
-                    let mut run = sim.start();
+                    let (ssp, dsp) = common::controllers(&params);
+                    let mut run = sim.start(ssp, dsp);
                     for _ in 0..skip {
                         run.step();
                     }

@@ -1,35 +1,75 @@
 //! Closed-loop simulation of the planar biped (paper §6): the *real* robot
 //! (the model crate with its own, possibly perturbed, parameters) tracks a
-//! gait plan under a controller that uses the *nominal* model, with digital
-//! sample-and-hold control, fixed-step RK4 between samples, the model's
-//! heel-strike and toe-off maps at the plan's switches, external pushes, and
-//! contact checks that end a run with a typed [`Outcome`] instead of a panic.
+//! gait plan under controllers that use the *nominal* model, with digital
+//! sample-and-hold control and a hybrid automaton for the contacts.
 //!
-//! [`Simulation::run`] walks the whole plan; [`Simulation::start`] gives a
-//! [`Run`] to step one control period at a time. Every run streams its [`Metrics`] (tracking, chattering, ZMP, contact,
-//! impacts, effort; O(1) memory) and hands each control [`Sample`] to an
-//! observer (for traces). Options: an adaptive Dormand–Prince integrator,
-//! measurement noise, torque limits, a control delay, and a contact policy
-//! that records failures instead of ending the run.
+//! By default ([`Switching::Events`]) the robot switches phase when its own
+//! contacts say so: the swing heel reaching the floor (heel strike), the
+//! front toe reaching the floor (the front foot lands flat, the rear toe
+//! leaves) are guards located inside the integration step, the impact map
+//! is applied at the located state and the reference is re-timed to follow
+//! the robot (docs/simulation.md). [`Switching::Scheduled`] keeps the
+//! paper's idealisation: switches at the plan's instants, the state
+//! projected. Contacts are unilateral and frictional: lift-off, tipping,
+//! slip, scuffing and feet below the floor end a run with a typed
+//! [`Outcome`] instead of a panic.
+//!
+//! [`Simulation`] is the immutable description; [`Simulation::start`] with
+//! any pair of [`biped_control::Controller`]s (SSP in 6 coordinates, DSP in
+//! the 5 independent ones) gives a [`Run`] that owns all the mutable state
+//! and is stepped one control period at a time. Every run streams its
+//! [`Metrics`] (tracking, chattering, ZMP, contact and events, effort; O(1)
+//! memory besides the event list) and hands each control [`Sample`] to an
+//! observer (for traces). Signals are typed by phase ([`Coordinates`],
+//! [`ControlSignals`]) and named by [`biped_model::Coordinate`] and
+//! [`biped_model::Motor`].
+//!
+//! ```
+//! use biped_control::{AnyController, ControllerParams};
+//! use biped_gait::{GaitParams, GaitPlan};
+//! use biped_model::Robot;
+//! use biped_sim::{SimSettings, Simulation};
+//! let robot = Robot::new(ron::from_str(include_str!("../../../fixtures/robot/paper.ron")).unwrap()).unwrap();
+//! let gait: GaitParams = ron::from_str(include_str!("../../../fixtures/gait/forward.ron")).unwrap();
+//! let plan = GaitPlan::new(&robot, &gait, 1).unwrap();
+//! let ctm: ControllerParams = ron::from_str(include_str!("../../../fixtures/control/ctm.ron")).unwrap();
+//! let sim = Simulation::new(&plan, &robot, &robot, SimSettings::default(), vec![]).unwrap();
+//! let (ssp, dsp) = (AnyController::new(&ctm).unwrap(), AnyController::new(&ctm).unwrap());
+//! let (outcome, metrics) = sim.run(ssp, dsp, |_| {});
+//! assert!(outcome.walked(), "{outcome}");
+//! assert!(metrics.contact.max_penetration <= 1e-6);
+//! ```
 //!
 //! This crate does no I/O; `biped-study` reads scenario files and writes
 //! traces.
 
 mod chatter;
-mod closed_loop;
+mod events;
 mod integrate;
 mod metrics;
 mod noise;
+mod outcome;
+mod plant;
+mod reference;
+mod run;
+mod sample;
+mod sensing;
 mod settings;
 mod table;
 mod uncertainty;
 
 pub use chatter::{ChatterError, ChatterMeter, ChatterStats, SwitchCounter};
-pub use closed_loop::{ContactState, FallReason, Outcome, Run, Sample, Simulation};
 pub use metrics::{
-    Chatter, ChatterMetrics, ContactMetrics, EffortMetrics, JointStats, Metrics, TrackingMetrics, ZmpMetrics,
+    ChatterMetrics, ContactMetrics, EffortMetrics, JointStats, Metrics, PhaseChatter, TrackingMetrics,
+    ZmpMetrics,
 };
-pub use settings::{ContactPolicy, Disturbance, Integrator, MAX_DELAY, MetricSettings, Noise, SimSettings};
+pub use outcome::{FallReason, Outcome};
+pub use run::{Run, Simulation};
+pub use sample::{ContactState, ControlSignals, Coordinates, Event, EventKind, Sample, Signal, Signals};
+pub use settings::{
+    ContactPolicy, Disturbance, EventSettings, Integrator, MAX_DELAY, MetricSettings, Noise, SimSettings,
+    Switching,
+};
 pub use table::ReferenceTable;
 pub use uncertainty::Uncertainty;
 
@@ -44,6 +84,17 @@ pub enum SimError {
     #[error("gait plan: {0}")]
     Gait(#[from] biped_gait::GaitError),
     /// A reference table does not match the plan or the control period.
-    #[error("reference table: {0}")]
-    Table(String),
+    #[error(
+        "reference table: {samples} samples at dt = {dt} s, the run needs {needed} at dt = {control_dt} s"
+    )]
+    Table {
+        /// Samples in the table.
+        samples: usize,
+        /// Its period [s].
+        dt: f64,
+        /// Samples the run needs.
+        needed: usize,
+        /// The run's control period [s].
+        control_dt: f64,
+    },
 }

@@ -1,9 +1,11 @@
 //! Streamed run metrics: O(1) memory per run (formulas in docs/metrics.md).
 
 use crate::chatter::{ChatterError, ChatterMeter, ChatterStats, SwitchCounter};
+use crate::sample::{Event, EventKind};
 use crate::{Sample, SimSettings};
 use biped_core::Phase;
 use biped_model::{Impact, ToeOff};
+use biped_model::{Motor, controlled};
 use serde::Serialize;
 
 /// RMS and maximum of one joint's tracking error in one phase
@@ -51,13 +53,54 @@ impl JointStats {
     }
 }
 
+/// Serialises `values` as a map keyed by `names`.
+fn named<S: serde::Serializer, T: Serialize>(
+    s: S,
+    names: impl Iterator<Item = &'static str>,
+    values: &[T],
+) -> Result<S::Ok, S::Error> {
+    use serde::ser::SerializeMap;
+    let mut m = s.serialize_map(Some(values.len()))?;
+    for (n, v) in names.zip(values) {
+        m.serialize_entry(n, v)?;
+    }
+    m.end()
+}
+
+fn by_coordinate<S: serde::Serializer, T: Serialize>(
+    phase: Phase,
+    values: &[T],
+    s: S,
+) -> Result<S::Ok, S::Error> {
+    named(s, controlled(phase).iter().map(|c| c.name()), values)
+}
+
+fn by_motor<S: serde::Serializer, T: Serialize>(values: &[T], s: S) -> Result<S::Ok, S::Error> {
+    named(s, Motor::ALL.iter().map(|m| m.name()), values)
+}
+
+fn ssp_coordinates<S: serde::Serializer, T: Serialize>(v: &[T; 6], s: S) -> Result<S::Ok, S::Error> {
+    by_coordinate(Phase::Ssp, v, s)
+}
+
+fn dsp_coordinates<S: serde::Serializer, T: Serialize>(v: &[T; 5], s: S) -> Result<S::Ok, S::Error> {
+    by_coordinate(Phase::Dsp, v, s)
+}
+
+fn motors<S: serde::Serializer, T: Serialize>(v: &[T; 6], s: S) -> Result<S::Ok, S::Error> {
+    by_motor(v, s)
+}
+
 /// Tracking error per joint and phase, SSP coordinates `[θ1..θ5, θ0]` and
-/// DSP independent coordinates `[φ1, θ1, θ2, θ3, θ0]`.
+/// DSP independent coordinates `[φ1, θ1, θ2, θ3, θ0]` (serialised keyed by
+/// coordinate name).
 #[derive(Debug, Clone, PartialEq, Default, Serialize)]
 pub struct TrackingMetrics {
     /// Single support, per coordinate.
+    #[serde(serialize_with = "ssp_coordinates")]
     pub ssp: [JointStats; 6],
     /// Double support, per independent coordinate.
+    #[serde(serialize_with = "dsp_coordinates")]
     pub dsp: [JointStats; 5],
     /// Largest distance of the real front heel from where it struck during
     /// the double supports (constraint drift of the integration) [m].
@@ -85,47 +128,78 @@ impl TrackingMetrics {
     }
 }
 
-/// Chattering of one motor's commanded torque, or of one coordinate's
-/// sliding variable, in one phase.
-#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize)]
-pub struct Chatter {
-    /// The torque's high-frequency RMS [N·m], total variations [N·m] and
-    /// their ratio over the samples whose whole low-pass window lies in one
-    /// phase segment (serialised flat).
-    #[serde(flatten)]
-    pub torque: ChatterStats,
-    /// Sign changes of the sliding variable of the same index per second
-    /// (with hysteresis) [1/s].
-    pub switching_rate: f64,
+/// Chattering in one phase: each motor's commanded torque, and each
+/// controlled coordinate's sliding variable (`N` = 6 in the SSP, the 5
+/// independent coordinates in the DSP).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PhaseChatter<const N: usize> {
+    /// Per motor `[τ1..τ5, τ0]`: the torque's high-frequency RMS [N·m],
+    /// total variations [N·m] and their ratio over the samples whose whole
+    /// low-pass window lies in one phase segment.
+    pub torque: [ChatterStats; 6],
+    /// Per controlled coordinate: sign changes of its sliding variable per
+    /// second (with hysteresis) [1/s].
+    pub switching_rate: [f64; N],
 }
 
-/// Chattering per phase: index = motor `[τ1..τ5, τ0]` for the torque
-/// metrics, controller coordinate for the switching rate (DSP: 5 used).
+impl<const N: usize> Default for PhaseChatter<N> {
+    fn default() -> Self {
+        PhaseChatter { torque: [ChatterStats::default(); 6], switching_rate: [0.0; N] }
+    }
+}
+
+impl<const N: usize> Serialize for PhaseChatter<N> {
+    fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        use serde::ser::SerializeStruct;
+        struct Motors<'a>(&'a [ChatterStats; 6]);
+        impl Serialize for Motors<'_> {
+            fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+                by_motor(self.0, s)
+            }
+        }
+        struct Coords<'a>(&'a [f64]);
+        impl Serialize for Coords<'_> {
+            fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+                by_coordinate(if self.0.len() == 6 { Phase::Ssp } else { Phase::Dsp }, self.0, s)
+            }
+        }
+        let mut st = s.serialize_struct("PhaseChatter", 2)?;
+        st.serialize_field("torque", &Motors(&self.torque))?;
+        st.serialize_field("switching_rate", &Coords(&self.switching_rate))?;
+        st.end()
+    }
+}
+
+/// Chattering per phase.
 #[derive(Debug, Clone, PartialEq, Default, Serialize)]
 pub struct ChatterMetrics {
     /// Single support.
-    pub ssp: [Chatter; 6],
+    pub ssp: PhaseChatter<6>,
     /// Double support.
-    pub dsp: [Chatter; 6],
+    pub dsp: PhaseChatter<5>,
 }
 
 impl ChatterMetrics {
+    fn torques(&self) -> impl Iterator<Item = &ChatterStats> {
+        self.ssp.torque.iter().chain(&self.dsp.torque)
+    }
+
     /// RMS of the high-frequency torque over all motors and both phases [N·m].
     #[must_use]
     pub fn hf_rms(&self) -> f64 {
-        self.ssp.iter().chain(&self.dsp).fold(ChatterStats::default(), |a, c| a.combine(&c.torque)).hf_rms
+        self.torques().fold(ChatterStats::default(), |a, c| a.combine(c)).hf_rms
     }
 
     /// Largest total-variation ratio over motors and phases.
     #[must_use]
     pub fn max_tv_ratio(&self) -> f64 {
-        self.ssp.iter().chain(&self.dsp).map(|c| c.torque.tv_ratio).fold(1.0, f64::max)
+        self.torques().map(|c| c.tv_ratio).fold(1.0, f64::max)
     }
 
     /// Largest switching rate over coordinates and phases [1/s].
     #[must_use]
     pub fn max_switching_rate(&self) -> f64 {
-        self.ssp.iter().chain(&self.dsp).map(|c| c.switching_rate).fold(0.0, f64::max)
+        self.ssp.switching_rate.iter().chain(&self.dsp.switching_rate).copied().fold(0.0, f64::max)
     }
 }
 
@@ -151,7 +225,7 @@ impl Default for ZmpMetrics {
 }
 
 /// Ground contact and phase-switch impacts.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct ContactMetrics {
     /// Smallest normal force over the contacts and samples [N].
     pub min_normal: f64,
@@ -175,6 +249,19 @@ pub struct ContactMetrics {
     pub max_toe_off_ankle_height: f64,
     /// Kinetic energy lost in the toe-off landing impacts [J].
     pub toe_off_energy_lost: f64,
+    /// Deepest point of either foot (heel, toe) below the floor over the
+    /// run, any phase, at the ends of the integration steps (0 when none) [m].
+    pub max_penetration: f64,
+    /// Time with a contact needing more friction than the floor's `μ` (only
+    /// non-zero when the contact policy records failures) [s].
+    pub time_slip: f64,
+    /// Swing-toe scuffs (only non-zero when the contact policy records
+    /// failures).
+    pub scuffs: usize,
+    /// The contact events in time order.
+    pub events: Vec<Event>,
+    /// Largest `|t − planned_t|` over the events with a planned instant [s].
+    pub max_timing_offset: f64,
 }
 
 impl Default for ContactMetrics {
@@ -190,6 +277,11 @@ impl Default for ContactMetrics {
             max_toe_off_foot_angle: 0.0,
             max_toe_off_ankle_height: 0.0,
             toe_off_energy_lost: 0.0,
+            max_penetration: 0.0,
+            time_slip: 0.0,
+            scuffs: 0,
+            events: Vec::new(),
+            max_timing_offset: 0.0,
         }
     }
 }
@@ -198,8 +290,10 @@ impl Default for ContactMetrics {
 #[derive(Debug, Clone, Copy, PartialEq, Default, Serialize)]
 pub struct EffortMetrics {
     /// Peak `|τ|` applied [N·m].
+    #[serde(serialize_with = "motors")]
     pub peak: [f64; 6],
     /// `∫ |τ_i q̇_i| dt` (positive and negative work, no regeneration) [J].
+    #[serde(serialize_with = "motors")]
     pub work: [f64; 6],
 }
 
@@ -268,17 +362,16 @@ impl Recorder {
         })
     }
 
-    pub(crate) fn sample(&mut self, s: &Sample, motor_rates: &[f64; 6], dt: f64) {
+    pub(crate) fn sample(&mut self, s: &Sample, motor_rates: &[f64; 6], dt: f64, mu: f64) {
         let m = &mut self.metrics;
         m.samples += 1;
-        let used = if s.phase == Phase::Ssp { 6 } else { 5 };
-        m.tracking.push(s.phase, &s.error[..used]);
+        m.tracking.push(s.phase, s.control.error());
         let p = phase_index(s.phase);
         for i in 0..6 {
             self.torque[p][i].push(s.command[i]);
         }
-        for i in 0..used {
-            self.switches[p][i].push(s.s[i]);
+        for (i, v) in s.control.sliding().iter().enumerate() {
+            self.switches[p][i].push(*v);
         }
         let c = &s.contact;
         let dev = c.cop - s.zmp_plan;
@@ -294,10 +387,33 @@ impl Recorder {
         if !(c.normal_min > 0.0) {
             m.contact.time_lift_off += dt;
         }
+        if !(c.friction <= mu) {
+            m.contact.time_slip += dt;
+        }
         for i in 0..6 {
             m.effort.peak[i] = m.effort.peak[i].max(s.torque[i].abs());
             m.effort.work[i] += (s.torque[i] * motor_rates[i]).abs() * dt;
         }
+    }
+
+    pub(crate) fn reserve_events(&mut self, n: usize) {
+        self.metrics.contact.events.reserve(n);
+    }
+
+    pub(crate) fn penetration(&mut self, depth: f64) {
+        let c = &mut self.metrics.contact;
+        c.max_penetration = c.max_penetration.max(depth);
+    }
+
+    pub(crate) fn event(&mut self, e: Event) {
+        let c = &mut self.metrics.contact;
+        if let Some(p) = e.planned_t {
+            c.max_timing_offset = c.max_timing_offset.max((e.t - p).abs());
+        }
+        if e.kind == EventKind::Scuff {
+            c.scuffs += 1;
+        }
+        c.events.push(e);
     }
 
     pub(crate) fn heel_drift(&mut self, d: f64) {
@@ -331,14 +447,11 @@ impl Recorder {
         if m.samples > 0 {
             m.zmp.rms_deviation = (self.zmp_sq / m.samples as f64).sqrt();
         }
-        for (p, phase) in [&mut m.chattering.ssp, &mut m.chattering.dsp].into_iter().enumerate() {
-            for (i, c) in phase.iter_mut().enumerate() {
-                *c = Chatter {
-                    torque: self.torque[p][i].stats(),
-                    switching_rate: self.switches[p][i].rate(self.dt),
-                };
-            }
-        }
+        let c = &mut m.chattering;
+        c.ssp.torque = std::array::from_fn(|i| self.torque[0][i].stats());
+        c.dsp.torque = std::array::from_fn(|i| self.torque[1][i].stats());
+        c.ssp.switching_rate = std::array::from_fn(|i| self.switches[0][i].rate(self.dt));
+        c.dsp.switching_rate = std::array::from_fn(|i| self.switches[1][i].rate(self.dt));
         self.metrics
     }
 }

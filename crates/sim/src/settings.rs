@@ -51,6 +51,56 @@ pub enum ContactPolicy {
     Record,
 }
 
+/// When the real robot switches phase.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Switching {
+    /// From its own contacts (default): the guards of the hybrid automaton
+    /// (swing heel reaches the floor, front toe reaches the floor, …) are
+    /// located inside the integration step and the reference follows the
+    /// robot (see [`EventSettings`] and docs/simulation.md).
+    #[default]
+    Events,
+    /// At the plan's instants, with the state projected onto the next
+    /// phase: the paper's idealisation, kept for comparison. Foot points
+    /// below the floor are measured but do not end a run.
+    Scheduled,
+}
+
+/// Event location and the reference policy for early and late contacts
+/// (used with [`Switching::Events`]).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct EventSettings {
+    /// An event is located to within this time [s] (default 1e-10).
+    pub time_tolerance: f64,
+    /// A foot point deeper than this below the floor ends the run as a
+    /// missed guard, `Fell { penetration }` [m] (default 1e-6).
+    pub penetration: f64,
+    /// When the robot is late (the plan's phase is over, the contact has
+    /// not happened), the reference keeps moving the landing point (swing
+    /// heel, front toe) down at this speed [m/s] (default 0.01).
+    pub late_speed: f64,
+    /// Waiting longer than this for a late contact ends the run as
+    /// `Fell { missed_contact }` [s] (default 0.1).
+    pub max_wait: f64,
+}
+
+impl Default for EventSettings {
+    fn default() -> Self {
+        EventSettings { time_tolerance: 1e-10, penetration: 1e-6, late_speed: 0.01, max_wait: 0.1 }
+    }
+}
+
+impl Validate for EventSettings {
+    fn validate(&self) -> Result<(), ParamError> {
+        check_range("time_tolerance", self.time_tolerance, 1e-14, 1e-4)?;
+        check_range("penetration", self.penetration, 1e-12, 1e-2)?;
+        check_range("late_speed", self.late_speed, 1e-6, 1.0)?;
+        check_range("max_wait", self.max_wait, 0.0, 10.0)
+    }
+}
+
 /// Gaussian measurement noise on the state the controllers see
 /// (deterministic: a seeded SplitMix64 stream with Box–Muller).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
@@ -119,6 +169,20 @@ pub struct SimSettings {
     pub blend: f64,
     /// Chattering metric parameters.
     pub metrics: MetricSettings,
+    /// Phase switches from the robot's contacts (default) or at the plan's
+    /// instants.
+    pub switching: Switching,
+    /// Event location and the reference policy for early and late contacts.
+    pub events: EventSettings,
+    /// Friction coefficient of the floor: a contact whose tangential force
+    /// exceeds `μ` times its normal force slips, `Fell { slip }` (default
+    /// 0.6, rubber soles on a hard floor).
+    pub friction: f64,
+    /// A commanded motor torque beyond this is not a walk but a numerical
+    /// blow-up (e.g. an ill-conditioned torque split): `Fell { torque }`
+    /// [N·m] (default 500, about 20× the plan's peak inverse-dynamics
+    /// torque on the paper's robot).
+    pub max_torque: f64,
 }
 
 impl Default for SimSettings {
@@ -137,6 +201,10 @@ impl Default for SimSettings {
             toe_off: ToeOffProjection::KeepBody,
             blend: 0.0,
             metrics: MetricSettings::default(),
+            switching: Switching::Scheduled,
+            events: EventSettings::default(),
+            friction: 0.6,
+            max_torque: 500.0,
         }
     }
 }
@@ -168,11 +236,27 @@ impl Validate for SimSettings {
         check_positive("metrics.cutoff_hz", self.metrics.cutoff_hz)?;
         check_range("metrics.cutoff_hz", self.metrics.cutoff_hz, 0.0, 0.5 / self.control_dt)?;
         check_range("metrics.hysteresis", self.metrics.hysteresis, 0.0, 1e6)?;
-        if let TorqueSplit::MinimumNorm { weights } = &self.split {
-            for (i, w) in weights.iter().enumerate() {
-                check_positive(&format!("split.weights[{i}]"), *w)?;
+        match &self.split {
+            TorqueSplit::MinimumNorm { weights } => {
+                for (i, w) in weights.iter().enumerate() {
+                    check_positive(&format!("split.weights[{i}]"), *w)?;
+                }
+            }
+            TorqueSplit::Prescribed { motor, torque } => {
+                if *motor > 4 {
+                    return Err(ParamError::new(
+                        "split.motor",
+                        motor,
+                        "a motor index 0..=4 of [τ1, τ2, τ3, τ4, τ5] (the trunk motor τ0, index 5, \
+                         cannot be prescribed: it alone drives θ0)",
+                    ));
+                }
+                check_range("split.torque", *torque, -1e4, 1e4)?;
             }
         }
+        self.events.validate().map_err(|e| e.within("events"))?;
+        check_range("friction", self.friction, 0.0, 10.0)?;
+        check_range("max_torque", self.max_torque, 1e-3, 1e7)?;
         Ok(())
     }
 }

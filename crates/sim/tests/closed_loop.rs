@@ -1,42 +1,26 @@
-//! The closed loop on the shipped fixtures: on the exact model, computed
-//! torque walks the whole plan and tracks it closely (the only error is the
-//! sample-and-hold), the boundary-layer and fuzzy sliding modes walk a
-//! cycle, and a run (outcome, metrics, peak torque) is bit-for-bit
-//! repeatable.
-use biped_control::{AnyController, ControllerParams};
-use biped_gait::{GaitParams, GaitPlan};
-use biped_model::Robot;
-use biped_sim::{Integrator, Metrics, Outcome, SimSettings, Simulation};
+//! The closed loop on the shipped fixtures, with the paper's scheduled
+//! switching: on the exact model, computed torque walks the whole plan and
+//! tracks it closely (the only error is the sample-and-hold), the
+//! boundary-layer and fuzzy sliding modes walk a cycle, and a run (outcome,
+//! metrics, peak torque) is bit-for-bit repeatable.
+mod common;
 
-fn robot() -> Robot {
-    Robot::new(ron::from_str(include_str!("../../../fixtures/robot/paper.ron")).unwrap()).unwrap()
-}
+use biped_sim::{Integrator, Metrics, Outcome, SimSettings};
+use common::{scheduled, simulate_with};
 
-fn controller(name: &str) -> ControllerParams {
-    let path = format!("{}/../../fixtures/control/{name}.ron", env!("CARGO_MANIFEST_DIR"));
-    ron::from_str(&std::fs::read_to_string(path).unwrap()).unwrap()
-}
-
-/// A run of the forward gait on the exact model with controller fixture `name`.
 fn simulate(
     name: &str,
     cycles: usize,
     settings: SimSettings,
     observe: impl FnMut(&biped_sim::Sample),
 ) -> (Outcome, Metrics) {
-    let robot = robot();
-    let p: GaitParams = ron::from_str(include_str!("../../../fixtures/gait/forward.ron")).unwrap();
-    let plan = GaitPlan::new(&robot, &p, cycles).unwrap();
-    let c = controller(name);
-    let (ssp, dsp) = (AnyController::new(&c).unwrap(), AnyController::new(&c).unwrap());
-    Simulation::new(&plan, &robot, &robot, ssp, dsp, settings, vec![]).unwrap().run(observe)
+    simulate_with(name, cycles, settings, vec![], observe)
 }
 
 fn run(name: &str, cycles: usize) -> (Outcome, Metrics, f64) {
     let mut peak: f64 = 0.0;
-    let (o, m) = simulate(name, cycles, SimSettings::default(), |s| {
-        peak = s.torque.iter().fold(peak, |a, t| a.max(t.abs()))
-    });
+    let (o, m) =
+        simulate(name, cycles, scheduled(), |s| peak = s.torque.iter().fold(peak, |a, t| a.max(t.abs())));
     (o, m, peak)
 }
 
@@ -71,7 +55,7 @@ fn runs_are_repeatable_to_the_bit() {
 #[test]
 fn centre_of_pressure_equals_the_zmp_of_the_simulated_motion() {
     let (mut worst, mut n, mut min_margin): (f64, usize, f64) = (0.0, 0, f64::INFINITY);
-    let (outcome, _) = simulate("smc-bl", 1, SimSettings::default(), |s| {
+    let (outcome, _) = simulate("smc-bl", 1, scheduled(), |s| {
         worst = worst.max((s.contact.zmp - s.contact.cop).abs());
         min_margin =
             min_margin.min((s.contact.cop - s.contact.support[0]).min(s.contact.support[1] - s.contact.cop));
@@ -86,15 +70,11 @@ fn centre_of_pressure_equals_the_zmp_of_the_simulated_motion() {
 /// The last sample of a one-cycle run (tracking errors and torques).
 fn last_sample(name: &str, substeps: usize) -> Vec<f64> {
     let mut last = Vec::new();
-    let (outcome, _) = simulate(
-        name,
-        1,
-        SimSettings { integrator: Integrator::Rk4 { substeps }, ..SimSettings::default() },
-        |s| {
-            last = s.error.to_vec();
-            last.extend_from_slice(&s.torque);
-        },
-    );
+    let settings = SimSettings { integrator: Integrator::Rk4 { substeps }, ..scheduled() };
+    let (outcome, _) = simulate(name, 1, settings, |s| {
+        last = s.control.error().to_vec();
+        last.extend_from_slice(&s.torque);
+    });
     assert_eq!(outcome, Outcome::Completed);
     last
 }

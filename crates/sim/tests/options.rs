@@ -4,23 +4,16 @@
 //! contact policy `record` keeps a failing run going and counts the time,
 //! the streamed metrics equal their recomputation from the samples, and the
 //! chattering metrics separate `sgn` from the smooth sliding modes.
+mod common;
+
 use biped_control::{AnyController, ControllerParams};
 use biped_gait::{GaitParams, GaitPlan};
-use biped_model::Robot;
+use biped_model::{Robot, relabel_torque};
 use biped_sim::{ContactPolicy, Integrator, Metrics, Noise, Outcome, Sample, SimSettings, Simulation};
+use common::scheduled;
 
 fn simulate(name: &str, settings: SimSettings) -> (Outcome, Metrics, Vec<Sample>) {
-    let robot =
-        Robot::new(ron::from_str(include_str!("../../../fixtures/robot/paper.ron")).unwrap()).unwrap();
-    let p: GaitParams = ron::from_str(include_str!("../../../fixtures/gait/forward.ron")).unwrap();
-    let plan = GaitPlan::new(&robot, &p, 1).unwrap();
-    let path = format!("{}/../../fixtures/control/{name}.ron", env!("CARGO_MANIFEST_DIR"));
-    let c: ControllerParams = ron::from_str(&std::fs::read_to_string(path).unwrap()).unwrap();
-    let (ssp, dsp) = (AnyController::new(&c).unwrap(), AnyController::new(&c).unwrap());
-    let mut samples = Vec::new();
-    let (o, m) =
-        Simulation::new(&plan, &robot, &robot, ssp, dsp, settings, vec![]).unwrap().run(|s| samples.push(*s));
-    (o, m, samples)
+    common::samples(name, 1, settings)
 }
 
 fn max_diff(a: &[f64], b: &[f64]) -> f64 {
@@ -30,11 +23,11 @@ fn max_diff(a: &[f64], b: &[f64]) -> f64 {
 #[test]
 fn adaptive_integrator_agrees_with_rk4() {
     let adaptive = Integrator::Adaptive { rtol: 1e-10, atol: 1e-12, max_steps: 10_000 };
-    let (o1, _, a) = simulate("fuzzy", SimSettings::default());
-    let (o2, _, b) = simulate("fuzzy", SimSettings { integrator: adaptive, ..SimSettings::default() });
+    let (o1, _, a) = simulate("fuzzy", scheduled());
+    let (o2, _, b) = simulate("fuzzy", SimSettings { integrator: adaptive, ..scheduled() });
     assert_eq!((o1, o2), (Outcome::Completed, Outcome::Completed));
     let (la, lb) = (a.last().unwrap(), b.last().unwrap());
-    let d = max_diff(&la.q, &lb.q).max(max_diff(&la.qd, &lb.qd));
+    let d = max_diff(la.state.q(), lb.state.q()).max(max_diff(la.state.qd(), lb.state.qd()));
     println!("RK4 vs Dormand-Prince (1e-10): final state differs by {d:.2e}");
     assert!(d < 1e-7, "final states differ by {d:e}");
 }
@@ -42,8 +35,7 @@ fn adaptive_integrator_agrees_with_rk4() {
 #[test]
 fn torque_limits_clip_and_the_delay_shifts_the_commands() {
     let limit = 8.0;
-    let (_, m, samples) =
-        simulate("fuzzy", SimSettings { torque_limit: Some([limit; 6]), ..Default::default() });
+    let (_, m, samples) = simulate("fuzzy", SimSettings { torque_limit: Some([limit; 6]), ..scheduled() });
     assert!(samples.iter().all(|s| s.torque.iter().all(|t| t.abs() <= limit)));
     assert!(samples.iter().any(|s| s.command.iter().any(|t| t.abs() > limit)), "limit never reached");
     assert_eq!(m.effort.max_peak(), limit);
@@ -51,25 +43,35 @@ fn torque_limits_clip_and_the_delay_shifts_the_commands() {
         assert_eq!(*s, c.clamp(-limit, limit));
     }
     let d = 3;
-    let (_, _, samples) = simulate("ctm", SimSettings { delay: d, ..Default::default() });
+    let (_, _, samples) = simulate("ctm", SimSettings { delay: d, ..scheduled() });
+    let mut swapped = 0;
     for k in 0..samples.len() {
-        let source = k.saturating_sub(d);
-        assert_eq!(samples[k].torque, samples[source].command, "sample {k}");
+        let source = &samples[k.saturating_sub(d)];
+        // a command computed before the legs swapped drives the same
+        // physical motors, in the new labelling
+        let expected = if source.stance == samples[k].stance {
+            source.command
+        } else {
+            swapped += 1;
+            relabel_torque(&source.command.into()).into()
+        };
+        assert_eq!(samples[k].torque, expected, "sample {k}");
     }
+    assert_eq!(swapped, d, "one toe-off in the cycle");
 }
 
 #[test]
 fn noise_is_seeded_repeatable_and_zero_noise_is_exact() {
     let noisy = |seed, sd| SimSettings {
         noise: Some(Noise { position: sd, velocity: 10.0 * sd, seed }),
-        ..SimSettings::default()
+        ..scheduled()
     };
     let bits = |v: &[Sample]| v.iter().flat_map(|s| s.command).map(f64::to_bits).collect::<Vec<_>>();
     let (_, _, a) = simulate("smc-bl", noisy(7, 1e-4));
     let (_, _, b) = simulate("smc-bl", noisy(7, 1e-4));
     let (_, _, c) = simulate("smc-bl", noisy(8, 1e-4));
     let (_, _, z) = simulate("smc-bl", noisy(7, 0.0));
-    let (_, _, exact) = simulate("smc-bl", SimSettings::default());
+    let (_, _, exact) = simulate("smc-bl", scheduled());
     assert_eq!(bits(&a), bits(&b));
     assert_ne!(bits(&a), bits(&c));
     assert_eq!(bits(&z), bits(&exact));
@@ -77,7 +79,7 @@ fn noise_is_seeded_repeatable_and_zero_noise_is_exact() {
 
 #[test]
 fn streamed_metrics_equal_their_recomputation_from_the_samples() {
-    let (o, m, samples) = simulate("smc-bl", SimSettings::default());
+    let (o, m, samples) = simulate("smc-bl", scheduled());
     assert_eq!(o, Outcome::Completed);
     assert_eq!(m.samples, samples.len());
     let dt = 1e-3;
@@ -92,7 +94,7 @@ fn streamed_metrics_equal_their_recomputation_from_the_samples() {
     for s in &samples {
         let off = if s.phase == biped_core::Phase::Ssp { 0 } else { 1 };
         for i in 0..6 {
-            work[i] += (s.torque[i] * s.qd[i + off]).abs() * dt;
+            work[i] += (s.torque[i] * s.state.qd()[i + off]).abs() * dt;
         }
     }
     assert!(max_diff(&work, &m.effort.work) < 1e-9, "{work:?} vs {:?}", m.effort.work);
@@ -105,7 +107,7 @@ fn streamed_metrics_equal_their_recomputation_from_the_samples() {
 fn record_policy_keeps_a_failing_run_and_the_metrics_separate_sgn_from_smooth_laws() {
     // at 1 kHz the sampled sgn law is unstable on the light foot coordinates
     // even with glued feet (it runs away in 12 ms); at 5 kHz it stays bounded
-    let record = SimSettings { contact: ContactPolicy::Record, control_dt: 2e-4, ..SimSettings::default() };
+    let record = SimSettings { contact: ContactPolicy::Record, control_dt: 2e-4, ..scheduled() };
     let (strict, _, _) = simulate("smc", SimSettings { contact: ContactPolicy::End, ..record });
     assert!(matches!(strict, Outcome::Fell { .. }), "sgn SMC lifts a foot off: {strict:?}");
     let (o, sgn, _) = simulate("smc", record);
@@ -136,12 +138,12 @@ fn a_run_on_a_reference_table_is_bit_identical_to_a_live_run() {
     let plan = GaitPlan::new(&robot, &p, 1).unwrap();
     let c: ControllerParams = ron::from_str(include_str!("../../../fixtures/control/fuzzy.ron")).unwrap();
     let table = biped_sim::ReferenceTable::new(&plan, 1e-3).unwrap();
-    let sim = || {
-        let (ssp, dsp) = (AnyController::new(&c).unwrap(), AnyController::new(&c).unwrap());
-        Simulation::new(&plan, &robot, &robot, ssp, dsp, SimSettings::default(), vec![]).unwrap()
-    };
-    let (o1, m1) = sim().run(|_| {});
-    let (o2, m2) = sim().with_references(&table).unwrap().run(|_| {});
+    let sim = || Simulation::new(&plan, &robot, &robot, scheduled(), vec![]).unwrap();
+    let ctl = || (AnyController::new(&c).unwrap(), AnyController::new(&c).unwrap());
+    let (ssp, dsp) = ctl();
+    let (o1, m1) = sim().run(ssp, dsp, |_| {});
+    let (ssp, dsp) = ctl();
+    let (o2, m2) = sim().with_references(&table).unwrap().run(ssp, dsp, |_| {});
     assert_eq!(format!("{o1:?} {m1:?}"), format!("{o2:?} {m2:?}"));
     // a table of another period is refused
     let other = biped_sim::ReferenceTable::new(&plan, 5e-4).unwrap();
@@ -156,12 +158,14 @@ fn stepping_a_run_gives_the_samples_and_metrics_of_run_and_restarts_afresh() {
     let plan = GaitPlan::new(&robot, &p, 1).unwrap();
     let c: ControllerParams = ron::from_str(include_str!("../../../fixtures/control/smc-bl.ron")).unwrap();
     let settings =
-        SimSettings { noise: Some(Noise { position: 1e-4, velocity: 1e-3, seed: 3 }), ..Default::default() };
-    let (ssp, dsp) = (AnyController::new(&c).unwrap(), AnyController::new(&c).unwrap());
-    let mut sim = Simulation::new(&plan, &robot, &robot, ssp, dsp, settings, vec![]).unwrap();
+        SimSettings { noise: Some(Noise { position: 1e-4, velocity: 1e-3, seed: 3 }), ..scheduled() };
+    let ctl = || (AnyController::new(&c).unwrap(), AnyController::new(&c).unwrap());
+    let sim = Simulation::new(&plan, &robot, &robot, settings, vec![]).unwrap();
     let mut a = Vec::new();
-    let (oa, ma) = sim.run(|s| a.push(*s));
-    let mut run = sim.start();
+    let (ssp, dsp) = ctl();
+    let (oa, ma) = sim.run(ssp, dsp, |s| a.push(*s));
+    let (ssp, dsp) = ctl();
+    let mut run = sim.start(ssp, dsp);
     let mut b = Vec::new();
     while let Some(s) = run.step() {
         b.push(s);

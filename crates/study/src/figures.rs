@@ -34,7 +34,7 @@ use biped_plot::{
     Axes, Figure, Frame, MAX_ANIMATION_FRAMES, Marker, MarkerShape, PALETTE, Rgb, Scene, Series, Stroke,
     Style,
 };
-use biped_sim::{Disturbance, Sample};
+use biped_sim::{Coordinates, Disturbance, Sample};
 use nalgebra::{SVector, Vector6};
 
 /// About the most points a plotted series keeps (see [`decimate`]).
@@ -181,14 +181,12 @@ impl Skeleton {
 /// `sample.origin`). Non-finite coordinates give non-finite points.
 #[must_use]
 pub fn skeleton(robot: &Robot, sample: &Sample) -> Skeleton {
-    match sample.phase {
-        Phase::Ssp => {
-            let q = Vector6::from_column_slice(&sample.q[..6]);
-            chain_skeleton(robot.ssp(sample.stance), &q, sample.origin)
+    match sample.state {
+        Coordinates::Ssp { q, .. } => {
+            chain_skeleton(robot.ssp(sample.stance), &Vector6::from(q), sample.origin)
         }
-        Phase::Dsp => {
-            let q = Vector7::from_column_slice(&sample.q);
-            chain_skeleton(robot.dsp(sample.stance), &q, sample.origin)
+        Coordinates::Dsp { q, .. } => {
+            chain_skeleton(robot.dsp(sample.stance), &Vector7::from(q), sample.origin)
         }
     }
 }
@@ -366,11 +364,9 @@ fn robot_frame(robot: &Robot, s: &Sample, pushes: &[Disturbance], support: bool)
         .marker(k.com, Marker::new(MarkerShape::Circle, PALETTE[3], 3.5))
         .marker((s.contact.cop, 0.0), Marker::new(MarkerShape::Cross, PALETTE[2], 5.0));
     for d in pushes.iter().filter(|d| d.active(s.t)) {
-        let at = match s.phase {
-            Phase::Ssp => {
-                robot.ssp(s.stance).landmark(d.at, &Vector6::from_column_slice(&s.q[..6]), s.origin)
-            }
-            Phase::Dsp => robot.dsp(s.stance).landmark(d.at, &Vector7::from_column_slice(&s.q), s.origin),
+        let at = match s.state {
+            Coordinates::Ssp { q, .. } => robot.ssp(s.stance).landmark(d.at, &Vector6::from(q), s.origin),
+            Coordinates::Dsp { q, .. } => robot.dsp(s.stance).landmark(d.at, &Vector7::from(q), s.origin),
         };
         let tail = (at.x - 0.01 * d.force[0], at.y - 0.01 * d.force[1]);
         f = f.polyline(vec![tail, (at.x, at.y)], Stroke::new(PALETTE[4], 2.0));
@@ -509,7 +505,12 @@ fn error_panels(runs: &[&RunTrace], phase: Phase) -> Vec<Axes> {
         .map(|(j, (name, joint))| {
             let axes = runs.iter().fold(
                 Axes::new(format!("{tag} {name} ({joint})"), TIME, format!("{name} error [mrad]")),
-                |a, r| a.series(Series::new(&r.label, trace(&r.samples, Some(phase), |s| 1e3 * s.error[j]))),
+                |a, r| {
+                    a.series(Series::new(
+                        &r.label,
+                        trace(&r.samples, Some(phase), |s| 1e3 * s.control.error()[j]),
+                    ))
+                },
             );
             shade(axes.legend(false), reference_run(runs))
         })
@@ -614,7 +615,7 @@ pub fn push_figure(run: &RunTrace) -> Figure {
     let step = |label: &str, pts| Series::new(label, pts).style(Style::Step);
     let errors = |title: &str, phase: Phase, coords: &[(&str, &str)]| {
         let axes = coords.iter().enumerate().fold(Axes::new(title, TIME, "error [mrad]"), |a, (j, c)| {
-            a.series(Series::new(c.0, trace(s, Some(phase), |x| 1e3 * x.error[j])))
+            a.series(Series::new(c.0, trace(s, Some(phase), |x| 1e3 * x.control.error()[j])))
         });
         shade(axes, Some(run))
     };

@@ -148,15 +148,7 @@ fn outcome_text(o: &Outcome) -> String {
     match o {
         Outcome::Completed => "walked".into(),
         Outcome::Fell { t, reason } => {
-            let why = match reason {
-                biped_sim::FallReason::LiftOff { contact, .. } => format!("{contact} lifts"),
-                biped_sim::FallReason::Tipping { .. } => "tips".into(),
-                biped_sim::FallReason::Runaway { .. } => "runaway".into(),
-                biped_sim::FallReason::Diverged => "diverged".into(),
-                biped_sim::FallReason::Singular => "singular".into(),
-                biped_sim::FallReason::StepFailure => "step failure".into(),
-                biped_sim::FallReason::Plan => "plan".into(),
-            };
+            let why = reason.short();
             format!("fell {t:.3} s ({why})")
         }
     }

@@ -307,18 +307,10 @@ impl Prepared {
         let s = &self.scenario;
         let path = &self.path;
         let (ssp, dsp) = s.controllers(path)?;
-        let mut sim = Simulation::new(
-            &self.plan,
-            &self.real,
-            &self.nominal,
-            ssp,
-            dsp,
-            s.settings,
-            s.disturbances.clone(),
-        )
-        .and_then(|sim| sim.with_references(&self.table))
-        .map_err(|e| StudyError::Sim { path: path.clone(), source: e })?;
-        let (outcome, metrics) = sim.run(observe);
+        let sim = Simulation::new(&self.plan, &self.real, &self.nominal, s.settings, s.disturbances.clone())
+            .and_then(|sim| sim.with_references(&self.table))
+            .map_err(|e| StudyError::Sim { path: path.clone(), source: e })?;
+        let (outcome, metrics) = sim.run(ssp, dsp, observe);
         Ok(RunReport { scenario: s.name.clone(), outcome, metrics })
     }
 }

@@ -39,13 +39,13 @@ pub fn metrics_table(r: &RunReport) -> String {
     let _ = writeln!(o, "  {:<22} {:>9.3} (max {:.3})\n", "all RMS", t.rms() * 1e3, t.max() * 1e3);
     let c = &m.chattering;
     head(&mut o, "chattering (command)", &MOTORS);
-    row(&mut o, "SSP HF RMS [N m]", c.ssp.iter().map(|c| c.torque.hf_rms), 1.0, 4);
-    row(&mut o, "SSP TV ratio", c.ssp.iter().map(|c| c.torque.tv_ratio), 1.0, 2);
-    row(&mut o, "DSP HF RMS [N m]", c.dsp.iter().map(|c| c.torque.hf_rms), 1.0, 4);
-    row(&mut o, "DSP TV ratio", c.dsp.iter().map(|c| c.torque.tv_ratio), 1.0, 2);
+    row(&mut o, "SSP HF RMS [N m]", c.ssp.torque.iter().map(|c| c.hf_rms), 1.0, 4);
+    row(&mut o, "SSP TV ratio", c.ssp.torque.iter().map(|c| c.tv_ratio), 1.0, 2);
+    row(&mut o, "DSP HF RMS [N m]", c.dsp.torque.iter().map(|c| c.hf_rms), 1.0, 4);
+    row(&mut o, "DSP TV ratio", c.dsp.torque.iter().map(|c| c.tv_ratio), 1.0, 2);
     head(&mut o, "sign(s) switches [1/s]", &["s1", "s2", "s3", "s4", "s5", "s6"]);
-    row(&mut o, "SSP", c.ssp.iter().map(|c| c.switching_rate), 1.0, 1);
-    row(&mut o, "DSP", c.dsp.iter().take(5).map(|c| c.switching_rate), 1.0, 1);
+    row(&mut o, "SSP", c.ssp.switching_rate.iter().copied(), 1.0, 1);
+    row(&mut o, "DSP", c.dsp.switching_rate.iter().copied(), 1.0, 1);
     let _ = writeln!(
         o,
         "  {:<22} HF RMS {:.4} N m, max TV ratio {:.2}, max switching {:.1}/s\n",

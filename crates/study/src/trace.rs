@@ -1,42 +1,58 @@
-//! The full trace of a run as CSV: one row per control sample.
+//! The full trace of a run as CSV: one row per control period.
+//!
+//! Every column means one thing in every phase (docs/metrics.md, "Trace"):
+//! coordinates by name (`phi1, theta1..theta5, theta0`), their rates
+//! `d_<coordinate>`, the controller's desired values, errors, sliding
+//! variables, `η` and gains `des_`, `e_`, `s_`, `eta_`, `gain_<coordinate>`
+//! (empty where the coordinate is not one of the phase's: `phi1` in the
+//! SSP, `theta4`/`theta5` for the DSP controller), commanded and applied
+//! torques `tau_cmd1..`, `tau1..` by motor, then the contact columns.
 
 use biped_core::Phase;
-use biped_sim::Sample;
+use biped_model::{Coordinate, Motor};
+use biped_sim::{Sample, Signal};
 use std::io::{self, Write};
+
+const CONTACT: [&str; 11] = [
+    "zmp_plan",
+    "zmp",
+    "cop",
+    "support_lo",
+    "support_hi",
+    "rear_fx",
+    "rear_fz",
+    "front_fx",
+    "front_fz",
+    "friction",
+    "penetration",
+];
+
+const SIGNALS: [(&str, Signal); 5] = [
+    ("des_", Signal::Desired),
+    ("e_", Signal::Error),
+    ("s_", Signal::Sliding),
+    ("eta_", Signal::Eta),
+    ("gain_", Signal::Gain),
+];
 
 /// Column names, in order (documented in docs/metrics.md, "Trace").
 #[must_use]
 pub fn trace_header() -> Vec<String> {
-    let mut h: Vec<String> = ["t", "phase", "stance"].map(String::from).to_vec();
-    let group = |h: &mut Vec<String>, name: &str, n: usize| h.extend((0..n).map(|i| format!("{name}{i}")));
-    group(&mut h, "q", 7);
-    group(&mut h, "qd", 7);
-    group(&mut h, "q_des", 6);
-    group(&mut h, "e", 6);
-    group(&mut h, "s", 6);
-    group(&mut h, "eta", 6);
-    group(&mut h, "gain", 6);
-    group(&mut h, "tau_cmd", 6);
-    group(&mut h, "tau", 6);
-    h.extend(
-        [
-            "zmp_plan",
-            "zmp",
-            "cop",
-            "support_lo",
-            "support_hi",
-            "rear_fx",
-            "rear_fz",
-            "front_fx",
-            "front_fz",
-            "friction",
-        ]
-        .map(String::from),
-    );
+    let mut h: Vec<String> = ["t", "plan_t", "phase", "stance", "event"].map(String::from).to_vec();
+    let names = || Coordinate::ALL.iter().map(|c| c.name());
+    h.extend(names().map(String::from));
+    h.extend(names().map(|n| format!("d_{n}")));
+    for (prefix, _) in SIGNALS {
+        h.extend(names().map(|n| format!("{prefix}{n}")));
+    }
+    h.extend(Motor::ALL.iter().map(|m| format!("tau_cmd{}", &m.name()[3..])));
+    h.extend(Motor::ALL.iter().map(|m| m.name().to_string()));
+    h.extend(CONTACT.map(String::from));
     h
 }
 
-/// Writes samples as CSV rows (shortest round-trip floats), header first.
+/// Writes samples as CSV rows (shortest round-trip floats, empty where a
+/// value does not exist in the phase), header first.
 #[derive(Debug)]
 pub struct TraceWriter<W: Write> {
     out: W,
@@ -47,7 +63,7 @@ impl<W: Write> TraceWriter<W> {
     /// Writes the header.
     pub fn new(mut out: W) -> io::Result<Self> {
         writeln!(out, "{}", trace_header().join(","))?;
-        Ok(TraceWriter { out, line: String::with_capacity(2048) })
+        Ok(TraceWriter { out, line: String::with_capacity(4096) })
     }
 
     /// Writes one sample.
@@ -59,7 +75,26 @@ impl<W: Write> TraceWriter<W> {
             Phase::Ssp => "ssp",
             Phase::Dsp => "dsp",
         };
-        let _ = write!(l, "{},{phase},{}", s.t, format!("{:?}", s.stance).to_lowercase());
+        let event = s.event.map_or("", |e| e.name());
+        let _ =
+            write!(l, "{},{},{phase},{},{event}", s.t, s.plan_t, format!("{:?}", s.stance).to_lowercase());
+        let mut cell = |v: Option<f64>| {
+            let _ = match v {
+                Some(v) => write!(l, ",{v}"),
+                None => write!(l, ","),
+            };
+        };
+        for c in Coordinate::ALL {
+            cell(s.state.get(c).map(|x| x.0));
+        }
+        for c in Coordinate::ALL {
+            cell(s.state.get(c).map(|x| x.1));
+        }
+        for (_, which) in SIGNALS {
+            for c in Coordinate::ALL {
+                cell(s.control.get(which, c));
+            }
+        }
         let c = &s.contact;
         let scalars = [
             s.zmp_plan,
@@ -72,20 +107,10 @@ impl<W: Write> TraceWriter<W> {
             c.front[0],
             c.front[1],
             c.friction,
+            s.penetration,
         ];
-        for v in
-            s.q.iter()
-                .chain(&s.qd)
-                .chain(&s.desired)
-                .chain(&s.error)
-                .chain(&s.s)
-                .chain(&s.eta)
-                .chain(&s.gain)
-                .chain(&s.command)
-                .chain(&s.torque)
-                .chain(&scalars)
-        {
-            let _ = write!(l, ",{v}");
+        for v in s.command.iter().chain(&s.torque).chain(&scalars) {
+            cell(Some(*v));
         }
         writeln!(self.out, "{l}")
     }

@@ -8,7 +8,7 @@ use biped_core::Phase;
 use biped_gait::{GaitParams, GaitPlan};
 use biped_model::{Landmark, Robot};
 use biped_plot::{Figure, Panel};
-use biped_sim::{ContactPolicy, Disturbance, Outcome, SimSettings, Simulation};
+use biped_sim::{ContactPolicy, Disturbance, Outcome, SimSettings, Simulation, Switching};
 use biped_study::figures::{
     MAX_POINTS, RunTrace, ZOOM_WINDOW, decimate, eta_curve, eta_surface, push_figure, skeleton,
     stick_figures, swing_foot_figure, torque_figure, tracking_figure, walking_animation,
@@ -43,15 +43,18 @@ fn controller(name: &str) -> ControllerParams {
 fn simulate(label: &str, control: &str, pushes: Vec<Disturbance>, glued: bool) -> (Outcome, RunTrace) {
     let c = controller(control);
     let (ssp, dsp) = (AnyController::new(&c).unwrap(), AnyController::new(&c).unwrap());
+    // the paper's scheduled switching (these figures are its idealisation)
+    let scheduled = SimSettings { switching: Switching::Scheduled, ..SimSettings::default() };
     let settings = if glued {
-        SimSettings { contact: ContactPolicy::Record, control_dt: 2e-4, ..SimSettings::default() }
+        SimSettings { contact: ContactPolicy::Record, control_dt: 2e-4, ..scheduled }
     } else {
-        SimSettings::default()
+        scheduled
     };
     let mut samples = Vec::new();
-    let (outcome, _) = Simulation::new(plan(), robot(), robot(), ssp, dsp, settings, pushes.clone())
-        .unwrap()
-        .run(|s| samples.push(*s));
+    let (outcome, _) =
+        Simulation::new(plan(), robot(), robot(), settings, pushes.clone())
+            .unwrap()
+            .run(ssp, dsp, |s| samples.push(*s));
     (outcome, RunTrace::new(label, samples).with_disturbances(pushes))
 }
 

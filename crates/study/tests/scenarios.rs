@@ -95,9 +95,15 @@ fn a_trace_has_the_documented_header_and_one_row_per_sample() {
     }
     // the first row is the plan's initial state: zero error
     let row: Vec<&str> = lines[1].split(',').collect();
-    let e0 = header.iter().position(|h| h == "e0").unwrap();
-    assert_eq!(row[e0].parse::<f64>().unwrap(), 0.0);
-    assert_eq!(row[1], "dsp");
+    let col = |name: &str| header.iter().position(|h| h == name).unwrap();
+    assert_eq!(row[col("e_phi1")].parse::<f64>().unwrap(), 0.0);
+    assert_eq!(row[col("phase")], "dsp");
+    // a column keeps its meaning: the DSP controller has no theta4, the SSP no phi1
+    assert_eq!(row[col("e_theta4")], "");
+    let ssp = lines.iter().find(|l| l.split(',').nth(2) == Some("ssp")).unwrap();
+    let ssp: Vec<&str> = ssp.split(',').collect();
+    assert_eq!(ssp[col("phi1")], "");
+    assert!(ssp[col("e_theta4")].parse::<f64>().is_ok());
 }
 
 #[test]

@@ -19,11 +19,10 @@ pub(crate) fn controller(name: &str) -> ControllerParams {
     ron::from_str(&std::fs::read_to_string(path).unwrap()).unwrap()
 }
 
-pub(crate) fn simulation<'a>(
-    plan: &'a GaitPlan,
-    robot: &'a Robot,
-    params: &ControllerParams,
-) -> Simulation<'a> {
-    let (ssp, dsp) = (AnyController::new(params).unwrap(), AnyController::new(params).unwrap());
-    Simulation::new(plan, robot, robot, ssp, dsp, SimSettings::default(), vec![]).unwrap()
+pub(crate) fn simulation<'a>(plan: &'a GaitPlan, robot: &'a Robot) -> Simulation<'a> {
+    Simulation::new(plan, robot, robot, SimSettings::default(), vec![]).unwrap()
+}
+
+pub(crate) fn controllers(params: &ControllerParams) -> (AnyController<6>, AnyController<5>) {
+    (AnyController::new(params).unwrap(), AnyController::new(params).unwrap())
 }

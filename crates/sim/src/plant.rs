@@ -1,0 +1,491 @@
+//! The real robot: its state in either phase, its dynamics over one
+//! integration step, the heights of its foot points (the guards of the
+//! hybrid automaton) and its ground reactions.
+
+use crate::integrate::{Dopri, step};
+use crate::outcome::FallReason;
+use crate::sample::{ContactState, Coordinates, EventKind};
+use biped_core::{Phase, Side};
+use biped_model::{Baumgarte, Landmark, PointForce, Robot, Vector7};
+use nalgebra::{Vector2, Vector6};
+
+/// The real robot's state.
+#[derive(Debug, Clone, Copy)]
+pub(crate) enum Plant {
+    /// Single support on `stance`, its ankle at `origin`; `toe`: the swing
+    /// toe held on the floor at this point (after the front foot landed
+    /// while the rear toe still pushed, or after a scuff), until its normal
+    /// force would pull.
+    Ssp { stance: Side, origin: f64, q: Vector6<f64>, qd: Vector6<f64>, toe: Option<Vector2<f64>> },
+    /// Double support, rear toe at `origin`, front heel held at `heel`;
+    /// `rear_flat`: the rear heel is on the floor too (the rear foot has not
+    /// started to rotate), until its normal force would pull.
+    Dsp { rear: Side, origin: f64, heel: Vector2<f64>, q: Vector7, qd: Vector7, rear_flat: bool },
+}
+
+/// Most external forces acting at once (pushes plus a held contact).
+pub(crate) const MAX_FORCES: usize = 17;
+
+/// External point forces, on the stack.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct Forces {
+    buf: [PointForce; MAX_FORCES],
+    n: usize,
+}
+
+impl Default for Forces {
+    fn default() -> Self {
+        Forces { buf: [PointForce { at: Landmark::Hip, force: Vector2::zeros() }; MAX_FORCES], n: 0 }
+    }
+}
+
+impl Forces {
+    pub(crate) fn clear(&mut self) {
+        self.n = 0;
+    }
+
+    pub(crate) fn push(&mut self, f: PointForce) {
+        self.buf[self.n] = f;
+        self.n += 1;
+    }
+
+    pub(crate) fn as_slice(&self) -> &[PointForce] {
+        &self.buf[..self.n]
+    }
+
+    /// These forces and one more.
+    fn with(&self, f: PointForce) -> Forces {
+        let mut out = *self;
+        out.push(f);
+        out
+    }
+}
+
+/// Accelerations with the held contacts, and the held contact's force.
+struct Held {
+    qdd: Vector7,
+    /// Force of the held contact (SSP: the swing toe; DSP: `(0, F_z)` at
+    /// the rear heel) [N]; `None` without a held contact.
+    force: Option<Vector2<f64>>,
+}
+
+/// A foot point whose contact with the floor is a guard.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(crate) enum Guard {
+    /// SSP: the swing heel (heel strike).
+    SwingHeel,
+    /// SSP: the swing toe (scuff).
+    SwingToe,
+    /// DSP: the front toe (touchdown: the front foot is flat).
+    FrontToe,
+    /// DSP: the rear heel (touchdown of a rear foot that should be lifting).
+    RearHeel,
+    /// The held contact's normal force (its release when it would pull).
+    Release,
+}
+
+impl Guard {
+    pub(crate) fn kind(self) -> EventKind {
+        match self {
+            Guard::SwingHeel => EventKind::HeelStrike,
+            Guard::SwingToe => EventKind::Scuff,
+            Guard::FrontToe => EventKind::ToeTouchdown,
+            Guard::RearHeel => EventKind::RearHeelTouchdown,
+            Guard::Release => EventKind::ToeLiftOff,
+        }
+    }
+
+    fn landmark(self) -> Landmark {
+        match self {
+            Guard::SwingHeel => Landmark::SwingHeel,
+            Guard::SwingToe | Guard::FrontToe | Guard::Release => Landmark::SwingToe,
+            Guard::RearHeel => Landmark::StanceHeel,
+        }
+    }
+}
+
+/// Every foot point of a phase with its name (for the penetration check).
+const SSP_POINTS: [(Landmark, &str); 2] =
+    [(Landmark::SwingHeel, "swing heel"), (Landmark::SwingToe, "swing toe")];
+const DSP_POINTS: [(Landmark, &str); 4] = [
+    (Landmark::StanceToe, "rear toe"),
+    (Landmark::StanceHeel, "rear heel"),
+    (Landmark::SwingHeel, "front heel"),
+    (Landmark::SwingToe, "front toe"),
+];
+
+impl Plant {
+    pub(crate) fn phase(&self) -> Phase {
+        match self {
+            Plant::Ssp { .. } => Phase::Ssp,
+            Plant::Dsp { .. } => Phase::Dsp,
+        }
+    }
+
+    /// The stance (SSP) or rear (DSP) leg.
+    pub(crate) fn stance(&self) -> Side {
+        match self {
+            Plant::Ssp { stance, .. } => *stance,
+            Plant::Dsp { rear, .. } => *rear,
+        }
+    }
+
+    pub(crate) fn origin(&self) -> f64 {
+        match self {
+            Plant::Ssp { origin, .. } | Plant::Dsp { origin, .. } => *origin,
+        }
+    }
+
+    pub(crate) fn finite(&self) -> bool {
+        match self {
+            Plant::Ssp { q, qd, .. } => q.iter().chain(qd.iter()).all(|x| x.is_finite()),
+            Plant::Dsp { q, qd, .. } => q.iter().chain(qd.iter()).all(|x| x.is_finite()),
+        }
+    }
+
+    pub(crate) fn coordinates(&self) -> Coordinates {
+        match self {
+            Plant::Ssp { q, qd, .. } => Coordinates::Ssp { q: (*q).into(), qd: (*qd).into() },
+            Plant::Dsp { q, qd, .. } => Coordinates::Dsp { q: (*q).into(), qd: (*qd).into() },
+        }
+    }
+
+    /// The six motor rates `[θ̇1..θ̇5, θ̇0]`.
+    pub(crate) fn motor_rates(&self) -> [f64; 6] {
+        match self {
+            Plant::Ssp { qd, .. } => (*qd).into(),
+            Plant::Dsp { qd, .. } => std::array::from_fn(|i| qd[i + 1]),
+        }
+    }
+
+    /// Total mechanical energy of the real robot [J].
+    #[cfg(test)]
+    pub(crate) fn energy(&self, robot: &Robot) -> f64 {
+        match self {
+            Plant::Ssp { stance, q, qd, .. } => {
+                let m = robot.ssp(*stance);
+                m.kinetic_energy(q, qd) + m.potential_energy(q)
+            }
+            Plant::Dsp { rear, q, qd, .. } => {
+                let m = robot.dsp(*rear);
+                m.kinetic_energy(q, qd) + m.potential_energy(q)
+            }
+        }
+    }
+
+    /// The guards of this state.
+    pub(crate) fn guards(&self) -> &'static [Guard] {
+        match self {
+            Plant::Ssp { toe: None, .. } => &[Guard::SwingHeel, Guard::SwingToe],
+            Plant::Ssp { toe: Some(_), .. } => &[Guard::SwingHeel, Guard::Release],
+            Plant::Dsp { rear_flat: false, .. } => &[Guard::FrontToe, Guard::RearHeel],
+            Plant::Dsp { rear_flat: true, .. } => &[Guard::FrontToe, Guard::Release],
+        }
+    }
+
+    /// Whether a contact is held besides the phase's own.
+    pub(crate) fn holds(&self) -> bool {
+        matches!(self, Plant::Ssp { toe: Some(_), .. } | Plant::Dsp { rear_flat: true, .. })
+    }
+
+    /// Lets the held contact go.
+    pub(crate) fn release(&mut self) {
+        match self {
+            Plant::Ssp { toe, .. } => *toe = None,
+            Plant::Dsp { rear_flat, .. } => *rear_flat = false,
+        }
+    }
+
+    /// Height of a landmark above the floor [m].
+    fn height(&self, robot: &Robot, lm: Landmark) -> f64 {
+        match self {
+            Plant::Ssp { stance, origin, q, .. } => robot.ssp(*stance).landmark(lm, q, *origin).y,
+            Plant::Dsp { rear, origin, q, .. } => robot.dsp(*rear).landmark(lm, q, *origin).y,
+        }
+    }
+
+    /// The guard function: the point's height [m], or for `Release` the
+    /// held contact's normal force under `u` [N].
+    pub(crate) fn guard(
+        &self,
+        robot: &Robot,
+        g: Guard,
+        u: &Vector6<f64>,
+        ext: &Forces,
+        baumgarte: f64,
+    ) -> f64 {
+        match g {
+            Guard::Release => self.held(robot, u, ext, baumgarte).force.map_or(f64::INFINITY, |f| f.y),
+            _ => self.height(robot, g.landmark()),
+        }
+    }
+
+    /// Accelerations with the held contact: the dynamics are affine in an
+    /// external force at a fixed state, so the force that keeps the held
+    /// point on the floor (Baumgarte-stabilised like the DSP heel) comes
+    /// from the responses to unit forces there.
+    fn held(&self, robot: &Robot, u: &Vector6<f64>, ext: &Forces, baumgarte: f64) -> Held {
+        let (a, b) = (baumgarte, baumgarte);
+        match self {
+            Plant::Ssp { stance, origin, q, qd, toe } => {
+                let st = robot.ssp(*stance).at(q, qd);
+                let a0 = st.forward_dynamics(u, ext.as_slice());
+                let pad = |v: Vector6<f64>| Vector7::from_fn(|i, _| if i < 6 { v[i] } else { 0.0 });
+                let Some(p0) = toe else { return Held { qdd: pad(a0), force: None } };
+                let j = st.landmark_jacobian(Landmark::SwingToe);
+                // M⁻¹Jᵀ column by column: the response to a generalized force Jᵀe
+                let dx = st.forward_dynamics(&(u + j.row(0).transpose()), ext.as_slice()) - a0;
+                let dz = st.forward_dynamics(&(u + j.row(1).transpose()), ext.as_slice()) - a0;
+                let p = st.landmark(Landmark::SwingToe, *origin);
+                let target =
+                    -st.landmark_jdot_qdot(Landmark::SwingToe) - j * qd * (2.0 * a) - (p - p0) * (b * b);
+                let s = nalgebra::Matrix2::from_columns(&[j * dx, j * dz]);
+                let Some(inv) = s.try_inverse() else {
+                    return Held { qdd: Vector7::repeat(f64::NAN), force: Some(Vector2::repeat(f64::NAN)) };
+                };
+                let f = inv * (target - j * a0);
+                Held { qdd: pad(a0 + dx * f.x + dz * f.y), force: Some(f) }
+            }
+            Plant::Dsp { rear, origin, heel, q, qd, rear_flat } => {
+                let m = robot.dsp(*rear);
+                let st = m.at(q, qd);
+                let stab = Baumgarte { heel: *heel, a, b };
+                let a0 = st.constrained_dynamics(u, ext.as_slice(), Some(&stab), *origin).qdd;
+                if !rear_flat {
+                    return Held { qdd: a0, force: None };
+                }
+                let unit = PointForce { at: Landmark::StanceHeel, force: Vector2::new(0.0, 1.0) };
+                let d = st.constrained_dynamics(u, ext.with(unit).as_slice(), Some(&stab), *origin).qdd - a0;
+                let j = st.landmark_jacobian(Landmark::StanceHeel).row(1).into_owned();
+                let z = st.landmark(Landmark::StanceHeel, *origin).y;
+                let target =
+                    -st.landmark_jdot_qdot(Landmark::StanceHeel).y - (j * qd)[0] * (2.0 * a) - z * (b * b);
+                let f = (target - (j * a0)[0]) / (j * d)[0];
+                Held { qdd: a0 + d * f, force: Some(Vector2::new(0.0, f)) }
+            }
+        }
+    }
+
+    /// The plastic impact of a foot point reaching the floor (`guard` is
+    /// `SwingToe` in the SSP or `RearHeel` in the DSP): the point's
+    /// velocity (the DSP's front heel with it) goes to zero and it is held.
+    /// Returns the energy lost, `None` if singular.
+    pub(crate) fn touch_down(&mut self, robot: &Robot) -> Option<f64> {
+        match self {
+            Plant::Ssp { stance, origin, q, qd, toe } => {
+                let m = robot.ssp(*stance);
+                let j = m.landmark_jacobian(Landmark::SwingToe, q);
+                let jd = nalgebra::DMatrix::from_fn(2, 6, |r, c| j[(r, c)]);
+                let (plus, _) = biped_model::plastic_impact(&m.mass_matrix(q), &jd, qd)?;
+                let lost = m.kinetic_energy(q, qd) - m.kinetic_energy(q, &plus);
+                *toe = Some(m.landmark(Landmark::SwingToe, q, *origin));
+                *qd = plus;
+                Some(lost.max(0.0))
+            }
+            Plant::Dsp { rear, q, qd, rear_flat, .. } => {
+                let m = robot.dsp(*rear);
+                let a = m.constraint_jacobian(q);
+                let jh = m.landmark_jacobian(Landmark::StanceHeel, q);
+                let jd = nalgebra::DMatrix::from_fn(3, 7, |r, c| if r < 2 { a[(r, c)] } else { jh[(1, c)] });
+                let (plus, _) = biped_model::plastic_impact(&m.mass_matrix(q), &jd, qd)?;
+                let lost = m.kinetic_energy(q, qd) - m.kinetic_energy(q, &plus);
+                *qd = plus;
+                *rear_flat = true;
+                Some(lost.max(0.0))
+            }
+        }
+    }
+
+    /// The deepest foot point below the floor: depth (0 if none) [m] and name.
+    pub(crate) fn penetration(&self, robot: &Robot) -> (f64, &'static str) {
+        let points: &[(Landmark, &'static str)] = match self {
+            Plant::Ssp { .. } => &SSP_POINTS,
+            Plant::Dsp { .. } => &DSP_POINTS,
+        };
+        points.iter().fold((0.0, ""), |(d, name), (lm, n)| {
+            let depth = -self.height(robot, *lm);
+            if depth > d { (depth, n) } else { (d, name) }
+        })
+    }
+
+    /// Distance of the DSP front heel from where it struck [m] (0 in the SSP).
+    pub(crate) fn heel_drift(&self, robot: &Robot) -> f64 {
+        match self {
+            Plant::Dsp { rear, origin, heel, q, .. } => (robot.dsp(*rear).heel(q, *origin) - heel).norm(),
+            Plant::Ssp { .. } => 0.0,
+        }
+    }
+
+    /// Integrates over `h` with the motor torques `u` held and the external
+    /// forces `ext`; `first` is the acceleration at the start if known.
+    /// `false` if the adaptive integrator failed.
+    #[allow(clippy::too_many_arguments)]
+    pub(crate) fn propagate(
+        &mut self,
+        robot: &Robot,
+        u: &Vector6<f64>,
+        ext: &Forces,
+        baumgarte: f64,
+        h: f64,
+        first: Option<Vector7>,
+        dopri: Option<&mut Dopri>,
+    ) -> bool {
+        let this = *self;
+        match self {
+            Plant::Ssp { stance, q, qd, toe: None, .. } => {
+                let m = robot.ssp(*stance);
+                let first = first.map(|a| a.fixed_rows::<6>(0).into_owned());
+                let f = |q: &Vector6<f64>, v: &Vector6<f64>| m.forward_dynamics(q, v, u, ext.as_slice());
+                step(dopri, q, qd, h, first, f)
+            }
+            Plant::Ssp { q, qd, .. } => {
+                let first = first.map(|a| a.fixed_rows::<6>(0).into_owned());
+                let f = |q: &Vector6<f64>, v: &Vector6<f64>| {
+                    let mut x = this;
+                    if let Plant::Ssp { q: xq, qd: xv, .. } = &mut x {
+                        (*xq, *xv) = (*q, *v);
+                    }
+                    x.held(robot, u, ext, baumgarte).qdd.fixed_rows::<6>(0).into_owned()
+                };
+                step(dopri, q, qd, h, first, f)
+            }
+            Plant::Dsp { rear, origin, heel, q, qd, rear_flat: false } => {
+                let m = robot.dsp(*rear);
+                let b = Baumgarte { heel: *heel, a: baumgarte, b: baumgarte };
+                let o = *origin;
+                let f = |q: &Vector7, v: &Vector7| {
+                    m.constrained_dynamics(q, v, u, ext.as_slice(), Some(&b), o).qdd
+                };
+                step(dopri, q, qd, h, first, f)
+            }
+            Plant::Dsp { q, qd, .. } => {
+                let f = |q: &Vector7, v: &Vector7| {
+                    let mut x = this;
+                    if let Plant::Dsp { q: xq, qd: xv, .. } = &mut x {
+                        (*xq, *xv) = (*q, *v);
+                    }
+                    x.held(robot, u, ext, baumgarte).qdd
+                };
+                step(dopri, q, qd, h, first, f)
+            }
+        }
+    }
+
+    /// The ground reactions under the torque `u` at this state, and the
+    /// acceleration (SSP padded to 7 entries; the first integration stage).
+    pub(crate) fn contact(
+        &self,
+        robot: &Robot,
+        u: &Vector6<f64>,
+        ext: &Forces,
+        baumgarte: f64,
+    ) -> Result<(ContactState, Vector7), FallReason> {
+        let ratio = |f: Vector2<f64>| (f.x / f.y).abs();
+        match self {
+            Plant::Ssp { stance, origin, q, qd, toe } => {
+                let m = robot.ssp(*stance);
+                let st = m.at(q, qd);
+                let (qdd, held) = match toe {
+                    None => (st.forward_dynamics(u, ext.as_slice()), None),
+                    Some(_) => {
+                        let h = self.held(robot, u, ext, baumgarte);
+                        (h.qdd.fixed_rows::<6>(0).into_owned(), h.force)
+                    }
+                };
+                let sp = m.support_polygon(*origin);
+                let (r, toe_x) = match (held, toe) {
+                    (Some(f), Some(p)) => {
+                        let with = ext.with(PointForce { at: Landmark::SwingToe, force: f });
+                        (st.ground_reaction(&qdd, with.as_slice(), *origin), Some((p.x, f)))
+                    }
+                    _ => (st.ground_reaction(&qdd, ext.as_slice(), *origin), None),
+                };
+                if !(r.force.y.is_finite() && r.cop.is_finite()) {
+                    return Err(FallReason::Diverged);
+                }
+                let sole_margin = sp.margin(r.cop);
+                let mut state = ContactState {
+                    zmp: st.zmp(&qdd, *origin),
+                    cop: r.cop,
+                    support: [sp.lo, sp.hi],
+                    rear: r.force.into(),
+                    front: [0.0; 2],
+                    normal_min: r.force.y,
+                    friction: ratio(r.force),
+                    sole_margin,
+                };
+                if let Some((x, f)) = toe_x {
+                    // the held swing toe: a second contact (its friction is not checked)
+                    let n = r.force.y + f.y;
+                    state.cop = (r.cop * r.force.y + x * f.y) / n;
+                    state.support = [sp.lo.min(x), sp.hi.max(x)];
+                    state.front = f.into();
+                    state.normal_min = r.force.y.min(f.y);
+                }
+                Ok((state, Vector7::from_fn(|i, _| if i < 6 { qdd[i] } else { 0.0 })))
+            }
+            Plant::Dsp { rear, origin, heel, q, qd, rear_flat } => {
+                let m = robot.dsp(*rear);
+                let b = Baumgarte { heel: *heel, a: baumgarte, b: baumgarte };
+                let st = m.at(q, qd);
+                let (r, qdd, rear_heel) = if *rear_flat {
+                    let h = self.held(robot, u, ext, baumgarte);
+                    let f = h.force.unwrap_or_default();
+                    let with = ext.with(PointForce { at: Landmark::StanceHeel, force: f });
+                    let acc = st.constrained_dynamics(u, with.as_slice(), Some(&b), *origin);
+                    (st.ground_reactions(&acc, with.as_slice(), *origin), acc.qdd, Some(f.y))
+                } else {
+                    let acc = st.constrained_dynamics(u, ext.as_slice(), Some(&b), *origin);
+                    (st.ground_reactions(&acc, ext.as_slice(), *origin), acc.qdd, None)
+                };
+                let sp = st.support_polygon(*origin, 1e-6);
+                if !(r.toe.y.is_finite() && r.heel.y.is_finite()) {
+                    return Err(FallReason::Diverged);
+                }
+                let mut state = ContactState {
+                    zmp: st.zmp(&qdd, *origin),
+                    cop: r.cop,
+                    support: [sp.lo, sp.hi],
+                    rear: r.toe.into(),
+                    front: r.heel.into(),
+                    normal_min: r.toe.y.min(r.heel.y),
+                    friction: ratio(r.toe).max(ratio(r.heel)),
+                    sole_margin: f64::INFINITY,
+                };
+                if let Some(fz) = rear_heel {
+                    // the rear heel on the floor too: a third contact
+                    let x = st.landmark(Landmark::StanceHeel, *origin).x;
+                    let n = r.toe.y + r.heel.y;
+                    state.cop = (r.cop * n + x * fz) / (n + fz);
+                    state.normal_min = state.normal_min.min(fz);
+                }
+                Ok((state, qdd))
+            }
+        }
+    }
+}
+
+/// Contacts are checked, not assumed: a negative normal force is a
+/// lift-off, a single-support centre of pressure outside the sole a tip,
+/// a tangential force beyond `μ` times the normal force a slip.
+pub(crate) fn check_contact(phase: Phase, c: &ContactState, mu: f64) -> Result<(), FallReason> {
+    let contacts: &[(&'static str, [f64; 2])] = match phase {
+        Phase::Ssp => &[("stance foot", c.rear)],
+        Phase::Dsp => &[("rear toe", c.rear), ("front heel", c.front)],
+    };
+    for (name, f) in contacts {
+        if !(f[1] > 0.0) {
+            return Err(FallReason::LiftOff { contact: name, normal_force: f[1] });
+        }
+    }
+    if phase == Phase::Ssp && !(c.sole_margin >= 0.0) {
+        return Err(FallReason::Tipping { cop: c.cop, support: c.support });
+    }
+    for (name, f) in contacts {
+        let ratio = (f[0] / f[1]).abs();
+        if !(ratio <= mu) {
+            return Err(FallReason::Slip { contact: name, ratio, mu });
+        }
+    }
+    Ok(())
+}

@@ -1,0 +1,744 @@
+//! The closed loop: an immutable [`Simulation`] (plan, robots, settings,
+//! pushes) and a [`Run`] that owns everything a run changes (plant,
+//! controllers, sensor noise, delay line, blend, reference clock,
+//! recorder). Each control period reads as
+//! plan → reference → control → actuation → contact → metrics → plant.
+
+use crate::events::locate;
+use crate::integrate::Dopri;
+use crate::metrics::{Metrics, Recorder};
+use crate::outcome::{Fall, FallReason, Outcome};
+use crate::plant::{Forces, Guard, MAX_FORCES, Plant, check_contact};
+use crate::reference::{Clock, Segment, late, matches, segments};
+use crate::sample::{ControlSignals, Event, EventKind, Sample, Signals};
+use crate::sensing::{Actuator, Blend, Sensor};
+use crate::settings::{ContactPolicy, Integrator, Switching};
+use crate::{Disturbance, ReferenceTable, SimError, SimSettings};
+use biped_control::{Controller, DynamicsTerms, IntegralPolicy, Setpoint, State};
+use biped_core::{Phase, Validate, wrap_near};
+use biped_gait::{GaitPlan, Joints, Reference};
+use biped_model::{
+    INDEPENDENT, ImpactModel, Motor, PointForce, Robot, Vector5, Vector7, controlled, relabel_torque,
+};
+use nalgebra::{Vector2, Vector6};
+
+/// A closed-loop simulation: the real robot walking a plan under
+/// controllers that use the nominal model. Immutable; [`Simulation::start`]
+/// makes a [`Run`] that owns all the mutable state, so one simulation can
+/// run any number of times (and any controllers) with bit-identical results.
+#[derive(Debug, Clone)]
+pub struct Simulation<'a> {
+    plan: &'a GaitPlan,
+    table: Option<&'a ReferenceTable>,
+    real: &'a Robot,
+    nominal: &'a Robot,
+    settings: SimSettings,
+    pushes: Vec<Disturbance>,
+    /// The plan's phase segments at the control rate.
+    segments: Vec<Segment>,
+    /// Plan samples.
+    samples: usize,
+    /// A fresh recorder (its low-pass kernels are built once).
+    recorder: Recorder,
+}
+
+impl<'a> Simulation<'a> {
+    /// A simulation of `plan` on the `real` robot, the controllers using
+    /// `nominal`, under `settings` and the `pushes`.
+    pub fn new(
+        plan: &'a GaitPlan,
+        real: &'a Robot,
+        nominal: &'a Robot,
+        settings: SimSettings,
+        pushes: Vec<Disturbance>,
+    ) -> Result<Self, SimError> {
+        settings.validate()?;
+        for (i, p) in pushes.iter().enumerate() {
+            p.validate().map_err(|e| e.within(&format!("disturbances[{i}]")))?;
+        }
+        if pushes.len() >= MAX_FORCES {
+            return Err(biped_core::ParamError::new(
+                "disturbances",
+                pushes.len(),
+                format!("at most {} disturbances", MAX_FORCES - 1),
+            )
+            .into());
+        }
+        let recorder = Recorder::new(&settings).map_err(|e| {
+            biped_core::ParamError::new("metrics.cutoff_hz", settings.metrics.cutoff_hz, e.to_string())
+        })?;
+        Ok(Simulation {
+            plan,
+            table: None,
+            real,
+            nominal,
+            segments: segments(plan, settings.control_dt),
+            samples: (plan.duration() / settings.control_dt).round() as usize,
+            settings,
+            pushes,
+            recorder,
+        })
+    }
+
+    /// Runs on `table` (the plan tabulated at the control period) instead
+    /// of evaluating the plan at every sample: same results, faster.
+    pub fn with_references(mut self, table: &'a ReferenceTable) -> Result<Self, SimError> {
+        let n = self.samples;
+        if table.dt().to_bits() != self.settings.control_dt.to_bits() || table.references().len() != n {
+            return Err(SimError::Table {
+                samples: table.references().len(),
+                dt: table.dt(),
+                needed: n,
+                control_dt: self.settings.control_dt,
+            });
+        }
+        self.table = Some(table);
+        Ok(self)
+    }
+
+    /// The settings.
+    #[must_use]
+    pub fn settings(&self) -> &SimSettings {
+        &self.settings
+    }
+
+    /// Starts a run with these controllers (reset first) to be stepped one
+    /// control period at a time ([`Run::step`]).
+    pub fn start<S: Controller<6>, D: Controller<5>>(&self, mut ssp: S, mut dsp: D) -> Run<'_, S, D> {
+        ssp.reset();
+        dsp.reset();
+        let s = &self.settings;
+        let dopri = match s.integrator {
+            Integrator::Rk4 { .. } => None,
+            Integrator::Adaptive { rtol, atol, max_steps } => {
+                Some(Dopri { rtol, atol, max_steps, h: s.control_dt })
+            }
+        };
+        let mut run = Run {
+            sim: self,
+            ssp,
+            dsp,
+            plant: Plant::Ssp {
+                stance: biped_core::Side::Left,
+                origin: 0.0,
+                q: Vector6::zeros(),
+                qd: Vector6::zeros(),
+                toe: None,
+            },
+            sensor: Sensor::new(s.noise),
+            actuator: Actuator::new(s.delay, s.torque_limit),
+            blend: Blend::default(),
+            clock: Clock::default(),
+            dopri,
+            active: Forces::default(),
+            recorder: self.recorder.clone(),
+            k: 0,
+            done: None,
+        };
+        run.recorder.reserve_events(2 * self.plan.cycles() + 8);
+        let initial = self.plan.reference(0.0).ok().and_then(|r0| match r0.joints {
+            Joints::Dsp { q, qd, .. } => Some(Plant::Dsp {
+                rear: r0.stance,
+                origin: r0.origin,
+                heel: self.real.dsp(r0.stance).heel(&q, r0.origin),
+                q,
+                qd,
+                rear_flat: false,
+            }),
+            Joints::Ssp { .. } => None,
+        });
+        match initial {
+            Some(p) => run.plant = p,
+            None => run.done = Some(Outcome::Fell { t: 0.0, reason: FallReason::Plan }),
+        }
+        run
+    }
+
+    /// Runs the plan with these controllers; `observe` sees every control
+    /// sample. Returns how the run ended and its metrics.
+    pub fn run<S: Controller<6>, D: Controller<5>>(
+        &self,
+        ssp: S,
+        dsp: D,
+        mut observe: impl FnMut(&Sample),
+    ) -> (Outcome, Metrics) {
+        let mut run = self.start(ssp, dsp);
+        while let Some(sample) = run.step() {
+            observe(&sample);
+        }
+        run.finish()
+    }
+
+    /// Plan sample `j`.
+    fn reference(&self, j: usize) -> Result<Reference, FallReason> {
+        match self.table {
+            Some(table) => Ok(table.references()[j]),
+            None => self.plan.reference(j as f64 * self.settings.control_dt).map_err(|_| FallReason::Plan),
+        }
+    }
+}
+
+/// A run in progress ([`Simulation::start`]): step it one control period
+/// at a time, then [`Run::finish`].
+#[derive(Debug)]
+pub struct Run<'s, S, D> {
+    sim: &'s Simulation<'s>,
+    ssp: S,
+    dsp: D,
+    plant: Plant,
+    sensor: Sensor,
+    actuator: Actuator,
+    blend: Blend,
+    clock: Clock,
+    dopri: Option<Dopri>,
+    /// The external forces acting now.
+    active: Forces,
+    recorder: Recorder,
+    /// The next control sample.
+    k: usize,
+    done: Option<Outcome>,
+}
+
+impl<S: Controller<6>, D: Controller<5>> Run<'_, S, D> {
+    /// Advances one control period and returns its sample; `None` once the
+    /// run has ended ([`Run::outcome`] says how). The sample of the period
+    /// in which a run ends (e.g. a runaway) is still returned.
+    pub fn step(&mut self) -> Option<Sample> {
+        if self.done.is_some() {
+            return None;
+        }
+        match self.advance() {
+            Ok(Some(s)) => Some(s),
+            Ok(None) => {
+                self.done = Some(Outcome::Completed);
+                None
+            }
+            Err(f) => {
+                self.done = Some(f.into());
+                None
+            }
+        }
+    }
+
+    /// How the run ended, once it has.
+    #[must_use]
+    pub fn outcome(&self) -> Option<Outcome> {
+        self.done
+    }
+
+    /// Steps to the end (if not there yet) and returns the outcome and the
+    /// metrics.
+    pub fn finish(mut self) -> (Outcome, Metrics) {
+        while self.step().is_some() {}
+        let outcome = self.done.unwrap_or(Outcome::Completed);
+        (outcome, self.recorder.finish())
+    }
+
+    /// One control period; `None` when the plan is exhausted.
+    fn advance(&mut self) -> Result<Option<Sample>, Fall> {
+        let sim = self.sim;
+        let set = &sim.settings;
+        let dt = set.control_dt;
+        let k = self.k;
+        let t = k as f64 * dt;
+        let fall = |reason| Fall::at(t, reason);
+        // plan → reference
+        let Some((r, joints, j)) = self.reference(k, t)? else { return Ok(None) };
+        if set.switching == Switching::Scheduled {
+            self.switch_scheduled(&r, t).map_err(fall)?;
+        }
+        self.k += 1;
+        // control
+        let (control, command) = self.control(&r, &joints, t).map_err(fall)?;
+        // actuation
+        let stance = self.plant.stance();
+        let torque = self.actuator.apply(stance, command);
+        self.forces_at(t);
+        let u = Vector6::from(torque);
+        if self.plant.holds()
+            && self.plant.guard(sim.real, Guard::Release, &u, &self.active, set.baumgarte) <= 0.0
+        {
+            // the new torque makes the held contact pull: it leaves now
+            self.release(t);
+        }
+        // contact
+        let (contact, qdd0) = self.plant.contact(sim.real, &u, &self.active, set.baumgarte).map_err(fall)?;
+        let phase = self.plant.phase();
+        if set.contact == ContactPolicy::End {
+            check_contact(phase, &contact, set.friction).map_err(fall)?;
+        }
+        // metrics
+        let mut sample = Sample {
+            t,
+            plan_t: j as f64 * dt,
+            phase,
+            stance,
+            origin: self.plant.origin(),
+            state: self.plant.coordinates(),
+            control,
+            command,
+            torque,
+            zmp_plan: r.zmp,
+            contact,
+            event: None,
+            penetration: 0.0,
+        };
+        self.recorder.sample(&sample, &self.plant.motor_rates(), dt, set.friction);
+        let errors = sample.control.error();
+        if let Some((i, e)) = errors.iter().enumerate().find(|(_, e)| e.abs() > set.runaway) {
+            let coordinate = controlled(phase)[i].name();
+            self.done = Some(fall(FallReason::Runaway { coordinate, error: *e }).into());
+            return Ok(Some(sample));
+        }
+        if let Some((i, c)) = command.iter().enumerate().find(|(_, c)| !(c.abs() <= set.max_torque)) {
+            let motor = Motor::ALL[i].name();
+            self.done = Some(fall(FallReason::Torque { motor, torque: *c }).into());
+            return Ok(Some(sample));
+        }
+        // plant
+        match self.integrate(u, t, qdd0) {
+            Ok((event, depth)) => {
+                sample.event = event;
+                sample.penetration = depth;
+            }
+            Err(f) => self.done = Some(f.into()),
+        }
+        Ok(Some(sample))
+    }
+
+    /// The reference for sample `k` and its plan index: the plan's sample
+    /// `k` (scheduled), or the re-timed plan (events; a late contact holds
+    /// the phase's last sample and extrapolates it).
+    fn reference(&mut self, k: usize, t: f64) -> Result<Option<(Reference, Joints, usize)>, Fall> {
+        let sim = self.sim;
+        let set = &sim.settings;
+        let fall = |reason| Fall::at(t, reason);
+        let j = self.clock.index(k);
+        if j < 0 || j as usize >= sim.samples {
+            return Ok(None);
+        }
+        let j = j as usize;
+        let r = sim.reference(j).map_err(fall)?;
+        if set.switching == Switching::Scheduled || matches(&r, self.plant.phase(), self.plant.stance()) {
+            self.clock.waited = 0;
+            return Ok(Some((r, r.joints, j)));
+        }
+        // late: the plan's phase is over, the robot's contact has not come
+        self.clock.offset -= 1;
+        self.clock.waited += 1;
+        let waited = self.clock.waited as f64 * set.control_dt;
+        let expected = match self.plant.phase() {
+            Phase::Ssp => "heel strike",
+            Phase::Dsp => "toe touchdown",
+        };
+        if waited > set.events.max_wait {
+            return Err(fall(FallReason::MissedContact { expected, waited }));
+        }
+        let held = j.checked_sub(1).ok_or(fall(FallReason::Plan))?;
+        let r = sim.reference(held).map_err(fall)?;
+        if !matches(&r, self.plant.phase(), self.plant.stance()) {
+            return Err(fall(FallReason::Plan));
+        }
+        let joints =
+            late(sim.nominal, &r, waited, set.events.late_speed).ok_or(fall(FallReason::Singular))?;
+        Ok(Some((r, joints, held)))
+    }
+
+    /// Scheduled switching: the real robot switches when the plan does.
+    fn switch_scheduled(&mut self, r: &Reference, t: f64) -> Result<(), FallReason> {
+        match (self.plant.phase(), r.phase) {
+            (Phase::Ssp, Phase::Dsp) => self.heel_strike(t, Some(t)),
+            (Phase::Dsp, Phase::Ssp) => self.toe_touchdown(t, Some(t)),
+            _ => Ok(()),
+        }
+    }
+
+    /// Heel strike of the current SSP state at `t` (planned at `planned`).
+    fn heel_strike(&mut self, t: f64, planned: Option<f64>) -> Result<(), FallReason> {
+        let Plant::Ssp { stance, origin, q, qd, toe } = self.plant else { return Err(FallReason::Plan) };
+        if toe.is_some() {
+            // heel and toe of the swing foot both on the floor: a flat
+            // landing, which the model has no phase for
+            return Err(FallReason::Scuff { point: "swing toe" });
+        }
+        let real = self.sim.real;
+        let hs = real
+            .ssp(stance)
+            .heel_strike(real.dsp(stance), &q, &qd, origin, ImpactModel::Unilateral)
+            .ok_or(FallReason::Singular)?;
+        self.recorder.heel_strike(&hs.impact);
+        self.recorder.event(Event { kind: EventKind::HeelStrike, t, planned_t: planned });
+        let events = self.sim.settings.switching == Switching::Events;
+        let rear_flat = events && hs.impact.rear_foot_held;
+        self.plant =
+            Plant::Dsp { rear: stance, origin: hs.origin, heel: hs.heel, q: hs.q, qd: hs.qd, rear_flat };
+        self.phase_switched();
+        Ok(())
+    }
+
+    /// The front toe lands (the front foot is flat) and the rear toe
+    /// leaves: toe-off of the current DSP state at `t`.
+    fn toe_touchdown(&mut self, t: f64, planned: Option<f64>) -> Result<(), FallReason> {
+        let Plant::Dsp { rear, origin, q, qd, .. } = self.plant else { return Err(FallReason::Plan) };
+        let to = self
+            .sim
+            .real
+            .dsp(rear)
+            .toe_off_with(&q, &qd, origin, self.sim.settings.toe_off)
+            .ok_or(FallReason::Singular)?;
+        self.recorder.toe_off(&to);
+        self.recorder.event(Event { kind: EventKind::ToeTouchdown, t, planned_t: planned });
+        // with events the rear toe stays on the floor until its normal force
+        // would pull (checked right after); scheduled, it leaves at once
+        let toe = if self.sim.settings.switching == Switching::Events {
+            Some(Vector2::new(origin, 0.0))
+        } else {
+            self.recorder.event(Event { kind: EventKind::ToeLiftOff, t, planned_t: planned });
+            None
+        };
+        self.plant = Plant::Ssp { stance: rear.other(), origin: to.origin, q: to.q, qd: to.qd, toe };
+        self.phase_switched();
+        Ok(())
+    }
+
+    /// What every phase switch does to the controllers and the meters.
+    fn phase_switched(&mut self) {
+        self.recorder.phase_switch();
+        self.blend = Blend::arm(self.sim.settings.blend);
+        if self.sim.settings.integral == IntegralPolicy::Reset {
+            self.ssp.reset();
+            self.dsp.reset();
+        }
+    }
+
+    /// The held contact leaves the floor at `t`.
+    fn release(&mut self, t: f64) {
+        let kind = match self.plant.phase() {
+            Phase::Ssp => EventKind::ToeLiftOff,
+            Phase::Dsp => EventKind::RearHeelLiftOff,
+        };
+        self.plant.release();
+        self.recorder.event(Event { kind, t, planned_t: None });
+    }
+
+    fn forces_at(&mut self, t: f64) {
+        self.active.clear();
+        for p in &self.sim.pushes {
+            if p.active(t) {
+                self.active.push(PointForce { at: p.at, force: Vector2::from(p.force) });
+            }
+        }
+    }
+
+    /// The controller of the plant's phase: its signals and the commanded
+    /// motor torques `[τ1..τ5, τ0]`.
+    fn control(
+        &mut self,
+        r: &Reference,
+        joints: &Joints,
+        t: f64,
+    ) -> Result<(ControlSignals, [f64; 6]), FallReason> {
+        let sim = self.sim;
+        let dt = sim.settings.control_dt;
+        let len = sim.settings.blend;
+        match (self.plant, joints) {
+            (Plant::Ssp { stance, q, qd, .. }, Joints::Ssp { q: rq, qd: rqd, qdd: rqdd })
+                if stance == r.stance =>
+            {
+                let error: [f64; 6] = std::array::from_fn(|i| wrap_near(q[i] - rq[i], 0.0));
+                // what the controller sees: measured angles (unwrapped near the
+                // reference) and rates
+                let mq = Vector6::from_fn(|i, _| rq[i] + self.sensor.measure(error[i], true));
+                let mqd = Vector6::from_fn(|i, _| self.sensor.measure(qd[i], false));
+                let terms = sim.nominal.ssp(stance).terms(&mq, &mqd);
+                let x = State { q: mq, qd: mqd };
+                let sp = self.blend.apply(t, len, Setpoint { q: *rq, qd: *rqd, qdd: *rqdd }, &x);
+                let tau = self.ssp.step(&terms, &x, &sp, dt);
+                let d = self.ssp.diagnostics();
+                let signals = Signals {
+                    desired: (*rq).into(),
+                    error,
+                    s: d.s.into(),
+                    eta: d.eta.into(),
+                    gain: d.gain.into(),
+                };
+                Ok((ControlSignals::Ssp(signals), tau.into()))
+            }
+            (Plant::Dsp { rear, q, qd, .. }, Joints::Dsp { q: rq, qd: rqd, qdd: rqdd })
+                if rear == r.stance =>
+            {
+                let mq =
+                    Vector7::from_fn(|i, _| rq[i] + self.sensor.measure(wrap_near(q[i] - rq[i], 0.0), true));
+                let mqd = Vector7::from_fn(|i, _| self.sensor.measure(qd[i], false));
+                let m = sim.nominal.dsp(rear);
+                let red = m.reduced(&mq, &mqd).ok_or(FallReason::Singular)?;
+                let pick = |v: &Vector7| Vector5::from_fn(|i, _| v[INDEPENDENT[i]]);
+                let rb = pick(rq);
+                let error: [f64; 5] = std::array::from_fn(|i| wrap_near(q[INDEPENDENT[i]] - rb[i], 0.0));
+                let terms = DynamicsTerms { mass: red.mass, coriolis: red.coriolis, gravity: red.gravity };
+                let x = State { q: pick(&mq), qd: pick(&mqd) };
+                let sp = self.blend.apply(t, len, Setpoint { q: rb, qd: pick(rqd), qdd: pick(rqdd) }, &x);
+                let tau_hat = self.dsp.step(&terms, &x, &sp, dt);
+                let u = m.split_torque(&red, &tau_hat, &sim.settings.split).ok_or(FallReason::Singular)?;
+                let d = self.dsp.diagnostics();
+                let signals = Signals {
+                    desired: rb.into(),
+                    error,
+                    s: d.s.into(),
+                    eta: d.eta.into(),
+                    gain: d.gain.into(),
+                };
+                Ok((ControlSignals::Dsp(signals), u.into()))
+            }
+            _ => Err(FallReason::Plan),
+        }
+    }
+
+    /// Integrates the real robot over the period from `t` with the motor
+    /// torques `u` held; `qdd0` is the acceleration at the start (the
+    /// contact check's). With events, guards crossed inside a step are
+    /// located, the reset applied at the located state and the integration
+    /// restarted there. Returns the first event of the period and the
+    /// deepest foot point below the floor at its end.
+    fn integrate(
+        &mut self,
+        mut u: Vector6<f64>,
+        t: f64,
+        qdd0: Vector7,
+    ) -> Result<(Option<EventKind>, f64), Fall> {
+        let sim = self.sim;
+        let set = &sim.settings;
+        let dt = set.control_dt;
+        let substeps = match set.integrator {
+            Integrator::Rk4 { substeps } => substeps,
+            Integrator::Adaptive { .. } => 1,
+        };
+        let h = dt / substeps as f64;
+        let events = set.switching == Switching::Events;
+        let mut first = Some(qdd0);
+        let mut event = None;
+        let mut depth = 0.0;
+        for j in 0..substeps {
+            let t0 = t + j as f64 * h;
+            self.forces_at(t0);
+            // time into this substep, and resets in it (a bound against Zeno loops)
+            let (mut s, mut resets) = (0.0, 0);
+            loop {
+                let span = h - s;
+                let (x0, dopri0) = (self.plant, self.dopri);
+                let mut x1 = x0;
+                let ok = x1.propagate(
+                    sim.real,
+                    &u,
+                    &self.active,
+                    set.baumgarte,
+                    span,
+                    first.take(),
+                    self.dopri.as_mut(),
+                );
+                if !ok {
+                    let reason = if x1.finite() { FallReason::StepFailure } else { FallReason::Diverged };
+                    return Err(Fall::at(t + dt, reason));
+                }
+                let crossing =
+                    if events && x1.finite() { self.crossing(&x0, &x1, &u, span, dopri0) } else { None };
+                let Some((guard, sigma, xe)) = crossing else {
+                    self.plant = x1;
+                    break;
+                };
+                let te = t0 + s + sigma;
+                self.plant = xe;
+                event.get_or_insert(guard.kind());
+                if self.located(guard, te).map_err(|r| Fall::at(te, r))? {
+                    u = relabel_torque(&u);
+                }
+                if self.plant.holds()
+                    && self.plant.guard(sim.real, Guard::Release, &u, &self.active, set.baumgarte) <= 0.0
+                {
+                    self.release(te);
+                }
+                s += sigma;
+                resets += 1;
+                if resets > 8 {
+                    return Err(Fall::at(te, FallReason::StepFailure));
+                }
+                if !(h - s > 1e-15) {
+                    break;
+                }
+            }
+            if !self.plant.finite() {
+                return Err(Fall::at(t + dt, FallReason::Diverged));
+            }
+            let (d, point) = self.plant.penetration(sim.real);
+            depth = d;
+            self.recorder.penetration(d);
+            if events && set.contact == ContactPolicy::End && d > set.events.penetration {
+                return Err(Fall::at(t0 + h, FallReason::Penetration { point, depth: d }));
+            }
+        }
+        self.recorder.heel_drift(self.plant.heel_drift(sim.real));
+        Ok((event, depth))
+    }
+
+    /// The earliest guard of `x0`'s phase crossed between `x0` and `x1`
+    /// (one step of `span`): the guard, the located step length and the
+    /// state there.
+    fn crossing(
+        &self,
+        x0: &Plant,
+        x1: &Plant,
+        u: &Vector6<f64>,
+        span: f64,
+        dopri0: Option<Dopri>,
+    ) -> Option<(Guard, f64, Plant)> {
+        let sim = self.sim;
+        let set = &sim.settings;
+        let mut best: Option<(Guard, f64)> = None;
+        let ext = &self.active;
+        let b = set.baumgarte;
+        let to = |sigma: f64| {
+            let mut x = *x0;
+            let mut d = dopri0;
+            x.propagate(sim.real, u, ext, b, sigma, None, d.as_mut());
+            x
+        };
+        for &g in x0.guards() {
+            let g0 = x0.guard(sim.real, g, u, ext, b);
+            let g1 = x1.guard(sim.real, g, u, ext, b);
+            // armed only above the floor: a point resting on it (the swing
+            // toe at the start of a single support) is watched by the
+            // penetration check instead
+            if !(g0 > 0.0 && g1 <= 0.0) {
+                continue;
+            }
+            let sigma =
+                locate(|s| to(s).guard(sim.real, g, u, ext, b), g0, span, g1, set.events.time_tolerance);
+            if best.is_none_or(|(_, b)| sigma < b) {
+                best = Some((g, sigma));
+            }
+        }
+        best.map(|(g, sigma)| (g, sigma, to(sigma)))
+    }
+
+    /// Applies the reset of a located guard at `te`; `true` if the legs
+    /// swapped (the held torques then change labels).
+    fn located(&mut self, guard: Guard, te: f64) -> Result<bool, FallReason> {
+        let strict = self.sim.settings.contact == ContactPolicy::End;
+        match guard {
+            Guard::SwingHeel => {
+                let planned = self.retime(Phase::Dsp);
+                self.heel_strike(te, planned)?;
+                Ok(false)
+            }
+            Guard::FrontToe => {
+                let planned = self.retime(Phase::Ssp);
+                self.toe_touchdown(te, planned)?;
+                Ok(true)
+            }
+            Guard::SwingToe | Guard::RearHeel => {
+                // a foot point that had left the floor comes back: under
+                // `end` a trip; recorded, a plastic impact and a held contact
+                self.recorder.event(Event { kind: guard.kind(), t: te, planned_t: None });
+                let point = if guard == Guard::SwingToe { "swing toe" } else { "rear heel" };
+                if strict {
+                    return Err(FallReason::Scuff { point });
+                }
+                self.plant.touch_down(self.sim.real).ok_or(FallReason::Singular)?;
+                Ok(false)
+            }
+            Guard::Release => {
+                self.release(te);
+                Ok(false)
+            }
+        }
+    }
+
+    /// Re-times the reference for a robot entering `phase` during the
+    /// current period: the next sample takes the first plan sample of the
+    /// plan's next `phase` segment. Returns when the reference expected
+    /// the switch (the plan's instant, shifted by earlier re-timings).
+    fn retime(&mut self, phase: Phase) -> Option<f64> {
+        let sim = self.sim;
+        let dt = sim.settings.control_dt;
+        // this period's sample and plan index
+        let k = self.k - 1;
+        let j = self.clock.index(k);
+        let shift = (self.clock.offset + self.clock.waited as isize) as f64 * dt;
+        let next = sim.segments.iter().find(|s| s.start as isize > j && s.phase == phase);
+        let (start, planned) = match next {
+            Some(s) => (s.start, s.planned_t),
+            // the plan's last heel strike: the plan is walked
+            None => (sim.samples, sim.plan.duration()),
+        };
+        self.clock.offset = start as isize - (k as isize + 1);
+        self.clock.waited = 0;
+        Some(planned - shift)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use biped_control::{AnyController, ControllerParams};
+    use biped_gait::GaitParams;
+
+    /// Unactuated runs conserve energy: the passive robot (zero torque, no
+    /// push) integrated by the simulator's own integration path, in both
+    /// phases and with both integrators, keeps its total energy, and the
+    /// closed chain keeps its heel.
+    #[test]
+    fn unactuated_motion_conserves_energy_and_the_heel() {
+        let robot =
+            Robot::new(ron::from_str(include_str!("../../../fixtures/robot/paper.ron")).unwrap()).unwrap();
+        let p: GaitParams = ron::from_str(include_str!("../../../fixtures/gait/forward.ron")).unwrap();
+        let plan = GaitPlan::new(&robot, &p, 1).unwrap();
+        let c: ControllerParams = ron::from_str(include_str!("../../../fixtures/control/ctm.ron")).unwrap();
+        let adaptive = Integrator::Adaptive { rtol: 1e-10, atol: 1e-12, max_steps: 10_000 };
+        for integrator in [Integrator::Rk4 { substeps: 1 }, adaptive] {
+            // scheduled switching, contacts recorded only: the passive robot
+            // falls through the floor, only the integration matters
+            let settings = SimSettings {
+                integrator,
+                contact: ContactPolicy::Record,
+                switching: Switching::Scheduled,
+                ..SimSettings::default()
+            };
+            let sim = Simulation::new(&plan, &robot, &robot, settings, vec![]).unwrap();
+            let mut run = sim.start(AnyController::new(&c).unwrap(), AnyController::<5>::new(&c).unwrap());
+            // the plan's states at the middle of a double and a single support,
+            // released with zero torque for 0.3 s (300 periods)
+            for t in [0.35, 2.0] {
+                let r = plan.reference(t).unwrap();
+                run.plant = match r.joints {
+                    Joints::Ssp { q, qd, .. } => {
+                        Plant::Ssp { stance: r.stance, origin: r.origin, q, qd, toe: None }
+                    }
+                    Joints::Dsp { q, qd, .. } => Plant::Dsp {
+                        rear: r.stance,
+                        origin: r.origin,
+                        heel: robot.dsp(r.stance).heel(&q, r.origin),
+                        q,
+                        qd,
+                        rear_flat: false,
+                    },
+                };
+                let u = Vector6::zeros();
+                let e0 = run.plant.energy(&robot);
+                let mut worst: f64 = 0.0;
+                for k in 0..300 {
+                    let (_, qdd0) =
+                        run.plant.contact(&robot, &u, &Forces::default(), settings.baumgarte).unwrap();
+                    run.integrate(u, k as f64 * 1e-3, qdd0).unwrap();
+                    worst = worst.max((run.plant.energy(&robot) - e0).abs());
+                }
+                let scale = robot.params().total_mass() * 9.81 * 1.0;
+                println!("{integrator:?} t0 = {t}: energy drift {worst:.3e} J");
+                assert!(worst < 1e-6 * scale, "{integrator:?}, t0 = {t}: energy drift {worst:e} J");
+                if let Plant::Dsp { .. } = &run.plant {
+                    let drift = run.plant.heel_drift(&robot);
+                    assert!(drift < 1e-8, "heel drift {drift:e} m");
+                }
+            }
+        }
+    }
+}
