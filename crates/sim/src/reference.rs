@@ -1,16 +1,17 @@
-//! The reference clock: which sample of the plan the controllers track.
+//! The reference: which sample of the plan the controllers track, in the
+//! robot's contact configuration.
 //!
-//! With scheduled switching the clock is the plan's. With events the plan
-//! is re-timed to follow the robot: the reference switches phase when the
-//! robot does (an early contact skips the rest of the plan's phase); when
-//! the plan's phase is over and the robot's contact has not come, the
-//! reference holds the phase's last sample, extrapolated with its velocity
-//! plus a small motion that brings the landing point (swing heel, front
-//! toe) down at `events.late_speed`, for at most `events.max_wait`.
+//! The plan keeps its clock. With events, when the robot's contact comes
+//! before or after the plan's switch, the plan's reference is mapped into
+//! the robot's contact configuration (the same body pose and motion in the
+//! coordinates of the robot's phase; [`mapped`]); a late contact is helped
+//! by lowering the landing point (swing heel, front toe) at
+//! `events.late_speed`, and a mismatch that lasts longer than
+//! `events.max_wait` is a missed contact.
 
-use biped_core::{Phase, Side};
+use biped_core::{Phase, Side, wrap_near};
 use biped_gait::{GaitPlan, Joints, Reference};
-use biped_model::{Landmark, Robot, Vector5, Vector7};
+use biped_model::{Landmark, Robot, SSP_ANGLE_CENTRES, Vector5, Vector7, relabel, relabel_velocity};
 use nalgebra::{Matrix2x3, Vector2, Vector3, Vector6};
 
 /// A phase segment of the plan at the control rate.
@@ -38,41 +39,83 @@ pub(crate) fn segments(plan: &GaitPlan, dt: f64) -> Vec<Segment> {
     v
 }
 
-/// The reference clock: plan sample `j = k + offset` at control sample `k`.
-#[derive(Debug, Clone, Copy, Default)]
-pub(crate) struct Clock {
-    pub(crate) offset: isize,
-    /// Samples waited for a late contact (0: not waiting).
-    pub(crate) waited: usize,
-}
-
-impl Clock {
-    pub(crate) fn index(&self, k: usize) -> isize {
-        k as isize + self.offset
+/// The plan's reference `r` in the robot's contact configuration (`phase`
+/// on `stance`) when the two differ because the robot's contact came early
+/// or late: the same body pose and motion in the robot's coordinates.
+/// `late` (the time since the plan's switch, for a contact that is late)
+/// adds the motion that lowers the landing point at `speed` (SSP: the
+/// swing heel, the swing foot angle kept, by the swing leg's joints; DSP:
+/// the front toe, by the independent coordinates, minimum norm). `None` if
+/// the mismatch is not one of the four early/late cases or the direction
+/// is singular.
+pub(crate) fn mapped(
+    nominal: &Robot,
+    r: &Reference,
+    phase: Phase,
+    stance: Side,
+    late: Option<f64>,
+    speed: f64,
+) -> Option<Joints> {
+    let sum6 = |v: &Vector7| v.iter().take(6).sum::<f64>();
+    let joints = match (r.joints, phase) {
+        // early heel strike (same legs): the plan's SSP pose with φ1 = 0
+        (Joints::Ssp { q, qd, qdd }, Phase::Dsp) if stance == r.stance => {
+            let pad = |v: Vector6<f64>| Vector7::from_fn(|i, _| if i == 0 { 0.0 } else { v[i - 1] });
+            Joints::Dsp { q: pad(q), qd: pad(qd), qdd: pad(qdd) }
+        }
+        // late heel strike (same legs): the plan's DSP pose on a flat stance foot
+        (Joints::Dsp { q, qd, qdd }, Phase::Ssp) if stance == r.stance => {
+            let flat = |v: Vector7| Vector6::from_fn(|i, _| if i == 0 { v[0] + v[1] } else { v[i + 1] });
+            Joints::Ssp { q: flat(q), qd: flat(qd), qdd: flat(qdd) }
+        }
+        // early toe touchdown (legs swap): the plan's DSP pose relabelled,
+        // the front foot's small angle absorbed by the new stance ankle
+        (Joints::Dsp { q, qd, qdd }, Phase::Ssp) if stance == r.stance.other() => {
+            let theta = |v: Vector7| Vector6::from_fn(|i, _| v[i + 1]);
+            let mut q6 = relabel(&theta(q));
+            q6[0] = wrap_near(q6[0] + wrap_near(sum6(&q), 0.0), SSP_ANGLE_CENTRES[0]);
+            let mut qd6 = relabel_velocity(&theta(qd));
+            qd6[0] += sum6(&qd);
+            let mut qdd6 = relabel_velocity(&theta(qdd));
+            qdd6[0] += sum6(&qdd);
+            Joints::Ssp { q: q6, qd: qd6, qdd: qdd6 }
+        }
+        // late toe touchdown (legs swap back): the plan's SSP pose in the
+        // DSP chain rooted at the old rear toe, φ1 the swing foot's angle
+        (Joints::Ssp { q, qd, qdd }, Phase::Dsp) if stance == r.stance.other() => {
+            let m = nominal.ssp(r.stance);
+            let foot = wrap_near(m.body_angle(biped_model::Body::SwingFoot, &q), 0.0);
+            let (t, td, tdd) = (relabel(&q), relabel_velocity(&qd), relabel_velocity(&qdd));
+            let rate = |v: &Vector6<f64>| v.iter().take(5).sum::<f64>();
+            let with =
+                |first: f64, v: Vector6<f64>| Vector7::from_fn(|i, _| if i == 0 { first } else { v[i - 1] });
+            Joints::Dsp { q: with(foot, t), qd: with(rate(&qd), td), qdd: with(rate(&qdd), tdd) }
+        }
+        (j, _) if r.phase == phase && r.stance == stance => j,
+        _ => return None,
+    };
+    match late {
+        Some(tau) => lower(nominal, stance, joints, tau, speed),
+        None => Some(joints),
     }
 }
 
-/// The late-contact reference: `r` (the last sample of the plan's phase)
-/// extrapolated over `tau` seconds with its velocity plus the motion that
-/// lowers the landing point at `speed` (SSP: the swing heel, the swing foot
-/// angle kept, by the swing leg's joints; DSP: the front toe, by the
-/// independent coordinates, minimum norm). `None` if the direction is
-/// singular.
-pub(crate) fn late(nominal: &Robot, r: &Reference, tau: f64, speed: f64) -> Option<Joints> {
-    match r.joints {
-        Joints::Ssp { q, qd, .. } => {
-            let m = nominal.ssp(r.stance);
+/// `joints` plus the motion over `tau` seconds that lowers the landing
+/// point at `speed`.
+fn lower(nominal: &Robot, stance: Side, joints: Joints, tau: f64, speed: f64) -> Option<Joints> {
+    match joints {
+        Joints::Ssp { q, qd, qdd } => {
+            let m = nominal.ssp(stance);
             let j = m.landmark_jacobian(Landmark::SwingHeel, &q);
             // unknowns θ3, θ4, θ5: heel height rate −speed, foot angle rate 0
             let a = Matrix2x3::new(j[(1, 2)], j[(1, 3)], j[(1, 4)], 1.0, 1.0, 1.0);
             let x: Vector3<f64> =
                 a.transpose() * (a * a.transpose()).try_inverse()? * Vector2::new(-speed, 0.0);
             let dir = Vector6::new(0.0, 0.0, x[0], x[1], x[2], 0.0);
-            let v = qd + dir;
-            Some(Joints::Ssp { q: q + v * tau, qd: v, qdd: Vector6::zeros() })
+            Some(Joints::Ssp { q: q + dir * tau, qd: qd + dir, qdd })
         }
-        Joints::Dsp { q, qd, .. } => {
-            let m = nominal.dsp(r.stance);
+        Joints::Dsp { q, qd, qdd } => {
+            let m = nominal.dsp(stance);
             let psi = m.orthogonal_complement(&q)?;
             let jz = m.landmark_jacobian(Landmark::SwingToe, &q).row(1).into_owned();
             let g = jz * psi;
@@ -82,8 +125,7 @@ pub(crate) fn late(nominal: &Robot, r: &Reference, tau: f64, speed: f64) -> Opti
             }
             let beta: Vector5 = g.transpose() * (-speed / n2);
             let dir: Vector7 = psi * beta;
-            let v = qd + dir;
-            Some(Joints::Dsp { q: q + v * tau, qd: v, qdd: Vector7::zeros() })
+            Some(Joints::Dsp { q: q + dir * tau, qd: qd + dir, qdd })
         }
     }
 }

@@ -9,7 +9,7 @@ use crate::integrate::Dopri;
 use crate::metrics::{Metrics, Recorder};
 use crate::outcome::{Fall, FallReason, Outcome};
 use crate::plant::{Forces, Guard, MAX_FORCES, Plant, check_contact};
-use crate::reference::{Clock, Segment, late, matches, segments};
+use crate::reference::{Segment, mapped, matches, segments};
 use crate::sample::{ControlSignals, Event, EventKind, Sample, Signals};
 use crate::sensing::{Actuator, Blend, Sensor};
 use crate::settings::{ContactPolicy, Integrator, Switching};
@@ -21,6 +21,10 @@ use biped_model::{
     INDEPENDENT, ImpactModel, Motor, PointForce, Robot, Vector5, Vector7, controlled, relabel_torque,
 };
 use nalgebra::{Vector2, Vector6};
+
+/// Height the swing toe must reach after leaving the floor before touching
+/// it again counts as a scuff [m].
+pub(crate) const TOE_CLEARANCE: f64 = 1e-3;
 
 /// A closed-loop simulation: the real robot walking a plan under
 /// controllers that use the nominal model. Immutable; [`Simulation::start`]
@@ -128,7 +132,8 @@ impl<'a> Simulation<'a> {
             sensor: Sensor::new(s.noise),
             actuator: Actuator::new(s.delay, s.torque_limit),
             blend: Blend::default(),
-            clock: Clock::default(),
+            mismatch: None,
+            toe_cleared: false,
             dopri,
             active: Forces::default(),
             recorder: self.recorder.clone(),
@@ -143,7 +148,9 @@ impl<'a> Simulation<'a> {
                 heel: self.real.dsp(r0.stance).heel(&q, r0.origin),
                 q,
                 qd,
-                rear_flat: false,
+                // the plan starts with the rear foot flat: its heel is a
+                // contact until its normal force would pull (events)
+                rear_flat: self.settings.switching == Switching::Events && q[0] == 0.0,
             }),
             Joints::Ssp { .. } => None,
         });
@@ -189,7 +196,11 @@ pub struct Run<'s, S, D> {
     sensor: Sensor,
     actuator: Actuator,
     blend: Blend,
-    clock: Clock,
+    /// When the robot's contact state started to differ from the plan's
+    /// phase, and whether the robot is late (the plan switched first).
+    mismatch: Option<(f64, bool)>,
+    /// Whether the swing toe has risen `TOE_CLEARANCE` in this single support.
+    toe_cleared: bool,
     dopri: Option<Dopri>,
     /// The external forces acting now.
     active: Forces,
@@ -249,7 +260,7 @@ impl<S: Controller<6>, D: Controller<5>> Run<'_, S, D> {
         }
         self.k += 1;
         // control
-        let (control, command) = self.control(&r, &joints, t).map_err(fall)?;
+        let (control, command) = self.control(&joints, t).map_err(fall)?;
         // actuation
         let stance = self.plant.stance();
         let torque = self.actuator.apply(stance, command);
@@ -307,41 +318,42 @@ impl<S: Controller<6>, D: Controller<5>> Run<'_, S, D> {
     }
 
     /// The reference for sample `k` and its plan index: the plan's sample
-    /// `k` (scheduled), or the re-timed plan (events; a late contact holds
-    /// the phase's last sample and extrapolates it).
+    /// `k`, mapped into the robot's contact configuration when a contact
+    /// came early or late (events).
     fn reference(&mut self, k: usize, t: f64) -> Result<Option<(Reference, Joints, usize)>, Fall> {
         let sim = self.sim;
         let set = &sim.settings;
         let fall = |reason| Fall::at(t, reason);
-        let j = self.clock.index(k);
-        if j < 0 || j as usize >= sim.samples {
+        if k >= sim.samples {
             return Ok(None);
         }
-        let j = j as usize;
-        let r = sim.reference(j).map_err(fall)?;
-        if set.switching == Switching::Scheduled || matches(&r, self.plant.phase(), self.plant.stance()) {
-            self.clock.waited = 0;
-            return Ok(Some((r, r.joints, j)));
+        let r = sim.reference(k).map_err(fall)?;
+        let (phase, stance) = (self.plant.phase(), self.plant.stance());
+        if set.switching == Switching::Scheduled || matches(&r, phase, stance) {
+            self.mismatch = None;
+            return Ok(Some((r, r.joints, k)));
         }
-        // late: the plan's phase is over, the robot's contact has not come
-        self.clock.offset -= 1;
-        self.clock.waited += 1;
-        let waited = self.clock.waited as f64 * set.control_dt;
-        let expected = match self.plant.phase() {
-            Phase::Ssp => "heel strike",
-            Phase::Dsp => "toe touchdown",
+        // the robot late: the plan is in the phase after the robot's
+        let late = match (phase, r.phase) {
+            (Phase::Ssp, Phase::Dsp) => stance == r.stance,
+            (Phase::Dsp, Phase::Ssp) => stance != r.stance,
+            _ => false,
         };
+        let (since, _) = *self.mismatch.get_or_insert((t, late));
+        let waited = t - since;
         if waited > set.events.max_wait {
+            let expected = match phase {
+                Phase::Ssp if late => "heel strike",
+                Phase::Dsp if late => "toe touchdown",
+                Phase::Ssp => "plan's toe-off",
+                Phase::Dsp => "plan's heel strike",
+            };
             return Err(fall(FallReason::MissedContact { expected, waited }));
         }
-        let held = j.checked_sub(1).ok_or(fall(FallReason::Plan))?;
-        let r = sim.reference(held).map_err(fall)?;
-        if !matches(&r, self.plant.phase(), self.plant.stance()) {
-            return Err(fall(FallReason::Plan));
-        }
-        let joints =
-            late(sim.nominal, &r, waited, set.events.late_speed).ok_or(fall(FallReason::Singular))?;
-        Ok(Some((r, joints, held)))
+        let lower = late.then_some(waited + set.control_dt);
+        let joints = mapped(sim.nominal, &r, phase, stance, lower, set.events.late_speed);
+        let joints = joints.ok_or(fall(FallReason::Plan))?;
+        Ok(Some((r, joints, k)))
     }
 
     /// Scheduled switching: the real robot switches when the plan does.
@@ -369,7 +381,9 @@ impl<S: Controller<6>, D: Controller<5>> Run<'_, S, D> {
         self.recorder.heel_strike(&hs.impact);
         self.recorder.event(Event { kind: EventKind::HeelStrike, t, planned_t: planned });
         let events = self.sim.settings.switching == Switching::Events;
-        let rear_flat = events && hs.impact.rear_foot_held;
+        // the rear foot is flat at heel strike: its heel stays on the floor
+        // unless the impact already lifts it (then it is free)
+        let rear_flat = events && (hs.impact.rear_foot_held || hs.qd[0] == 0.0);
         self.plant =
             Plant::Dsp { rear: stance, origin: hs.origin, heel: hs.heel, q: hs.q, qd: hs.qd, rear_flat };
         self.phase_switched();
@@ -403,6 +417,7 @@ impl<S: Controller<6>, D: Controller<5>> Run<'_, S, D> {
 
     /// What every phase switch does to the controllers and the meters.
     fn phase_switched(&mut self) {
+        self.toe_cleared = false;
         self.recorder.phase_switch();
         self.blend = Blend::arm(self.sim.settings.blend);
         if self.sim.settings.integral == IntegralPolicy::Reset {
@@ -432,19 +447,12 @@ impl<S: Controller<6>, D: Controller<5>> Run<'_, S, D> {
 
     /// The controller of the plant's phase: its signals and the commanded
     /// motor torques `[τ1..τ5, τ0]`.
-    fn control(
-        &mut self,
-        r: &Reference,
-        joints: &Joints,
-        t: f64,
-    ) -> Result<(ControlSignals, [f64; 6]), FallReason> {
+    fn control(&mut self, joints: &Joints, t: f64) -> Result<(ControlSignals, [f64; 6]), FallReason> {
         let sim = self.sim;
         let dt = sim.settings.control_dt;
         let len = sim.settings.blend;
         match (self.plant, joints) {
-            (Plant::Ssp { stance, q, qd, .. }, Joints::Ssp { q: rq, qd: rqd, qdd: rqdd })
-                if stance == r.stance =>
-            {
+            (Plant::Ssp { stance, q, qd, .. }, Joints::Ssp { q: rq, qd: rqd, qdd: rqdd }) => {
                 let error: [f64; 6] = std::array::from_fn(|i| wrap_near(q[i] - rq[i], 0.0));
                 // what the controller sees: measured angles (unwrapped near the
                 // reference) and rates
@@ -464,9 +472,7 @@ impl<S: Controller<6>, D: Controller<5>> Run<'_, S, D> {
                 };
                 Ok((ControlSignals::Ssp(signals), tau.into()))
             }
-            (Plant::Dsp { rear, q, qd, .. }, Joints::Dsp { q: rq, qd: rqd, qdd: rqdd })
-                if rear == r.stance =>
-            {
+            (Plant::Dsp { rear, q, qd, .. }, Joints::Dsp { q: rq, qd: rqd, qdd: rqdd }) => {
                 let mq =
                     Vector7::from_fn(|i, _| rq[i] + self.sensor.measure(wrap_near(q[i] - rq[i], 0.0), true));
                 let mqd = Vector7::from_fn(|i, _| self.sensor.measure(qd[i], false));
@@ -569,6 +575,12 @@ impl<S: Controller<6>, D: Controller<5>> Run<'_, S, D> {
             if !self.plant.finite() {
                 return Err(Fall::at(t + dt, FallReason::Diverged));
             }
+            if let Plant::Ssp { toe: None, .. } = self.plant
+                && self.plant.guard(sim.real, Guard::SwingToe, &u, &self.active, set.baumgarte)
+                    > TOE_CLEARANCE
+            {
+                self.toe_cleared = true;
+            }
             let (d, point) = self.plant.penetration(sim.real);
             depth = d;
             self.recorder.penetration(d);
@@ -605,10 +617,10 @@ impl<S: Controller<6>, D: Controller<5>> Run<'_, S, D> {
         for &g in x0.guards() {
             let g0 = x0.guard(sim.real, g, u, ext, b);
             let g1 = x1.guard(sim.real, g, u, ext, b);
-            // armed only above the floor: a point resting on it (the swing
-            // toe at the start of a single support) is watched by the
-            // penetration check instead
-            if !(g0 > 0.0 && g1 <= 0.0) {
+            // a point above the floor, or resting on it (the rear heel at the
+            // start of a double support, a released toe), that goes below it
+            let armed = if g == Guard::Release { g0 > 0.0 } else { g0 >= -set.events.penetration && g0 > g1 };
+            if !(armed && g1 <= 0.0) {
                 continue;
             }
             let sigma =
@@ -626,22 +638,28 @@ impl<S: Controller<6>, D: Controller<5>> Run<'_, S, D> {
         let strict = self.sim.settings.contact == ContactPolicy::End;
         match guard {
             Guard::SwingHeel => {
-                let planned = self.retime(Phase::Dsp);
+                let planned = self.planned(Phase::Dsp, te);
                 self.heel_strike(te, planned)?;
                 Ok(false)
             }
             Guard::FrontToe => {
-                let planned = self.retime(Phase::Ssp);
+                let planned = self.planned(Phase::Ssp, te);
                 self.toe_touchdown(te, planned)?;
                 Ok(true)
             }
             Guard::SwingToe | Guard::RearHeel => {
-                // a foot point that had left the floor comes back: under
-                // `end` a trip; recorded, a plastic impact and a held contact
-                self.recorder.event(Event { kind: guard.kind(), t: te, planned_t: None });
-                let point = if guard == Guard::SwingToe { "swing toe" } else { "rear heel" };
-                if strict {
-                    return Err(FallReason::Scuff { point });
+                // a foot point that had left the floor comes back: the swing
+                // toe is a trip under `end`; otherwise a plastic impact and
+                // a held contact (the rear foot lands flat again, or the
+                // recorded scuff)
+                // a swing toe that never rose `TOE_CLEARANCE` since it left
+                // the floor is the same contact again, not a trip
+                let scuff = guard == Guard::SwingToe && self.toe_cleared;
+                if scuff || guard == Guard::RearHeel {
+                    self.recorder.event(Event { kind: guard.kind(), t: te, planned_t: None });
+                }
+                if strict && scuff {
+                    return Err(FallReason::Scuff { point: "swing toe" });
                 }
                 self.plant.touch_down(self.sim.real).ok_or(FallReason::Singular)?;
                 Ok(false)
@@ -653,26 +671,17 @@ impl<S: Controller<6>, D: Controller<5>> Run<'_, S, D> {
         }
     }
 
-    /// Re-times the reference for a robot entering `phase` during the
-    /// current period: the next sample takes the first plan sample of the
-    /// plan's next `phase` segment. Returns when the reference expected
-    /// the switch (the plan's instant, shifted by earlier re-timings).
-    fn retime(&mut self, phase: Phase) -> Option<f64> {
+    /// When the plan switches into `phase` nearest to `t` (the planned
+    /// instant of an event that enters it).
+    fn planned(&self, phase: Phase, t: f64) -> Option<f64> {
         let sim = self.sim;
-        let dt = sim.settings.control_dt;
-        // this period's sample and plan index
-        let k = self.k - 1;
-        let j = self.clock.index(k);
-        let shift = (self.clock.offset + self.clock.waited as isize) as f64 * dt;
-        let next = sim.segments.iter().find(|s| s.start as isize > j && s.phase == phase);
-        let (start, planned) = match next {
-            Some(s) => (s.start, s.planned_t),
-            // the plan's last heel strike: the plan is walked
-            None => (sim.samples, sim.plan.duration()),
-        };
-        self.clock.offset = start as isize - (k as isize + 1);
-        self.clock.waited = 0;
-        Some(planned - shift)
+        let end = std::iter::once(sim.plan.duration()).filter(|_| phase == Phase::Dsp);
+        sim.segments
+            .iter()
+            .filter(|s| s.phase == phase && s.start > 0)
+            .map(|s| s.planned_t)
+            .chain(end)
+            .min_by(|a, b| (a - t).abs().total_cmp(&(b - t).abs()))
     }
 }
 

@@ -201,7 +201,7 @@ impl Default for SimSettings {
             toe_off: ToeOffProjection::KeepBody,
             blend: 0.0,
             metrics: MetricSettings::default(),
-            switching: Switching::Scheduled,
+            switching: Switching::Events,
             events: EventSettings::default(),
             friction: 0.6,
             max_torque: 500.0,
