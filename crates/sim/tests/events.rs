@@ -1,0 +1,54 @@
+//! The hybrid automaton on the shipped fixtures: with contacts located from
+//! the robot's state (the default), the nominal runs walk two cycles with
+//! no foot point below the floor beyond the tolerance, friction within μ,
+//! every planned contact happening within a few tens of milliseconds of
+//! its planned instant; the scheduled mode keeps the plan's instants.
+mod common;
+
+use biped_sim::{EventKind, Outcome, SimSettings};
+use common::{samples, scheduled};
+
+#[test]
+fn nominal_runs_walk_without_sinking_or_slipping() {
+    for name in ["ctm", "smc-bl", "fuzzy", "fuzzy-zero"] {
+        let (o, m, s) = samples(name, 2, SimSettings::default());
+        assert_eq!(o, Outcome::Completed, "{name}: {o}");
+        let c = &m.contact;
+        println!(
+            "{name}: penetration {:.2e} m, friction {:.3}, timing {:.4} s",
+            c.max_penetration, c.max_friction, c.max_timing_offset
+        );
+        assert!(c.max_penetration <= 1e-6, "{name}: {:e} m below the floor", c.max_penetration);
+        assert!(c.max_friction <= 0.6, "{name}: friction {}", c.max_friction);
+        // a toe touchdown per cycle, a heel strike between the cycles (the
+        // plan ends at the last one), each within 0.1 s of the plan
+        let count = |k| c.events.iter().filter(|e| e.kind == k).count();
+        assert!((1..=2).contains(&count(EventKind::HeelStrike)), "{name}: {:?}", c.events);
+        assert_eq!(count(EventKind::ToeTouchdown), 2, "{name}: {:?}", c.events);
+        assert!(c.max_timing_offset < 0.1, "{name}: {}", c.max_timing_offset);
+        for e in c.events.iter().filter(|e| matches!(e.kind, EventKind::HeelStrike | EventKind::ToeTouchdown))
+        {
+            assert!(e.planned_t.is_some(), "{name}: {e:?}");
+        }
+        // the periods with an event are marked in the samples
+        assert!(s.iter().filter(|x| x.event.is_some()).count() >= 3);
+        assert!(s.iter().all(|x| x.penetration <= 1e-6));
+    }
+}
+
+#[test]
+fn scheduled_switching_keeps_the_plans_instants() {
+    let (o, m, _) = samples("ctm", 1, scheduled());
+    assert_eq!(o, Outcome::Completed);
+    for e in &m.contact.events {
+        assert_eq!(e.planned_t, Some(e.t), "{e:?}");
+    }
+    assert_eq!(m.contact.max_timing_offset, 0.0);
+}
+
+#[test]
+fn runs_with_events_are_repeatable_to_the_bit() {
+    let a = samples("fuzzy", 1, SimSettings::default());
+    let b = samples("fuzzy", 1, SimSettings::default());
+    assert_eq!(format!("{a:?}"), format!("{b:?}"));
+}
