@@ -4,16 +4,46 @@
 //! calls the library crates and prints. See `docs/cli.md`.
 
 mod control_cmd;
+mod finite;
+mod io;
 mod model_cmd;
 mod plan_cmd;
 mod simulate_cmd;
 
-use clap::{Parser, Subcommand};
+use clap::{CommandFactory, Parser, Subcommand};
+use std::io::{BufWriter, Write};
 use std::path::PathBuf;
 use std::process::ExitCode;
 
+/// Shown after every `--help` (and documented in docs/cli.md).
+const AFTER_HELP: &str = "\
+Exit status: 0 success (simulate: the plan was walked), 1 bad input or runtime error,
+2 usage error (unknown flag, missing or malformed argument), 3 the robot fell (simulate).
+
+An output file given as `-` is stdout (the report then goes to stderr). Without
+--robot, --gait or --controller the built-in fixtures/robot/paper.ron,
+fixtures/gait/forward.ron and fixtures/control/fuzzy.ron are used, from any folder.
+Resource limits and parameter bounds: docs/cli.md.";
+
+/// The exit status of a command that ran.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(crate) enum Status {
+    /// Done (simulate: the plan was walked).
+    Ok,
+    /// `biped simulate`: the robot fell.
+    Fell,
+}
+
+/// Exit status of a fall (`biped simulate`).
+const EXIT_FELL: u8 = 3;
+
 #[derive(Parser)]
-#[command(name = "biped", version, about = "Plan, control and simulate a planar biped (Takhmar et al. 2013)")]
+#[command(
+    name = "biped",
+    version,
+    about = "Plan, control and simulate a planar biped (Takhmar et al. 2013)",
+    after_help = AFTER_HELP
+)]
 struct Cli {
     #[command(subcommand)]
     command: Command,
@@ -28,50 +58,58 @@ enum Command {
     #[command(subcommand)]
     Control(ControlCommand),
     /// Plan a walk: joint references for a number of gait cycles.
+    #[command(after_help = AFTER_HELP)]
     Plan {
-        /// Robot parameter file (RON).
-        #[arg(long, default_value = "fixtures/robot/paper.ron")]
-        robot: PathBuf,
-        /// Gait parameter file (RON).
-        #[arg(long, default_value = "fixtures/gait/forward.ron")]
-        gait: PathBuf,
-        /// Number of gait cycles (steps).
-        #[arg(long, default_value_t = 3)]
-        steps: usize,
-        /// Write the sampled plan as CSV here (see docs/cli.md for the columns).
+        /// Robot parameter file (RON) [default: built-in fixtures/robot/paper.ron].
+        #[arg(long)]
+        robot: Option<PathBuf>,
+        /// Gait parameter file (RON) [default: built-in fixtures/gait/forward.ron].
+        #[arg(long)]
+        gait: Option<PathBuf>,
+        /// Number of gait cycles (steps), 1 to 1000.
+        #[arg(long, default_value_t = 3, allow_negative_numbers = true)]
+        steps: i64,
+        /// Write the sampled plan as CSV here, `-` for stdout (columns in docs/cli.md).
         #[arg(long)]
         out: Option<PathBuf>,
         /// Sampling step of the CSV and the summary [s].
-        #[arg(long, default_value_t = 0.005)]
+        #[arg(long, default_value_t = 0.005, allow_negative_numbers = true)]
         dt: f64,
         /// Print the summary as JSON.
         #[arg(long)]
         json: bool,
     },
     /// Simulate a scenario (robot, gait, controller, uncertainty, pushes,
-    /// settings) and print its metrics. Exit status 2 if the robot fell.
+    /// settings) and print its metrics. Exit status 3 if the robot fell.
+    #[command(after_help = AFTER_HELP)]
     Simulate {
         /// Scenario file (RON), e.g. fixtures/scenarios/paper-fuzzy.ron.
         scenario: PathBuf,
-        /// Write every control sample as CSV here (columns in docs/metrics.md).
+        /// Write every control sample as CSV here, `-` for stdout (columns in docs/metrics.md).
         #[arg(long)]
         trace: Option<PathBuf>,
-        /// Override the scenario's number of gait cycles.
-        #[arg(long)]
-        cycles: Option<usize>,
+        /// Override the scenario's number of gait cycles (1 to 1000).
+        #[arg(long, allow_negative_numbers = true)]
+        cycles: Option<i64>,
         /// Print the outcome and metrics as JSON.
         #[arg(long)]
         json: bool,
+    },
+    /// Print a shell completion script (e.g. `biped completions bash > ~/.local/share/bash-completion/completions/biped`).
+    Completions {
+        /// The shell.
+        shell: clap_complete::Shell,
     },
 }
 
 #[derive(Subcommand)]
 enum ControlCommand {
     /// Print the fuzzy regulator's η for values of s given in units of φ.
+    #[command(after_help = AFTER_HELP)]
     Eta {
-        /// Controller parameter file (RON) with a fuzzy η rule.
-        #[arg(long, default_value = "fixtures/control/fuzzy.ron")]
-        controller: PathBuf,
+        /// Controller parameter file (RON) with a fuzzy η rule [default: built-in fixtures/control/fuzzy.ron].
+        #[arg(long)]
+        controller: Option<PathBuf>,
         /// Comma-separated values of s/φ.
         #[arg(
             long,
@@ -89,49 +127,121 @@ enum ControlCommand {
 #[derive(Subcommand)]
 enum ModelCommand {
     /// Print a report of the robot model on a few reference poses.
+    #[command(after_help = AFTER_HELP)]
     Report {
-        /// Robot parameter file (RON).
-        #[arg(long, default_value = "fixtures/robot/paper.ron")]
-        robot: PathBuf,
+        /// Robot parameter file (RON) [default: built-in fixtures/robot/paper.ron].
+        #[arg(long)]
+        robot: Option<PathBuf>,
         /// Print JSON instead of text.
         #[arg(long)]
         json: bool,
     },
     /// Evaluate kinematics and dynamics at the states of a JSON file.
+    #[command(after_help = AFTER_HELP)]
     Eval {
-        /// Robot parameter file (RON).
+        /// Robot parameter file (RON) [default: built-in fixtures/robot/paper.ron].
         #[arg(long)]
-        robot: PathBuf,
+        robot: Option<PathBuf>,
         /// JSON array of states (see docs/cli.md).
         #[arg(long)]
         states: PathBuf,
     },
 }
 
+fn run(command: Command, out: &mut dyn Write) -> anyhow::Result<Status> {
+    match command {
+        Command::Simulate { scenario, trace, cycles, json } => {
+            simulate_cmd::simulate(&scenario, trace.map(io::Dest::parse), cycles, json, out)
+        }
+        Command::Model(ModelCommand::Report { robot, json }) => {
+            model_cmd::report(robot.as_deref(), json, out).map(|()| Status::Ok)
+        }
+        Command::Model(ModelCommand::Eval { robot, states }) => {
+            model_cmd::eval(robot.as_deref(), &states, out).map(|()| Status::Ok)
+        }
+        Command::Control(ControlCommand::Eta { controller, s, json }) => {
+            control_cmd::eta(controller.as_deref(), &s, json, out).map(|()| Status::Ok)
+        }
+        Command::Plan { robot, gait, steps, out: csv, dt, json } => {
+            let args = plan_cmd::PlanArgs {
+                robot: robot.as_deref(),
+                gait: gait.as_deref(),
+                steps,
+                out: csv.map(io::Dest::parse),
+                dt,
+                json,
+            };
+            plan_cmd::plan(&args, out).map(|()| Status::Ok)
+        }
+        Command::Completions { shell } => {
+            clap_complete::generate(shell, &mut Cli::command(), "biped", out);
+            Ok(Status::Ok)
+        }
+    }
+}
+
+/// Whether the error is a closed stdout (`biped … | head -1`).
+fn broken_pipe(e: &anyhow::Error) -> bool {
+    e.chain().any(|c| {
+        c.downcast_ref::<std::io::Error>().is_some_and(|e| e.kind() == std::io::ErrorKind::BrokenPipe)
+    })
+}
+
+/// The error and its causes on one line, each text once: a cause whose
+/// text is already in the message (an OS error that a context repeats) is
+/// left out, and a cause that contains the whole message so far replaces it.
+pub(crate) fn message(e: &anyhow::Error) -> String {
+    let mut msg = String::new();
+    for cause in e.chain() {
+        let text = cause.to_string();
+        if msg.is_empty() || text.contains(&msg) {
+            msg = text;
+        } else if !msg.contains(&text) {
+            msg.push_str(": ");
+            msg.push_str(&text);
+        }
+    }
+    msg
+}
+
 fn main() -> ExitCode {
     let cli = Cli::parse();
-    let result = match cli.command {
-        Command::Simulate { scenario, trace, cycles, json } => {
-            match simulate_cmd::simulate(&scenario, trace.as_deref(), cycles, json) {
-                Ok(true) => Ok(()),
-                Ok(false) => return ExitCode::from(2),
-                Err(e) => Err(e),
-            }
-        }
-        Command::Model(ModelCommand::Report { robot, json }) => model_cmd::report(&robot, json),
-        Command::Model(ModelCommand::Eval { robot, states }) => model_cmd::eval(&robot, &states),
-        Command::Control(ControlCommand::Eta { controller, s, json }) => {
-            control_cmd::eta(&controller, &s, json)
-        }
-        Command::Plan { robot, gait, steps, out, dt, json } => {
-            plan_cmd::plan(&robot, &gait, steps, out.as_deref(), dt, json)
-        }
-    };
+    let stdout = std::io::stdout();
+    let mut out = BufWriter::new(stdout.lock());
+    let result = run(cli.command, &mut out).and_then(|status| {
+        out.flush()?;
+        Ok(status)
+    });
     match result {
-        Ok(()) => ExitCode::SUCCESS,
+        Ok(Status::Ok) => ExitCode::SUCCESS,
+        Ok(Status::Fell) => ExitCode::from(EXIT_FELL),
+        // a closed stdout ends quietly: whoever closed it wanted no more
+        Err(e) if broken_pipe(&e) => ExitCode::SUCCESS,
         Err(e) => {
-            eprintln!("error: {e:#}");
+            // a closed stderr cannot be reported either: ignore it
+            let _ = writeln!(std::io::stderr(), "error: {}", message(&e));
             ExitCode::FAILURE
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn causes_already_in_the_message_are_printed_once() {
+        let os = std::io::Error::new(std::io::ErrorKind::NotFound, "No such file or directory (os error 2)");
+        let e = anyhow::Error::new(biped_config::ConfigError::Io { path: "x.ron".into(), source: os });
+        assert_eq!(message(&e), "x.ron: cannot read: No such file or directory (os error 2)");
+        let e = anyhow::anyhow!("inner detail").context("outer");
+        assert_eq!(message(&e), "outer: inner detail");
+        let e = anyhow::anyhow!("gait.ron: field `x` = 1 is not allowed").context("gait.ron");
+        assert_eq!(message(&e), "gait.ron: field `x` = 1 is not allowed");
+    }
+
+    #[test]
+    fn the_command_line_is_consistent() {
+        Cli::command().debug_assert();
     }
 }

@@ -1,5 +1,7 @@
 //! `biped model report` and `biped model eval`.
 
+use crate::finite::{self, num};
+use crate::io::{self, Input};
 use anyhow::{Context, Result, bail};
 use biped_core::{Phase, Side};
 use biped_model::{
@@ -10,23 +12,36 @@ use nalgebra::{SMatrix, SVector, Vector2, Vector6};
 use serde::Deserialize;
 use serde_json::{Map, Value, json};
 use std::f64::consts::{FRAC_PI_2, PI};
+use std::io::Write;
 use std::path::Path;
 
-pub(crate) fn load_robot(path: &Path) -> Result<Robot> {
-    let params: RobotParams = biped_config::load(path)?;
-    Robot::new(params).with_context(|| format!("{}: robot parameters rejected", path.display()))
+/// How far a double-support state's front heel may be off the floor [m]
+/// (`biped model eval`; docs/cli.md).
+pub(crate) const DSP_CONSTRAINT_TOLERANCE: f64 = 1e-6;
+
+/// Bounds of the state inputs of `biped model eval` (docs/cli.md): beyond
+/// them `M`, `C q̇` or the energies overflow.
+const MAX_ANGLE: f64 = 100.0;
+const MAX_RATE: f64 = 1e3;
+const MAX_ACCELERATION: f64 = 1e6;
+const MAX_TORQUE: f64 = 1e5;
+const MAX_ORIGIN: f64 = 1e6;
+
+pub(crate) fn load_robot(input: &Input<'_>) -> Result<Robot> {
+    let params: RobotParams = input.load()?;
+    Robot::new(params).with_context(|| format!("{}: robot parameters rejected", input.label()))
 }
 
 fn mat<const R: usize, const C: usize>(m: &SMatrix<f64, R, C>) -> Value {
-    Value::Array((0..R).map(|i| Value::from((0..C).map(|j| m[(i, j)]).collect::<Vec<_>>())).collect())
+    Value::Array((0..R).map(|i| Value::Array((0..C).map(|j| num(m[(i, j)])).collect())).collect())
 }
 
 fn vector<const R: usize>(v: &SVector<f64, R>) -> Value {
-    Value::from(v.iter().copied().collect::<Vec<_>>())
+    Value::Array(v.iter().map(|&x| num(x)).collect())
 }
 
 fn point(p: &Vector2<f64>) -> Value {
-    json!([p.x, p.y])
+    json!([num(p.x), num(p.y)])
 }
 
 /// One input state of `biped model eval`.
@@ -45,12 +60,24 @@ struct StateIn {
     origin: f64,
 }
 
-fn fixed<const N: usize>(v: &[f64], field: &str, index: usize, phase: Phase) -> Result<SVector<f64, N>> {
+fn fixed<const N: usize>(
+    v: &[f64],
+    field: &str,
+    index: usize,
+    phase: Phase,
+    max: f64,
+) -> Result<SVector<f64, N>> {
     if v.len() != N {
         bail!("state {index}: field `{field}` has {} entries, expected {N} for phase {phase}", v.len());
     }
     if let Some(bad) = v.iter().position(|x| !x.is_finite()) {
         bail!("state {index}: field `{field}[{bad}]` = {} is not a finite number", v[bad]);
+    }
+    if let Some(bad) = v.iter().position(|x| x.abs() > max) {
+        bail!(
+            "state {index}: field `{field}[{bad}]` = {} is not allowed: must be in [-{max}, {max}]",
+            v[bad]
+        );
     }
     Ok(SVector::from_column_slice(v))
 }
@@ -67,8 +94,8 @@ fn common<const N: usize>(
         let info = chain.body_info(b);
         bodies.insert(
             b.name().into(),
-            json!({"mass": info.mass, "inertia": info.inertia, "com_offset": info.com_offset,
-                   "angle": chain.body_angle(b, q)}),
+            json!({"mass": num(info.mass), "inertia": num(info.inertia), "com_offset": num(info.com_offset),
+                   "angle": num(chain.body_angle(b, q))}),
         );
     }
     out.insert("bodies".into(), Value::Object(bodies));
@@ -81,46 +108,60 @@ fn common<const N: usize>(
     out.insert("M".into(), mat(&chain.mass_matrix(q)));
     out.insert("Cqd".into(), vector(&chain.coriolis(q, qd)));
     out.insert("G".into(), vector(&chain.gravity(q)));
-    out.insert("kinetic_energy".into(), json!(chain.kinetic_energy(q, qd)));
-    out.insert("potential_energy".into(), json!(chain.potential_energy(q)));
+    out.insert("kinetic_energy".into(), num(chain.kinetic_energy(q, qd)));
+    out.insert("potential_energy".into(), num(chain.potential_energy(q)));
 }
 
 fn eval_state(robot: &Robot, s: &StateIn, index: usize) -> Result<Value> {
     let mut out = Map::new();
     out.insert("phase".into(), json!(s.phase));
     out.insert("stance".into(), json!(s.stance));
-    out.insert("origin".into(), json!(s.origin));
-    if !s.origin.is_finite() {
-        bail!("state {index}: field `origin` = {} is not a finite number", s.origin);
+    out.insert("origin".into(), num(s.origin));
+    if !(s.origin.is_finite() && s.origin.abs() <= MAX_ORIGIN) {
+        bail!(
+            "state {index}: field `origin` = {} is not allowed: must be a finite number in [-{MAX_ORIGIN}, {MAX_ORIGIN}]",
+            s.origin
+        );
     }
-    let u = s.u.as_deref().map(|u| fixed::<6>(u, "u", index, s.phase)).transpose()?;
+    let u = s.u.as_deref().map(|u| fixed::<6>(u, "u", index, s.phase, MAX_TORQUE)).transpose()?;
     match s.phase {
         Phase::Ssp => {
             let chain = robot.ssp(s.stance);
-            let q = fixed::<6>(&s.q, "q", index, s.phase)?;
-            let qd = fixed::<6>(&s.qd, "qd", index, s.phase)?;
+            let q = fixed::<6>(&s.q, "q", index, s.phase, MAX_ANGLE)?;
+            let qd = fixed::<6>(&s.qd, "qd", index, s.phase, MAX_RATE)?;
             common(chain, &q, &qd, s.origin, &mut out);
             if let Some(u) = u {
                 let qdd = chain.forward_dynamics(&q, &qd, &u, &[]);
                 out.insert("u".into(), vector(&u));
                 out.insert("qdd_forward".into(), vector(&qdd));
-                out.insert("zmp_forward".into(), json!(chain.zmp(&q, &qd, &qdd, s.origin)));
+                out.insert("zmp_forward".into(), num(chain.zmp(&q, &qd, &qdd, s.origin)));
             }
             if let Some(qdd) = &s.qdd {
-                let qdd = fixed::<6>(qdd, "qdd", index, s.phase)?;
+                let qdd = fixed::<6>(qdd, "qdd", index, s.phase, MAX_ACCELERATION)?;
                 let r = chain.ground_reaction(&q, &qd, &qdd, &[], s.origin);
-                out.insert("zmp".into(), json!(chain.zmp(&q, &qd, &qdd, s.origin)));
+                out.insert("zmp".into(), num(chain.zmp(&q, &qd, &qdd, s.origin)));
                 out.insert("tau_inverse".into(), vector(&chain.inverse_dynamics(&q, &qd, &qdd)));
                 out.insert(
                     "ground_reaction".into(),
-                    json!({"force": point(&r.force), "ankle_moment": r.ankle_moment, "cop": r.cop}),
+                    json!({"force": point(&r.force), "ankle_moment": num(r.ankle_moment), "cop": num(r.cop)}),
                 );
             }
         }
         Phase::Dsp => {
             let chain = robot.dsp(s.stance);
-            let q = fixed::<7>(&s.q, "q", index, s.phase)?;
-            let qd = fixed::<7>(&s.qd, "qd", index, s.phase)?;
+            let q = fixed::<7>(&s.q, "q", index, s.phase, MAX_ANGLE)?;
+            let qd = fixed::<7>(&s.qd, "qd", index, s.phase, MAX_RATE)?;
+            // the rear toe is the chain's root, on the floor at `origin`; the
+            // front heel must be on the floor too
+            let residual = chain.heel(&q, s.origin).y;
+            if !(residual.abs() <= DSP_CONSTRAINT_TOLERANCE) {
+                bail!(
+                    "state {index}: the front heel is {residual:e} m off the floor (double-support constraint \
+                     residual; tolerance {DSP_CONSTRAINT_TOLERANCE:e} m): a `dsp` state needs both feet on the \
+                     ground, or use phase `ssp`"
+                );
+            }
+            out.insert("constraint_residual".into(), num(residual));
             common(chain, &q, &qd, s.origin, &mut out);
             out.insert("A".into(), mat(&chain.constraint_jacobian(&q)));
             out.insert("Adot_qd".into(), point(&chain.constraint_jdot_qdot(&q, &qd)));
@@ -143,13 +184,13 @@ fn eval_state(robot: &Robot, s: &StateIn, index: usize) -> Result<Value> {
                 }
             }
             if let Some(qdd) = &s.qdd {
-                let qdd = fixed::<7>(qdd, "qdd", index, s.phase)?;
-                out.insert("zmp".into(), json!(chain.zmp(&q, &qd, &qdd, s.origin)));
+                let qdd = fixed::<7>(qdd, "qdd", index, s.phase, MAX_ACCELERATION)?;
+                out.insert("zmp".into(), num(chain.zmp(&q, &qd, &qdd, s.origin)));
             }
             let r = chain.ground_reactions(&q, &qd, &acc, &[], s.origin);
             out.insert(
                 "ground_reactions".into(),
-                json!({"toe": point(&r.toe), "heel": point(&r.heel), "cop": r.cop}),
+                json!({"toe": point(&r.toe), "heel": point(&r.heel), "cop": num(r.cop)}),
             );
         }
     }
@@ -157,22 +198,19 @@ fn eval_state(robot: &Robot, s: &StateIn, index: usize) -> Result<Value> {
 }
 
 /// `biped model eval`.
-pub(crate) fn eval(robot_path: &Path, states_path: &Path) -> Result<()> {
-    let robot = load_robot(robot_path)?;
-    let text = std::fs::read_to_string(states_path)
-        .with_context(|| format!("{}: cannot read", states_path.display()))?;
+pub(crate) fn eval(robot_path: Option<&Path>, states_path: &Path, stdout: &mut dyn Write) -> Result<()> {
+    let robot = load_robot(&Input::new(robot_path, &io::ROBOT))?;
+    let text = biped_config::read_text(states_path)?;
     let states: Vec<StateIn> = serde_json::from_str(&text)
         .map_err(|e| anyhow::anyhow!("{}:{}:{}: {e}", states_path.display(), e.line(), e.column()))?;
     let mut out = Vec::with_capacity(states.len());
     for (i, s) in states.iter().enumerate() {
         out.push(eval_state(&robot, s, i).with_context(|| format!("{}", states_path.display()))?);
     }
-    println!(
-        "{}",
-        serde_json::to_string_pretty(
-            &json!({"robot": {"total_mass": robot.params().total_mass(), "gravity": robot.params().gravity}, "states": out})
-        )?
-    );
+    let v = json!({"robot": {"total_mass": num(robot.params().total_mass()), "gravity": num(robot.params().gravity)},
+                   "states": out});
+    finite::check("output", &v)?;
+    writeln!(stdout, "{}", serde_json::to_string_pretty(&v)?)?;
     Ok(())
 }
 
@@ -208,8 +246,10 @@ fn ssp_facts(ssp: &SspModel, q: &Vector6<f64>) -> SspFacts {
 }
 
 /// `biped model report`.
-pub(crate) fn report(robot_path: &Path, as_json: bool) -> Result<()> {
-    let robot = load_robot(robot_path)?;
+pub(crate) fn report(robot_path: Option<&Path>, as_json: bool, stdout: &mut dyn Write) -> Result<()> {
+    let input = Input::new(robot_path, &io::ROBOT);
+    let robot = load_robot(&input)?;
+    let label = input.label();
     let p = robot.params();
     let ssp = robot.ssp(Side::Left);
     let dsp = robot.dsp(Side::Left);
@@ -244,59 +284,70 @@ pub(crate) fn report(robot_path: &Path, as_json: bool) -> Result<()> {
     let qd_strike = pinv * Vector2::new(0.0, -0.2);
     let strike = ssp.heel_strike(dsp, &q_stride, &qd_strike, 0.0, ImpactModel::Unilateral);
 
+    let facts = |f: &SspFacts| {
+        json!({"hip": point(&f.hip), "com": point(&f.com), "G": vector(&f.gravity),
+               "Minv_diagonal": vector(&f.minv_diag), "M_eigen_min": num(f.eig.0), "M_eigen_max": num(f.eig.1),
+               "M_condition": num(f.eig.1 / f.eig.0), "static_zmp_margin": num(f.margin)})
+    };
+    let v = json!({
+        "robot": label,
+        "total_mass": num(p.total_mass()),
+        "upright": facts(&up),
+        "stride": {"q": STRIDE, "facts": facts(&stride)},
+        "double_support": {"q": vector(&q7), "holding_torques": vector(&hold),
+            "toe_force": point(&reactions.toe), "heel_force": point(&reactions.heel), "cop": num(reactions.cop),
+            "support": [num(dsp_support.lo), num(dsp_support.hi)]},
+        "heel_strike": strike.map(|s| json!({"impulse": point(&s.impact.impulse),
+            "energy_lost": num(s.impact.energy_lost), "rear_foot_held": s.impact.rear_foot_held})),
+    });
+    // the text below prints the same numbers: checked once, here
+    finite::check("report", &v)?;
     if as_json {
-        let facts = |f: &SspFacts| {
-            json!({"hip": point(&f.hip), "com": point(&f.com), "G": vector(&f.gravity),
-                   "Minv_diagonal": vector(&f.minv_diag), "M_eigen_min": f.eig.0, "M_eigen_max": f.eig.1,
-                   "static_zmp_margin": f.margin})
-        };
-        let v = json!({
-            "robot": robot_path.display().to_string(),
-            "total_mass": p.total_mass(),
-            "upright": facts(&up),
-            "stride": {"q": STRIDE, "facts": facts(&stride)},
-            "double_support": {"q": vector(&q7), "holding_torques": vector(&hold),
-                "toe_force": point(&reactions.toe), "heel_force": point(&reactions.heel), "cop": reactions.cop,
-                "support": [dsp_support.lo, dsp_support.hi]},
-            "heel_strike": strike.map(|s| json!({"impulse": point(&s.impact.impulse),
-                "energy_lost": s.impact.energy_lost, "rear_foot_held": s.impact.rear_foot_held})),
-        });
-        println!("{}", serde_json::to_string_pretty(&v)?);
+        writeln!(stdout, "{}", serde_json::to_string_pretty(&v)?)?;
         return Ok(());
     }
-
-    println!("# Model report: {}", robot_path.display());
-    println!();
-    println!("Bodies in the SSP chain standing on the left leg (com_offset from the body's proximal point):");
-    println!("| body | mass [kg] | inertia [kg m^2] | com offset [m] |");
-    println!("|---|---:|---:|---:|");
+    let o = stdout;
+    writeln!(o, "# Model report: {label}")?;
+    writeln!(o)?;
+    writeln!(
+        o,
+        "Bodies in the SSP chain standing on the left leg (com_offset from the body's proximal point):"
+    )?;
+    writeln!(o, "| body | mass [kg] | inertia [kg m^2] | com offset [m] |")?;
+    writeln!(o, "|---|---:|---:|---:|")?;
     for b in Body::ALL {
         let i = ssp.body_info(b);
-        println!("| {} | {:.3} | {:.4} | {:.3} |", b.name(), i.mass, i.inertia, i.com_offset);
+        writeln!(o, "| {} | {:.3} | {:.4} | {:.3} |", b.name(), i.mass, i.inertia, i.com_offset)?;
     }
-    println!();
-    println!("Total mass {:.3} kg, gravity {:.3} m/s^2.", p.total_mass(), p.gravity);
-    let show = |name: &str, f: &SspFacts| {
-        println!();
-        println!("## {name}");
-        println!("- hip at ({:.4}, {:.4}) m, CoM at ({:.4}, {:.4}) m", f.hip.x, f.hip.y, f.com.x, f.com.y);
-        println!("- static ZMP margin to the stance sole: {:+.4} m", f.margin);
-        println!("- gravity torques G [N m]: {}", fmt_vec(&f.gravity));
-        println!(
+    writeln!(o)?;
+    writeln!(o, "Total mass {:.3} kg, gravity {:.3} m/s^2.", p.total_mass(), p.gravity)?;
+    let show = |o: &mut dyn Write, name: &str, f: &SspFacts| -> std::io::Result<()> {
+        writeln!(o)?;
+        writeln!(o, "## {name}")?;
+        writeln!(
+            o,
+            "- hip at ({:.4}, {:.4}) m, CoM at ({:.4}, {:.4}) m",
+            f.hip.x, f.hip.y, f.com.x, f.com.y
+        )?;
+        writeln!(o, "- static ZMP margin to the stance sole: {:+.4} m", f.margin)?;
+        writeln!(o, "- gravity torques G [N m]: {}", fmt_vec(&f.gravity))?;
+        writeln!(
+            o,
             "- M eigenvalues in [{:.3e}, {:.3e}] (condition {:.2e})",
             f.eig.0,
             f.eig.1,
             f.eig.1 / f.eig.0
-        );
-        println!("- diagonal of M^-1 (θ1..θ5, θ0): {}", fmt_vec(&f.minv_diag));
+        )?;
+        writeln!(o, "- diagonal of M^-1 (θ1..θ5, θ0): {}", fmt_vec(&f.minv_diag))
     };
-    show("Upright, q = (π/2, 0, π, 0, π/2, 0)", &up);
-    show(&format!("Mid stride, q = {STRIDE:?}"), &stride);
-    println!();
-    println!("## Double support held still (rear foot at q_b = -0.262, front foot at q_e = 0.262)");
-    println!("- q = {}", fmt_vec(&q7));
-    println!("- minimum-norm holding torques u (τ1..τ5, τ0) [N m]: {}", fmt_vec(&hold));
-    println!(
+    show(o, "Upright, q = (π/2, 0, π, 0, π/2, 0)", &up)?;
+    show(o, &format!("Mid stride, q = {STRIDE:?}"), &stride)?;
+    writeln!(o)?;
+    writeln!(o, "## Double support held still (rear foot at q_b = -0.262, front foot at q_e = 0.262)")?;
+    writeln!(o, "- q = {}", fmt_vec(&q7))?;
+    writeln!(o, "- minimum-norm holding torques u (τ1..τ5, τ0) [N m]: {}", fmt_vec(&hold))?;
+    writeln!(
+        o,
         "- toe force ({:.3}, {:.3}) N, heel force ({:.3}, {:.3}) N, CoP {:.4} m in [{:.4}, {:.4}]",
         reactions.toe.x,
         reactions.toe.y,
@@ -305,14 +356,15 @@ pub(crate) fn report(robot_path: &Path, as_json: bool) -> Result<()> {
         reactions.cop,
         dsp_support.lo,
         dsp_support.hi
-    );
+    )?;
     if let Some(s) = strike {
-        println!();
-        println!("## Heel strike from mid stride at 0.2 m/s heel speed (plastic, unilateral)");
-        println!(
+        writeln!(o)?;
+        writeln!(o, "## Heel strike from mid stride at 0.2 m/s heel speed (plastic, unilateral)")?;
+        writeln!(
+            o,
             "- impulse ({:.4}, {:.4}) N s, kinetic energy lost {:.5} J, rear foot held flat: {}",
             s.impact.impulse.x, s.impact.impulse.y, s.impact.energy_lost, s.impact.rear_foot_held
-        );
+        )?;
     }
     Ok(())
 }

@@ -1,8 +1,11 @@
 //! `biped plan`: plan a walk, print its summary, optionally write the CSV.
 
+use crate::finite;
+use crate::io::{self, Dest, Input, Sink};
 use crate::model_cmd::load_robot;
 use anyhow::{Context, Result, bail};
-use biped_gait::{GaitParams, GaitPlan, Joints, summarize};
+use biped_core::LimitExceeded;
+use biped_gait::{GaitParams, GaitPlan, Joints, MAX_CYCLES, MAX_PLAN_SAMPLES, summarize};
 use std::io::{BufWriter, Write};
 use std::path::Path;
 
@@ -14,41 +17,82 @@ dd_phi1,dd_theta1,dd_theta2,dd_theta3,dd_theta4,dd_theta5,dd_theta0,\
 stance_ankle_x,stance_ankle_z,stance_foot_angle,swing_ankle_x,swing_ankle_z,swing_foot_angle,\
 hip_x,hip_z,trunk_angle,com_plan_x,com_x,com_z,zmp_desired,zmp_multibody,support_lo,support_hi";
 
-pub(crate) fn plan(
-    robot_path: &Path,
-    gait_path: &Path,
-    steps: usize,
-    out: Option<&Path>,
-    dt: f64,
-    json: bool,
-) -> Result<()> {
+/// The arguments of `biped plan`.
+pub(crate) struct PlanArgs<'a> {
+    pub(crate) robot: Option<&'a Path>,
+    pub(crate) gait: Option<&'a Path>,
+    pub(crate) steps: i64,
+    pub(crate) out: Option<Dest>,
+    pub(crate) dt: f64,
+    pub(crate) json: bool,
+}
+
+/// `--steps`, checked: a whole number of cycles in `1..=MAX_CYCLES`.
+pub(crate) fn cycles_flag(flag: &str, n: i64) -> Result<usize> {
+    if n < 1 {
+        bail!("{flag} {n}: must be at least 1 (a whole number of gait cycles, at most {MAX_CYCLES})");
+    }
+    LimitExceeded::check("gait cycles", n as f64, MAX_CYCLES as u64, "biped_gait::MAX_CYCLES", || {
+        format!("give a smaller {flag}")
+    })
+    .with_context(|| format!("{flag} {n}"))?;
+    Ok(n as usize)
+}
+
+pub(crate) fn plan(args: &PlanArgs<'_>, stdout: &mut dyn Write) -> Result<()> {
+    let dt = args.dt;
     if !(dt.is_finite() && dt > 0.0) {
-        bail!("--dt {dt}: must be a positive number of seconds");
+        bail!("--dt {dt:?}: must be a positive number of seconds");
     }
-    if steps == 0 {
-        bail!("--steps 0: plan at least one cycle");
+    let steps = cycles_flag("--steps", args.steps)?;
+    let robot_in = Input::new(args.robot, &io::ROBOT);
+    let gait_in = Input::new(args.gait, &io::GAIT);
+    let robot = load_robot(&robot_in)?;
+    let params: GaitParams = gait_in.load()?;
+    // every phase sampled at least four times, or the summary has no numbers
+    let shortest = params.double_support.min(params.cycle - params.double_support);
+    if dt > shortest / 4.0 {
+        bail!(
+            "--dt {dt:?}: must be at most {} s, a quarter of the shortest phase ({shortest} s), \
+             so that every phase is sampled",
+            shortest / 4.0
+        );
     }
-    let robot = load_robot(robot_path)?;
-    let params: GaitParams = biped_config::load(gait_path)?;
-    let plan = GaitPlan::new(&robot, &params, steps).with_context(|| format!("{}", gait_path.display()))?;
-    if let Some(path) = out {
-        write_csv(&plan, path, dt).with_context(|| format!("{}: cannot write", path.display()))?;
-    }
+    let duration = steps as f64 * params.cycle;
+    LimitExceeded::check(
+        "plan samples (duration / --dt)",
+        (duration / dt).round() + 1.0,
+        MAX_PLAN_SAMPLES as u64,
+        "biped_gait::MAX_PLAN_SAMPLES",
+        || "give a larger --dt or fewer --steps".into(),
+    )
+    .with_context(|| format!("--dt {dt:?} over {steps} cycles of {} s", params.cycle))?;
+    let plan = GaitPlan::new(&robot, &params, steps).with_context(|| gait_in.label())?;
     let summary = summarize(&plan, dt)?;
-    if json {
-        println!("{}", serde_json::to_string_pretty(&summary)?);
+    finite::check("summary", &summary)?;
+    let title = format!("# Plan: {} on {}, {steps} cycles", gait_in.label(), robot_in.label());
+    if let Some(dest) = &args.out {
+        let sink = Sink::open(dest, &mut *stdout)?;
+        write_csv(&plan, sink, dt).with_context(|| format!("{}: cannot write", dest.label()))?;
+    }
+    // with `--out -` the CSV is stdout and the report goes to stderr
+    let mut stderr = std::io::stderr().lock();
+    let report: &mut dyn Write = if args.out == Some(Dest::Stdout) { &mut stderr } else { stdout };
+    if args.json {
+        writeln!(report, "{}", serde_json::to_string_pretty(&summary)?)?;
     } else {
-        println!("# Plan: {} on {}, {steps} cycles", gait_path.display(), robot_path.display());
-        print!("{summary}");
-        if let Some(path) = out {
-            println!("wrote {}", path.display());
+        writeln!(report, "{title}")?;
+        write!(report, "{summary}")?;
+        if let Some(Dest::File(path)) = &args.out {
+            writeln!(report, "wrote {}", path.display())?;
         }
     }
     Ok(())
 }
 
-fn write_csv(plan: &GaitPlan, path: &Path, dt: f64) -> Result<()> {
-    let mut w = BufWriter::new(std::fs::File::create(path)?);
+/// Writes the CSV to `sink` (a temporary renamed on success, or stdout).
+fn write_csv(plan: &GaitPlan, sink: Sink<'_>, dt: f64) -> Result<()> {
+    let mut w = BufWriter::new(sink);
     writeln!(w, "{HEADER}")?;
     let n = (plan.duration() / dt).round() as usize;
     for i in 0..=n {
@@ -85,8 +129,10 @@ fn write_csv(plan: &GaitPlan, path: &Path, dt: f64) -> Result<()> {
         ] {
             row.push_str(&format!(",{x}"));
         }
+        if row.contains("NaN") || row.contains("inf") {
+            bail!("the plan sample at t = {} s is not finite: {row}", r.t);
+        }
         writeln!(w, "{row}")?;
     }
-    w.flush()?;
-    Ok(())
+    w.into_inner().map_err(|e| e.into_error())?.finish()
 }

@@ -1,29 +1,34 @@
 //! `biped simulate`: run a scenario, print its metrics, optionally trace it.
 
+use crate::Status;
+use crate::finite;
+use crate::io::{Dest, Sink};
+use crate::plan_cmd::cycles_flag;
 use anyhow::{Context, Result};
 use biped_study::{Scenario, TraceWriter, metrics_table};
-use std::fs::File;
-use std::io::BufWriter;
+use std::io::{BufWriter, Write};
 use std::path::Path;
 
 pub(crate) fn simulate(
     path: &Path,
-    trace: Option<&Path>,
-    cycles: Option<usize>,
+    trace: Option<Dest>,
+    cycles: Option<i64>,
     as_json: bool,
-) -> Result<bool> {
+    stdout: &mut dyn Write,
+) -> Result<Status> {
     let mut scenario = Scenario::load(path)?;
     if let Some(c) = cycles {
-        if c == 0 {
-            anyhow::bail!("--cycles: 0 is not allowed: must be at least 1");
-        }
-        scenario.cycles = c;
+        scenario.cycles = cycles_flag("--cycles", c)?;
     }
+    // checks every limit (cycles, samples per run) before planning
     let prepared = scenario.prepare(path)?;
-    let report = match trace {
-        Some(out) => {
-            let file = File::create(out).with_context(|| format!("{}: cannot create", out.display()))?;
-            let mut w = TraceWriter::new(BufWriter::new(file))?;
+    let report = match &trace {
+        Some(dest) => {
+            let cannot = || format!("{}: cannot write", dest.label());
+            // a temporary beside the target: it becomes the trace only once
+            // the run has finished and the trace is flushed (dropped, it is removed)
+            let sink = Sink::open(dest, &mut *stdout)?;
+            let mut w = TraceWriter::new(BufWriter::new(sink)).with_context(cannot)?;
             let mut failed = None;
             let report = prepared.run(|s| {
                 if failed.is_none()
@@ -33,17 +38,28 @@ pub(crate) fn simulate(
                 }
             })?;
             if let Some(e) = failed {
-                return Err(e).with_context(|| format!("{}: cannot write", out.display()));
+                return Err(e).with_context(cannot);
             }
-            w.finish().with_context(|| format!("{}: cannot write", out.display()))?;
+            let sink = w
+                .finish()
+                .with_context(cannot)?
+                .into_inner()
+                .map_err(|e| e.into_error())
+                .with_context(cannot)?;
+            finite::check("report", &report)?;
+            sink.finish().with_context(cannot)?;
             report
         }
         None => prepared.run(|_| {})?,
     };
+    finite::check("report", &report)?;
+    // with `--trace -` the trace is stdout and the report goes to stderr
+    let mut stderr = std::io::stderr().lock();
+    let out: &mut dyn Write = if trace == Some(Dest::Stdout) { &mut stderr } else { stdout };
     if as_json {
-        println!("{}", serde_json::to_string_pretty(&report)?);
+        writeln!(out, "{}", serde_json::to_string_pretty(&report)?)?;
     } else {
-        print!("{}", metrics_table(&report));
+        write!(out, "{}", metrics_table(&report))?;
     }
-    Ok(report.outcome == biped_sim::Outcome::Completed)
+    Ok(if report.outcome == biped_sim::Outcome::Completed { Status::Ok } else { Status::Fell })
 }

@@ -83,7 +83,7 @@ fn invalid_robot_value_names_file_field_value_and_rule() {
     );
     let p = scratch("neg.ron", &text);
     let out = biped(&["model", "report", "--robot", p.to_str().unwrap()]);
-    fails_with(&out, &["neg.ron", "left.thigh.length", "-0.5", "> 0"]);
+    fails_with(&out, &["neg.ron", "left.thigh.length", "-0.5", "[0.001, 10]"]);
 }
 
 #[test]
@@ -189,9 +189,9 @@ fn simulate_prints_metrics_writes_a_trace_and_reports_falls_by_exit_status() {
     assert_eq!(text.lines().count(), 3501);
     assert!(text.starts_with("t,phase,stance,q0,"));
     let _ = std::fs::remove_file(&trace);
-    // the ordinary SMC lifts the front heel: exit status 2, outcome printed
+    // the ordinary SMC lifts the front heel: exit status 3, outcome printed
     let out = biped(&["simulate", "fixtures/scenarios/paper-smc.ron"]);
-    assert_eq!(out.status.code(), Some(2));
+    assert_eq!(out.status.code(), Some(3));
     assert!(String::from_utf8_lossy(&out.stdout).contains("lift-off of the front heel"));
 }
 

@@ -17,6 +17,11 @@ use biped_core::Validate;
 use serde::de::DeserializeOwned;
 use std::path::{Path, PathBuf};
 
+/// The largest input file read [bytes] (RON parameter files, scenario and
+/// sweep specs, `biped model eval` states): 16 MiB. Fixed; checked from the
+/// file's metadata before it is read (docs/cli.md, "Limits").
+pub const MAX_INPUT_BYTES: u64 = 16 << 20;
+
 /// Why a configuration file could not be used.
 #[derive(Debug, thiserror::Error)]
 #[non_exhaustive]
@@ -28,6 +33,28 @@ pub enum ConfigError {
         path: PathBuf,
         /// The OS error.
         source: std::io::Error,
+    },
+    /// The path is not a regular file (a folder, a FIFO, a device): reading
+    /// it could block or never end, so it is refused before it is opened.
+    #[error("{path}: cannot read: not a regular file ({kind})")]
+    NotAFile {
+        /// The path.
+        path: PathBuf,
+        /// What it is instead.
+        kind: &'static str,
+    },
+    /// The file is larger than [`MAX_INPUT_BYTES`].
+    #[error(
+        "{path}: cannot read: {size} bytes exceed the input limit of {limit} bytes \
+         (biped_config::MAX_INPUT_BYTES, fixed at build time)"
+    )]
+    TooLarge {
+        /// The file.
+        path: PathBuf,
+        /// Its size [bytes] (at least this much).
+        size: u64,
+        /// The limit.
+        limit: u64,
     },
     /// RON syntax error, unknown or missing field, or wrong type.
     #[error("{path}:{line}:{column}: {message}")]
@@ -42,7 +69,7 @@ pub enum ConfigError {
         message: String,
     },
     /// A value that is not allowed.
-    #[error("{path}: field `{field}` = {value} is not allowed: must be {allowed}")]
+    #[error("{}", invalid_message(.path, .field, .value, .allowed))]
     Invalid {
         /// The file.
         path: PathBuf,
@@ -53,6 +80,20 @@ pub enum ConfigError {
         /// What is allowed.
         allowed: String,
     },
+}
+
+/// `file: field `f` = v is not allowed: must be …`; a value that is itself
+/// a whole message (a nested error, or nothing) is shown alone, so that no
+/// message says "is not allowed" twice.
+fn invalid_message(path: &Path, field: &str, value: &str, allowed: &str) -> String {
+    let path = path.display();
+    if value.is_empty() {
+        format!("{path}: field `{field}`: {allowed}")
+    } else if value.contains(" is not allowed") || value.contains(": allowed ") {
+        format!("{path}: field `{field}`: {value}")
+    } else {
+        format!("{path}: field `{field}` = {value} is not allowed: must be {allowed}")
+    }
 }
 
 /// Parses `text` (the content of `path`) and validates it.
@@ -72,11 +113,49 @@ pub fn parse<T: DeserializeOwned + Validate>(text: &str, path: &Path) -> Result<
     Ok(value)
 }
 
-/// Reads, parses and validates a RON file.
+/// Reads a text input file: refuses anything but a regular file (a FIFO
+/// without a writer would block forever) and files over
+/// [`MAX_INPUT_BYTES`], both before opening or allocating.
+pub fn read_text(path: &Path) -> Result<String, ConfigError> {
+    use std::io::Read;
+    let io = |source| ConfigError::Io { path: path.to_owned(), source };
+    let meta = std::fs::metadata(path).map_err(io)?;
+    if !meta.is_file() {
+        return Err(ConfigError::NotAFile { path: path.to_owned(), kind: file_kind(&meta.file_type()) });
+    }
+    let too_large = |size| ConfigError::TooLarge { path: path.to_owned(), size, limit: MAX_INPUT_BYTES };
+    if meta.len() > MAX_INPUT_BYTES {
+        return Err(too_large(meta.len()));
+    }
+    let mut text = String::new();
+    // `take` guards against a file that grows between the check and the read.
+    std::fs::File::open(path).map_err(io)?.take(MAX_INPUT_BYTES + 1).read_to_string(&mut text).map_err(io)?;
+    if text.len() as u64 > MAX_INPUT_BYTES {
+        return Err(too_large(text.len() as u64));
+    }
+    Ok(text)
+}
+
+fn file_kind(t: &std::fs::FileType) -> &'static str {
+    #[cfg(unix)]
+    {
+        use std::os::unix::fs::FileTypeExt;
+        if t.is_fifo() {
+            return "a FIFO";
+        }
+        if t.is_socket() {
+            return "a socket";
+        }
+        if t.is_char_device() || t.is_block_device() {
+            return "a device";
+        }
+    }
+    if t.is_dir() { "a folder" } else { "not a regular file" }
+}
+
+/// Reads, parses and validates a RON file (through [`read_text`]).
 pub fn load<T: DeserializeOwned + Validate>(path: &Path) -> Result<T, ConfigError> {
-    let text =
-        std::fs::read_to_string(path).map_err(|source| ConfigError::Io { path: path.to_owned(), source })?;
-    parse(&text, path)
+    parse(&read_text(path)?, path)
 }
 
 #[cfg(test)]
@@ -120,6 +199,52 @@ mod tests {
             err.to_string(),
             "demo.ron: field `length` = -2.5 is not allowed: must be a finite value > 0"
         );
+    }
+
+    #[test]
+    fn folders_fifos_and_huge_files_are_refused_before_reading() {
+        let dir = std::env::temp_dir().join(format!("biped-config-test-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let err = read_text(&dir).unwrap_err();
+        assert!(matches!(err, ConfigError::NotAFile { kind: "a folder", .. }), "{err}");
+        #[cfg(unix)]
+        {
+            let fifo = dir.join("fifo.ron");
+            let _ = std::fs::remove_file(&fifo);
+            let made = std::process::Command::new("mkfifo").arg(&fifo).status().is_ok_and(|s| s.success());
+            if made {
+                // would block forever if opened: refused from its metadata
+                let err = load::<Demo>(&fifo).unwrap_err();
+                assert!(err.to_string().contains("not a regular file (a FIFO)"), "{err}");
+            }
+        }
+        let big = dir.join("big.ron");
+        let f = std::fs::File::create(&big).unwrap();
+        f.set_len(MAX_INPUT_BYTES + 1).unwrap();
+        let err = read_text(&big).unwrap_err();
+        assert!(err.to_string().contains("16777217 bytes exceed the input limit of 16777216 bytes"), "{err}");
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
+
+    #[test]
+    fn nested_messages_are_not_repeated() {
+        let e = ConfigError::Invalid {
+            path: "c.ron".into(),
+            field: "eta_rule.sets".into(),
+            value: "parameter `b` = -0.6 is not allowed; expected a number >= 0".into(),
+            allowed: "a valid set of memberships".into(),
+        };
+        assert_eq!(
+            e.to_string(),
+            "c.ron: field `eta_rule.sets`: parameter `b` = -0.6 is not allowed; expected a number >= 0"
+        );
+        let e = ConfigError::Invalid {
+            path: "s.ron".into(),
+            field: "controller".into(),
+            value: String::new(),
+            allowed: "fuzzy regulator: no sets".into(),
+        };
+        assert_eq!(e.to_string(), "s.ron: field `controller`: fuzzy regulator: no sets");
     }
 
     #[test]

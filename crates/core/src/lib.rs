@@ -171,6 +171,62 @@ pub fn check_range(field: &str, value: f64, lo: f64, hi: f64) -> Result<(), Para
     }
 }
 
+/// A request for more work or memory than a documented resource limit
+/// allows, refused before anything is allocated.
+///
+/// Its message names the quantity, the amount requested, the limit (and the
+/// constant that holds it) and how to get under it, e.g. `3.5e9 control
+/// samples per run exceed the limit of 4000000 (biped_study::MAX_SAMPLES_PER_RUN,
+/// fixed): lower `cycles` or raise `settings.control_dt``.
+#[derive(Debug, Clone, PartialEq)]
+pub struct LimitExceeded {
+    /// What is counted, e.g. `plan samples`.
+    pub what: String,
+    /// The amount requested (a float: it may not fit any integer type).
+    pub requested: f64,
+    /// The largest amount allowed.
+    pub limit: u64,
+    /// The constant holding the limit, e.g. `biped_gait::MAX_CYCLES`.
+    pub name: &'static str,
+    /// How to stay within it: the flag or field to change.
+    pub remedy: String,
+}
+
+impl LimitExceeded {
+    /// Checks `requested <= limit` (a NaN request is refused too).
+    pub fn check(
+        what: &str,
+        requested: f64,
+        limit: u64,
+        name: &'static str,
+        remedy: impl FnOnce() -> String,
+    ) -> Result<(), LimitExceeded> {
+        if requested <= limit as f64 {
+            Ok(())
+        } else {
+            Err(LimitExceeded { what: what.to_owned(), requested, limit, name, remedy: remedy() })
+        }
+    }
+}
+
+impl fmt::Display for LimitExceeded {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        let r = self.requested;
+        if r.is_finite() && r.abs() < 1e15 {
+            write!(f, "{:.0}", r.ceil())?;
+        } else {
+            write!(f, "{r:e}")?;
+        }
+        write!(
+            f,
+            " {} exceed the limit of {} ({}, fixed at build time): {}",
+            self.what, self.limit, self.name, self.remedy
+        )
+    }
+}
+
+impl std::error::Error for LimitExceeded {}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -199,5 +255,25 @@ mod tests {
         let err = ParamError::new("length", -1.0, "> 0").within("thigh").within("left");
         assert_eq!(err.field, "left.thigh.length");
         assert_eq!(err.to_string(), "field `left.thigh.length` = -1: allowed > 0");
+    }
+
+    #[test]
+    fn limits_name_request_limit_and_remedy() {
+        assert!(LimitExceeded::check("samples", 10.0, 10, "X", String::new).is_ok());
+        let e = LimitExceeded::check("samples", 3.5e9, 4_000_000, "crate::MAX", || "raise `dt`".into())
+            .unwrap_err();
+        assert_eq!(
+            e.to_string(),
+            "3500000000 samples exceed the limit of 4000000 (crate::MAX, fixed at build time): raise `dt`"
+        );
+        let e = LimitExceeded::check("samples", f64::INFINITY, 1, "X", String::new).unwrap_err();
+        assert!(e.to_string().starts_with("inf samples"), "{e}");
+        assert!(LimitExceeded::check("samples", f64::NAN, 1, "X", String::new).is_err());
+        assert!(
+            LimitExceeded::check("samples", 1e300, 1, "X", String::new)
+                .unwrap_err()
+                .to_string()
+                .starts_with("1e300")
+        );
     }
 }

@@ -23,11 +23,23 @@ pub mod spline;
 mod summary;
 
 pub use foot::{Contact, FootState};
-pub use params::{ComBoundary, ComPlan, GaitParams, ZmpPlan};
+pub use params::{ComBoundary, ComPlan, GaitParams, ZmpCorrection, ZmpPlan, bounds};
 pub use plan::{GaitPlan, Joints, Reference};
 pub use summary::{BreakPoint, PhaseStats, PlanSummary, break_points, summarize};
 
-use biped_core::ParamError;
+use biped_core::{LimitExceeded, ParamError};
+
+// Resource limits of planning (fixed; listed in docs/cli.md). Each is
+// checked before anything is allocated and refused with a
+// `GaitError::Limit` naming it.
+
+/// The most gait cycles one plan holds.
+pub const MAX_CYCLES: usize = 1000;
+/// The most samples [`summarize`] takes (`duration / dt`).
+pub const MAX_PLAN_SAMPLES: usize = 1_000_000;
+/// The most multibody-ZMP samples of the whole ZMP correction
+/// (`iterations × duration / zmp_correction.step`).
+pub const MAX_ZMP_CORRECTION_SAMPLES: usize = 2_000_000;
 
 /// Errors of gait planning.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
@@ -81,6 +93,12 @@ pub enum GaitError {
         /// The trunk CoM's distance from the hip [m].
         reach: f64,
     },
+    /// The request needs more work or memory than a documented limit allows.
+    #[error(transparent)]
+    Limit(#[from] LimitExceeded),
+    /// A sampling step that is not a positive finite number of seconds.
+    #[error("sampling step dt = {0} s: must be a positive finite number of seconds")]
+    SamplingStep(f64),
     /// The inverted pendulum problem is ill-posed.
     #[error("inverted pendulum: {0}")]
     Lipm(#[from] lipm::LipmError),

@@ -1,6 +1,6 @@
 //! Gait parameters (paper Table 2 and what the paper leaves out).
 
-use biped_core::{ParamError, Side, Validate, check_positive, check_range};
+use biped_core::{ParamError, Side, Validate, check_range};
 use biped_model::KneeBend;
 use std::f64::consts::FRAC_PI_2;
 
@@ -113,9 +113,31 @@ pub struct GaitParams {
     pub zmp_correction: ZmpCorrection,
 }
 
+/// Physical bounds of the gait parameters, `(lo, hi)` inclusive, checked
+/// by [`Validate`] (listed in docs/cli.md): a cycle of 1e9 s or a step of
+/// 1e200 m is refused instead of planned into overflow.
+pub mod bounds {
+    /// Cycle time `cycle` [s].
+    pub const CYCLE: (f64, f64) = (0.1, 60.0);
+    /// Lengths `step`, `x_max`, `z_max` [m].
+    pub const LENGTH: (f64, f64) = (1e-3, 10.0);
+    /// Hip offsets `hip_ahead`, `hip_behind` [m].
+    pub const HIP_OFFSET: (f64, f64) = (-10.0, 10.0);
+    /// Heights `hip_height`, `com.height` [m].
+    pub const HEIGHT: (f64, f64) = (1e-3, 20.0);
+    /// ZMP and CoM offsets `zmp.ssp_start`, `zmp.ssp_end`, `com.offset` [m].
+    pub const OFFSET: (f64, f64) = (-1.0, 1.0);
+    /// `zmp_correction.iterations`.
+    pub const ZMP_CORRECTION_ITERATIONS: (f64, f64) = (0.0, 100.0);
+}
+
+fn within(field: &str, value: f64, (lo, hi): (f64, f64)) -> Result<(), ParamError> {
+    check_range(field, value, lo, hi)
+}
+
 impl Validate for GaitParams {
     fn validate(&self) -> Result<(), ParamError> {
-        check_positive("cycle", self.cycle)?;
+        within("cycle", self.cycle, bounds::CYCLE)?;
         check_range("double_support", self.double_support, 0.0, self.cycle)?;
         if self.double_support <= 0.0 || self.double_support >= self.cycle {
             return Err(ParamError::new(
@@ -131,25 +153,29 @@ impl Validate for GaitParams {
                 format!("inside the swing, ({}, {})", self.double_support, self.cycle),
             ));
         }
-        check_positive("step", self.step)?;
-        check_range("hip_ahead", self.hip_ahead, -10.0, 10.0)?;
-        check_range("hip_behind", self.hip_behind, -10.0, 10.0)?;
-        check_positive("x_max", self.x_max)?;
-        check_positive("z_max", self.z_max)?;
+        within("step", self.step, bounds::LENGTH)?;
+        within("hip_ahead", self.hip_ahead, bounds::HIP_OFFSET)?;
+        within("hip_behind", self.hip_behind, bounds::HIP_OFFSET)?;
+        within("x_max", self.x_max, bounds::LENGTH)?;
+        within("z_max", self.z_max, bounds::LENGTH)?;
         if !(self.lift_angle <= 0.0 && self.lift_angle > -FRAC_PI_2) {
             return Err(ParamError::new("lift_angle", self.lift_angle, "in (-π/2, 0] (heel up)"));
         }
         if !(self.strike_angle >= 0.0 && self.strike_angle < FRAC_PI_2) {
             return Err(ParamError::new("strike_angle", self.strike_angle, "in [0, π/2) (toe up)"));
         }
-        check_positive("hip_height", self.hip_height)?;
-        check_range("zmp.ssp_start", self.zmp.ssp_start, -1.0, 1.0)?;
-        check_range("zmp.ssp_end", self.zmp.ssp_end, -1.0, 1.0)?;
-        check_range("com.offset", self.com.offset, -1.0, 1.0)?;
+        within("hip_height", self.hip_height, bounds::HEIGHT)?;
+        within("zmp.ssp_start", self.zmp.ssp_start, bounds::OFFSET)?;
+        within("zmp.ssp_end", self.zmp.ssp_end, bounds::OFFSET)?;
+        within("com.offset", self.com.offset, bounds::OFFSET)?;
         if let Some(h) = self.com.height {
-            check_positive("com.height", h)?;
+            within("com.height", h, bounds::HEIGHT)?;
         }
-        check_range("zmp_correction.iterations", self.zmp_correction.iterations as f64, 0.0, 100.0)?;
+        within(
+            "zmp_correction.iterations",
+            self.zmp_correction.iterations as f64,
+            bounds::ZMP_CORRECTION_ITERATIONS,
+        )?;
         if !(self.zmp_correction.step > 0.0 && self.zmp_correction.step < self.double_support) {
             return Err(ParamError::new(
                 "zmp_correction.step",

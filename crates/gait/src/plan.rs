@@ -6,7 +6,7 @@ use crate::lipm::{Lipm, LipmSolution, ZmpProfile};
 use crate::spline::QuinticSpline;
 use crate::{ComBoundary, GaitError, GaitParams};
 use biped_core::linalg::lu_solve;
-use biped_core::{Phase, Side, Validate};
+use biped_core::{LimitExceeded, Phase, Side, Validate};
 use biped_model::{Body, Chain, DspTarget, Landmark, Robot, SspTarget, SupportPolygon, Vector7};
 use nalgebra::{SMatrix, SVector, Vector2, Vector6};
 use std::f64::consts::FRAC_PI_2;
@@ -156,6 +156,27 @@ impl GaitPlan {
             return Err(GaitError::NoCycles);
         }
         let p = params;
+        LimitExceeded::check(
+            "gait cycles",
+            cycles as f64,
+            crate::MAX_CYCLES as u64,
+            "biped_gait::MAX_CYCLES",
+            || "plan fewer cycles".into(),
+        )?;
+        if p.zmp_correction.iterations > 0 {
+            let samples =
+                p.zmp_correction.iterations as f64 * (cycles as f64 * p.cycle / p.zmp_correction.step);
+            LimitExceeded::check(
+                "ZMP-correction samples (iterations × duration / zmp_correction.step)",
+                samples,
+                crate::MAX_ZMP_CORRECTION_SAMPLES as u64,
+                "biped_gait::MAX_ZMP_CORRECTION_SAMPLES",
+                || {
+                    "raise `zmp_correction.step`, lower `zmp_correction.iterations` or plan fewer cycles"
+                        .into()
+                },
+            )?;
+        }
         let mut swings = Vec::with_capacity(cycles + 1);
         for k in -1..cycles as i64 {
             let side = if k.rem_euclid(2) == 0 { p.first_swing } else { p.first_swing.other() };

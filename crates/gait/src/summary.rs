@@ -144,8 +144,23 @@ fn widen(r: &mut [f64; 2], x: f64) {
 }
 
 /// Samples the plan every `dt` and summarises it.
+///
+/// Refuses a `dt` that is not a positive finite number
+/// ([`GaitError::SamplingStep`]) or that would take more than
+/// [`crate::MAX_PLAN_SAMPLES`] samples ([`GaitError::Limit`]).
 pub fn summarize(plan: &GaitPlan, dt: f64) -> Result<PlanSummary, GaitError> {
-    let n = (plan.duration() / dt).round() as usize;
+    if !(dt.is_finite() && dt > 0.0) {
+        return Err(GaitError::SamplingStep(dt));
+    }
+    let samples = (plan.duration() / dt).round();
+    biped_core::LimitExceeded::check(
+        "plan samples (duration / dt)",
+        samples + 1.0,
+        crate::MAX_PLAN_SAMPLES as u64,
+        "biped_gait::MAX_PLAN_SAMPLES",
+        || "sample with a larger dt or plan fewer cycles".into(),
+    )?;
+    let n = samples as usize;
     let empty = [f64::INFINITY, f64::NEG_INFINITY];
     let mut ranges: BTreeMap<String, [f64; 2]> = BTreeMap::new();
     let mut trunk = empty;

@@ -65,3 +65,48 @@ fn a_trunk_that_cannot_place_the_com_is_reported() {
         other => panic!("{other}"),
     }
 }
+
+#[test]
+fn extreme_magnitudes_are_refused_by_their_bounds() {
+    let field = |e: GaitError| match e {
+        GaitError::InvalidParameter(p) => (p.field, p.allowed),
+        other => panic!("expected a parameter error, got {other}"),
+    };
+    let (f, allowed) = field(plan_err(|p| p.cycle = 1e9));
+    assert_eq!(f, "cycle");
+    assert!(allowed.contains("[0.1, 60]"), "{allowed}");
+    assert_eq!(field(plan_err(|p| p.step = 1e200)).0, "step");
+    assert_eq!(field(plan_err(|p| p.hip_height = 1e300)).0, "hip_height");
+    assert_eq!(field(plan_err(|p| p.z_max = f64::INFINITY)).0, "z_max");
+    assert_eq!(field(plan_err(|p| p.com.height = Some(1e-300))).0, "com.height");
+}
+
+#[test]
+fn unbounded_work_is_refused_before_it_starts() {
+    let robot = common::robot();
+    let gait = common::forward_gait();
+    let limit = |e: GaitError| match e {
+        GaitError::Limit(l) => l,
+        other => panic!("expected a limit, got {other}"),
+    };
+    let l = limit(GaitPlan::new(&robot, &gait, 1_000_000).unwrap_err());
+    assert_eq!((l.limit, l.name, l.requested), (1000, "biped_gait::MAX_CYCLES", 1e6));
+    let mut tiny = gait;
+    tiny.zmp_correction = biped_gait_zmp(1, 1e-9);
+    let started = std::time::Instant::now();
+    let l = limit(GaitPlan::new(&robot, &tiny, 2).unwrap_err());
+    assert!(started.elapsed().as_secs_f64() < 1.0);
+    assert_eq!(l.name, "biped_gait::MAX_ZMP_CORRECTION_SAMPLES");
+    assert!(l.to_string().contains("zmp_correction.step"), "{l}");
+    let plan = GaitPlan::new(&robot, &gait, 1).unwrap();
+    let l = limit(biped_gait::summarize(&plan, 1e-12).unwrap_err());
+    assert_eq!(l.name, "biped_gait::MAX_PLAN_SAMPLES");
+    assert!(l.requested > 3e12, "{l}");
+    for dt in [0.0, -0.005, f64::NAN, f64::INFINITY] {
+        assert!(matches!(biped_gait::summarize(&plan, dt), Err(GaitError::SamplingStep(_))), "{dt}");
+    }
+}
+
+fn biped_gait_zmp(iterations: usize, step: f64) -> biped_gait::ZmpCorrection {
+    biped_gait::ZmpCorrection { iterations, step }
+}

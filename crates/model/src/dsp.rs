@@ -98,6 +98,41 @@ impl Default for TorqueSplit {
     }
 }
 
+/// Largest prescribed motor torque [N·m] ([`TorqueSplit::Prescribed`]).
+pub const MAX_PRESCRIBED_TORQUE: f64 = 1e5;
+
+/// Range of the [`TorqueSplit::MinimumNorm`] weights, `(lo, hi)` inclusive
+/// (a wider ratio makes `BW⁻¹Bᵀ` ill-conditioned).
+pub const SPLIT_WEIGHT: (f64, f64) = (1e-6, 1e6);
+
+impl biped_core::Validate for TorqueSplit {
+    /// Weights finite and in [`SPLIT_WEIGHT`]; a prescribed motor index in
+    /// `0..5` (the trunk motor, index 5, cannot be prescribed) with a
+    /// finite torque of at most [`MAX_PRESCRIBED_TORQUE`] in magnitude.
+    /// Fields are named relative to the split (`weights[2]`, `motor`).
+    fn validate(&self) -> Result<(), biped_core::ParamError> {
+        match *self {
+            TorqueSplit::MinimumNorm { weights } => {
+                for (i, w) in weights.iter().enumerate() {
+                    biped_core::check_range(&format!("weights[{i}]"), *w, SPLIT_WEIGHT.0, SPLIT_WEIGHT.1)?;
+                }
+                Ok(())
+            }
+            TorqueSplit::Prescribed { motor, torque } => {
+                if motor >= 5 {
+                    return Err(biped_core::ParamError::new(
+                        "motor",
+                        motor,
+                        "a motor index in 0..=4 ([τ1, τ2, τ3, τ4, τ5]; the trunk motor τ0, index 5, \
+                         cannot be prescribed)",
+                    ));
+                }
+                biped_core::check_range("torque", torque, -MAX_PRESCRIBED_TORQUE, MAX_PRESCRIBED_TORQUE)
+            }
+        }
+    }
+}
+
 impl crate::chain::ChainState<'_, 7> {
     /// Constrained dynamics at this state (see [`DspModel::constrained_dynamics`]).
     #[must_use]

@@ -45,13 +45,14 @@ pub use chain::{
     Body, BodyInfo, Chain, DspModel, DynamicsTerms, Landmark, PointForce, SspModel, SupportPolygon,
 };
 pub use dsp::{
-    Baumgarte, DEPENDENT, DspAcceleration, DspReaction, INDEPENDENT, Reduced, ReducedDsp, TorqueSplit,
-    Vector5, Vector7,
+    Baumgarte, DEPENDENT, DspAcceleration, DspReaction, INDEPENDENT, MAX_PRESCRIBED_TORQUE, Reduced,
+    ReducedDsp, SPLIT_WEIGHT, TorqueSplit, Vector5, Vector7,
 };
 pub use ik::{DspTarget, IkTarget, KneeBend, SSP_ANGLE_CENTRES, SspTarget, Unreachable, two_link};
 pub use maps::{
     HeelStrike, Impact, ImpactModel, ToeOff, ToeOffProjection, plastic_impact, relabel, relabel_velocity,
 };
+pub use params::bounds;
 pub use params::{Foot, Leg, Link, RobotParams};
 pub use ssp::SspReaction;
 

@@ -1,6 +1,6 @@
 //! Physical parameters of the robot, per segment, as MODEL.md names them.
 
-use biped_core::{ParamError, Side, Validate, check_non_negative, check_positive, check_range};
+use biped_core::{ParamError, Side, Validate, check_range};
 
 /// A link between two revolute joints (thigh or shank), or the trunk.
 ///
@@ -87,10 +87,36 @@ impl RobotParams {
     }
 }
 
+/// Physical bounds of the robot parameters, `(lo, hi)` inclusive, checked
+/// by [`Validate`]. They keep every derived quantity (total mass, `M`,
+/// `M⁻¹`, energies) finite: a mass of 1e308 kg or a leg of 1e200 m
+/// overflows, 1e-300 kg underflows. Listed in docs/cli.md.
+pub mod bounds {
+    /// Gravitational acceleration [m/s²].
+    pub const GRAVITY: (f64, f64) = (0.0, 1000.0);
+    /// Link (thigh, shank, trunk) length [m].
+    pub const LENGTH: (f64, f64) = (1e-3, 10.0);
+    /// Link mass [kg].
+    pub const MASS: (f64, f64) = (1e-3, 1e4);
+    /// Link moment of inertia about its CoM [kg·m²].
+    pub const INERTIA: (f64, f64) = (0.0, 1e4);
+    /// Foot heel and toe distances from the ankle [m].
+    pub const FOOT_LENGTH: (f64, f64) = (1e-3, 10.0);
+    /// Foot mass [kg] (zero allowed: the paper neglects it).
+    pub const FOOT_MASS: (f64, f64) = (0.0, 1e4);
+    /// Foot moment of inertia about the ankle [kg·m²] (must be positive:
+    /// the swing-foot coordinate needs inertia).
+    pub const FOOT_INERTIA: (f64, f64) = (1e-6, 1e4);
+}
+
+fn within(field: &str, value: f64, (lo, hi): (f64, f64)) -> Result<(), ParamError> {
+    check_range(field, value, lo, hi)
+}
+
 fn validate_link(link: &Link) -> Result<(), ParamError> {
-    check_positive("length", link.length)?;
-    check_positive("mass", link.mass)?;
-    check_non_negative("inertia", link.inertia)?;
+    within("length", link.length, bounds::LENGTH)?;
+    within("mass", link.mass, bounds::MASS)?;
+    within("inertia", link.inertia, bounds::INERTIA)?;
     check_range("com", link.com, 0.0, link.length)
 }
 
@@ -102,10 +128,10 @@ impl Validate for Link {
 
 impl Validate for Foot {
     fn validate(&self) -> Result<(), ParamError> {
-        check_positive("heel", self.heel)?;
-        check_positive("toe", self.toe)?;
-        check_non_negative("mass", self.mass)?;
-        check_positive("inertia", self.inertia)
+        within("heel", self.heel, bounds::FOOT_LENGTH)?;
+        within("toe", self.toe, bounds::FOOT_LENGTH)?;
+        within("mass", self.mass, bounds::FOOT_MASS)?;
+        within("inertia", self.inertia, bounds::FOOT_INERTIA)
     }
 }
 
@@ -119,7 +145,7 @@ impl Validate for Leg {
 
 impl Validate for RobotParams {
     fn validate(&self) -> Result<(), ParamError> {
-        check_range("gravity", self.gravity, 0.0, 1000.0)?;
+        within("gravity", self.gravity, bounds::GRAVITY)?;
         self.trunk.validate().map_err(|e| e.within("trunk"))?;
         let t = &self.trunk;
         if t.inertia + t.mass * t.com * t.com <= 0.0 {

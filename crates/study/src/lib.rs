@@ -18,6 +18,7 @@
 
 mod figure_set;
 pub mod figures;
+pub mod output;
 pub mod reproduce;
 mod scenario;
 mod summary;
@@ -25,12 +26,22 @@ pub mod sweep;
 mod table;
 mod trace;
 
+pub use output::{AtomicFile, write_atomic};
 pub use scenario::{Prepared, RunReport, Scenario, ScenarioFile, Source, StudyTags};
 pub use summary::Summary;
 pub use table::metrics_table;
 pub use trace::{TraceWriter, trace_header};
 
 use std::path::PathBuf;
+
+/// The most gait cycles a scenario walks ([`biped_gait::MAX_CYCLES`]).
+pub const MAX_CYCLES: usize = biped_gait::MAX_CYCLES;
+
+/// The most control samples one run takes (`cycles × gait.cycle /
+/// settings.control_dt`): 1000 cycles of 3.5 s at 1 kHz. Fixed; checked
+/// when a scenario (or a sweep case) is prepared, before the plan is
+/// tabulated (the table holds one reference per sample). docs/cli.md.
+pub const MAX_SAMPLES_PER_RUN: usize = 4_000_000;
 
 /// Why a study step failed.
 #[derive(Debug, thiserror::Error)]
@@ -63,6 +74,14 @@ pub enum StudyError {
         path: PathBuf,
         /// What went wrong.
         message: String,
+    },
+    /// A run would need more work or memory than a documented limit allows.
+    #[error("{}: {limit}", .path.display())]
+    Limit {
+        /// The scenario.
+        path: PathBuf,
+        /// Which limit, by how much, and what to change.
+        limit: biped_core::LimitExceeded,
     },
     /// Writing an output failed.
     #[error("{path}: cannot write: {source}")]

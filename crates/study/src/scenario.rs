@@ -150,13 +150,17 @@ impl Validate for ScenarioFile {
         if self.name.is_empty() || !self.name.chars().all(|c| c.is_ascii_alphanumeric() || "-_".contains(c)) {
             return Err(ParamError::new("name", format!("{:?}", self.name), "letters, digits, '-' or '_'"));
         }
-        biped_core::check_range("cycles", self.cycles as f64, 1.0, 1000.0)?;
+        check_cycles(self.cycles)?;
         self.uncertainty.validate().map_err(|e| e.within("uncertainty"))?;
         for (i, d) in self.disturbances.iter().enumerate() {
             d.validate().map_err(|e| e.within(&format!("disturbances[{i}]")))?;
         }
         self.settings.validate().map_err(|e| e.within("settings"))
     }
+}
+
+fn check_cycles(cycles: usize) -> Result<(), ParamError> {
+    biped_core::check_range("cycles", cycles as f64, 1.0, crate::MAX_CYCLES as f64)
 }
 
 impl ScenarioFile {
@@ -214,11 +218,30 @@ impl Scenario {
         Ok((ssp, AnyController::new(dsp).map_err(|e| control_error(path, field, e))?))
     }
 
+    /// Checks what a resolved scenario (e.g. a sweep case) needs before it
+    /// is planned: the gait, `cycles` in `1..=MAX_CYCLES`, and the control
+    /// samples of the run against [`crate::MAX_SAMPLES_PER_RUN`].
+    fn check_size(&self, path: &Path) -> Result<(), StudyError> {
+        self.gait.validate().map_err(|e| invalid(path, e.within("gait")))?;
+        check_cycles(self.cycles).map_err(|e| invalid(path, e))?;
+        self.settings.validate().map_err(|e| invalid(path, e.within("settings")))?;
+        let samples = self.cycles as f64 * self.gait.cycle / self.settings.control_dt;
+        biped_core::LimitExceeded::check(
+            "control samples per run (cycles × gait.cycle / settings.control_dt)",
+            samples,
+            crate::MAX_SAMPLES_PER_RUN as u64,
+            "biped_study::MAX_SAMPLES_PER_RUN",
+            || "lower `cycles` (or `--cycles`) or raise `settings.control_dt`".into(),
+        )
+        .map_err(|limit| StudyError::Limit { path: path.to_owned(), limit })
+    }
+
     /// Builds the robots, the plan and checks the controllers; `path` names
     /// the scenario in errors.
     pub fn prepare(&self, path: &Path) -> Result<Prepared, StudyError> {
         let nominal = Robot::new(self.robot).map_err(|e| model_error(path, "robot", e))?;
         let real = self.real_robot(path)?;
+        self.check_size(path)?;
         let plan = GaitPlan::new(&nominal, &self.gait, self.cycles)
             .map_err(|e| StudyError::Plan { path: path.to_owned(), source: e })?;
         self.controllers(path)?;

@@ -36,8 +36,7 @@ fn sweep_error(path: &Path, e: biped_sweep::SweepError) -> StudyError {
 impl Sweep {
     /// Reads a sweep spec and its base scenario (relative to the spec).
     pub fn load(path: &Path) -> Result<Self, StudyError> {
-        let text = std::fs::read_to_string(path)
-            .map_err(|source| StudyError::Io { path: path.to_owned(), source })?;
+        let text = biped_config::read_text(path)?;
         let spec = SweepSpec::from_ron(&text).map_err(|e| sweep_error(path, e))?;
         let base_path = path.parent().unwrap_or(Path::new(".")).join(&spec.base);
         let base = Scenario::load(&base_path)?;

@@ -38,6 +38,11 @@
 //! # Ok::<(), biped_sweep::SweepError>(())
 //! ```
 
+/// The most cases a sweep expands to (the product of the axis lengths, or
+/// one axis's length): fixed, checked before any value is generated
+/// (docs/cli.md, "Limits"). Larger studies are split into several specs.
+pub const MAX_CASES: usize = 1_000_000;
+
 mod apply;
 mod csv;
 mod error;

@@ -89,6 +89,15 @@ fn pow10(e: f64) -> f64 {
     }
 }
 
+/// What a sweep larger than [`crate::MAX_CASES`] is told.
+fn limit_text(requested: f64) -> String {
+    format!(
+        "{requested} values exceed the limit of {} cases (biped_sweep::MAX_CASES, fixed at build time): \
+         split the sweep into several specs",
+        crate::MAX_CASES
+    )
+}
+
 impl Values {
     /// The values in order. Errors (field `values`) on an empty list, `n = 0`, or a non-finite number.
     pub fn expand(&self) -> Result<Vec<Value>, SweepError> {
@@ -102,6 +111,9 @@ impl Values {
             Values::List(ref v) => return Ok(v.clone()),
             Values::Linspace(_, _, 0) | Values::Logspace(_, _, 0) => {
                 return Err(invalid("the count n must be at least 1"));
+            }
+            Values::Linspace(_, _, n) | Values::Logspace(_, _, n) if n > crate::MAX_CASES => {
+                return Err(invalid(&limit_text(n as f64)));
             }
             Values::Linspace(a, b, _) | Values::Logspace(a, b, _) if !(a.is_finite() && b.is_finite()) => {
                 return Err(invalid("start and end must be finite numbers"));
@@ -217,13 +229,16 @@ impl SweepSpec {
         let lens: Vec<usize> = values.iter().map(Vec::len).collect();
         let picks: Vec<Vec<usize>> = match self.combine {
             Combine::Product => {
-                let total = lens.iter().try_fold(1usize, |t, &n| t.checked_mul(n)).ok_or_else(|| {
-                    SweepError::Invalid {
+                // as a float: the product of a few axes can overflow any integer
+                let requested: f64 = lens.iter().map(|&n| n as f64).product();
+                if requested > crate::MAX_CASES as f64 {
+                    return Err(SweepError::Invalid {
                         field: "axes".into(),
-                        value: format!("{lens:?} values"),
-                        allowed: "the product of the axis lengths must fit in usize".into(),
-                    }
-                })?;
+                        value: format!("{lens:?} values (product: {requested} cases)"),
+                        allowed: limit_text(requested).replacen("values", "cases", 1),
+                    });
+                }
+                let total: usize = lens.iter().product();
                 (0..total)
                     .map(|mut k| {
                         let mut digits = vec![0; lens.len()];

@@ -160,3 +160,24 @@ fn shards_partition_the_cases() {
         assert!(e.to_string().contains(&format!("`{bad}`")), "{e}");
     }
 }
+
+#[test]
+fn sweeps_beyond_the_case_limit_are_refused_before_expanding() {
+    let started = std::time::Instant::now();
+    for spec in [
+        r#"(base: "b", axes: [(path: "a", values: linspace(0.0, 1.0, 10000000000))])"#,
+        r#"(base: "b", axes: [(path: "a", values: logspace(0.0, 1.0, 100000000000))])"#,
+        r#"(base: "b", axes: [(path: "a", values: linspace(0.0, 1.0, 100000)),
+                                (path: "c", values: linspace(0.0, 1.0, 100000))])"#,
+    ] {
+        let err = biped_sweep::SweepSpec::from_ron(spec).unwrap().cases().unwrap_err();
+        let msg = err.to_string();
+        assert!(msg.contains("exceed the limit of 1000000 cases") && msg.contains("MAX_CASES"), "{msg}");
+    }
+    assert!(started.elapsed().as_secs_f64() < 2.0, "refused without allocating");
+    // one more than the limit is refused, the product of the lengths counts
+    let over = r#"(base: "b", axes: [(path: "a", values: linspace(0.0, 1.0, 1000001))])"#;
+    assert!(biped_sweep::SweepSpec::from_ron(over).unwrap().cases().is_err());
+    let ok = r#"(base: "b", axes: [(path: "a", values: linspace(0.0, 1.0, 100)), (path: "c", values: linspace(0.0, 1.0, 100))])"#;
+    assert_eq!(biped_sweep::SweepSpec::from_ron(ok).unwrap().cases().unwrap().len(), 10_000);
+}
