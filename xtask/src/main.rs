@@ -92,7 +92,8 @@ fn main() -> ExitCode {
     match result {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) => {
-            eprintln!("error: {e:#}");
+            // each cause once (an OS error is not repeated by its context)
+            eprintln!("error: {}", biped_config::error_message(e.as_ref()));
             ExitCode::FAILURE
         }
     }

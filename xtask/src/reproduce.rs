@@ -1,11 +1,34 @@
 //! `cargo xtask reproduce`: the paper's study (logic in `biped_study::reproduce`).
+//!
+//! Written atomically: the study writes into a hidden staging folder inside
+//! `--out`, and each file is renamed into place only after the whole study
+//! has been written, so a failed or killed run leaves the previous report,
+//! CSVs and figures as they were (the staging folder is removed on failure).
 
-use anyhow::Result;
-use std::path::Path;
+use anyhow::{Context, Result};
+use std::path::{Path, PathBuf};
 
 pub(crate) fn run(out: &Path, scenarios: &Path, cycles: Option<usize>) -> Result<()> {
     let started = std::time::Instant::now();
-    let written = biped_study::reproduce::write_reproduction(scenarios, out, cycles)?;
+    std::fs::create_dir_all(out).with_context(|| format!("{}: cannot create", out.display()))?;
+    let staging = tempfile::Builder::new()
+        .prefix(".reproduce.")
+        .suffix(".partial")
+        .tempdir_in(out)
+        .with_context(|| format!("{}: cannot create a staging folder", out.display()))?;
+    let staged = biped_study::reproduce::write_reproduction(scenarios, staging.path(), cycles)?;
+    let mut written: Vec<PathBuf> = Vec::with_capacity(staged.len());
+    for f in &staged {
+        let rel = f
+            .strip_prefix(staging.path())
+            .with_context(|| format!("{}: outside the staging folder", f.display()))?;
+        let dest = out.join(rel);
+        if let Some(dir) = dest.parent() {
+            std::fs::create_dir_all(dir).with_context(|| format!("{}: cannot create", dir.display()))?;
+        }
+        std::fs::rename(f, &dest).with_context(|| format!("{}: cannot write", dest.display()))?;
+        written.push(dest);
+    }
     for f in &written {
         eprintln!("wrote {}", f.display());
     }

@@ -2,7 +2,8 @@
 //! shardable) and plot its summary; `cargo xtask sweep merge` joins shards.
 
 use anyhow::{Context, Result, bail};
-use biped_study::sweep::{Sweep, summary_figure};
+use biped_study::AtomicFile;
+use biped_study::sweep::{Sweep, check_results_path, write_summary_plot};
 use biped_sweep::{Progress, RunOptions, Shard};
 use indicatif::{ProgressBar, ProgressStyle};
 use std::path::{Path, PathBuf};
@@ -20,8 +21,9 @@ pub(crate) fn run(
     resume: bool,
     shard: Option<Shard>,
 ) -> Result<()> {
-    let sweep = Sweep::load(spec)?;
     let out = out.unwrap_or_else(|| default_out(spec));
+    check_results_path(&out)?;
+    let sweep = Sweep::load(spec)?;
     if let Some(dir) = out.parent().filter(|d| !d.as_os_str().is_empty()) {
         std::fs::create_dir_all(dir).with_context(|| format!("{}: cannot create", dir.display()))?;
     }
@@ -64,21 +66,37 @@ pub(crate) fn run(
 
 fn plot(sweep: &Sweep, csv: &Path) -> Result<()> {
     let table = biped_sweep::read_results(csv)?;
-    if let Some(fig) = summary_figure(sweep, &table) {
-        let svg = csv.with_extension("svg");
-        std::fs::write(&svg, fig.to_svg()).with_context(|| format!("{}: cannot write", svg.display()))?;
+    if let Some(svg) = write_summary_plot(sweep, &table, csv)? {
         eprintln!("summary plot -> {}", svg.display());
     }
     Ok(())
+}
+
+/// Whether two paths name the same existing file.
+fn same_file(a: &Path, b: &Path) -> bool {
+    matches!((a.canonicalize(), b.canonicalize()), (Ok(x), Ok(y)) if x == y)
 }
 
 pub(crate) fn merge(spec: &Path, out: &Path, inputs: &[PathBuf]) -> Result<()> {
     if inputs.is_empty() {
         bail!("merge: no input CSVs given");
     }
+    check_results_path(out)?;
+    if let Some(i) = inputs.iter().find(|i| same_file(i, out)) {
+        bail!("{}: --out is also the input {}: merge into a new file", out.display(), i.display());
+    }
+    if out.exists() {
+        bail!(
+            "{}: exists: a merge writes a new results file and overwrites none (remove it or choose another --out)",
+            out.display()
+        );
+    }
     let sweep = Sweep::load(spec)?;
-    let s = biped_sweep::merge(inputs, out, &sweep.cases)
+    // written to a temporary beside `out`, renamed only once complete
+    let file = AtomicFile::create(out)?;
+    let s = biped_sweep::merge(inputs, file.temp_path(), &sweep.cases)
         .with_context(|| format!("merge into {}", out.display()))?;
+    file.commit()?;
     eprintln!("{} rows ({} did not complete) -> {}", s.done, s.failed, out.display());
     plot(&sweep, out)
 }

@@ -187,21 +187,9 @@ fn broken_pipe(e: &anyhow::Error) -> bool {
     })
 }
 
-/// The error and its causes on one line, each text once: a cause whose
-/// text is already in the message (an OS error that a context repeats) is
-/// left out, and a cause that contains the whole message so far replaces it.
+/// The error and its causes on one line, each text once.
 pub(crate) fn message(e: &anyhow::Error) -> String {
-    let mut msg = String::new();
-    for cause in e.chain() {
-        let text = cause.to_string();
-        if msg.is_empty() || text.contains(&msg) {
-            msg = text;
-        } else if !msg.contains(&text) {
-            msg.push_str(": ");
-            msg.push_str(&text);
-        }
-    }
-    msg
+    biped_config::error_message(e.as_ref())
 }
 
 fn main() -> ExitCode {

@@ -158,6 +158,27 @@ pub fn load<T: DeserializeOwned + Validate>(path: &Path) -> Result<T, ConfigErro
     parse(&read_text(path)?, path)
 }
 
+/// An error and its causes on one line, each text once: a cause whose text
+/// the message already holds (an OS error repeated by its context) is left
+/// out, and a cause that holds the whole message so far replaces it. What
+/// the binaries print after `error: `.
+#[must_use]
+pub fn error_message(e: &(dyn std::error::Error + 'static)) -> String {
+    let mut msg = String::new();
+    let mut cause = Some(e);
+    while let Some(c) = cause {
+        let text = c.to_string();
+        if msg.is_empty() || text.contains(&msg) {
+            msg = text;
+        } else if !msg.contains(&text) {
+            msg.push_str(": ");
+            msg.push_str(&text);
+        }
+        cause = c.source();
+    }
+    msg
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -224,6 +245,13 @@ mod tests {
         let err = read_text(&big).unwrap_err();
         assert!(err.to_string().contains("16777217 bytes exceed the input limit of 16777216 bytes"), "{err}");
         std::fs::remove_dir_all(&dir).unwrap();
+    }
+
+    #[test]
+    fn each_cause_is_printed_once() {
+        let os = std::io::Error::new(std::io::ErrorKind::NotFound, "No such file or directory (os error 2)");
+        let e = ConfigError::Io { path: "x.ron".into(), source: os };
+        assert_eq!(error_message(&e), "x.ron: cannot read: No such file or directory (os error 2)");
     }
 
     #[test]

@@ -102,6 +102,62 @@ impl Sweep {
     }
 }
 
+/// File extensions of plots and figures: a results file never has one
+/// (`--out results.svg` would have its summary plot written over it).
+pub const PLOT_EXTENSIONS: [&str; 6] = ["svg", "png", "pdf", "jpg", "jpeg", "html"];
+
+/// Refuses a results path with a plot extension ([`PLOT_EXTENSIONS`]).
+pub fn check_results_path(path: &Path) -> Result<(), StudyError> {
+    let ext = path.extension().map(|e| e.to_string_lossy().to_ascii_lowercase()).unwrap_or_default();
+    if PLOT_EXTENSIONS.contains(&ext.as_str()) {
+        return Err(StudyError::Sweep {
+            path: path.to_owned(),
+            message: format!(
+                "a results file cannot have the plot extension `.{ext}` (its summary plot would overwrite it): \
+                 give a `.csv` path"
+            ),
+        });
+    }
+    Ok(())
+}
+
+/// The first line of a summary plot of the results file named `csv`: how a
+/// later run knows the plot is its own to replace.
+fn plot_mark(csv: &Path) -> String {
+    let name = csv.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default();
+    format!("<!-- biped sweep summary plot of {} -->\n", name.replace("--", "- -"))
+}
+
+/// Writes the summary figure of `table` (the results in `csv`) next to it
+/// as `<csv stem>.svg`, atomically; `None` if the sweep has no summary
+/// figure. A file already at that path is replaced only if it is a summary
+/// plot of the same results file: anything else is an error, never
+/// overwritten.
+pub fn write_summary_plot(sweep: &Sweep, table: &Table, csv: &Path) -> Result<Option<PathBuf>, StudyError> {
+    check_results_path(csv)?;
+    let Some(fig) = summary_figure(sweep, table) else { return Ok(None) };
+    let svg = csv.with_extension("svg");
+    let mark = plot_mark(csv);
+    if svg.exists() {
+        let mut head = vec![0; mark.len()];
+        let ours = std::fs::File::open(&svg)
+            .and_then(|mut f| std::io::Read::read_exact(&mut f, &mut head))
+            .is_ok_and(|()| head == mark.as_bytes());
+        if !ours {
+            return Err(StudyError::Sweep {
+                path: svg,
+                message: format!(
+                    "exists and is not the summary plot of {}: not overwritten (move it away, or write the \
+                     results elsewhere with --out)",
+                    csv.display()
+                ),
+            });
+        }
+    }
+    crate::write_atomic(&svg, format!("{mark}{}", fig.to_svg()).as_bytes())?;
+    Ok(Some(svg))
+}
+
 /// A summary figure of a sweep's results: for one axis, the headline
 /// metrics against the parameter (lines); for two axes, heatmaps of the
 /// RMS error, the high-frequency torque and the completion over the
