@@ -3,7 +3,7 @@
 use crate::finite::{self, num};
 use crate::io::{self, Input};
 use anyhow::{Context, Result, bail};
-use biped_core::{Phase, Side};
+use biped_core::{Phase, Side, format_value};
 use biped_model::{
     Body, Chain, DspTarget, ImpactModel, KneeBend, Landmark, Robot, RobotParams, SspModel, TorqueSplit,
     Vector5, Vector7,
@@ -71,12 +71,12 @@ fn fixed<const N: usize>(
         bail!("state {index}: field `{field}` has {} entries, expected {N} for phase {phase}", v.len());
     }
     if let Some(bad) = v.iter().position(|x| !x.is_finite()) {
-        bail!("state {index}: field `{field}[{bad}]` = {} is not a finite number", v[bad]);
+        bail!("state {index}: field `{field}[{bad}]` = {} is not a finite number", format_value(v[bad]));
     }
     if let Some(bad) = v.iter().position(|x| x.abs() > max) {
         bail!(
             "state {index}: field `{field}[{bad}]` = {} is not allowed: must be in [-{max}, {max}]",
-            v[bad]
+            format_value(v[bad])
         );
     }
     Ok(SVector::from_column_slice(v))
@@ -120,7 +120,7 @@ fn eval_state(robot: &Robot, s: &StateIn, index: usize) -> Result<Value> {
     if !(s.origin.is_finite() && s.origin.abs() <= MAX_ORIGIN) {
         bail!(
             "state {index}: field `origin` = {} is not allowed: must be a finite number in [-{MAX_ORIGIN}, {MAX_ORIGIN}]",
-            s.origin
+            format_value(s.origin)
         );
     }
     let u = s.u.as_deref().map(|u| fixed::<6>(u, "u", index, s.phase, MAX_TORQUE)).transpose()?;

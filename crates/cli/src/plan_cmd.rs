@@ -4,7 +4,7 @@ use crate::finite;
 use crate::io::{self, Dest, Input, Sink};
 use crate::model_cmd::load_robot;
 use anyhow::{Context, Result, bail};
-use biped_core::LimitExceeded;
+use biped_core::{LimitExceeded, format_value};
 use biped_gait::{GaitParams, GaitPlan, Joints, MAX_CYCLES, MAX_PLAN_SAMPLES, summarize};
 use std::io::{BufWriter, Write};
 use std::path::Path;
@@ -42,7 +42,7 @@ pub(crate) fn cycles_flag(flag: &str, n: i64) -> Result<usize> {
 pub(crate) fn plan(args: &PlanArgs<'_>, stdout: &mut dyn Write) -> Result<()> {
     let dt = args.dt;
     if !(dt.is_finite() && dt > 0.0) {
-        bail!("--dt {dt:?}: must be a positive number of seconds");
+        bail!("--dt {}: must be a positive number of seconds", format_value(dt));
     }
     let steps = cycles_flag("--steps", args.steps)?;
     let robot_in = Input::new(args.robot, &io::ROBOT);
@@ -53,8 +53,9 @@ pub(crate) fn plan(args: &PlanArgs<'_>, stdout: &mut dyn Write) -> Result<()> {
     let shortest = params.double_support.min(params.cycle - params.double_support);
     if dt > shortest / 4.0 {
         bail!(
-            "--dt {dt:?}: must be at most {} s, a quarter of the shortest phase ({shortest} s), \
+            "--dt {}: must be at most {} s, a quarter of the shortest phase ({shortest} s), \
              so that every phase is sampled",
+            format_value(dt),
             shortest / 4.0
         );
     }
@@ -66,7 +67,7 @@ pub(crate) fn plan(args: &PlanArgs<'_>, stdout: &mut dyn Write) -> Result<()> {
         "biped_gait::MAX_PLAN_SAMPLES",
         || "give a larger --dt or fewer --steps".into(),
     )
-    .with_context(|| format!("--dt {dt:?} over {steps} cycles of {} s", params.cycle))?;
+    .with_context(|| format!("--dt {} over {steps} cycles of {} s", format_value(dt), params.cycle))?;
     let plan = GaitPlan::new(&robot, &params, steps).with_context(|| gait_in.label())?;
     let summary = summarize(&plan, dt)?;
     finite::check("summary", &summary)?;

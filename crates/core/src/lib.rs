@@ -144,12 +144,23 @@ pub trait Validate {
     fn validate(&self) -> Result<(), ParamError>;
 }
 
+/// A number as a message shows it: plain (`0.5`, `100`), or in exponent
+/// form beyond 1e16 and below 1e-5 (`1e308`, `1e-300`, not 309 digits).
+#[must_use]
+pub fn format_value(x: f64) -> String {
+    if x != 0.0 && x.is_finite() && !(1e-5..1e16).contains(&x.abs()) {
+        format!("{x:e}")
+    } else {
+        x.to_string()
+    }
+}
+
 /// Checks that `value` is finite and strictly positive.
 pub fn check_positive(field: &str, value: f64) -> Result<(), ParamError> {
     if value.is_finite() && value > 0.0 {
         Ok(())
     } else {
-        Err(ParamError::new(field, value, "a finite value > 0"))
+        Err(ParamError::new(field, format_value(value), "a finite value > 0"))
     }
 }
 
@@ -158,7 +169,7 @@ pub fn check_non_negative(field: &str, value: f64) -> Result<(), ParamError> {
     if value.is_finite() && value >= 0.0 {
         Ok(())
     } else {
-        Err(ParamError::new(field, value, "a finite value >= 0"))
+        Err(ParamError::new(field, format_value(value), "a finite value >= 0"))
     }
 }
 
@@ -167,7 +178,11 @@ pub fn check_range(field: &str, value: f64, lo: f64, hi: f64) -> Result<(), Para
     if value.is_finite() && (lo..=hi).contains(&value) {
         Ok(())
     } else {
-        Err(ParamError::new(field, value, format!("a finite value in [{lo}, {hi}]")))
+        Err(ParamError::new(
+            field,
+            format_value(value),
+            format!("a finite value in [{}, {}]", format_value(lo), format_value(hi)),
+        ))
     }
 }
 
@@ -255,6 +270,19 @@ mod tests {
         let err = ParamError::new("length", -1.0, "> 0").within("thigh").within("left");
         assert_eq!(err.field, "left.thigh.length");
         assert_eq!(err.to_string(), "field `left.thigh.length` = -1: allowed > 0");
+    }
+
+    #[test]
+    fn values_are_shown_short() {
+        assert_eq!(format_value(1e308), "1e308");
+        assert_eq!(format_value(-1e-300), "-1e-300");
+        assert_eq!(format_value(1e-6), "1e-6");
+        assert_eq!(format_value(0.001), "0.001");
+        assert_eq!(format_value(100.0), "100");
+        assert_eq!(format_value(-0.5), "-0.5");
+        assert_eq!(format_value(f64::NAN), "NaN");
+        let e = check_range("m", 1e308, 1e-3, 1e4).unwrap_err();
+        assert_eq!(e.to_string(), "field `m` = 1e308: allowed a finite value in [0.001, 10000]");
     }
 
     #[test]

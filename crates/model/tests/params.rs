@@ -25,14 +25,14 @@ fn non_physical_values_are_rejected() {
     check(|p| p.left.shank.inertia = -1e-3, "left.shank.inertia", "[0, 10000]");
     check(|p| p.right.thigh.com = 0.6, "right.thigh.com", "[0, 0.5]");
     check(|p| p.left.thigh.com = -0.01, "left.thigh.com", "[0, 0.5]");
-    check(|p| p.left.foot.inertia = 0.0, "left.foot.inertia", "[0.000001, 10000]");
+    check(|p| p.left.foot.inertia = 0.0, "left.foot.inertia", "[1e-6, 10000]");
     check(|p| p.right.foot.heel = -0.05, "right.foot.heel", "[0.001, 10]");
     check(|p| p.right.foot.mass = -0.1, "right.foot.mass", "[0, 10000]");
     // magnitudes that overflow or underflow the dynamics (issue 14)
     check(|p| p.trunk.mass = 1e308, "trunk.mass", "[0.001, 10000]");
     check(|p| p.left.shank.mass = 1e-300, "left.shank.mass", "[0.001, 10000]");
     check(|p| p.right.thigh.length = 1e200, "right.thigh.length", "[0.001, 10]");
-    check(|p| p.left.foot.inertia = 1e-300, "left.foot.inertia", "[0.000001, 10000]");
+    check(|p| p.left.foot.inertia = 1e-300, "left.foot.inertia", "[1e-6, 10000]");
     check(|p| p.trunk.inertia = 1e300, "trunk.inertia", "[0, 10000]");
     check(|p| p.gravity = f64::NAN, "gravity", "[0, 1000]");
     check(|p| p.left.thigh.mass = f64::INFINITY, "left.thigh.mass", "finite");
