@@ -36,8 +36,7 @@ fn sweep_error(path: &Path, e: biped_sweep::SweepError) -> StudyError {
 impl Sweep {
     /// Reads a sweep spec and its base scenario (relative to the spec).
     pub fn load(path: &Path) -> Result<Self, StudyError> {
-        let text = std::fs::read_to_string(path)
-            .map_err(|source| StudyError::Io { path: path.to_owned(), source })?;
+        let text = biped_config::read_text(path)?;
         let spec = SweepSpec::from_ron(&text).map_err(|e| sweep_error(path, e))?;
         let base_path = path.parent().unwrap_or(Path::new(".")).join(&spec.base);
         let base = Scenario::load(&base_path)?;
@@ -101,6 +100,62 @@ impl Sweep {
             o => CaseResult { status: format!("{o}"), values },
         }
     }
+}
+
+/// File extensions of plots and figures: a results file never has one
+/// (`--out results.svg` would have its summary plot written over it).
+pub const PLOT_EXTENSIONS: [&str; 6] = ["svg", "png", "pdf", "jpg", "jpeg", "html"];
+
+/// Refuses a results path with a plot extension ([`PLOT_EXTENSIONS`]).
+pub fn check_results_path(path: &Path) -> Result<(), StudyError> {
+    let ext = path.extension().map(|e| e.to_string_lossy().to_ascii_lowercase()).unwrap_or_default();
+    if PLOT_EXTENSIONS.contains(&ext.as_str()) {
+        return Err(StudyError::Sweep {
+            path: path.to_owned(),
+            message: format!(
+                "a results file cannot have the plot extension `.{ext}` (its summary plot would overwrite it): \
+                 give a `.csv` path"
+            ),
+        });
+    }
+    Ok(())
+}
+
+/// The first line of a summary plot of the results file named `csv`: how a
+/// later run knows the plot is its own to replace.
+fn plot_mark(csv: &Path) -> String {
+    let name = csv.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default();
+    format!("<!-- biped sweep summary plot of {} -->\n", name.replace("--", "- -"))
+}
+
+/// Writes the summary figure of `table` (the results in `csv`) next to it
+/// as `<csv stem>.svg`, atomically; `None` if the sweep has no summary
+/// figure. A file already at that path is replaced only if it is a summary
+/// plot of the same results file: anything else is an error, never
+/// overwritten.
+pub fn write_summary_plot(sweep: &Sweep, table: &Table, csv: &Path) -> Result<Option<PathBuf>, StudyError> {
+    check_results_path(csv)?;
+    let Some(fig) = summary_figure(sweep, table) else { return Ok(None) };
+    let svg = csv.with_extension("svg");
+    let mark = plot_mark(csv);
+    if svg.exists() {
+        let mut head = vec![0; mark.len()];
+        let ours = std::fs::File::open(&svg)
+            .and_then(|mut f| std::io::Read::read_exact(&mut f, &mut head))
+            .is_ok_and(|()| head == mark.as_bytes());
+        if !ours {
+            return Err(StudyError::Sweep {
+                path: svg,
+                message: format!(
+                    "exists and is not the summary plot of {}: not overwritten (move it away, or write the \
+                     results elsewhere with --out)",
+                    csv.display()
+                ),
+            });
+        }
+    }
+    crate::write_atomic(&svg, format!("{mark}{}", fig.to_svg()).as_bytes())?;
+    Ok(Some(svg))
 }
 
 /// A summary figure of a sweep's results: for one axis, the headline
