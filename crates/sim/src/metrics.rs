@@ -334,7 +334,7 @@ pub struct Metrics {
 #[derive(Debug, Clone)]
 pub(crate) struct Recorder {
     dt: f64,
-    metrics: Metrics,
+    pub(crate) metrics: Metrics,
     zmp_sq: f64,
     /// Torque meters per phase (SSP, DSP) and motor.
     torque: [[ChatterMeter; 6]; 2],

@@ -16,11 +16,22 @@ pub(crate) enum Plant {
     /// toe held on the floor at this point (after the front foot landed
     /// while the rear toe still pushed, or after a scuff), until its normal
     /// force would pull.
-    Ssp { stance: Side, origin: f64, q: Vector6<f64>, qd: Vector6<f64>, toe: Option<Vector2<f64>> },
+    Ssp { stance: Side, origin: f64, q: Vector6<f64>, qd: Vector6<f64>, toe: Option<Hold> },
     /// Double support, rear toe at `origin`, front heel held at `heel`;
     /// `rear_flat`: the rear heel is on the floor too (the rear foot has not
     /// started to rotate), until its normal force would pull.
     Dsp { rear: Side, origin: f64, heel: Vector2<f64>, q: Vector7, qd: Vector7, rear_flat: bool },
+}
+
+/// A swing toe held on the floor.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) struct Hold {
+    /// Where [m].
+    pub(crate) at: Vector2<f64>,
+    /// Held by its normal force only (sliding, frictionless): when the
+    /// sticking contact would pull but the normal force alone still pushes,
+    /// the tangential force is what let go.
+    pub(crate) slide: bool,
 }
 
 /// Most external forces acting at once (pushes plus a held contact).
@@ -188,11 +199,28 @@ impl Plant {
         matches!(self, Plant::Ssp { toe: Some(_), .. } | Plant::Dsp { rear_flat: true, .. })
     }
 
-    /// Lets the held contact go.
-    pub(crate) fn release(&mut self) {
+    /// Lets the held contact go; a sticking toe whose normal force alone
+    /// would still push slides instead (`true`).
+    pub(crate) fn release(&mut self, robot: &Robot, u: &Vector6<f64>, ext: &Forces, baumgarte: f64) -> bool {
         match self {
-            Plant::Ssp { toe, .. } => *toe = None,
-            Plant::Dsp { rear_flat, .. } => *rear_flat = false,
+            Plant::Ssp { toe: Some(h), .. } if !h.slide => {
+                h.slide = true;
+                if self.held(robot, u, ext, baumgarte).force.is_some_and(|f| f.y > 0.0) {
+                    return true;
+                }
+                if let Plant::Ssp { toe, .. } = self {
+                    *toe = None;
+                }
+                false
+            }
+            Plant::Ssp { toe, .. } => {
+                *toe = None;
+                false
+            }
+            Plant::Dsp { rear_flat, .. } => {
+                *rear_flat = false;
+                false
+            }
         }
     }
 
@@ -231,14 +259,19 @@ impl Plant {
                 let st = robot.ssp(*stance).at(q, qd);
                 let a0 = st.forward_dynamics(u, ext.as_slice());
                 let pad = |v: Vector6<f64>| Vector7::from_fn(|i, _| if i < 6 { v[i] } else { 0.0 });
-                let Some(p0) = toe else { return Held { qdd: pad(a0), force: None } };
+                let Some(hold) = toe else { return Held { qdd: pad(a0), force: None } };
                 let j = st.landmark_jacobian(Landmark::SwingToe);
                 // M⁻¹Jᵀ column by column: the response to a generalized force Jᵀe
-                let dx = st.forward_dynamics(&(u + j.row(0).transpose()), ext.as_slice()) - a0;
                 let dz = st.forward_dynamics(&(u + j.row(1).transpose()), ext.as_slice()) - a0;
                 let p = st.landmark(Landmark::SwingToe, *origin);
                 let target =
-                    -st.landmark_jdot_qdot(Landmark::SwingToe) - j * qd * (2.0 * a) - (p - p0) * (b * b);
+                    -st.landmark_jdot_qdot(Landmark::SwingToe) - j * qd * (2.0 * a) - (p - hold.at) * (b * b);
+                if hold.slide {
+                    // the normal row only: the toe slides freely along the floor
+                    let f = (target.y - (j * a0).y) / (j * dz).y;
+                    return Held { qdd: pad(a0 + dz * f), force: Some(Vector2::new(0.0, f)) };
+                }
+                let dx = st.forward_dynamics(&(u + j.row(0).transpose()), ext.as_slice()) - a0;
                 let s = nalgebra::Matrix2::from_columns(&[j * dx, j * dz]);
                 let Some(inv) = s.try_inverse() else {
                     return Held { qdd: Vector7::repeat(f64::NAN), force: Some(Vector2::repeat(f64::NAN)) };
@@ -278,7 +311,7 @@ impl Plant {
                 let jd = nalgebra::DMatrix::from_fn(2, 6, |r, c| j[(r, c)]);
                 let (plus, _) = biped_model::plastic_impact(&m.mass_matrix(q), &jd, qd)?;
                 let lost = m.kinetic_energy(q, qd) - m.kinetic_energy(q, &plus);
-                *toe = Some(m.landmark(Landmark::SwingToe, q, *origin));
+                *toe = Some(Hold { at: m.landmark(Landmark::SwingToe, q, *origin), slide: false });
                 *qd = plus;
                 Some(lost.max(0.0))
             }
@@ -394,9 +427,9 @@ impl Plant {
                 };
                 let sp = m.support_polygon(*origin);
                 let (r, toe_x) = match (held, toe) {
-                    (Some(f), Some(p)) => {
+                    (Some(f), Some(h)) => {
                         let with = ext.with(PointForce { at: Landmark::SwingToe, force: f });
-                        (st.ground_reaction(&qdd, with.as_slice(), *origin), Some((p.x, f)))
+                        (st.ground_reaction(&qdd, with.as_slice(), *origin), Some((h.at.x, f)))
                     }
                     _ => (st.ground_reaction(&qdd, ext.as_slice(), *origin), None),
                 };
@@ -488,4 +521,47 @@ pub(crate) fn check_contact(phase: Phase, c: &ContactState, mu: f64) -> Result<(
         }
     }
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn robot() -> Robot {
+        Robot::new(ron::from_str(include_str!("../../../fixtures/robot/paper.ron")).unwrap()).unwrap()
+    }
+
+    /// A plastic touchdown stops the point (both components in the SSP, the
+    /// whole rear foot in the DSP), never adds kinetic energy, and the held
+    /// contact keeps the point on the floor under the dynamics.
+    #[test]
+    fn touchdowns_stop_the_point_and_lose_energy() {
+        let robot = robot();
+        let m = robot.ssp(Side::Left);
+        // a pose with the swing toe at the floor (found by the stance angle)
+        let mut q = Vector6::new(1.75, -0.2, 3.3, -0.3, 1.9, 0.1);
+        for _ in 0..60 {
+            let z = m.landmark(Landmark::SwingToe, &q, 0.0).y;
+            let dz = m.landmark_jacobian(Landmark::SwingToe, &q)[(1, 0)];
+            q[0] -= z / dz;
+        }
+        assert!(m.landmark(Landmark::SwingToe, &q, 0.0).y.abs() < 1e-12);
+        let qd = Vector6::new(0.4, -0.3, 0.8, -1.2, 0.5, 0.2);
+        let mut p = Plant::Ssp { stance: Side::Left, origin: 0.0, q, qd, toe: None };
+        let e0 = m.kinetic_energy(&q, &qd);
+        let lost = p.touch_down(&robot).unwrap();
+        let Plant::Ssp { qd: plus, toe: Some(hold), .. } = p else { panic!("not held") };
+        let v = m.landmark_jacobian(Landmark::SwingToe, &q) * plus;
+        assert!(v.norm() < 1e-12, "toe velocity after the impact {v}");
+        assert!(lost >= 0.0 && (e0 - m.kinetic_energy(&q, &plus) - lost).abs() < 1e-12);
+        assert!(hold.at.y.abs() < 1e-12);
+        // held, the toe stays put while the robot moves (1 ms of RK4 steps)
+        let u = Vector6::zeros();
+        for _ in 0..100 {
+            assert!(p.propagate(&robot, &u, &Forces::default(), 20.0, 1e-5, None, None));
+        }
+        let Plant::Ssp { q: q1, .. } = p else { unreachable!() };
+        let drift = (m.landmark(Landmark::SwingToe, &q1, 0.0) - hold.at).norm();
+        assert!(drift < 1e-9, "held toe drifted {drift:e} m");
+    }
 }

@@ -8,7 +8,7 @@ use crate::events::locate;
 use crate::integrate::Dopri;
 use crate::metrics::{Metrics, Recorder};
 use crate::outcome::{Fall, FallReason, Outcome};
-use crate::plant::{Forces, Guard, MAX_FORCES, Plant, check_contact};
+use crate::plant::{Forces, Guard, Hold, MAX_FORCES, Plant, check_contact};
 use crate::reference::{Segment, mapped, matches, segments};
 use crate::sample::{ControlSignals, Event, EventKind, Sample, Signals};
 use crate::sensing::{Actuator, Blend, Sensor};
@@ -270,7 +270,7 @@ impl<S: Controller<6>, D: Controller<5>> Run<'_, S, D> {
             && self.plant.guard(sim.real, Guard::Release, &u, &self.active, set.baumgarte) <= 0.0
         {
             // the new torque makes the held contact pull: it leaves now
-            self.release(t);
+            self.release(t, &u);
         }
         // contact
         let (contact, qdd0) = self.plant.contact(sim.real, &u, &self.active, set.baumgarte).map_err(fall)?;
@@ -405,7 +405,7 @@ impl<S: Controller<6>, D: Controller<5>> Run<'_, S, D> {
         // with events the rear toe stays on the floor until its normal force
         // would pull (checked right after); scheduled, it leaves at once
         let toe = if self.sim.settings.switching == Switching::Events {
-            Some(Vector2::new(origin, 0.0))
+            Some(Hold { at: Vector2::new(origin, 0.0), slide: false })
         } else {
             self.recorder.event(Event { kind: EventKind::ToeLiftOff, t, planned_t: planned });
             None
@@ -426,14 +426,17 @@ impl<S: Controller<6>, D: Controller<5>> Run<'_, S, D> {
         }
     }
 
-    /// The held contact leaves the floor at `t`.
-    fn release(&mut self, t: f64) {
+    /// The held contact would pull at `t` under `u`: it leaves the floor,
+    /// or a sticking toe slides on.
+    fn release(&mut self, t: f64, u: &Vector6<f64>) {
         let kind = match self.plant.phase() {
             Phase::Ssp => EventKind::ToeLiftOff,
             Phase::Dsp => EventKind::RearHeelLiftOff,
         };
-        self.plant.release();
-        self.recorder.event(Event { kind, t, planned_t: None });
+        let set = &self.sim.settings;
+        if !self.plant.release(self.sim.real, u, &self.active, set.baumgarte) {
+            self.recorder.event(Event { kind, t, planned_t: None });
+        }
     }
 
     fn forces_at(&mut self, t: f64) {
@@ -555,13 +558,13 @@ impl<S: Controller<6>, D: Controller<5>> Run<'_, S, D> {
                 let te = t0 + s + sigma;
                 self.plant = xe;
                 event.get_or_insert(guard.kind());
-                if self.located(guard, te).map_err(|r| Fall::at(te, r))? {
+                if self.located(guard, te, &u).map_err(|r| Fall::at(te, r))? {
                     u = relabel_torque(&u);
                 }
                 if self.plant.holds()
                     && self.plant.guard(sim.real, Guard::Release, &u, &self.active, set.baumgarte) <= 0.0
                 {
-                    self.release(te);
+                    self.release(te, &u);
                 }
                 s += sigma;
                 resets += 1;
@@ -634,7 +637,7 @@ impl<S: Controller<6>, D: Controller<5>> Run<'_, S, D> {
 
     /// Applies the reset of a located guard at `te`; `true` if the legs
     /// swapped (the held torques then change labels).
-    fn located(&mut self, guard: Guard, te: f64) -> Result<bool, FallReason> {
+    fn located(&mut self, guard: Guard, te: f64, u: &Vector6<f64>) -> Result<bool, FallReason> {
         let strict = self.sim.settings.contact == ContactPolicy::End;
         match guard {
             Guard::SwingHeel => {
@@ -665,7 +668,7 @@ impl<S: Controller<6>, D: Controller<5>> Run<'_, S, D> {
                 Ok(false)
             }
             Guard::Release => {
-                self.release(te);
+                self.release(te, u);
                 Ok(false)
             }
         }
@@ -749,5 +752,90 @@ mod tests {
                 }
             }
         }
+    }
+}
+
+#[cfg(test)]
+mod event_tests {
+    use super::*;
+    use biped_control::Diagnostics;
+    use biped_gait::GaitParams;
+    use biped_model::Landmark;
+    use nalgebra::SVector;
+
+    /// No torque at all.
+    struct Limp;
+    impl<const N: usize> Controller<N> for Limp {
+        fn step(&mut self, _: &DynamicsTerms<N>, _: &State<N>, _: &Setpoint<N>, _: f64) -> SVector<f64, N> {
+            SVector::zeros()
+        }
+        fn reset(&mut self) {}
+        fn diagnostics(&self) -> Diagnostics<N> {
+            Diagnostics::default()
+        }
+    }
+
+    /// An unactuated robot released late in a single support falls onto its
+    /// swing heel: the simulator's located heel strike (1 ms RK4 steps)
+    /// agrees with an independent fine integration (RK4 at 1 µs, the
+    /// crossing interpolated) to 1e-9 s, and the state there is on the floor.
+    #[test]
+    fn a_falling_swing_heel_is_located_to_a_nanosecond() {
+        let robot =
+            Robot::new(ron::from_str(include_str!("../../../fixtures/robot/paper.ron")).unwrap()).unwrap();
+        let p: GaitParams = ron::from_str(include_str!("../../../fixtures/gait/forward.ron")).unwrap();
+        let plan = GaitPlan::new(&robot, &p, 1).unwrap();
+        let settings = SimSettings { contact: ContactPolicy::Record, ..SimSettings::default() };
+        let sim = Simulation::new(&plan, &robot, &robot, settings, vec![]).unwrap();
+        let mut run = sim.start(Limp, Limp);
+        let r = plan.reference(3.3).unwrap();
+        let Joints::Ssp { q, qd, .. } = r.joints else { panic!("not SSP") };
+        run.plant = Plant::Ssp { stance: r.stance, origin: r.origin, q, qd, toe: None };
+        run.k = 3300;
+        let m = robot.ssp(r.stance);
+        let heel = |q: &Vector6<f64>| m.landmark(Landmark::SwingHeel, q, r.origin).y;
+        assert!(heel(&q) > 1e-4);
+        // the simulator
+        let u = Vector6::zeros();
+        let mut located = None;
+        for k in 0..200 {
+            let t = k as f64 * 1e-3;
+            let (_, qdd0) = run.plant.contact(&robot, &u, &Forces::default(), settings.baumgarte).unwrap();
+            run.k = 3301 + k;
+            let (event, _) = run.integrate(u, t, qdd0).unwrap();
+            if event == Some(EventKind::HeelStrike) {
+                located = run
+                    .recorder
+                    .metrics
+                    .contact
+                    .events
+                    .iter()
+                    .find(|e| e.kind == EventKind::HeelStrike)
+                    .copied();
+                break;
+            }
+        }
+        let located = located.expect("the heel reached the floor");
+        // independent: classical RK4 at 1 µs on the same dynamics, crossing
+        // interpolated linearly
+        let f = |q: &Vector6<f64>, v: &Vector6<f64>| m.forward_dynamics(q, v, &u, &[]);
+        let (mut x, mut v, mut t) = (q, qd, 0.0);
+        let h = 1e-6;
+        let exact = loop {
+            let (k1v, k1a) = (v, f(&x, &v));
+            let (k2v, k2a) = (v + k1a * (h / 2.0), f(&(x + k1v * (h / 2.0)), &(v + k1a * (h / 2.0))));
+            let (k3v, k3a) = (v + k2a * (h / 2.0), f(&(x + k2v * (h / 2.0)), &(v + k2a * (h / 2.0))));
+            let (k4v, k4a) = (v + k3a * h, f(&(x + k3v * h), &(v + k3a * h)));
+            let xn = x + (k1v + k2v * 2.0 + k3v * 2.0 + k4v) * (h / 6.0);
+            let vn = v + (k1a + k2a * 2.0 + k3a * 2.0 + k4a) * (h / 6.0);
+            let (g0, g1) = (heel(&x), heel(&xn));
+            if g1 <= 0.0 {
+                break t + h * g0 / (g0 - g1);
+            }
+            (x, v, t) = (xn, vn, t + h);
+            assert!(t < 0.2, "no crossing");
+        };
+        println!("heel strike located at {:.12} s, fine integration {:.12} s", located.t, exact);
+        assert!((located.t - exact).abs() < 1e-9, "located {} vs {}", located.t, exact);
     }
 }
