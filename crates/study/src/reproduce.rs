@@ -59,6 +59,52 @@ pub struct Overrides {
     /// Contact policy of every scenario (e.g. `record`: the paper's
     /// implicit glued feet).
     pub contact: Option<biped_sim::ContactPolicy>,
+    /// Phase switching of every scenario (e.g. `scheduled`: the paper's
+    /// switches at the plan's instants).
+    pub switching: Option<biped_sim::Switching>,
+}
+
+impl Overrides {
+    /// The paper's idealisation: switches at the plan's instants, the feet
+    /// glued to the floor (contact failures only counted).
+    #[must_use]
+    pub fn idealised(cycles: Option<usize>) -> Self {
+        Overrides {
+            cycles,
+            contact: Some(biped_sim::ContactPolicy::Record),
+            switching: Some(biped_sim::Switching::Scheduled),
+        }
+    }
+}
+
+/// How the runs of `cells` switch phase and treat contact failures, in words
+/// (from their settings).
+#[must_use]
+pub fn contact_model(cells: &[Cell]) -> String {
+    let mut kinds: Vec<String> = cells
+        .iter()
+        .map(|c| {
+            let s = &c.scenario.settings;
+            let switching = match s.switching {
+                biped_sim::Switching::Events => {
+                    "phase switches from the robot's own contacts (`switching: events`)"
+                }
+                biped_sim::Switching::Scheduled => {
+                    "phase switches at the plan's instants (`switching: scheduled`)"
+                }
+            };
+            let contact = match s.contact {
+                biped_sim::ContactPolicy::End => "contact failures end the run (`contact: end`)",
+                biped_sim::ContactPolicy::Record => {
+                    "feet glued, contact failures only counted (`contact: record`)"
+                }
+            };
+            format!("{switching}, {contact}, friction μ = {}", s.friction)
+        })
+        .collect();
+    kinds.sort();
+    kinds.dedup();
+    kinds.join("; ")
 }
 
 /// Runs the scenarios (in parallel; each run is independent and
@@ -79,6 +125,9 @@ pub fn run_cells(
             }
             if let Some(c) = overrides.contact {
                 s.settings.contact = c;
+            }
+            if let Some(w) = overrides.switching {
+                s.settings.switching = w;
             }
             let mut samples = Vec::new();
             let report = s.prepare(path)?.run(|x| {
@@ -460,6 +509,7 @@ pub fn report_markdown(cells: &[Cell], glued: &[Cell], figures: &[(String, Strin
         let _ = writeln!(o, "Horizon: {lo}–{hi} gait cycles of 3.5 s.\n");
     }
     o.push_str("## Comparison\n\n");
+    let _ = writeln!(o, "Contacts: {}.\n", contact_model(cells));
     o.push_str(&comparison_table(cells));
     o.push_str(
         "\nRMS/max err: joint tracking error over all coordinates of both phases; HF τ RMS: RMS of the commanded \
@@ -471,12 +521,15 @@ pub fn report_markdown(cells: &[Cell], glued: &[Cell], figures: &[(String, Strin
     );
     if !glued.is_empty() {
         o.push_str(
-            "### The same runs with the feet glued\n\nThe paper does not say whether its simulations checked the \
-             contacts. Here every contact failure (lift-off, centre of pressure outside the support) is only \
-             counted (`contact: record`): the feet are held to the ground as bilateral joints, as a simulation \
-             that assumes the contacts would do. This separates what the controller does from what the contacts \
-             allow. A run can still end by runaway (an error above 1 rad) or divergence.\n\n",
+            "### The paper's idealisation: the same runs with scheduled switches and glued feet\n\nThe paper \
+             does not say whether its simulations checked the contacts. Here the robot switches phase at the \
+             plan's instants (its state projected onto the next phase) and every contact failure (lift-off, \
+             centre of pressure outside the support, slip) is only counted: the feet are held to the ground as \
+             bilateral joints, as a simulation that assumes the contacts would do. This separates what the \
+             controller does from what the contacts allow. A run can still end by runaway (an error above \
+             1 rad), a torque blow-up or divergence.\n\n",
         );
+        let _ = writeln!(o, "Contacts: {}.\n", contact_model(glued));
         o.push_str(&comparison_table(glued));
         o.push_str("\nExtra columns for these runs (time the contacts would have failed):\n\n");
         o.push_str("| controller | condition | lift-off time [s] | CoP outside [s] |\n|---|---|---:|---:|\n");
@@ -496,7 +549,7 @@ pub fn report_markdown(cells: &[Cell], glued: &[Cell], figures: &[(String, Strin
     o.push_str("## The paper's claims\n\n");
     o.push_str(&claims_markdown(&claims(cells)));
     if !glued.is_empty() {
-        o.push_str("\nWith the feet glued (the same checks on the runs above):\n\n");
+        o.push_str("\nIn the paper's idealisation (the same checks on the runs above):\n\n");
         o.push_str(&claims_markdown(&claims(glued)));
     }
     if !figures.is_empty() {
@@ -516,9 +569,8 @@ pub fn write_reproduction(
     cycles: Option<usize>,
 ) -> Result<Vec<PathBuf>, StudyError> {
     let list = study_scenarios(scenarios)?;
-    let cells = run_cells(&list, Overrides { cycles, contact: None }, true)?;
-    let glued =
-        run_cells(&list, Overrides { cycles, contact: Some(biped_sim::ContactPolicy::Record) }, false)?;
+    let cells = run_cells(&list, Overrides { cycles, ..Overrides::default() }, true)?;
+    let glued = run_cells(&list, Overrides::idealised(cycles), false)?;
     let mut written = Vec::new();
     let figures = crate::figure_set::write_study_figures(&cells, &out.join("figures"), &mut written)?;
     write_file(&out.join("comparison.csv"), &comparison_csv(&cells), &mut written)?;

@@ -5,7 +5,7 @@
 //! snapshots are stable across machines while any change of the physics,
 //! the controllers or the metrics shows up in review.
 use biped_study::reproduce::{
-    Overrides, claims, claims_markdown, comparison_table, run_cells, sig, study_scenarios,
+    Overrides, claims, claims_markdown, comparison_table, contact_model, run_cells, sig, study_scenarios,
 };
 use biped_study::sweep::Sweep;
 use biped_sweep::RunOptions;
@@ -18,16 +18,13 @@ fn fixtures(dir: &str) -> PathBuf {
 #[test]
 fn comparison_table_and_claims_one_cycle() {
     let list = study_scenarios(&fixtures("scenarios")).unwrap();
-    let cells = run_cells(&list, Overrides { cycles: Some(1), contact: None }, false).unwrap();
+    let cells = run_cells(&list, Overrides { cycles: Some(1), ..Overrides::default() }, false).unwrap();
     let text = format!("{}\n{}", comparison_table(&cells), claims_markdown(&claims(&cells)));
     insta::assert_snapshot!("comparison_one_cycle", text);
-    let glued = run_cells(
-        &list,
-        Overrides { cycles: Some(1), contact: Some(biped_sim::ContactPolicy::Record) },
-        false,
-    )
-    .unwrap();
-    insta::assert_snapshot!("comparison_glued_one_cycle", comparison_table(&glued));
+    // the paper's idealisation: scheduled switches, glued feet
+    let glued = run_cells(&list, Overrides::idealised(Some(1)), false).unwrap();
+    let text = format!("{}\n{}", contact_model(&glued), comparison_table(&glued));
+    insta::assert_snapshot!("comparison_glued_one_cycle", text);
 }
 
 /// A sweep's results, one line per case: parameters, status and the
