@@ -43,6 +43,9 @@
 /// (docs/cli.md, "Limits"). Larger studies are split into several specs.
 pub const MAX_CASES: usize = 1_000_000;
 
+/// The most worker threads of a run (`RunOptions::jobs`): fixed.
+pub const MAX_JOBS: usize = 1024;
+
 mod apply;
 mod csv;
 mod error;

@@ -166,6 +166,16 @@ where
             allowed: "at least 1 worker thread".into(),
         });
     }
+    if options.jobs > crate::MAX_JOBS {
+        return Err(SweepError::Invalid {
+            field: "jobs".into(),
+            value: options.jobs.to_string(),
+            allowed: format!(
+                "at most {} worker threads (biped_sweep::MAX_JOBS, fixed at build time)",
+                crate::MAX_JOBS
+            ),
+        });
+    }
     let param_columns = options.param_columns.clone().unwrap_or_else(|| {
         cases.first().map(|c| c.params.iter().map(|(p, _)| p.clone()).collect()).unwrap_or_default()
     });

@@ -266,10 +266,12 @@ fn a_wrong_length_result_is_an_error_after_the_rows_before_it() {
     let e = run(&cases, &columns(), &out, &options(3), f, |_| {}).unwrap_err();
     assert!(matches!(e, SweepError::ResultLength { index: 4, .. }), "{e}");
     assert_eq!(read_results(&out).unwrap().rows.len(), 4);
-    assert!(matches!(
-        run(&cases, &columns(), &out, &options(0), work, |_| {}),
-        Err(SweepError::Invalid { ref field, .. }) if field == "jobs"
-    ));
+    for jobs in [0, biped_sweep::MAX_JOBS + 1, usize::MAX] {
+        assert!(matches!(
+            run(&cases, &columns(), &out, &options(jobs), work, |_| {}),
+            Err(SweepError::Invalid { ref field, .. }) if field == "jobs"
+        ));
+    }
 }
 
 #[test]

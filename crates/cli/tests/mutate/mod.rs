@@ -58,8 +58,11 @@ pub fn mutations() -> impl Strategy<Value = Vec<Mutation>> {
     prop::collection::vec(mutation(), 1..4)
 }
 
+/// Byte ranges `(start, end)` of tokens.
+type Spans = Vec<(usize, usize)>;
+
 /// Byte spans of the numeric literals and bare words outside comments and strings.
-fn tokens(text: &str) -> (Vec<(usize, usize)>, Vec<(usize, usize)>) {
+fn tokens(text: &str) -> (Spans, Spans) {
     let b = text.as_bytes();
     let (mut numbers, mut words) = (Vec::new(), Vec::new());
     let mut i = 0;
