@@ -5,9 +5,15 @@ use crate::finite;
 use crate::io::{Dest, Sink};
 use crate::plan_cmd::cycles_flag;
 use anyhow::{Context, Result};
-use biped_study::{Scenario, TraceWriter, metrics_table};
+use biped_study::{RunReport, Scenario, TraceWriter, metrics_table};
 use std::io::{BufWriter, Write};
 use std::path::Path;
+
+/// Every number of the report finite; if not, the error says how the run ended.
+fn checked(path: &Path, report: &RunReport) -> Result<()> {
+    finite::check("report", report)
+        .with_context(|| format!("{}: the run ended ({})", path.display(), report.outcome))
+}
 
 pub(crate) fn simulate(
     path: &Path,
@@ -46,13 +52,13 @@ pub(crate) fn simulate(
                 .into_inner()
                 .map_err(|e| e.into_error())
                 .with_context(cannot)?;
-            finite::check("report", &report)?;
+            checked(path, &report)?;
             sink.finish().with_context(cannot)?;
             report
         }
         None => prepared.run(|_| {})?,
     };
-    finite::check("report", &report)?;
+    checked(path, &report)?;
     // with `--trace -` the trace is stdout and the report goes to stderr
     let mut stderr = std::io::stderr().lock();
     let out: &mut dyn Write = if trace == Some(Dest::Stdout) { &mut stderr } else { stdout };

@@ -186,6 +186,35 @@ fn non_physical_values_are_refused_with_their_range() {
     );
     // a sampling step longer than the phases gave `inf` in the summary
     fails_with(&biped(&["plan", "--dt", "100"]), &["--dt 100", "at most 0.175 s"]);
+    // λ = 1e300 diverges at t = 0: nothing non-finite is printed as a result
+    // (an error naming the non-finite metric, or, once the gain has bounds, the gain)
+    let c = dir.path().join("lambda.ron");
+    std::fs::write(&c, fixture("control/fuzzy.ron").replace("lambda: 10.0", "lambda: 1e300")).unwrap();
+    let f = root().join("fixtures");
+    let s = dir.path().join("lambda-scenario.ron");
+    std::fs::write(
+        &s,
+        format!(
+            "(name: \"lambda\", robot: file(\"{}\"), gait: file(\"{}\"), controller: file(\"lambda.ron\"))",
+            f.join("robot/paper.ron").display(),
+            f.join("gait/forward.ron").display()
+        ),
+    )
+    .unwrap();
+    for json in [false, true] {
+        let mut args = vec!["simulate", s.to_str().unwrap()];
+        if json {
+            args.push("--json");
+        }
+        let out = biped(&args);
+        let err = fails_with(&out, &["lambda"]);
+        assert!(out.stdout.is_empty(), "printed: {}", String::from_utf8_lossy(&out.stdout));
+        assert!(
+            err.contains("lambda")
+                && (err.contains(" is inf") || err.contains(" is NaN") || err.contains("lambda`")),
+            "{err}"
+        );
+    }
     // a prescribed trunk motor in a scenario's torque split
     let s = scenario(dir.path(), "settings: (split: Prescribed(motor: 5, torque: 0.0))");
     fails_with(
