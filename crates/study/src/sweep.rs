@@ -37,7 +37,18 @@ impl Sweep {
     /// Reads a sweep spec and its base scenario (relative to the spec).
     pub fn load(path: &Path) -> Result<Self, StudyError> {
         let text = biped_config::read_text(path)?;
-        let spec = SweepSpec::from_ron(&text).map_err(|e| sweep_error(path, e))?;
+        let spec = SweepSpec::from_ron(&text).map_err(|e| match e {
+            // located like every other RON file: `spec.ron:3:7: …`
+            biped_sweep::SweepError::Parse { line, column, message } => {
+                StudyError::Config(biped_config::ConfigError::Syntax {
+                    path: path.to_owned(),
+                    line,
+                    column,
+                    message,
+                })
+            }
+            e => sweep_error(path, e),
+        })?;
         let base_path = path.parent().unwrap_or(Path::new(".")).join(&spec.base);
         let base = Scenario::load(&base_path)?;
         let cases = spec.cases().map_err(|e| sweep_error(path, e))?;
