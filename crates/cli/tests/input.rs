@@ -281,6 +281,14 @@ fn outputs_appear_whole_or_not_at_all() {
     fails_with(&biped(&["plan", "--out", blocked.to_str().unwrap()]), &["plan.csv"]);
     assert_eq!(entries(dir.path()), ["plan.csv", "run.csv"]);
     assert_eq!(entries(&blocked), ["keep"]);
+    // a device is written in place, never renamed over
+    #[cfg(unix)]
+    {
+        use std::os::unix::fs::FileTypeExt;
+        let out = biped(&["plan", "--steps", "1", "--out", "/dev/null"]);
+        assert!(out.status.success(), "{}", stderr(&out));
+        assert!(std::fs::metadata("/dev/null").unwrap().file_type().is_char_device());
+    }
 }
 
 #[test]

@@ -5,6 +5,10 @@
 //! one. A failure (or a drop without [`AtomicFile::commit`]) removes the
 //! temporary; a process killed outright leaves only a hidden
 //! `.NAME.*.partial` file beside the target.
+//!
+//! A target that exists and is not a regular file (`/dev/null`, a FIFO, a
+//! terminal) is written in place: it cannot be replaced by a rename, and
+//! must not be. A symbolic link is followed: its target is replaced.
 
 use crate::StudyError;
 use std::fs::File;
@@ -16,8 +20,16 @@ use tempfile::NamedTempFile;
 /// renamed to the target by [`AtomicFile::commit`].
 #[derive(Debug)]
 pub struct AtomicFile {
-    temp: NamedTempFile,
+    inner: Inner,
     path: PathBuf,
+}
+
+#[derive(Debug)]
+enum Inner {
+    /// A temporary, renamed to `target` (the path, or the file a link points to).
+    Temp { temp: NamedTempFile, target: PathBuf },
+    /// A device or FIFO, written in place.
+    Direct(File),
 }
 
 fn io_error(path: &Path) -> impl FnOnce(io::Error) -> StudyError + '_ {
@@ -28,12 +40,20 @@ impl AtomicFile {
     /// Starts writing `path` (its folder is created if missing); nothing
     /// appears at `path` until [`AtomicFile::commit`].
     pub fn create(path: &Path) -> Result<Self, StudyError> {
-        let dir = match path.parent() {
+        if std::fs::metadata(path).is_ok_and(|m| !m.is_file() && !m.is_dir()) {
+            let file = std::fs::OpenOptions::new().write(true).open(path).map_err(io_error(path))?;
+            return Ok(AtomicFile { inner: Inner::Direct(file), path: path.to_owned() });
+        }
+        let target = match std::fs::symlink_metadata(path) {
+            Ok(m) if m.file_type().is_symlink() => std::fs::canonicalize(path).map_err(io_error(path))?,
+            _ => path.to_owned(),
+        };
+        let dir = match target.parent() {
             Some(d) if !d.as_os_str().is_empty() => d,
             _ => Path::new("."),
         };
         std::fs::create_dir_all(dir).map_err(io_error(dir))?;
-        let name = path.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default();
+        let name = target.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default();
         let prefix = format!(".{name}.");
         let mut builder = tempfile::Builder::new();
         builder.prefix(&prefix).suffix(".partial");
@@ -44,7 +64,7 @@ impl AtomicFile {
             builder.permissions(std::fs::Permissions::from_mode(0o644));
         }
         let temp = builder.tempfile_in(dir).map_err(io_error(path))?;
-        Ok(AtomicFile { temp, path: path.to_owned() })
+        Ok(AtomicFile { inner: Inner::Temp { temp, target }, path: path.to_owned() })
     }
 
     /// The target path.
@@ -53,38 +73,50 @@ impl AtomicFile {
         &self.path
     }
 
-    /// The temporary file's path (for a library that writes to a path).
+    /// The temporary file's path (for a library that writes to a path);
+    /// the target itself if it is written in place.
     #[must_use]
     pub fn temp_path(&self) -> &Path {
-        self.temp.path()
+        match &self.inner {
+            Inner::Temp { temp, .. } => temp.path(),
+            Inner::Direct(_) => &self.path,
+        }
     }
 
-    /// The temporary file.
+    /// The file written.
     pub fn file(&mut self) -> &mut File {
-        self.temp.as_file_mut()
+        match &mut self.inner {
+            Inner::Temp { temp, .. } => temp.as_file_mut(),
+            Inner::Direct(f) => f,
+        }
     }
 
     /// Flushes the temporary to disk and renames it to the target.
     pub fn commit(mut self) -> Result<(), StudyError> {
-        self.temp.as_file_mut().flush().map_err(io_error(&self.path))?;
-        self.temp.as_file().sync_all().map_err(io_error(&self.path))?;
+        self.file().flush().map_err(io_error(&self.path))?;
         let path = self.path;
-        self.temp.persist(&path).map_err(|e| StudyError::Io { path: path.clone(), source: e.error })?;
+        match self.inner {
+            Inner::Temp { temp, target } => {
+                temp.as_file().sync_all().map_err(io_error(&path))?;
+                temp.persist(&target).map_err(|e| StudyError::Io { path: path.clone(), source: e.error })?;
+            }
+            Inner::Direct(_) => {}
+        }
         Ok(())
     }
 }
 
 impl Write for AtomicFile {
     fn write(&mut self, buf: &[u8]) -> io::Result<usize> {
-        self.temp.write(buf)
+        self.file().write(buf)
     }
 
     fn write_all(&mut self, buf: &[u8]) -> io::Result<()> {
-        self.temp.write_all(buf)
+        self.file().write_all(buf)
     }
 
     fn flush(&mut self) -> io::Result<()> {
-        self.temp.flush()
+        self.file().flush()
     }
 }
 
@@ -126,6 +158,23 @@ mod tests {
         f.commit().unwrap();
         assert_eq!(std::fs::read_to_string(&target).unwrap(), "new");
         assert_eq!(entries(dir.path()), ["out.csv"]);
+    }
+
+    #[cfg(unix)]
+    #[test]
+    fn devices_are_written_in_place_and_links_followed() {
+        use std::os::unix::fs::FileTypeExt;
+        // `--trace /dev/null` must not replace /dev/null by a regular file
+        write_atomic(Path::new("/dev/null"), b"discarded").unwrap();
+        assert!(std::fs::metadata("/dev/null").unwrap().file_type().is_char_device());
+        let dir = tempfile::tempdir().unwrap();
+        let real = dir.path().join("real.csv");
+        let link = dir.path().join("link.csv");
+        std::fs::write(&real, "old").unwrap();
+        std::os::unix::fs::symlink(&real, &link).unwrap();
+        write_atomic(&link, b"new").unwrap();
+        assert!(std::fs::symlink_metadata(&link).unwrap().file_type().is_symlink(), "the link stays");
+        assert_eq!(std::fs::read_to_string(&real).unwrap(), "new");
     }
 
     #[test]
