@@ -294,6 +294,7 @@ impl Prepared {
         if !self.same_plan(scenario) {
             return scenario.prepare(&self.path);
         }
+        scenario.check_size(&self.path)?;
         Ok(Prepared {
             scenario: scenario.clone(),
             real: scenario.real_robot(&self.path)?,
