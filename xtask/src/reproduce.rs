@@ -5,11 +5,15 @@
 //! has been written, so a failed or killed run leaves the previous report,
 //! CSVs and figures as they were (the staging folder is removed on failure).
 
-use anyhow::{Context, Result};
+use anyhow::{Context, Result, bail};
 use std::path::{Path, PathBuf};
 
 pub(crate) fn run(out: &Path, scenarios: &Path, cycles: Option<usize>) -> Result<()> {
     let started = std::time::Instant::now();
+    // (the study reports a folder it cannot list as unwritable: say it here)
+    if !scenarios.is_dir() {
+        bail!("{}: cannot read: not a folder of scenario files", scenarios.display());
+    }
     std::fs::create_dir_all(out).with_context(|| format!("{}: cannot create", out.display()))?;
     let staging = tempfile::Builder::new()
         .prefix(".reproduce.")
