@@ -87,6 +87,9 @@ pub enum ConfigError {
 /// message says "is not allowed" twice.
 fn invalid_message(path: &Path, field: &str, value: &str, allowed: &str) -> String {
     let path = path.display();
+    // a number as a message shows it: `1e300`, not 301 digits
+    let short = value.parse::<f64>().ok().filter(|_| value.len() > 12).map(biped_core::format_value);
+    let value = short.as_deref().unwrap_or(value);
     if value.is_empty() {
         format!("{path}: field `{field}`: {allowed}")
     } else if value.contains(" is not allowed") || value.contains(": allowed ") {
@@ -252,6 +255,20 @@ mod tests {
         let os = std::io::Error::new(std::io::ErrorKind::NotFound, "No such file or directory (os error 2)");
         let e = ConfigError::Io { path: "x.ron".into(), source: os };
         assert_eq!(error_message(&e), "x.ron: cannot read: No such file or directory (os error 2)");
+    }
+
+    #[test]
+    fn long_numbers_are_shown_short() {
+        let e = ConfigError::Invalid {
+            path: "c.ron".into(),
+            field: "lambda[0]".into(),
+            value: (-1e300f64).to_string(),
+            allowed: "a finite value > 0".into(),
+        };
+        assert_eq!(
+            e.to_string(),
+            "c.ron: field `lambda[0]` = -1e300 is not allowed: must be a finite value > 0"
+        );
     }
 
     #[test]
