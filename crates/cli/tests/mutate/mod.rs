@@ -58,10 +58,10 @@ pub fn mutations() -> impl Strategy<Value = Vec<Mutation>> {
     prop::collection::vec(mutation(), 1..4)
 }
 
-/// Byte spans of the numeric literals and bare words outside comments and strings.
-/// Byte spans `[start, end)` of tokens.
+/// Byte ranges `(start, end)` of tokens.
 type Spans = Vec<(usize, usize)>;
 
+/// Byte spans of the numeric literals and bare words outside comments and strings.
 fn tokens(text: &str) -> (Spans, Spans) {
     let b = text.as_bytes();
     let (mut numbers, mut words) = (Vec::new(), Vec::new());
