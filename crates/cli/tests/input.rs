@@ -211,7 +211,9 @@ fn non_physical_values_are_refused_with_their_range() {
         assert!(out.stdout.is_empty(), "printed: {}", String::from_utf8_lossy(&out.stdout));
         assert!(
             err.contains("lambda")
-                && (err.contains(" is inf") || err.contains(" is NaN") || err.contains("lambda`")),
+                && (err.contains(" is inf")
+                    || err.contains(" is NaN")
+                    || err.contains("`lambda[0]` = 1e300")),
             "{err}"
         );
     }

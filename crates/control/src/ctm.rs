@@ -16,8 +16,8 @@ impl<const N: usize> ComputedTorque<N> {
     /// Validates the gains (`K_p`, `K_v` > 0).
     pub fn new(p: &ComputedTorqueParams) -> Result<Self, ControlError> {
         Ok(ComputedTorque {
-            kp: p.kp.resolve("kp", false)?,
-            kv: p.kv.resolve("kv", false)?,
+            kp: p.kp.resolve("kp", crate::params::bounds::KP)?,
+            kv: p.kv.resolve("kv", crate::params::bounds::KV)?,
             last: Diagnostics::default(),
         })
     }

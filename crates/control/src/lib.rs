@@ -32,8 +32,8 @@ mod smc;
 pub use biped_core::{Dynamics, DynamicsTerms};
 pub use ctm::ComputedTorque;
 pub use params::{
-    ComputedTorqueParams, ControllerParams, EtaRule, FuzzyScope, IntegralPolicy, ModelBound, PerJoint,
-    SlidingModeParams, Switching,
+    ComputedTorqueParams, ControllerParams, EtaRule, FuzzyScope, IntegralPolicy, ModelBound, PerJoint, Range,
+    SlidingModeParams, Switching, bounds,
 };
 pub use smc::SlidingMode;
 

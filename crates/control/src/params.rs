@@ -20,7 +20,7 @@ impl PerJoint {
     pub fn resolve<const N: usize>(
         &self,
         field: &str,
-        allow_zero: bool,
+        range: Range,
     ) -> Result<SVector<f64, N>, ControlError> {
         let v: SVector<f64, N> = match self {
             PerJoint::All(x) => SVector::repeat(*x),
@@ -36,17 +36,62 @@ impl PerJoint {
             }
         };
         for (i, &x) in v.iter().enumerate() {
-            let ok = x.is_finite() && (x > 0.0 || (allow_zero && x == 0.0));
-            if !ok {
+            if !range.contains(x) {
                 return Err(ControlError::InvalidGain {
                     field: format!("{field}[{i}]"),
                     value: x,
-                    allowed: if allow_zero { "a finite value >= 0" } else { "a finite value > 0" },
+                    allowed: range.text,
                 });
             }
         }
         Ok(v)
     }
+
+    fn values(&self) -> &[f64] {
+        match self {
+            PerJoint::All(x) => std::slice::from_ref(x),
+            PerJoint::Each(v) => v,
+        }
+    }
+}
+
+/// An allowed range of a gain (inclusive), with its text for messages.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Range {
+    /// Lowest value.
+    pub lo: f64,
+    /// Highest value.
+    pub hi: f64,
+    /// `"a finite value in [lo, hi]"`, with the unit.
+    pub text: &'static str,
+}
+
+impl Range {
+    /// Whether `x` is finite and in the range.
+    #[must_use]
+    pub fn contains(&self, x: f64) -> bool {
+        x.is_finite() && x >= self.lo && x <= self.hi
+    }
+}
+
+/// Bounds of every gain: wide enough for any sensible design, tight
+/// enough that a typo (1e300) is an error and not a diverging run.
+pub mod bounds {
+    use super::Range;
+    /// CTM position gain `K_p` [1/s²].
+    pub const KP: Range = Range { lo: 1e-3, hi: 1e6, text: "a finite value in [1e-3, 1e6] 1/s²" };
+    /// CTM velocity gain `K_v` [1/s].
+    pub const KV: Range = Range { lo: 1e-3, hi: 1e4, text: "a finite value in [1e-3, 1e4] 1/s" };
+    /// Sliding-surface slope `Λ` [1/s] (`Λ·dt ≤ 1` at 1 kHz).
+    pub const LAMBDA: Range = Range { lo: 1e-3, hi: 1e3, text: "a finite value in [1e-3, 1e3] 1/s" };
+    /// Switching gain `η` [N·m] (0: none).
+    pub const ETA: Range = Range { lo: 0.0, hi: 1e4, text: "a finite value in [0, 1e4] N m" };
+    /// Constant model-error bound `F` [N·m].
+    pub const BOUND: Range = Range { lo: 0.0, hi: 1e4, text: "a finite value in [0, 1e4] N m" };
+    /// Relative model-error bound `ρ` (a fraction of the model terms).
+    pub const RELATIVE: Range = Range { lo: 0.0, hi: 10.0, text: "a finite value in [0, 10]" };
+    /// Boundary-layer or fuzzy-scale width `φ` [rad/s].
+    pub const PHI: Range = Range { lo: 1e-6, hi: 1e3, text: "a finite value in [1e-6, 1e3] rad/s" };
 }
 
 /// Computed torque: `τ = M(q̈_d − K_v ė − K_p e) + C q̇ + G`, `e = q − q_d`.
@@ -157,43 +202,35 @@ impl biped_core::Validate for ControllerParams {
     /// Checks what does not depend on the number of joints (scalar gains
     /// and the fuzzy sets); lengths are checked when a controller is built.
     fn validate(&self) -> Result<(), biped_core::ParamError> {
-        let check = |g: &PerJoint, field: &str, zero: bool| -> Result<(), biped_core::ParamError> {
-            let vals: Vec<f64> = match g {
-                PerJoint::All(x) => vec![*x],
-                PerJoint::Each(v) => v.clone(),
-            };
-            for (i, x) in vals.iter().enumerate() {
-                if !(x.is_finite() && (*x > 0.0 || (zero && *x == 0.0))) {
-                    return Err(biped_core::ParamError::new(
-                        format!("{field}[{i}]"),
-                        x,
-                        if zero { "a finite value >= 0" } else { "a finite value > 0" },
-                    ));
+        let check = |g: &PerJoint, field: &str, range: Range| -> Result<(), biped_core::ParamError> {
+            for (i, x) in g.values().iter().enumerate() {
+                if !range.contains(*x) {
+                    return Err(biped_core::ParamError::new(format!("{field}[{i}]"), x, range.text));
                 }
             }
             Ok(())
         };
         match self {
             ControllerParams::ComputedTorque(p) => {
-                check(&p.kp, "kp", false)?;
-                check(&p.kv, "kv", false)
+                check(&p.kp, "kp", bounds::KP)?;
+                check(&p.kv, "kv", bounds::KV)
             }
             ControllerParams::SlidingMode(p) => {
-                check(&p.lambda, "lambda", false)?;
-                check(&p.eta, "eta", true)?;
+                check(&p.lambda, "lambda", bounds::LAMBDA)?;
+                check(&p.eta, "eta", bounds::ETA)?;
                 match &p.bound {
-                    ModelBound::Constant(f) => check(f, "bound", true)?,
+                    ModelBound::Constant(f) => check(f, "bound", bounds::BOUND)?,
                     ModelBound::Relative(r) => {
-                        if !(r.is_finite() && *r >= 0.0) {
-                            return Err(biped_core::ParamError::new("bound", r, "a finite value >= 0"));
+                        if !bounds::RELATIVE.contains(*r) {
+                            return Err(biped_core::ParamError::new("bound", r, bounds::RELATIVE.text));
                         }
                     }
                 }
                 if let Switching::Saturation { phi } = &p.switching {
-                    check(phi, "switching.phi", false)?;
+                    check(phi, "switching.phi", bounds::PHI)?;
                 }
                 if let EtaRule::Fuzzy { phi, sets, .. } = &p.eta_rule {
-                    check(phi, "eta_rule.phi", false)?;
+                    check(phi, "eta_rule.phi", bounds::PHI)?;
                     biped_fuzzy::paper_eta_regulator(*sets).map_err(|e| {
                         biped_core::ParamError::new("eta_rule.sets", e, "a valid set of memberships")
                     })?;
@@ -217,4 +254,34 @@ pub enum IntegralPolicy {
     /// Keep the integral of each phase's controller from its previous
     /// occurrence (same coordinates, other leg).
     Carry,
+}
+
+#[cfg(test)]
+mod bound_tests {
+    use super::*;
+    use biped_core::Validate;
+
+    /// Every gain is refused just outside its range, by name and with the
+    /// range in the message, at load and when a controller is built.
+    #[test]
+    fn gains_outside_their_bounds_are_refused_by_name() {
+        let ctm = |kp: f64, kv: f64| {
+            ControllerParams::ComputedTorque(ComputedTorqueParams {
+                kp: PerJoint::All(kp),
+                kv: PerJoint::All(kv),
+            })
+        };
+        assert!(ctm(100.0, 20.0).validate().is_ok());
+        for (p, field) in
+            [(ctm(2e6, 20.0), "kp[0]"), (ctm(100.0, 0.0), "kv[0]"), (ctm(f64::NAN, 1.0), "kp[0]")]
+        {
+            let e = p.validate().unwrap_err();
+            assert_eq!(e.field, field);
+            assert!(e.allowed.contains('['), "{e}");
+            assert!(crate::AnyController::<2>::new(&p).is_err());
+        }
+        assert!(bounds::LAMBDA.contains(1e3) && !bounds::LAMBDA.contains(1.0001e3));
+        assert!(bounds::ETA.contains(0.0) && !bounds::ETA.contains(-1e-12));
+        assert!(!bounds::PHI.contains(0.0) && !bounds::RELATIVE.contains(f64::INFINITY));
+    }
 }

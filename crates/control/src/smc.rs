@@ -2,7 +2,7 @@
 //! fuzzy-regulated switching gain (the paper's regulator in closed form,
 //! `biped_fuzzy::PaperRegulator`, equal to the general exact engine).
 
-use crate::params::{EtaRule, FuzzyScope, ModelBound, SlidingModeParams, Switching};
+use crate::params::{EtaRule, FuzzyScope, ModelBound, SlidingModeParams, Switching, bounds};
 use crate::{ControlError, Controller, Diagnostics, DynamicsTerms, Setpoint, State};
 use biped_fuzzy::PaperRegulator;
 use nalgebra::SVector;
@@ -46,13 +46,13 @@ impl<const N: usize> SlidingMode<N> {
     /// Validates the parameters and builds the fuzzy regulator if any.
     pub fn new(p: &SlidingModeParams) -> Result<Self, ControlError> {
         let bound = match &p.bound {
-            ModelBound::Constant(f) => Bound::Constant(f.resolve("bound", true)?),
+            ModelBound::Constant(f) => Bound::Constant(f.resolve("bound", bounds::BOUND)?),
             ModelBound::Relative(r) => {
-                if !(r.is_finite() && *r >= 0.0) {
+                if !bounds::RELATIVE.contains(*r) {
                     return Err(ControlError::InvalidGain {
                         field: "bound".into(),
                         value: *r,
-                        allowed: "a finite value >= 0",
+                        allowed: bounds::RELATIVE.text,
                     });
                 }
                 Bound::Relative(*r)
@@ -60,7 +60,9 @@ impl<const N: usize> SlidingMode<N> {
         };
         let inv_layer = match &p.switching {
             Switching::Sign => None,
-            Switching::Saturation { phi } => Some(phi.resolve::<N>("switching.phi", false)?.map(|x| 1.0 / x)),
+            Switching::Saturation { phi } => {
+                Some(phi.resolve::<N>("switching.phi", bounds::PHI)?.map(|x| 1.0 / x))
+            }
         };
         let fuzzy = match &p.eta_rule {
             EtaRule::Constant => None,
@@ -72,15 +74,15 @@ impl<const N: usize> SlidingMode<N> {
                 let scale = if *normalize { 1.0 / top } else { 1.0 };
                 Some(Fuzzy {
                     regulator,
-                    inv_phi: phi.resolve::<N>("eta_rule.phi", false)?.map(|x| 1.0 / x),
+                    inv_phi: phi.resolve::<N>("eta_rule.phi", bounds::PHI)?.map(|x| 1.0 / x),
                     scale,
                     scope: *scope,
                 })
             }
         };
         Ok(SlidingMode {
-            lambda: p.lambda.resolve("lambda", false)?,
-            eta: p.eta.resolve("eta", true)?,
+            lambda: p.lambda.resolve("lambda", bounds::LAMBDA)?,
+            eta: p.eta.resolve("eta", bounds::ETA)?,
             bound,
             inv_layer,
             fuzzy,

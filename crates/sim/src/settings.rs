@@ -236,24 +236,7 @@ impl Validate for SimSettings {
         check_positive("metrics.cutoff_hz", self.metrics.cutoff_hz)?;
         check_range("metrics.cutoff_hz", self.metrics.cutoff_hz, 0.0, 0.5 / self.control_dt)?;
         check_range("metrics.hysteresis", self.metrics.hysteresis, 0.0, 1e6)?;
-        match &self.split {
-            TorqueSplit::MinimumNorm { weights } => {
-                for (i, w) in weights.iter().enumerate() {
-                    check_positive(&format!("split.weights[{i}]"), *w)?;
-                }
-            }
-            TorqueSplit::Prescribed { motor, torque } => {
-                if *motor > 4 {
-                    return Err(ParamError::new(
-                        "split.motor",
-                        motor,
-                        "a motor index 0..=4 of [τ1, τ2, τ3, τ4, τ5] (the trunk motor τ0, index 5, \
-                         cannot be prescribed: it alone drives θ0)",
-                    ));
-                }
-                check_range("split.torque", *torque, -1e4, 1e4)?;
-            }
-        }
+        self.split.validate().map_err(|e| e.within("split"))?;
         self.events.validate().map_err(|e| e.within("events"))?;
         check_range("friction", self.friction, 0.0, 10.0)?;
         check_range("max_torque", self.max_torque, 1e-3, 1e7)?;

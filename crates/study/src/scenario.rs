@@ -225,8 +225,6 @@ impl Scenario {
         self.gait.validate().map_err(|e| invalid(path, e.within("gait")))?;
         check_cycles(self.cycles).map_err(|e| invalid(path, e))?;
         self.settings.validate().map_err(|e| invalid(path, e.within("settings")))?;
-        // (until biped-sim's settings check it themselves)
-        self.settings.split.validate().map_err(|e| invalid(path, e.within("settings.split")))?;
         let samples = self.cycles as f64 * self.gait.cycle / self.settings.control_dt;
         biped_core::LimitExceeded::check(
             "control samples per run (cycles × gait.cycle / settings.control_dt)",
