@@ -83,6 +83,14 @@ pub enum StudyError {
         /// Which limit, by how much, and what to change.
         limit: biped_core::LimitExceeded,
     },
+    /// Reading an input folder failed.
+    #[error("{path}: cannot read: {source}")]
+    Read {
+        /// The folder or file.
+        path: PathBuf,
+        /// The OS error.
+        source: std::io::Error,
+    },
     /// Writing an output failed.
     #[error("{path}: cannot write: {source}")]
     Io {

@@ -34,7 +34,7 @@ impl Cell {
 /// The tagged scenarios of a folder (`*.ron` with `study` tags), sorted by
 /// file name.
 pub fn study_scenarios(dir: &Path) -> Result<Vec<(PathBuf, Scenario)>, StudyError> {
-    let io = |source| StudyError::Io { path: dir.to_owned(), source };
+    let io = |source| StudyError::Read { path: dir.to_owned(), source };
     let mut files: Vec<PathBuf> = std::fs::read_dir(dir)
         .map_err(io)?
         .filter_map(|e| e.ok().map(|e| e.path()))
@@ -463,10 +463,7 @@ pub fn claims_markdown(claims: &[Claim]) -> String {
 
 /// Writes `text` to `path` (creating its folder) and records it in `written`.
 pub(crate) fn write_file(path: &Path, text: &str, written: &mut Vec<PathBuf>) -> Result<(), StudyError> {
-    if let Some(dir) = path.parent() {
-        std::fs::create_dir_all(dir).map_err(|source| StudyError::Io { path: dir.to_owned(), source })?;
-    }
-    std::fs::write(path, text).map_err(|source| StudyError::Io { path: path.to_owned(), source })?;
+    crate::write_atomic(path, text.as_bytes())?;
     written.push(path.to_owned());
     Ok(())
 }
