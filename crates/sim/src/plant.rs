@@ -115,6 +115,42 @@ impl Guard {
     }
 }
 
+/// Heights of a state's foot points ([`Plant::heights`]).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) struct Heights {
+    phase: Phase,
+    z: [f64; 4],
+}
+
+impl Heights {
+    fn points(&self) -> &'static [(Landmark, &'static str)] {
+        match self.phase {
+            Phase::Ssp => &SSP_POINTS,
+            Phase::Dsp => &DSP_POINTS,
+        }
+    }
+
+    /// Height of a guard's point (`None` for `Release`, or a guard of the
+    /// other phase) [m].
+    pub(crate) fn of(&self, g: Guard) -> Option<f64> {
+        let lm = match g {
+            Guard::Release => return None,
+            g => g.landmark(),
+        };
+        self.points().iter().position(|(l, _)| *l == lm).map(|i| self.z[i])
+    }
+
+    /// The deepest point below the floor: depth (0 if none) [m] and name.
+    pub(crate) fn penetration(&self) -> (f64, &'static str) {
+        self.points().iter().zip(&self.z).fold(
+            (0.0, ""),
+            |(d, name), ((_, n), z)| {
+                if -z > d { (-z, n) } else { (d, name) }
+            },
+        )
+    }
+}
+
 /// Every foot point of a phase with its name (for the penetration check).
 const SSP_POINTS: [(Landmark, &str); 2] =
     [(Landmark::SwingHeel, "swing heel"), (Landmark::SwingToe, "swing toe")];
@@ -232,6 +268,27 @@ impl Plant {
         }
     }
 
+    /// Heights of the phase's foot points (SSP: swing heel, swing toe; DSP:
+    /// rear toe, rear heel, front heel, front toe) from one kinematics.
+    pub(crate) fn heights(&self, robot: &Robot) -> Heights {
+        let mut h = [f64::INFINITY; 4];
+        match self {
+            Plant::Ssp { stance, origin, q, qd, .. } => {
+                let st = robot.ssp(*stance).at(q, qd);
+                for (i, (lm, _)) in SSP_POINTS.iter().enumerate() {
+                    h[i] = st.landmark(*lm, *origin).y;
+                }
+            }
+            Plant::Dsp { rear, origin, q, qd, .. } => {
+                let st = robot.dsp(*rear).at(q, qd);
+                for (i, (lm, _)) in DSP_POINTS.iter().enumerate() {
+                    h[i] = st.landmark(*lm, *origin).y;
+                }
+            }
+        }
+        Heights { phase: self.phase(), z: h }
+    }
+
     /// The guard function: the point's height [m], or for `Release` the
     /// held contact's normal force under `u` [N].
     pub(crate) fn guard(
@@ -331,14 +388,7 @@ impl Plant {
 
     /// The deepest foot point below the floor: depth (0 if none) [m] and name.
     pub(crate) fn penetration(&self, robot: &Robot) -> (f64, &'static str) {
-        let points: &[(Landmark, &'static str)] = match self {
-            Plant::Ssp { .. } => &SSP_POINTS,
-            Plant::Dsp { .. } => &DSP_POINTS,
-        };
-        points.iter().fold((0.0, ""), |(d, name), (lm, n)| {
-            let depth = -self.height(robot, *lm);
-            if depth > d { (depth, n) } else { (d, name) }
-        })
+        self.heights(robot).penetration()
     }
 
     /// Distance of the DSP front heel from where it struck [m] (0 in the SSP).

@@ -8,7 +8,7 @@ use crate::events::locate;
 use crate::integrate::Dopri;
 use crate::metrics::{Metrics, Recorder};
 use crate::outcome::{Fall, FallReason, Outcome};
-use crate::plant::{Forces, Guard, Hold, MAX_FORCES, Plant, check_contact};
+use crate::plant::{Forces, Guard, Heights, Hold, MAX_FORCES, Plant, check_contact};
 use crate::reference::{Segment, mapped, matches, segments};
 use crate::sample::{ControlSignals, Event, EventKind, Sample, Signals};
 use crate::sensing::{Actuator, Blend, Sensor};
@@ -134,6 +134,7 @@ impl<'a> Simulation<'a> {
             blend: Blend::default(),
             mismatch: None,
             toe_cleared: false,
+            heights: None,
             dopri,
             active: Forces::default(),
             recorder: self.recorder.clone(),
@@ -201,6 +202,9 @@ pub struct Run<'s, S, D> {
     mismatch: Option<(f64, bool)>,
     /// Whether the swing toe has risen `TOE_CLEARANCE` in this single support.
     toe_cleared: bool,
+    /// Foot heights of `plant` as the last step left it (`None` once the
+    /// plant changed otherwise).
+    heights: Option<Heights>,
     dopri: Option<Dopri>,
     /// The external forces acting now.
     active: Forces,
@@ -418,6 +422,7 @@ impl<S: Controller<6>, D: Controller<5>> Run<'_, S, D> {
     /// What every phase switch does to the controllers and the meters.
     fn phase_switched(&mut self) {
         self.toe_cleared = false;
+        self.heights = None;
         self.recorder.phase_switch();
         self.blend = Blend::arm(self.sim.settings.blend);
         if self.sim.settings.integral == IntegralPolicy::Reset {
@@ -549,14 +554,21 @@ impl<S: Controller<6>, D: Controller<5>> Run<'_, S, D> {
                     let reason = if x1.finite() { FallReason::StepFailure } else { FallReason::Diverged };
                     return Err(Fall::at(t + dt, reason));
                 }
-                let crossing =
-                    if events && x1.finite() { self.crossing(&x0, &x1, &u, span, dopri0) } else { None };
+                let h1 = x1.heights(sim.real);
+                let crossing = if events && x1.finite() {
+                    let h0 = self.heights.take().unwrap_or_else(|| x0.heights(sim.real));
+                    self.crossing(&x0, &h0, &x1, &h1, &u, span, dopri0)
+                } else {
+                    None
+                };
                 let Some((guard, sigma, xe)) = crossing else {
                     self.plant = x1;
+                    self.heights = Some(h1);
                     break;
                 };
                 let te = t0 + s + sigma;
                 self.plant = xe;
+                self.heights = None;
                 event.get_or_insert(guard.kind());
                 if self.located(guard, te, &u).map_err(|r| Fall::at(te, r))? {
                     u = relabel_torque(&u);
@@ -579,12 +591,14 @@ impl<S: Controller<6>, D: Controller<5>> Run<'_, S, D> {
                 return Err(Fall::at(t + dt, FallReason::Diverged));
             }
             if let Plant::Ssp { toe: None, .. } = self.plant
-                && self.plant.guard(sim.real, Guard::SwingToe, &u, &self.active, set.baumgarte)
-                    > TOE_CLEARANCE
+                && self.heights.and_then(|h| h.of(Guard::SwingToe)).is_some_and(|z| z > TOE_CLEARANCE)
             {
                 self.toe_cleared = true;
             }
-            let (d, point) = self.plant.penetration(sim.real);
+            let (d, point) = match &self.heights {
+                Some(h) => h.penetration(),
+                None => self.plant.penetration(sim.real),
+            };
             depth = d;
             self.recorder.penetration(d);
             if events && set.contact == ContactPolicy::End && d > set.events.penetration {
@@ -598,10 +612,13 @@ impl<S: Controller<6>, D: Controller<5>> Run<'_, S, D> {
     /// The earliest guard of `x0`'s phase crossed between `x0` and `x1`
     /// (one step of `span`): the guard, the located step length and the
     /// state there.
+    #[allow(clippy::too_many_arguments)]
     fn crossing(
         &self,
         x0: &Plant,
+        h0: &Heights,
         x1: &Plant,
+        h1: &Heights,
         u: &Vector6<f64>,
         span: f64,
         dopri0: Option<Dopri>,
@@ -618,8 +635,10 @@ impl<S: Controller<6>, D: Controller<5>> Run<'_, S, D> {
             x
         };
         for &g in x0.guards() {
-            let g0 = x0.guard(sim.real, g, u, ext, b);
-            let g1 = x1.guard(sim.real, g, u, ext, b);
+            let (g0, g1) = match (h0.of(g), h1.of(g)) {
+                (Some(a), Some(c)) => (a, c),
+                _ => (x0.guard(sim.real, g, u, ext, b), x1.guard(sim.real, g, u, ext, b)),
+            };
             // a point above the floor, or resting on it (the rear heel at the
             // start of a double support, a released toe), that goes below it
             let armed = if g == Guard::Release { g0 > 0.0 } else { g0 >= -set.events.penetration && g0 > g1 };
