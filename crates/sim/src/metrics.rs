@@ -258,6 +258,12 @@ pub struct ContactMetrics {
     /// Swing-toe scuffs (only non-zero when the contact policy records
     /// failures).
     pub scuffs: usize,
+    /// Time a held swing toe slid on the floor (its friction cone left, or
+    /// its sticking force pulling while its normal force alone pushed) [s].
+    pub time_toe_slide: f64,
+    /// Farthest a sliding held toe moved along the floor from where it was
+    /// held [m].
+    pub max_toe_slide: f64,
     /// The contact events in time order.
     pub events: Vec<Event>,
     /// Largest `|t − planned_t|` over the events with a planned instant [s].
@@ -280,6 +286,8 @@ impl Default for ContactMetrics {
             max_penetration: 0.0,
             time_slip: 0.0,
             scuffs: 0,
+            time_toe_slide: 0.0,
+            max_toe_slide: 0.0,
             events: Vec::new(),
             max_timing_offset: 0.0,
         }
@@ -394,6 +402,12 @@ impl Recorder {
             m.effort.peak[i] = m.effort.peak[i].max(s.torque[i].abs());
             m.effort.work[i] += (s.torque[i] * motor_rates[i]).abs() * dt;
         }
+    }
+
+    pub(crate) fn toe_slide(&mut self, dt: f64, distance: f64) {
+        let c = &mut self.metrics.contact;
+        c.time_toe_slide += dt;
+        c.max_toe_slide = c.max_toe_slide.max(distance);
     }
 
     pub(crate) fn reserve_events(&mut self, n: usize) {

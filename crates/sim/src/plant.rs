@@ -28,9 +28,9 @@ pub(crate) enum Plant {
 pub(crate) struct Hold {
     /// Where [m].
     pub(crate) at: Vector2<f64>,
-    /// Held by its normal force only (sliding, frictionless): when the
-    /// sticking contact would pull but the normal force alone still pushes,
-    /// the tangential force is what let go.
+    /// Held by its normal force only (sliding, frictionless, an
+    /// approximation): when the sticking contact would pull, or needs more
+    /// friction than `μ`, but the normal force alone still pushes.
     pub(crate) slide: bool,
 }
 
@@ -236,7 +236,8 @@ impl Plant {
     }
 
     /// Lets the held contact go; a sticking toe whose normal force alone
-    /// would still push slides instead (`true`).
+    /// would still push (it would pull, or left its friction cone) slides
+    /// instead (`true`).
     pub(crate) fn release(&mut self, robot: &Robot, u: &Vector6<f64>, ext: &Forces, baumgarte: f64) -> bool {
         match self {
             Plant::Ssp { toe: Some(h), .. } if !h.slide => {
@@ -290,7 +291,9 @@ impl Plant {
     }
 
     /// The guard function: the point's height [m], or for `Release` the
-    /// held contact's normal force under `u` [N].
+    /// held contact's margin under `u` [N]: its normal force, and for a
+    /// sticking toe also `μ F_n − |F_t|` (the friction cone), whichever is
+    /// smaller.
     pub(crate) fn guard(
         &self,
         robot: &Robot,
@@ -298,9 +301,17 @@ impl Plant {
         u: &Vector6<f64>,
         ext: &Forces,
         baumgarte: f64,
+        mu: f64,
     ) -> f64 {
         match g {
-            Guard::Release => self.held(robot, u, ext, baumgarte).force.map_or(f64::INFINITY, |f| f.y),
+            Guard::Release => {
+                let sticks = matches!(self, Plant::Ssp { toe: Some(Hold { slide: false, .. }), .. });
+                match self.held(robot, u, ext, baumgarte).force {
+                    Some(f) if sticks => f.y.min(mu * f.y - f.x.abs()),
+                    Some(f) => f.y,
+                    None => f64::INFINITY,
+                }
+            }
             _ => self.height(robot, g.landmark()),
         }
     }
@@ -389,6 +400,17 @@ impl Plant {
     /// The deepest foot point below the floor: depth (0 if none) [m] and name.
     pub(crate) fn penetration(&self, robot: &Robot) -> (f64, &'static str) {
         self.heights(robot).penetration()
+    }
+
+    /// How far a sliding held toe is from where it was held [m] (`None`
+    /// unless a toe slides).
+    pub(crate) fn toe_slide(&self, robot: &Robot) -> Option<f64> {
+        match self {
+            Plant::Ssp { stance, origin, q, toe: Some(Hold { at, slide: true }), .. } => {
+                Some((robot.ssp(*stance).landmark(Landmark::SwingToe, q, *origin) - at).norm())
+            }
+            _ => None,
+        }
     }
 
     /// Distance of the DSP front heel from where it struck [m] (0 in the SSP).

@@ -271,7 +271,8 @@ impl<S: Controller<6>, D: Controller<5>> Run<'_, S, D> {
         self.forces_at(t);
         let u = Vector6::from(torque);
         if self.plant.holds()
-            && self.plant.guard(sim.real, Guard::Release, &u, &self.active, set.baumgarte) <= 0.0
+            && self.plant.guard(sim.real, Guard::Release, &u, &self.active, set.baumgarte, set.friction)
+                <= 0.0
         {
             // the new torque makes the held contact pull: it leaves now
             self.release(t, &u);
@@ -574,7 +575,14 @@ impl<S: Controller<6>, D: Controller<5>> Run<'_, S, D> {
                     u = relabel_torque(&u);
                 }
                 if self.plant.holds()
-                    && self.plant.guard(sim.real, Guard::Release, &u, &self.active, set.baumgarte) <= 0.0
+                    && self.plant.guard(
+                        sim.real,
+                        Guard::Release,
+                        &u,
+                        &self.active,
+                        set.baumgarte,
+                        set.friction,
+                    ) <= 0.0
                 {
                     self.release(te, &u);
                 }
@@ -589,6 +597,9 @@ impl<S: Controller<6>, D: Controller<5>> Run<'_, S, D> {
             }
             if !self.plant.finite() {
                 return Err(Fall::at(t + dt, FallReason::Diverged));
+            }
+            if let Some(d) = self.plant.toe_slide(sim.real) {
+                self.recorder.toe_slide(h, d);
             }
             if let Plant::Ssp { toe: None, .. } = self.plant
                 && self.heights.and_then(|h| h.of(Guard::SwingToe)).is_some_and(|z| z > TOE_CLEARANCE)
@@ -627,7 +638,7 @@ impl<S: Controller<6>, D: Controller<5>> Run<'_, S, D> {
         let set = &sim.settings;
         let mut best: Option<(Guard, f64)> = None;
         let ext = &self.active;
-        let b = set.baumgarte;
+        let (b, mu) = (set.baumgarte, set.friction);
         let to = |sigma: f64| {
             let mut x = *x0;
             let mut d = dopri0;
@@ -637,7 +648,7 @@ impl<S: Controller<6>, D: Controller<5>> Run<'_, S, D> {
         for &g in x0.guards() {
             let (g0, g1) = match (h0.of(g), h1.of(g)) {
                 (Some(a), Some(c)) => (a, c),
-                _ => (x0.guard(sim.real, g, u, ext, b), x1.guard(sim.real, g, u, ext, b)),
+                _ => (x0.guard(sim.real, g, u, ext, b, mu), x1.guard(sim.real, g, u, ext, b, mu)),
             };
             // a point above the floor, or resting on it (the rear heel at the
             // start of a double support, a released toe), that goes below it
@@ -646,7 +657,7 @@ impl<S: Controller<6>, D: Controller<5>> Run<'_, S, D> {
                 continue;
             }
             let sigma =
-                locate(|s| to(s).guard(sim.real, g, u, ext, b), g0, span, g1, set.events.time_tolerance);
+                locate(|s| to(s).guard(sim.real, g, u, ext, b, mu), g0, span, g1, set.events.time_tolerance);
             if best.is_none_or(|(_, b)| sigma < b) {
                 best = Some((g, sigma));
             }

@@ -20,6 +20,10 @@ fn nominal_runs_walk_without_sinking_or_slipping() {
         );
         assert!(c.max_penetration <= 1e-6, "{name}: {:e} m below the floor", c.max_penetration);
         assert!(c.max_friction <= 0.6, "{name}: friction {}", c.max_friction);
+        // an unloading rear toe may leave its friction cone and slide, by
+        // micrometres, before it lifts
+        println!("{name}: toe slides {:.3} s, at most {:.2e} m", c.time_toe_slide, c.max_toe_slide);
+        assert!(c.max_toe_slide < 1e-5, "{name}: the held toe slid {:e} m", c.max_toe_slide);
         // a toe touchdown per cycle, a heel strike between the cycles (the
         // plan ends at the last one), each within 0.1 s of the plan
         let count = |k| c.events.iter().filter(|e| e.kind == k).count();
