@@ -718,11 +718,21 @@ impl<S: Controller<6>, D: Controller<5>> Run<'_, S, D> {
     }
 }
 
+/// The paper's robot and one cycle of the forward gait (unit tests).
+#[cfg(test)]
+fn robot_and_plan() -> (Robot, GaitPlan) {
+    let robot =
+        Robot::new(ron::from_str(include_str!("../../../fixtures/robot/paper.ron")).unwrap()).unwrap();
+    let p: biped_gait::GaitParams =
+        ron::from_str(include_str!("../../../fixtures/gait/forward.ron")).unwrap();
+    let plan = GaitPlan::new(&robot, &p, 1).unwrap();
+    (robot, plan)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
     use biped_control::{AnyController, ControllerParams};
-    use biped_gait::GaitParams;
 
     /// Unactuated runs conserve energy: the passive robot (zero torque, no
     /// push) integrated by the simulator's own integration path, in both
@@ -730,10 +740,7 @@ mod tests {
     /// closed chain keeps its heel.
     #[test]
     fn unactuated_motion_conserves_energy_and_the_heel() {
-        let robot =
-            Robot::new(ron::from_str(include_str!("../../../fixtures/robot/paper.ron")).unwrap()).unwrap();
-        let p: GaitParams = ron::from_str(include_str!("../../../fixtures/gait/forward.ron")).unwrap();
-        let plan = GaitPlan::new(&robot, &p, 1).unwrap();
+        let (robot, plan) = robot_and_plan();
         let c: ControllerParams = ron::from_str(include_str!("../../../fixtures/control/ctm.ron")).unwrap();
         let adaptive = Integrator::Adaptive { rtol: 1e-10, atol: 1e-12, max_steps: 10_000 };
         for integrator in [Integrator::Rk4 { substeps: 1 }, adaptive] {
@@ -789,7 +796,6 @@ mod tests {
 mod event_tests {
     use super::*;
     use biped_control::Diagnostics;
-    use biped_gait::GaitParams;
     use biped_model::Landmark;
     use nalgebra::SVector;
 
@@ -811,10 +817,7 @@ mod event_tests {
     /// crossing interpolated) to 1e-9 s, and the state there is on the floor.
     #[test]
     fn a_falling_swing_heel_is_located_to_a_nanosecond() {
-        let robot =
-            Robot::new(ron::from_str(include_str!("../../../fixtures/robot/paper.ron")).unwrap()).unwrap();
-        let p: GaitParams = ron::from_str(include_str!("../../../fixtures/gait/forward.ron")).unwrap();
-        let plan = GaitPlan::new(&robot, &p, 1).unwrap();
+        let (robot, plan) = robot_and_plan();
         let settings = SimSettings { contact: ContactPolicy::Record, ..SimSettings::default() };
         let sim = Simulation::new(&plan, &robot, &robot, settings, vec![]).unwrap();
         let mut run = sim.start(Limp, Limp);
@@ -867,5 +870,8 @@ mod event_tests {
         };
         println!("heel strike located at {:.12} s, fine integration {:.12} s", located.t, exact);
         assert!((located.t - exact).abs() < 1e-9, "located {} vs {}", located.t, exact);
+        // the heel struck on the floor: the DSP holds it there
+        let Plant::Dsp { heel: struck, .. } = run.plant else { panic!("no double support") };
+        assert!(struck.y.abs() < 1e-9, "heel struck at height {:e} m", struck.y);
     }
 }
