@@ -151,7 +151,7 @@ proptest! {
 
     #[test]
     fn scenario_files(m in mutate::mutations(), which in 0usize..3) {
-        let name = ["paper-fuzzy-push.ron", "smc-bl-model-heavy.ron", "paper-smc.ron"][which];
+        let name = ["paper-fuzzy-push.ron", "smc-bl-real-heavy.ron", "paper-smc.ron"][which];
         let base = fixture(&format!("scenarios/{name}"))
             .replace("file(\"../", &format!("file(\"{}/fixtures/", root().display()));
         let text = mutate::apply(&base, &m);
