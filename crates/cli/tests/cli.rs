@@ -189,7 +189,7 @@ fn simulate_prints_metrics_writes_a_trace_and_reports_falls_by_exit_status() {
     assert!(v["metrics"]["contact"]["events"].as_array().is_some_and(|e| !e.is_empty()));
     let text = std::fs::read_to_string(&trace).unwrap();
     assert_eq!(text.lines().count(), 3501);
-    assert!(text.starts_with("t,plan_t,phase,stance,event,phi1,theta1,"));
+    assert!(text.starts_with("t,phase,stance,event,phi1,theta1,"));
     let _ = std::fs::remove_file(&trace);
     // the ordinary SMC lifts the front heel: exit status 3, outcome printed
     let out = biped(&["simulate", "fixtures/scenarios/paper-smc.ron"]);

@@ -386,7 +386,7 @@ fn a_dash_is_stdout_for_every_output_flag() {
         ],
     );
     assert!(out.status.success(), "{}", stderr(&out));
-    assert!(String::from_utf8_lossy(&out.stdout).starts_with("t,plan_t,phase,stance,event,"));
+    assert!(String::from_utf8_lossy(&out.stdout).starts_with("t,phase,stance,event,"));
     assert_eq!(String::from_utf8_lossy(&out.stdout).lines().count(), 3501);
     let report: serde_json::Value = serde_json::from_slice(&out.stderr).unwrap();
     assert_eq!(report["outcome"]["status"], "completed");

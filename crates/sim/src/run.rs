@@ -198,8 +198,8 @@ pub struct Run<'s, S, D> {
     actuator: Actuator,
     blend: Blend,
     /// When the robot's contact state started to differ from the plan's
-    /// phase, and whether the robot is late (the plan switched first).
-    mismatch: Option<(f64, bool)>,
+    /// phase.
+    mismatch: Option<f64>,
     /// Whether the swing toe has risen `TOE_CLEARANCE` in this single support.
     toe_cleared: bool,
     /// Foot heights of `plant` as the last step left it (`None` once the
@@ -258,7 +258,7 @@ impl<S: Controller<6>, D: Controller<5>> Run<'_, S, D> {
         let t = k as f64 * dt;
         let fall = |reason| Fall::at(t, reason);
         // plan → reference
-        let Some((r, joints, j)) = self.reference(k, t)? else { return Ok(None) };
+        let Some((r, joints)) = self.reference(k, t)? else { return Ok(None) };
         if set.switching == Switching::Scheduled {
             self.switch_scheduled(&r, t).map_err(fall)?;
         }
@@ -286,7 +286,6 @@ impl<S: Controller<6>, D: Controller<5>> Run<'_, S, D> {
         // metrics
         let mut sample = Sample {
             t,
-            plan_t: j as f64 * dt,
             phase,
             stance,
             origin: self.plant.origin(),
@@ -322,10 +321,10 @@ impl<S: Controller<6>, D: Controller<5>> Run<'_, S, D> {
         Ok(Some(sample))
     }
 
-    /// The reference for sample `k` and its plan index: the plan's sample
+    /// The reference for sample `k`: the plan's sample
     /// `k`, mapped into the robot's contact configuration when a contact
     /// came early or late (events).
-    fn reference(&mut self, k: usize, t: f64) -> Result<Option<(Reference, Joints, usize)>, Fall> {
+    fn reference(&mut self, k: usize, t: f64) -> Result<Option<(Reference, Joints)>, Fall> {
         let sim = self.sim;
         let set = &sim.settings;
         let fall = |reason| Fall::at(t, reason);
@@ -336,7 +335,7 @@ impl<S: Controller<6>, D: Controller<5>> Run<'_, S, D> {
         let (phase, stance) = (self.plant.phase(), self.plant.stance());
         if set.switching == Switching::Scheduled || matches(&r, phase, stance) {
             self.mismatch = None;
-            return Ok(Some((r, r.joints, k)));
+            return Ok(Some((r, r.joints)));
         }
         // the robot late: the plan is in the phase after the robot's
         let late = match (phase, r.phase) {
@@ -344,7 +343,7 @@ impl<S: Controller<6>, D: Controller<5>> Run<'_, S, D> {
             (Phase::Dsp, Phase::Ssp) => stance != r.stance,
             _ => false,
         };
-        let (since, _) = *self.mismatch.get_or_insert((t, late));
+        let since = *self.mismatch.get_or_insert(t);
         let waited = t - since;
         if waited > set.events.max_wait {
             let expected = match phase {
@@ -358,7 +357,7 @@ impl<S: Controller<6>, D: Controller<5>> Run<'_, S, D> {
         let lower = late.then_some(waited + set.control_dt);
         let joints = mapped(sim.nominal, &r, phase, stance, lower, set.events.late_speed);
         let joints = joints.ok_or(fall(FallReason::Plan))?;
-        Ok(Some((r, joints, k)))
+        Ok(Some((r, joints)))
     }
 
     /// Scheduled switching: the real robot switches when the plan does.

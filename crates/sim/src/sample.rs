@@ -249,9 +249,6 @@ pub struct Event {
 pub struct Sample {
     /// Time at the start of the period [s].
     pub t: f64,
-    /// The plan's time the reference was taken at (equal to `t` when the
-    /// robot keeps the plan's clock; re-timed after early or late contacts) [s].
-    pub plan_t: f64,
     /// Phase.
     pub phase: Phase,
     /// Stance (rear) leg.

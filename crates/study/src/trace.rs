@@ -38,7 +38,7 @@ const SIGNALS: [(&str, Signal); 5] = [
 /// Column names, in order (documented in docs/metrics.md, "Trace").
 #[must_use]
 pub fn trace_header() -> Vec<String> {
-    let mut h: Vec<String> = ["t", "plan_t", "phase", "stance", "event"].map(String::from).to_vec();
+    let mut h: Vec<String> = ["t", "phase", "stance", "event"].map(String::from).to_vec();
     let names = || Coordinate::ALL.iter().map(|c| c.name());
     h.extend(names().map(String::from));
     h.extend(names().map(|n| format!("d_{n}")));
@@ -76,8 +76,7 @@ impl<W: Write> TraceWriter<W> {
             Phase::Dsp => "dsp",
         };
         let event = s.event.map_or("", |e| e.name());
-        let _ =
-            write!(l, "{},{},{phase},{},{event}", s.t, s.plan_t, format!("{:?}", s.stance).to_lowercase());
+        let _ = write!(l, "{},{phase},{},{event}", s.t, format!("{:?}", s.stance).to_lowercase());
         let mut cell = |v: Option<f64>| {
             let _ = match v {
                 Some(v) => write!(l, ",{v}"),

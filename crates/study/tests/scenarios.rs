@@ -100,7 +100,7 @@ fn a_trace_has_the_documented_header_and_one_row_per_sample() {
     assert_eq!(row[col("phase")], "dsp");
     // a column keeps its meaning: the DSP controller has no theta4, the SSP no phi1
     assert_eq!(row[col("e_theta4")], "");
-    let ssp = lines.iter().find(|l| l.split(',').nth(2) == Some("ssp")).unwrap();
+    let ssp = lines.iter().find(|l| l.split(',').nth(col("phase")) == Some("ssp")).unwrap();
     let ssp: Vec<&str> = ssp.split(',').collect();
     assert_eq!(ssp[col("phi1")], "");
     assert!(ssp[col("e_theta4")].parse::<f64>().is_ok());
