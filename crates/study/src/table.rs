@@ -71,8 +71,23 @@ pub fn metrics_table(r: &RunReport) -> String {
     let k = &m.contact;
     let _ = writeln!(
         o,
-        "contact  min normal force {:.2} N, max friction ratio {:.4}, lift-off time {:.3} s",
-        k.min_normal, k.max_friction, k.time_lift_off
+        "contact  min normal force {:.2} N, max friction ratio {:.4}, lift-off time {:.3} s, deepest foot point \
+         {:.2e} m below the floor, held toe sliding {:.3} s (at most {:.2e} m)",
+        k.min_normal, k.max_friction, k.time_lift_off, k.max_penetration, k.time_toe_slide, k.max_toe_slide
+    );
+    let _ = write!(o, "events  ");
+    for (i, e) in k.events.iter().enumerate() {
+        let sep = if i == 0 { "" } else { ", " };
+        let _ = match e.planned_t {
+            Some(p) => write!(o, "{sep}{} {:.4} s (plan {p:.3})", e.kind.name(), e.t),
+            None => write!(o, "{sep}{} {:.4} s", e.kind.name(), e.t),
+        };
+    }
+    let _ = writeln!(
+        o,
+        "{}; max timing offset {:.4} s",
+        if k.events.is_empty() { "none" } else { "" },
+        k.max_timing_offset
     );
     let _ = writeln!(
         o,
