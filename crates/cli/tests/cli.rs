@@ -191,8 +191,9 @@ fn simulate_prints_metrics_writes_a_trace_and_reports_falls_by_exit_status() {
     assert_eq!(text.lines().count(), 3501);
     assert!(text.starts_with("t,phase,stance,event,phi1,theta1,"));
     let _ = std::fs::remove_file(&trace);
-    // the ordinary SMC lifts the front heel: exit status 3, outcome printed
-    let out = biped(&["simulate", "fixtures/scenarios/paper-smc.ron"]);
+    // the ordinary SMC with the relative bound lifts the front heel: exit
+    // status 3, outcome printed
+    let out = biped(&["simulate", "fixtures/scenarios/smc-relative-nominal.ron"]);
     assert_eq!(out.status.code(), Some(3));
     assert!(String::from_utf8_lossy(&out.stdout).contains("lift-off of the front heel"));
 }

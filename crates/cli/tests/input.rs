@@ -358,7 +358,7 @@ fn exit_codes_are_documented_and_kept() {
     assert!(help.contains("Exit status"), "{help}");
     assert_eq!(biped(&["plan", "--no-such-flag"]).status.code(), Some(2), "usage");
     assert_eq!(
-        biped(&["simulate", "fixtures/scenarios/paper-smc.ron", "--cycles", "1"]).status.code(),
+        biped(&["simulate", "fixtures/scenarios/smc-relative-nominal.ron", "--cycles", "1"]).status.code(),
         Some(3),
         "fell"
     );

@@ -32,7 +32,7 @@ fn fixtures_build_and_are_fair() {
     let x = State { q: SVector::repeat(0.0), qd: SVector::repeat(5.0) };
     let r = Setpoint { q: SVector::zeros(), qd: SVector::zeros(), qdd: SVector::zeros() };
     let mut gains = Vec::new();
-    for name in ["smc.ron", "smc-bl.ron", "fuzzy.ron"] {
+    for name in ["smc-relative.ron", "smc-bl.ron", "fuzzy.ron", "smc.ron"] {
         let ControllerParams::SlidingMode(p) = load(name) else { panic!("{name}") };
         let mut c = SlidingMode::<6>::new(&p).unwrap();
         c.step(&terms, &x, &r, 0.0);
@@ -43,4 +43,6 @@ fn fixtures_build_and_are_fair() {
         (gains[0] - gains[1]).abs().max() < 1e-12 && (gains[0] - gains[2]).abs().max() < 1e-12,
         "{gains:?}"
     );
+    // the paper's Fig. 11 law: a constant K = F + η = 1 N m on every joint
+    assert!((gains[3] - SVector::<f64, 6>::repeat(1.0)).abs().max() < 1e-12, "{:?}", gains[3]);
 }

@@ -108,9 +108,9 @@ fn record_policy_keeps_a_failing_run_and_the_metrics_separate_sgn_from_smooth_la
     // at 1 kHz the sampled sgn law is unstable on the light foot coordinates
     // even with glued feet (it runs away in 12 ms); at 5 kHz it stays bounded
     let record = SimSettings { contact: ContactPolicy::Record, control_dt: 2e-4, ..scheduled() };
-    let (strict, _, _) = simulate("smc", SimSettings { contact: ContactPolicy::End, ..record });
+    let (strict, _, _) = simulate("smc-relative", SimSettings { contact: ContactPolicy::End, ..record });
     assert!(matches!(strict, Outcome::Fell { .. }), "sgn SMC lifts a foot off: {strict:?}");
-    let (o, sgn, _) = simulate("smc", record);
+    let (o, sgn, _) = simulate("smc-relative", record);
     assert_eq!(o, Outcome::Completed);
     assert!(sgn.contact.time_lift_off > 0.0);
     for name in ["smc-bl", "fuzzy"] {
