@@ -34,6 +34,10 @@ enum Task {
         /// Override every scenario's number of gait cycles.
         #[arg(long)]
         cycles: Option<usize>,
+        /// Figure formats, comma-separated: `svg` (always written), `png`
+        /// (also a PNG beside each SVG, fonts embedded).
+        #[arg(long, value_delimiter = ',', default_value = "svg")]
+        format: Vec<reproduce::Format>,
     },
     /// Run a parameter sweep (see docs/sweeps.md).
     Sweep(SweepArgs),
@@ -80,7 +84,9 @@ fn main() -> ExitCode {
     let cli = Cli::parse();
     let result = match cli.task {
         Task::Ci => ci::run(),
-        Task::Reproduce { out, scenarios, cycles } => reproduce::run(&out, &scenarios, cycles),
+        Task::Reproduce { out, scenarios, cycles, format } => {
+            reproduce::run(&out, &scenarios, cycles, format.contains(&reproduce::Format::Png))
+        }
         Task::Sweep(SweepArgs { merge: Some(SweepCommand::Merge { spec, out, inputs }), .. }) => {
             sweep::merge(&spec, &out, &inputs)
         }

@@ -8,7 +8,16 @@
 use anyhow::{Context, Result, bail};
 use std::path::{Path, PathBuf};
 
-pub(crate) fn run(out: &Path, scenarios: &Path, cycles: Option<usize>) -> Result<()> {
+/// A figure format of `--format`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub(crate) enum Format {
+    /// SVG (always written).
+    Svg,
+    /// PNG beside each SVG.
+    Png,
+}
+
+pub(crate) fn run(out: &Path, scenarios: &Path, cycles: Option<usize>, png: bool) -> Result<()> {
     let started = std::time::Instant::now();
     // (the study reports a folder it cannot list as unwritable: say it here)
     if !scenarios.is_dir() {
@@ -20,7 +29,11 @@ pub(crate) fn run(out: &Path, scenarios: &Path, cycles: Option<usize>) -> Result
         .suffix(".partial")
         .tempdir_in(out)
         .with_context(|| format!("{}: cannot create a staging folder", out.display()))?;
-    let staged = biped_study::reproduce::write_reproduction(scenarios, staging.path(), cycles)?;
+    let mut staged = biped_study::reproduce::write_reproduction(scenarios, staging.path(), cycles)?;
+    if png {
+        let pngs = biped_study::png::write_pngs(&staged)?;
+        staged.extend(pngs);
+    }
     let mut written: Vec<PathBuf> = Vec::with_capacity(staged.len());
     for f in &staged {
         let rel = f

@@ -1,7 +1,7 @@
 //! Line plots: series, shaded spans, reference lines and a legend.
 
 use crate::layout::{Chrome, Rect, SMALL_FONT, TICK_FONT, Transform, extent, open_clip, path_data};
-use crate::svg::{Anchor, Num, PALETTE, Rgb, line, max_width, text};
+use crate::svg::{Anchor, Num, PALETTE, Rgb, TextBox, line, max_width, text, text_width};
 use crate::ticks::pad_range;
 
 /// How a [`Series`] is drawn.
@@ -66,6 +66,17 @@ pub struct Span {
     pub label: String,
 }
 
+/// Where an [`Axes`] draws its legend.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum LegendPlace {
+    /// Inside the plot area, in the corner that covers the fewest data
+    /// points and labels (top right first on ties).
+    #[default]
+    Inside,
+    /// Right of the plot area, which is narrowed to make room: never over the data.
+    Right,
+}
+
 /// One plot panel: series on x/y axes with ticks, grid, frame and labels.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Axes {
@@ -85,8 +96,10 @@ pub struct Axes {
     pub spans: Vec<Span>,
     /// Dashed horizontal reference lines `(y, label)`, labelled at their left end.
     pub hlines: Vec<(f64, String)>,
-    /// Whether to draw a legend of the labelled series (top right).
+    /// Whether to draw a legend of the labelled series.
     pub legend: bool,
+    /// Where the legend goes.
+    pub legend_place: LegendPlace,
     /// One scale on both axes (stick figures, paths); ranges are widened to fit.
     pub aspect_equal: bool,
 }
@@ -104,6 +117,7 @@ impl Axes {
             spans: Vec::new(),
             hlines: Vec::new(),
             legend: true,
+            legend_place: LegendPlace::Inside,
             aspect_equal: false,
         }
     }
@@ -144,6 +158,12 @@ impl Axes {
         self
     }
 
+    /// Sets where the legend goes.
+    pub fn legend_place(mut self, place: LegendPlace) -> Self {
+        self.legend_place = place;
+        self
+    }
+
     /// Turns the equal-aspect scaling on or off.
     pub fn aspect_equal(mut self, on: bool) -> Self {
         self.aspect_equal = on;
@@ -164,21 +184,56 @@ impl Axes {
     /// with its top-left corner at the origin.
     pub fn transform(&self, width: f64, height: f64) -> Transform {
         let (xr, yr) = self.ranges();
-        self.chrome().layout(Rect { x: 0.0, y: 0.0, w: width, h: height }, xr, yr, self.aspect_equal, 0.0).t
+        let outer = Rect { x: 0.0, y: 0.0, w: width, h: height };
+        self.chrome().layout(outer, xr, yr, self.aspect_equal, self.legend_margin()).t
     }
 
     fn chrome(&self) -> Chrome<'_> {
         Chrome { title: &self.title, x_label: &self.x_label, y_label: &self.y_label }
     }
 
+    /// The labelled series, with their index.
+    fn entries(&self) -> Vec<(usize, &Series)> {
+        if !self.legend {
+            return Vec::new();
+        }
+        self.series.iter().enumerate().filter(|(_, s)| !s.label.is_empty()).collect()
+    }
+
+    /// The legend box's size `(w, h)` [px], if there is a legend.
+    fn legend_size(&self) -> Option<(f64, f64)> {
+        let entries = self.entries();
+        if entries.is_empty() {
+            return None;
+        }
+        let labels: Vec<String> = entries.iter().map(|(_, s)| s.label.clone()).collect();
+        let w = LEGEND_PAD + LEGEND_SWATCH + 6.0 + max_width(&labels, TICK_FONT) + LEGEND_PAD;
+        Some((w, 2.0 * LEGEND_PAD + LEGEND_ROW * entries.len() as f64))
+    }
+
+    /// Room kept right of the plot area for an outside legend [px].
+    fn legend_margin(&self) -> f64 {
+        match (self.legend_place, self.legend_size()) {
+            (LegendPlace::Right, Some((w, _))) => w + 4.0,
+            _ => 0.0,
+        }
+    }
+
     /// Draws the panel into `outer`; `id` prefixes the element ids.
     pub(crate) fn render(&self, out: &mut String, outer: Rect, id: &str) {
         let chrome = self.chrome();
         let (xr, yr) = self.ranges();
-        let l = chrome.layout(outer, xr, yr, self.aspect_equal, 0.0);
+        let l = chrome.layout(outer, xr, yr, self.aspect_equal, self.legend_margin());
         let (t, r) = (&l.t, l.t.rect);
         chrome.grid(out, &l);
         open_clip(out, &format!("{id}-clip"), r);
+        // Labels inside the plot area, kept apart: span labels at the top
+        // (or the bottom if a reference line crosses the top), each only
+        // where its visible part is wide enough.
+        let mut placed: Vec<Rect> = Vec::new();
+        let line_ys: Vec<f64> =
+            self.hlines.iter().map(|h| t.map(0.0, h.0).1).filter(|y| y.is_finite()).collect();
+        let crosses = |b: &Rect| line_ys.iter().any(|&y| y >= b.y - 2.0 && y <= b.bottom() + 2.0);
         for s in &self.spans {
             let (a, b) = (t.map(s.x0, 0.0).0, t.map(s.x1, 0.0).0);
             if !(a.is_finite() && b.is_finite()) {
@@ -192,8 +247,19 @@ impl Axes {
                 Num((b - a).abs()),
                 Num(r.h)
             );
-            let at = (0.5 * (a + b), r.y + 12.0);
-            text(out, at, SMALL_FONT, Anchor::Middle, " fill=\"#555555\"", &s.label);
+            let (lo, hi) = (a.min(b).max(r.x), a.max(b).min(r.right()));
+            if s.label.is_empty() || text_width(&s.label, SMALL_FONT) + 4.0 > hi - lo {
+                continue;
+            }
+            let cx = 0.5 * (lo + hi);
+            let at = [r.y + 4.0 + 0.8 * SMALL_FONT, r.bottom() - 4.0 - 0.25 * SMALL_FONT]
+                .into_iter()
+                .map(|y| (y, TextBox::estimate(&s.label, (cx, y), SMALL_FONT, "middle", false, false)))
+                .find(|(_, b)| !crosses(b) && !placed.iter().any(|p| touch(p, b)));
+            if let Some((y, b)) = at {
+                text(out, (cx, y), SMALL_FONT, Anchor::Middle, " fill=\"#555555\"", &s.label);
+                placed.push(b);
+            }
         }
         for (y, label) in &self.hlines {
             let py = t.map(0.0, *y).1;
@@ -201,30 +267,62 @@ impl Axes {
                 continue;
             }
             line(out, (r.x, py), (r.right(), py), " stroke=\"#555555\" stroke-dasharray=\"4 3\"");
-            // Left end: the legend sits top right.
-            text(out, (r.x + 4.0, py - 3.0), SMALL_FONT, Anchor::Start, " fill=\"#555555\"", label);
+            // Above the line at the left, else at the right, else below.
+            let (above, below) = (py - 4.0, py + 4.0 + 0.8 * SMALL_FONT);
+            let options = [
+                ((r.x + 4.0, above), Anchor::Start, "start"),
+                ((r.right() - 4.0, above), Anchor::End, "end"),
+                ((r.x + 4.0, below), Anchor::Start, "start"),
+                ((r.right() - 4.0, below), Anchor::End, "end"),
+            ];
+            let fits = |b: &Rect| {
+                b.y >= r.y && b.bottom() <= r.bottom() && !crosses(b) && !placed.iter().any(|p| touch(p, b))
+            };
+            let boxes = options
+                .map(|(at, a, name)| (at, a, TextBox::estimate(label, at, SMALL_FONT, name, false, false)));
+            if let Some((at, anchor, b)) = boxes.iter().find(|(_, _, b)| fits(b)).or(boxes.first()) {
+                text(out, *at, SMALL_FONT, *anchor, " fill=\"#555555\"", label);
+                placed.push(*b);
+            }
         }
         for (i, s) in self.series.iter().enumerate() {
             draw_series(out, t, s, s.color.unwrap_or(PALETTE[i % PALETTE.len()]));
         }
         out.push_str("</g>\n");
         chrome.frame(out, &l, outer);
-        if self.legend {
-            self.draw_legend(out, r);
+        if let Some(size) = self.legend_size() {
+            let at = match self.legend_place {
+                LegendPlace::Right => (r.right() + 8.0, r.y),
+                LegendPlace::Inside => self.free_corner(t, size, &placed),
+            };
+            self.draw_legend(out, at, size);
         }
     }
 
-    fn draw_legend(&self, out: &mut String, r: Rect) {
-        let entries: Vec<(usize, &Series)> =
-            self.series.iter().enumerate().filter(|(_, s)| !s.label.is_empty()).collect();
-        if entries.is_empty() {
-            return;
-        }
-        let labels: Vec<String> = entries.iter().map(|(_, s)| s.label.clone()).collect();
-        let (row, pad, swatch) = (16.0, 6.0, 22.0);
-        let w = pad + swatch + 6.0 + max_width(&labels, TICK_FONT) + pad;
-        let h = 2.0 * pad + row * entries.len() as f64;
-        let (x0, y0) = (r.right() - w - 6.0, r.y + 6.0);
+    /// The top-left corner of the inside legend of `size`: the corner of
+    /// the plot area whose box covers the fewest data points (a label
+    /// counts as many), top right first on ties.
+    fn free_corner(&self, t: &Transform, (w, h): (f64, f64), placed: &[Rect]) -> (f64, f64) {
+        let r = t.rect;
+        let (left, right, top, bottom) = (r.x + 6.0, r.right() - w - 6.0, r.y + 6.0, r.bottom() - h - 6.0);
+        let corners = [(right, top), (left, top), (right, bottom), (left, bottom)];
+        let pixels: Vec<(f64, f64)> = self
+            .series
+            .iter()
+            .flat_map(|s| &s.points)
+            .filter(|p| p.0.is_finite() && p.1.is_finite())
+            .map(|&(x, y)| t.map(x, y))
+            .collect();
+        let cost = |&(x, y): &(f64, f64)| {
+            let b = Rect { x, y, w, h };
+            let data = pixels.iter().filter(|&&p| b.contains(p)).count();
+            data + 1000 * placed.iter().filter(|p| touch(p, &b)).count()
+        };
+        corners.iter().fold(corners[0], |best, c| if cost(c) < cost(&best) { *c } else { best })
+    }
+
+    fn draw_legend(&self, out: &mut String, (x0, y0): (f64, f64), (w, h): (f64, f64)) {
+        let (row, pad, swatch) = (LEGEND_ROW, LEGEND_PAD, LEGEND_SWATCH);
         w!(
             out,
             "<rect x=\"{}\" y=\"{}\" width=\"{}\" height=\"{}\" fill=\"#ffffff\" fill-opacity=\"0.85\" \
@@ -234,7 +332,7 @@ impl Axes {
             Num(w),
             Num(h)
         );
-        for (k, (i, s)) in entries.iter().enumerate() {
+        for (k, (i, s)) in self.entries().iter().enumerate() {
             let color = s.color.unwrap_or(PALETTE[i % PALETTE.len()]);
             let cy = y0 + pad + row * (k as f64 + 0.5);
             let (a, b) = (x0 + pad, x0 + pad + swatch);
@@ -242,22 +340,31 @@ impl Axes {
                 Style::Markers => {
                     w!(
                         out,
-                        "<circle cx=\"{}\" cy=\"{}\" r=\"3\" fill=\"{color}\"/>\n",
+                        "<circle cx=\"{}\" cy=\"{}\" r=\"3.5\" fill=\"{color}\"/>\n",
                         Num(0.5 * (a + b)),
                         Num(cy)
                     );
                 }
                 Style::Dashed => {
-                    let attrs = format!(" stroke=\"{color}\" stroke-width=\"1.5\" stroke-dasharray=\"6 4\"");
+                    let attrs = format!(" stroke=\"{color}\" stroke-width=\"2\" stroke-dasharray=\"6 4\"");
                     line(out, (a, cy), (b, cy), &attrs);
                 }
                 Style::Line | Style::Step => {
-                    line(out, (a, cy), (b, cy), &format!(" stroke=\"{color}\" stroke-width=\"1.5\""));
+                    line(out, (a, cy), (b, cy), &format!(" stroke=\"{color}\" stroke-width=\"2\""));
                 }
             }
             text(out, (b + 6.0, cy + 0.35 * TICK_FONT), TICK_FONT, Anchor::Start, "", &s.label);
         }
     }
+}
+
+const LEGEND_ROW: f64 = 19.0;
+const LEGEND_PAD: f64 = 6.0;
+const LEGEND_SWATCH: f64 = 22.0;
+
+/// Whether two boxes touch (within 1 px).
+fn touch(a: &Rect, b: &Rect) -> bool {
+    a.x < b.right() + 1.0 && b.x < a.right() + 1.0 && a.y < b.bottom() + 1.0 && b.y < a.bottom() + 1.0
 }
 
 /// A fixed range if usable, else the padded data extent, else `(0, 1)`.
@@ -274,7 +381,7 @@ fn draw_series(out: &mut String, t: &Transform, s: &Series, color: Rgb) {
         w!(out, "<g fill=\"{color}\">\n");
         for &(x, y) in s.points.iter().filter(|p| p.0.is_finite() && p.1.is_finite()) {
             let (px, py) = t.map(x, y);
-            w!(out, "<circle cx=\"{}\" cy=\"{}\" r=\"2.5\"/>\n", Num(px), Num(py));
+            w!(out, "<circle cx=\"{}\" cy=\"{}\" r=\"3.5\"/>\n", Num(px), Num(py));
         }
         out.push_str("</g>\n");
         return;

@@ -70,12 +70,13 @@ impl Figure {
         let (pw, ph) = (size(self.panel_size.0, 480.0), size(self.panel_size.1, 300.0));
         let columns = self.columns.max(1);
         let rows = self.panels.len().div_ceil(columns);
-        let title_h = if self.title.is_empty() { 0.0 } else { 34.0 };
+        let title_h = if self.title.is_empty() { 0.0 } else { 40.0 };
         let (w, h) = (columns as f64 * pw, (title_h + rows as f64 * ph).max(40.0));
         let mut out = String::new();
         svg::open(&mut out, w, h);
         if !self.title.is_empty() {
-            text(&mut out, (0.5 * w, 23.0), 16.0, Anchor::Middle, " font-weight=\"bold\"", &self.title);
+            let size = crate::layout::fit(&self.title, 20.0, 1.1, w - 8.0);
+            text(&mut out, (0.5 * w, 27.0), size, Anchor::Middle, " font-weight=\"bold\"", &self.title);
         }
         for (i, panel) in self.panels.iter().enumerate() {
             let outer =

@@ -1,13 +1,20 @@
 //! Plot-area geometry, the data→pixel transform and the shared axis
 //! decorations (grid, frame, ticks, labels, title).
 
-use crate::svg::{Anchor, Num, line, max_width, text};
+use crate::svg::{Anchor, Num, line, max_width, text, text_width};
 use crate::ticks::{Ticks, nice_ticks};
 
-pub(crate) const TITLE_FONT: f64 = 13.0;
-pub(crate) const LABEL_FONT: f64 = 12.0;
-pub(crate) const TICK_FONT: f64 = 11.0;
-pub(crate) const SMALL_FONT: f64 = 10.0;
+pub(crate) const TITLE_FONT: f64 = 16.0;
+pub(crate) const LABEL_FONT: f64 = 14.0;
+pub(crate) const TICK_FONT: f64 = 13.0;
+pub(crate) const SMALL_FONT: f64 = 12.0;
+
+/// The font size, at most `size`, at which `s` (`widen` times the
+/// estimated width: 1.1 for bold) fits in `room` pixels (at least 8 px).
+pub(crate) fn fit(s: &str, size: f64, widen: f64, room: f64) -> f64 {
+    let w = widen * text_width(s, size);
+    if w > room && w > 0.0 { (size * room / w).max(8.0) } else { size }
+}
 
 /// An axis-aligned rectangle in SVG pixels (origin top-left, y down).
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -167,7 +174,7 @@ impl Chrome<'_> {
         let y_label = if self.y_label.is_empty() { 0.0 } else { LABEL_FONT + 6.0 };
         let x_label = if self.x_label.is_empty() { 0.0 } else { LABEL_FONT + 6.0 };
         let left = 8.0 + y_label + tick_w + 8.0;
-        let top = if self.title.is_empty() { 12.0 } else { 30.0 };
+        let top = if self.title.is_empty() { 12.0 } else { 14.0 + TITLE_FONT + 6.0 };
         let bottom = 10.0 + TICK_FONT + x_label + 6.0;
         let right = 16.0 + right_extra;
         let rect = Rect {
@@ -220,9 +227,15 @@ impl Chrome<'_> {
             line(out, (r.x - 4.0, py), (r.x, py), "");
         }
         out.push_str("</g>\n");
-        for (&x, label) in l.xt.values.iter().zip(&l.xt.labels) {
-            let px = l.t.map(x, 0.0).0;
-            text(out, (px, r.bottom() + 6.0 + TICK_FONT), TICK_FONT, Anchor::Middle, "", label);
+        // Every k-th x tick labelled, k the smallest that keeps them apart.
+        let px: Vec<f64> = l.xt.values.iter().map(|&x| l.t.map(x, 0.0).0).collect();
+        let gap = px.windows(2).map(|w| (w[1] - w[0]).abs()).fold(f64::INFINITY, f64::min);
+        let need = max_width(&l.xt.labels, TICK_FONT) + 6.0;
+        let every = if gap.is_finite() && gap > 0.0 { (need / gap).ceil().max(1.0) as usize } else { 1 };
+        for (k, (&x, label)) in px.iter().zip(&l.xt.labels).enumerate() {
+            if k % every == 0 {
+                text(out, (x, r.bottom() + 6.0 + TICK_FONT), TICK_FONT, Anchor::Middle, "", label);
+            }
         }
         for (&y, label) in l.yt.values.iter().zip(&l.yt.labels) {
             let py = l.t.map(0.0, y).1;
@@ -239,7 +252,10 @@ impl Chrome<'_> {
             text(out, (x, y), LABEL_FONT, Anchor::Middle, &rotate, self.y_label);
         }
         if !self.title.is_empty() {
-            text(out, (cx, outer.y + 20.0), TITLE_FONT, Anchor::Middle, " font-weight=\"bold\"", self.title);
+            // over the panel, smaller if it would not fit
+            let size = fit(self.title, TITLE_FONT, 1.1, outer.w - 8.0);
+            let at = (outer.x + 0.5 * outer.w, outer.y + 8.0 + TITLE_FONT);
+            text(out, at, size, Anchor::Middle, " font-weight=\"bold\"", self.title);
         }
     }
 }

@@ -2,7 +2,8 @@
 //!
 //! The output opens in any browser without plug-ins or installed fonts:
 //! text is plain `<text>` in the generic `sans-serif` family (widths are
-//! estimated at 0.6 em per character where the layout needs them), every
+//! estimated conservatively per character where the layout needs them, and
+//! [`text_boxes`] returns the box of every text for layout checks), every
 //! coordinate is printed with at most two decimals, and all text is
 //! XML-escaped, so the same input always gives byte-identical SVG. The crate
 //! does no I/O: callers write the returned `String`.
@@ -63,10 +64,10 @@ mod scene;
 mod svg;
 mod ticks;
 
-pub use axes::{Axes, Series, Span, Style};
+pub use axes::{Axes, LegendPlace, Series, Span, Style};
 pub use figure::{Figure, Panel};
 pub use heatmap::{Heatmap, viridis};
 pub use layout::{Rect, Transform};
 pub use scene::{Frame, MAX_ANIMATION_FRAMES, Marker, MarkerShape, Scene, Stroke};
-pub use svg::{PALETTE, Rgb};
+pub use svg::{PALETTE, Rgb, TextBox, canvas_size, layout_problems, text_boxes};
 pub use ticks::{Ticks, nice_ticks, pad_range};

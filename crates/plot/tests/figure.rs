@@ -22,12 +22,30 @@ fn sample() -> Figure {
         .series(
             Series::new("samples", vec![(0.1, 0.2), (0.5, 0.7)]).style(Style::Markers).color(Rgb(1, 2, 3)),
         )
-        .span(0.2, 0.3, "DS <1>")
+        .span(0.2, 0.4, "DS <1>")
         .hline(0.9, "limit & more");
     let b = Axes::new("", "x [m]", "z [m]")
         .series(Series::new("", vec![(0.0, 0.0), (0.3, 0.8)]))
         .aspect_equal(true);
     Figure::new("Report & <figure>").columns(2).panel(a).panel(b)
+}
+
+#[test]
+fn texts_stay_on_the_canvas_and_apart() {
+    let svg = sample().to_svg();
+    assert_eq!(biped_plot::layout_problems(&svg), Vec::<String>::new());
+    // a span too narrow for its label (or cut by the frame) shows none,
+    // and a reference line's label moves off a span label it would cross
+    let a = Axes::new("", "t [s]", "y [-]")
+        .series(Series::new("y", vec![(0.0, 0.0), (1.0, 1.0)]))
+        .span(-0.5, 0.01, "double support")
+        .span(0.3, 0.7, "double support")
+        .hline(1.0, "upper limit, long label")
+        .hline(1.0, "same line, other label")
+        .legend(false);
+    let svg = Figure::new("").panel(a).to_svg();
+    assert_eq!(svg.matches(">double support</text>").count(), 1);
+    assert_eq!(biped_plot::layout_problems(&svg), Vec::<String>::new());
 }
 
 #[test]
@@ -41,8 +59,8 @@ fn well_formed_with_escaped_text() {
     assert!(svg.contains(">torque [N·m]</text>"));
     // Two panels side by side under the title.
     let root = elements(&svg, "svg")[0];
-    assert_eq!((num(root, "width"), num(root, "height")), (960.0, 334.0));
-    assert_eq!(attr(root, "viewBox"), Some("0 0 960 334"));
+    assert_eq!((num(root, "width"), num(root, "height")), (960.0, 340.0));
+    assert_eq!(attr(root, "viewBox"), Some("0 0 960 340"));
 }
 
 #[test]

@@ -3,16 +3,41 @@
 
 use crate::StudyError;
 use crate::figures::{
-    RunTrace, eta_surface, push_figure, stick_figures, swing_foot_figure, torque_figure, tracking_figure,
-    walking_animation,
+    RunTrace, condition_color, controller_color, eta_surface, push_figure, stick_figures, swing_foot_figure,
+    torque_figure, tracking_figure, walking_animation,
 };
 use crate::reproduce::{Cell, write_file};
-use biped_sim::ContactPolicy;
+use biped_sim::{ContactPolicy, Outcome};
 use std::path::{Path, PathBuf};
 
-fn trace(c: &Cell) -> RunTrace {
-    let label = format!("{} ({})", c.controller, c.condition);
-    RunTrace::new(label, c.samples.clone()).with_disturbances(c.scenario.disturbances.clone())
+/// What names the runs of a figure apart.
+#[derive(Clone, Copy)]
+enum Label {
+    /// The controller (every run of one condition), in its colour.
+    Controller,
+    /// The condition (every run of one controller), the nominal one in the
+    /// controller's colour.
+    Condition,
+    /// Both.
+    Both,
+}
+
+fn trace(c: &Cell, by: Label) -> RunTrace {
+    let (label, color) = match by {
+        Label::Controller => (c.controller.clone(), controller_color(&c.controller)),
+        Label::Condition => {
+            (c.condition.clone(), condition_color(&c.condition).or_else(|| controller_color(&c.controller)))
+        }
+        Label::Both => (format!("{} ({})", c.controller, c.condition), controller_color(&c.controller)),
+    };
+    let mut run = RunTrace::new(label, c.samples.clone()).with_disturbances(c.scenario.disturbances.clone());
+    if let Some(color) = color {
+        run = run.with_color(color);
+    }
+    if let Outcome::Fell { t, reason } = &c.report.outcome {
+        run = run.with_fall(*t, reason.to_string());
+    }
+    run
 }
 
 /// The ordinary SMC where it can run at all: 5 kHz sampling, feet glued
@@ -24,7 +49,11 @@ fn sgn_glued(sgn: &Cell) -> Result<RunTrace, StudyError> {
     s.cycles = 1;
     let mut samples = Vec::new();
     s.prepare(&sgn.path)?.run(|x| samples.push(*x))?;
-    Ok(RunTrace::new("SMC sgn, 5 kHz, feet glued", samples))
+    let run = RunTrace::new("SMC sgn, 5 kHz, feet glued", samples);
+    Ok(match controller_color(&sgn.controller) {
+        Some(c) => run.with_color(c),
+        None => run,
+    })
 }
 
 /// Writes the figures under `dir`; returns `(file name relative to the
@@ -48,7 +77,7 @@ pub(crate) fn write_study_figures(
         swing_foot_figure(prepared.plan()).to_svg(),
         "Fig. 9: planned swing ankle x, z, foot angle and vertical speed over a cycle".into(),
     )?;
-    let ft = trace(fuzzy);
+    let ft = trace(fuzzy, Label::Both);
     put(
         "fig10-stick-figures.svg",
         stick_figures(prepared.real(), &ft, 0.25),
@@ -59,7 +88,8 @@ pub(crate) fn write_study_figures(
         walking_animation(prepared.real(), &ft, 25.0),
         "animated walk (fuzzy SMC, nominal) with the CoP and the support polygon (open in a browser)".into(),
     )?;
-    let nominal: Vec<RunTrace> = cells.iter().filter(|c| c.condition == "nominal").map(trace).collect();
+    let nominal: Vec<RunTrace> =
+        cells.iter().filter(|c| c.condition == "nominal").map(|c| trace(c, Label::Controller)).collect();
     let sgn = find("SMC sgn", "nominal").map(sgn_glued).transpose()?;
     let mut fig11: Vec<&RunTrace> = nominal.iter().filter(|r| !r.label.starts_with("SMC sgn")).collect();
     if let Some(s) = &sgn {
@@ -80,7 +110,7 @@ pub(crate) fn write_study_figures(
     let model: Vec<RunTrace> = cells
         .iter()
         .filter(|c| c.controller == "fuzzy SMC" && c.condition != "20 N push")
-        .map(trace)
+        .map(|c| trace(c, Label::Condition))
         .collect();
     let model_refs: Vec<&RunTrace> = model.iter().collect();
     put(
@@ -91,11 +121,15 @@ pub(crate) fn write_study_figures(
     if let Some(p) = find("fuzzy SMC", "20 N push") {
         put(
             "fig13-push.svg",
-            push_figure(&trace(p)).to_svg(),
+            push_figure(&trace(p, Label::Both)).to_svg(),
             "Fig. 13: 20 N push at the hip — force, errors, ZMP, reactions and friction ratio (fuzzy SMC)"
                 .into(),
         )?;
-        let pushes: Vec<RunTrace> = cells.iter().filter(|c| c.condition == "20 N push").map(trace).collect();
+        let pushes: Vec<RunTrace> = cells
+            .iter()
+            .filter(|c| c.condition == "20 N push")
+            .map(|c| trace(c, Label::Controller))
+            .collect();
         let refs: Vec<&RunTrace> = pushes.iter().collect();
         put(
             "push-tracking.svg",

@@ -31,8 +31,8 @@ use biped_core::{Phase, Side};
 use biped_gait::{FootState, GaitPlan};
 use biped_model::{Chain, Landmark, Robot, Vector7};
 use biped_plot::{
-    Axes, Figure, Frame, MAX_ANIMATION_FRAMES, Marker, MarkerShape, PALETTE, Rgb, Scene, Series, Stroke,
-    Style,
+    Axes, Figure, Frame, LegendPlace, MAX_ANIMATION_FRAMES, Marker, MarkerShape, PALETTE, Rgb, Scene, Series,
+    Stroke, Style,
 };
 use biped_sim::{Coordinates, Disturbance, Sample};
 use nalgebra::{SVector, Vector6};
@@ -74,6 +74,36 @@ const MOTORS: [(&str, &str); 6] = [
 ];
 
 const TIME: &str = "time [s]";
+
+/// The study's controllers (the `study` tags of the scenarios) with the
+/// colour each has in every figure.
+const CONTROLLER_COLORS: [(&str, Rgb); 5] = [
+    ("CTM", PALETTE[3]),
+    ("SMC sgn", PALETTE[4]),
+    ("SMC boundary layer", PALETTE[2]),
+    ("fuzzy SMC", PALETTE[0]),
+    ("fuzzy SMC, η̂(0) = 0", PALETTE[5]),
+];
+
+/// The fixed colour of a controller of the study, by its tag (`None` for
+/// another label): the one place a controller gets its colour, so that it
+/// has the same one in every figure.
+#[must_use]
+pub fn controller_color(controller: &str) -> Option<Rgb> {
+    CONTROLLER_COLORS.iter().find(|(c, _)| *c == controller).map(|(_, rgb)| *rgb)
+}
+
+/// Colours of the study's conditions, for figures of one controller under
+/// several conditions (the nominal one keeps the controller's colour).
+#[must_use]
+pub fn condition_color(condition: &str) -> Option<Rgb> {
+    match condition {
+        "model +100 %" => Some(PALETTE[1]),
+        "real +100 %" => Some(PALETTE[6]),
+        "20 N push" => Some(PALETTE[4]),
+        _ => None,
+    }
+}
 const GREY: Rgb = Rgb(0x77, 0x77, 0x77);
 const BLACK: Rgb = PALETTE[6];
 
@@ -86,12 +116,58 @@ pub struct RunTrace {
     pub samples: Vec<Sample>,
     /// The external forces applied during the run.
     pub disturbances: Vec<Disturbance>,
+    /// The run's colour in every figure (see [`controller_color`]); `None`:
+    /// the palette colour of its position.
+    pub color: Option<Rgb>,
+    /// When and why the run fell, if it did: its lines end with a marker
+    /// and its legend entry says so.
+    pub fell: Option<(f64, String)>,
 }
 
 impl RunTrace {
     /// A run without pushes.
     pub fn new(label: impl Into<String>, samples: Vec<Sample>) -> Self {
-        RunTrace { label: label.into(), samples, disturbances: Vec::new() }
+        RunTrace { label: label.into(), samples, disturbances: Vec::new(), color: None, fell: None }
+    }
+
+    /// Sets the colour of the run's lines.
+    #[must_use]
+    pub fn with_color(mut self, color: Rgb) -> Self {
+        self.color = Some(color);
+        self
+    }
+
+    /// Marks the run as fallen at `t` [s] for `reason`.
+    #[must_use]
+    pub fn with_fall(mut self, t: f64, reason: impl Into<String>) -> Self {
+        self.fell = Some((t, reason.into()));
+        self
+    }
+
+    /// The legend text: the label, and when the run fell.
+    #[must_use]
+    pub fn legend(&self) -> String {
+        match &self.fell {
+            Some((t, _)) => format!("{} (fell {t:.3} s)", self.label),
+            None => self.label.clone(),
+        }
+    }
+
+    /// The series of `points` of this run, the `index`-th of its panel, in
+    /// the run's colour; if the run fell and `points` reach its last sample,
+    /// also a marker series at the last point.
+    fn series(&self, index: usize, label: String, points: Vec<(f64, f64)>, style: Style) -> Vec<Series> {
+        let color = self.color.unwrap_or(PALETTE[index % PALETTE.len()]);
+        let end = self.samples.last().map(|s| s.t);
+        let last = points.iter().rev().find(|p| p.0.is_finite() && p.1.is_finite()).copied();
+        let mut out = vec![Series::new(label, points).style(style).color(color)];
+        if self.fell.is_some()
+            && let (Some(p), Some(end)) = (last, end)
+            && p.0 >= end
+        {
+            out.push(Series::new("", vec![p]).style(Style::Markers).color(color));
+        }
+        out
     }
 
     /// Sets the pushes.
@@ -288,9 +364,14 @@ fn shade(mut axes: Axes, run: Option<&RunTrace>) -> Axes {
     axes
 }
 
-/// The first run with samples (for the shading and the plan's ZMP).
+/// The run with the most samples, the first of equals (for the shading
+/// and the ZMP margin).
 fn reference_run<'a>(runs: &[&'a RunTrace]) -> Option<&'a RunTrace> {
-    runs.iter().copied().find(|r| !r.samples.is_empty()).or_else(|| runs.first().copied())
+    // the longest run (the first of equals): its phases cover the others'
+    runs.iter().copied().fold(None, |best: Option<&RunTrace>, r| match best {
+        Some(b) if b.samples.len() >= r.samples.len() => Some(b),
+        _ => Some(r),
+    })
 }
 
 /// Paper Fig. 9: the planned motion of the ankle of the leg that swings in
@@ -455,40 +536,41 @@ pub fn walking_animation(robot: &Robot, run: &RunTrace, fps: f64) -> String {
     scene(title, frames.collect()).animated_svg(1.0)
 }
 
-/// The ZMP panel: every run's centre of pressure, the plan's ZMP and the
-/// support polygon of the first run, on the support's range widened by a
-/// quarter of its width each side and by the legend's height on top (a
-/// centre of pressure beyond, e.g. of a run whose contacts failed, is cut
-/// at the frame).
+/// The ZMP panel, as deviations from the plan [mm]: every run's centre
+/// of pressure minus the planned ZMP, and the support polygon's ends minus
+/// the planned ZMP of the first run (the margin the centre of pressure
+/// has). The y range is the margin's, padded by a fifth each side, so a
+/// run whose centre of pressure leaves the support (e.g. with glued feet)
+/// is cut at the frame instead of squashing the others.
 fn zmp_panel(title: &str, runs: &[&RunTrace]) -> Axes {
     let first = reference_run(runs);
-    let mut axes = Axes::new(title, TIME, "x [m]");
-    let (lo, hi) = runs
+    let mut axes = Axes::new(title, TIME, "CoP − plan ZMP [mm]").legend_place(LegendPlace::Right);
+    let margin = |s: &Sample, k: usize| 1e3 * (s.contact.support[k] - s.zmp_plan);
+    let (lo, hi) = first
         .iter()
-        .flat_map(|r| r.samples.iter().flat_map(|s| [s.contact.support[0], s.contact.support[1], s.zmp_plan]))
+        .flat_map(|r| r.samples.iter().flat_map(|s| [margin(s, 0), margin(s, 1)]))
         .filter(|v| v.is_finite())
         .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), v| (a.min(v), b.max(v)));
     if hi > lo {
-        // Room on top for the legend (its entries are 16 px of a ~225 px plot).
-        let entries = runs.len() as f64 + 2.0;
-        let legend = ((18.0 + 16.0 * entries) / 225.0).min(0.6);
-        let (bottom, top) = (lo - 0.25 * (hi - lo), hi + 0.25 * (hi - lo));
-        axes = axes.y_range(bottom, bottom + (top - bottom) / (1.0 - legend));
+        let pad = 0.2 * (hi - lo);
+        axes = axes.y_range(lo - pad, hi + pad);
     }
-    for r in runs {
-        axes =
-            axes.series(Series::new(format!("{} CoP", r.label), trace(&r.samples, None, |s| s.contact.cop)));
+    for (i, r) in runs.iter().enumerate() {
+        let pts = trace(&r.samples, None, |s| 1e3 * (s.contact.cop - s.zmp_plan));
+        for series in r.series(i, r.legend(), pts, Style::Line) {
+            axes = axes.series(series);
+        }
     }
     if let Some(r) = first {
         let (s, name) = (&r.samples, if runs.len() > 1 { format!(" ({})", r.label) } else { String::new() });
         axes = axes
-            .series(Series::new("plan ZMP", trace(s, None, |s| s.zmp_plan)).style(Style::Dashed).color(BLACK))
+            .series(Series::new("plan ZMP", trace(s, None, |_| 0.0)).style(Style::Dashed).color(BLACK))
             .series(
-                Series::new(format!("support{name}"), trace(s, None, |s| s.contact.support[0]))
+                Series::new(format!("support{name}"), trace(s, None, |s| margin(s, 0)))
                     .style(Style::Step)
                     .color(GREY),
             )
-            .series(Series::new("", trace(s, None, |s| s.contact.support[1])).style(Style::Step).color(GREY));
+            .series(Series::new("", trace(s, None, |s| margin(s, 1))).style(Style::Step).color(GREY));
     }
     shade(axes, first)
 }
@@ -503,16 +585,14 @@ fn error_panels(runs: &[&RunTrace], phase: Phase) -> Vec<Axes> {
         .iter()
         .enumerate()
         .map(|(j, (name, joint))| {
-            let axes = runs.iter().fold(
+            let axes = runs.iter().enumerate().fold(
                 Axes::new(format!("{tag} {name} ({joint})"), TIME, format!("{name} error [mrad]")),
-                |a, r| {
-                    a.series(Series::new(
-                        &r.label,
-                        trace(&r.samples, Some(phase), |s| 1e3 * s.control.error()[j]),
-                    ))
+                |a, (i, r)| {
+                    let pts = trace(&r.samples, Some(phase), |s| 1e3 * s.control.error()[j]);
+                    r.series(i, r.legend(), pts, Style::Line).into_iter().fold(a, Axes::series)
                 },
             );
-            shade(axes.legend(false), reference_run(runs))
+            shade(axes.legend(false).legend_place(LegendPlace::Right), reference_run(runs))
         })
         .collect()
 }
@@ -576,18 +656,20 @@ pub fn torque_figure(title: &str, runs: &[&RunTrace]) -> Figure {
             None => format!("{name} ({joint})"),
             Some((a, b)) => format!("{name} ({joint}) zoom {a:.3}–{b:.3} s"),
         };
-        let axes = runs.iter().fold(Axes::new(title, TIME, format!("{name} [N m]")), |a, r| {
-            let s = match window {
-                None => &r.samples[..],
-                Some((lo, hi)) => {
-                    let from = r.samples.partition_point(|x| x.t < lo);
-                    let to = r.samples.partition_point(|x| x.t <= hi);
-                    &r.samples[from..to.max(from)]
-                }
-            };
-            a.series(Series::new(&r.label, trace(s, None, |x| x.command[j])).style(Style::Step))
-        });
-        shade(axes.legend(j == 0 || window.is_some()), first)
+        let axes =
+            runs.iter().enumerate().fold(Axes::new(title, TIME, format!("{name} [N m]")), |a, (i, r)| {
+                let s = match window {
+                    None => &r.samples[..],
+                    Some((lo, hi)) => {
+                        let from = r.samples.partition_point(|x| x.t < lo);
+                        let to = r.samples.partition_point(|x| x.t <= hi);
+                        &r.samples[from..to.max(from)]
+                    }
+                };
+                let pts = trace(s, None, |x| x.command[j]);
+                r.series(i, r.legend(), pts, Style::Step).into_iter().fold(a, Axes::series)
+            });
+        shade(axes.legend(j == 0 || window.is_some()).legend_place(LegendPlace::Right), first)
     };
     let mut fig = (0..6).fold(Figure::new(title).columns(2), |f, j| f.panel(motor(j, None)));
     if let Some(r) = first
@@ -617,9 +699,10 @@ pub fn push_figure(run: &RunTrace) -> Figure {
         let axes = coords.iter().enumerate().fold(Axes::new(title, TIME, "error [mrad]"), |a, (j, c)| {
             a.series(Series::new(c.0, trace(s, Some(phase), |x| 1e3 * x.control.error()[j])))
         });
-        shade(axes, Some(run))
+        shade(axes.legend_place(LegendPlace::Right), Some(run))
     };
     let reactions = Axes::new("(d) ground reaction forces", TIME, "force [N]")
+        .legend_place(LegendPlace::Right)
         .series(step("rear/stance F_x", trace(s, None, |x| x.contact.rear[0])))
         .series(step("rear/stance F_z", trace(s, None, |x| x.contact.rear[1])))
         .series(step("front heel F_x", trace(s, None, |x| x.contact.front[0])))
@@ -677,7 +760,11 @@ pub fn eta_surface(params: &ControllerParams) -> Option<Figure> {
     let points = eta_curve(params)?;
     let normalize = matches!(params, ControllerParams::SlidingMode(p)
         if matches!(p.eta_rule, EtaRule::Fuzzy { normalize: true, .. }));
+    // From 0, so that η̂(0) ≠ 0 shows; up to above η_max = 1 (normalised).
+    let top = points.iter().map(|p| p.1).fold(if normalize { 1.0 } else { 0.0 }, f64::max);
+    let top = if top > 0.0 { 1.15 * top } else { 1.0 };
     let mut axes = Axes::new("η̂(s/φ)", "s/φ [-]", "η̂ [-]")
+        .y_range(0.0, top)
         .series(Series::new("η̂", points))
         .span(-1.0, 1.0, "|s| < φ")
         .legend(false);
@@ -686,5 +773,5 @@ pub fn eta_surface(params: &ControllerParams) -> Option<Figure> {
     }
     let title =
         format!("Fuzzy regulator output ({}normalised; η = η_max · η̂)", if normalize { "" } else { "not " });
-    Some(Figure::new(title).panel(axes))
+    Some(Figure::new(title).panel_size(640.0, 400.0).panel(axes))
 }

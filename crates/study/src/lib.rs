@@ -19,6 +19,8 @@
 mod figure_set;
 pub mod figures;
 pub mod output;
+#[cfg(feature = "png")]
+pub mod png;
 pub mod reproduce;
 mod scenario;
 mod summary;
@@ -82,6 +84,14 @@ pub enum StudyError {
         path: PathBuf,
         /// Which limit, by how much, and what to change.
         limit: biped_core::LimitExceeded,
+    },
+    /// A figure could not be rendered to PNG (feature `png`).
+    #[error("{}: cannot render: {what}", .path.display())]
+    Render {
+        /// The figure.
+        path: PathBuf,
+        /// Why.
+        what: String,
     },
     /// Writing an output failed.
     #[error("{path}: cannot write: {source}")]

@@ -7,7 +7,7 @@ use biped_control::{AnyController, ControllerParams};
 use biped_core::Phase;
 use biped_gait::{GaitParams, GaitPlan};
 use biped_model::{Landmark, Robot};
-use biped_plot::{Figure, Panel};
+use biped_plot::{Figure, Panel, Style};
 use biped_sim::{ContactPolicy, Disturbance, Outcome, SimSettings, Simulation, Switching};
 use biped_study::figures::{
     MAX_POINTS, RunTrace, ZOOM_WINDOW, decimate, eta_curve, eta_surface, push_figure, skeleton,
@@ -223,9 +223,9 @@ fn tracking_figure_has_a_panel_per_coordinate_and_phase_and_a_zmp_panel() {
             "DSP θ0 (trunk)",
             "θ1 error [mrad]",
             "ZMP: centre of pressure vs plan",
-            "x [m]",
+            "CoP − plan ZMP [mm]",
             "time [s]",
-            "fuzzy SMC CoP",
+            "fuzzy SMC",
             "plan ZMP",
             "SMC",
         ],
@@ -240,6 +240,19 @@ fn tracking_figure_has_a_panel_per_coordinate_and_phase_and_a_zmp_panel() {
     assert!(a.series[1].points.iter().filter(|p| p.0.is_finite()).all(|p| p.0 < hi));
     let Panel::Axes(a) = &fig.panels[0] else { panic!("not axes") };
     assert!(a.series[1].points.iter().filter(|p| p.0.is_finite()).all(|p| p.0 >= hi));
+    // The ZMP panel shows deviations from the plan on the support margin's
+    // range (a foot is a few tens of cm), whatever the centres of pressure.
+    let Panel::Axes(z) = &fig.panels[11] else { panic!("not axes") };
+    let (lo, hi) = z.y_range.expect("fixed by the margin");
+    assert!(lo < 0.0 && hi > 0.0 && hi - lo < 600.0, "{lo}..{hi} mm");
+    // A run that fell ends with a marker and says so in the legend.
+    let fell = fuzzy().clone().with_fall(0.5, "test");
+    let fig = tracking_figure("fell", &[&fell]);
+    let Panel::Axes(z) = &fig.panels[11] else { panic!("not axes") };
+    assert!(z.series[0].label.ends_with("(fell 0.500 s)"), "{}", z.series[0].label);
+    assert_eq!(z.series[1].style, Style::Markers);
+    assert_eq!(z.series[1].points, [*z.series[0].points.last().unwrap()]);
+    assert_eq!(biped_plot::layout_problems(&fig.to_svg()), Vec::<String>::new());
 }
 
 #[test]
