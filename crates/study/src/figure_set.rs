@@ -6,8 +6,8 @@ use crate::figures::{
     RunTrace, condition_color, controller_color, eta_surface, push_figure, stick_figures, swing_foot_figure,
     torque_figure, tracking_figure, walking_animation,
 };
-use crate::reproduce::{Cell, write_file};
-use biped_sim::{ContactPolicy, Outcome};
+use crate::reproduce::{Cell, contact_model, write_file};
+use biped_sim::Outcome;
 use std::path::{Path, PathBuf};
 
 /// What names the runs of a figure apart.
@@ -38,22 +38,6 @@ fn trace(c: &Cell, by: Label) -> RunTrace {
         run = run.with_fall(*t, reason.to_string());
     }
     run
-}
-
-/// The ordinary SMC where it can run at all: 5 kHz sampling, feet glued
-/// (contact failures only counted), one cycle.
-fn sgn_glued(sgn: &Cell) -> Result<RunTrace, StudyError> {
-    let mut s = sgn.scenario.clone();
-    s.settings.control_dt = 2e-4;
-    s.settings.contact = ContactPolicy::Record;
-    s.cycles = 1;
-    let mut samples = Vec::new();
-    s.prepare(&sgn.path)?.run(|x| samples.push(*x))?;
-    let run = RunTrace::new("SMC sgn, 5 kHz, feet glued", samples);
-    Ok(match controller_color(&sgn.controller) {
-        Some(c) => run.with_color(c),
-        None => run,
-    })
 }
 
 /// Writes the figures under `dir`; returns `(file name relative to the
@@ -90,17 +74,19 @@ pub(crate) fn write_study_figures(
     )?;
     let nominal: Vec<RunTrace> =
         cells.iter().filter(|c| c.condition == "nominal").map(|c| trace(c, Label::Controller)).collect();
-    let sgn = find("SMC sgn", "nominal").map(sgn_glued).transpose()?;
-    let mut fig11: Vec<&RunTrace> = nominal.iter().filter(|r| !r.label.starts_with("SMC sgn")).collect();
-    if let Some(s) = &sgn {
-        fig11.insert(0, s);
-    }
+    // the sgn SMC with the relative bound collapses within milliseconds: its
+    // row in the report says so; the figures show the laws that walk
+    let fig11: Vec<&RunTrace> = nominal.iter().filter(|r| !r.label.contains("relative bound")).collect();
+    let relative = find("SMC sgn, relative bound", "nominal")
+        .map(|c| format!("; the sgn SMC with the relative bound: {}", c.report.outcome))
+        .unwrap_or_default();
     put(
         "fig11-12-tracking.svg",
         tracking_figure("Joint tracking errors and ZMP, nominal model (Figs. 11, 12)", &fig11).to_svg(),
-        "Figs. 11/12: tracking errors per phase and ZMP of each controller on the nominal model (the sgn SMC \
-         only at 5 kHz with glued feet: at 1 kHz it lifts the front heel within 2 ms)"
-            .into(),
+        format!(
+            "Figs. 11/12: tracking errors per phase and ZMP of each controller on the nominal model ({}){relative}",
+            contact_model(cells)
+        ),
     )?;
     put(
         "torques-nominal.svg",
