@@ -185,7 +185,7 @@ impl Axes {
     pub fn transform(&self, width: f64, height: f64) -> Transform {
         let (xr, yr) = self.ranges();
         let outer = Rect { x: 0.0, y: 0.0, w: width, h: height };
-        self.chrome().layout(outer, xr, yr, self.aspect_equal, self.legend_margin()).t
+        self.chrome().layout(outer, xr, yr, self.aspect_equal, self.legend_margin(outer.w)).t
     }
 
     fn chrome(&self) -> Chrome<'_> {
@@ -211,9 +211,20 @@ impl Axes {
         Some((w, 2.0 * LEGEND_PAD + LEGEND_ROW * entries.len() as f64))
     }
 
-    /// Room kept right of the plot area for an outside legend [px].
-    fn legend_margin(&self) -> f64 {
+    /// Where the legend goes in a panel of width `outer_w`: `Right` is kept
+    /// only if the legend takes less than 40 % of the panel (a wide legend
+    /// beside a narrow panel would squeeze the data); otherwise the free
+    /// inside corner.
+    fn legend_side(&self, outer_w: f64) -> LegendPlace {
         match (self.legend_place, self.legend_size()) {
+            (LegendPlace::Right, Some((w, _))) if w + 4.0 < 0.4 * outer_w => LegendPlace::Right,
+            _ => LegendPlace::Inside,
+        }
+    }
+
+    /// Room kept right of the plot area for an outside legend [px].
+    fn legend_margin(&self, outer_w: f64) -> f64 {
+        match (self.legend_side(outer_w), self.legend_size()) {
             (LegendPlace::Right, Some((w, _))) => w + 4.0,
             _ => 0.0,
         }
@@ -223,7 +234,7 @@ impl Axes {
     pub(crate) fn render(&self, out: &mut String, outer: Rect, id: &str) {
         let chrome = self.chrome();
         let (xr, yr) = self.ranges();
-        let l = chrome.layout(outer, xr, yr, self.aspect_equal, self.legend_margin());
+        let l = chrome.layout(outer, xr, yr, self.aspect_equal, self.legend_margin(outer.w));
         let (t, r) = (&l.t, l.t.rect);
         chrome.grid(out, &l);
         open_clip(out, &format!("{id}-clip"), r);
@@ -291,7 +302,7 @@ impl Axes {
         out.push_str("</g>\n");
         chrome.frame(out, &l, outer);
         if let Some(size) = self.legend_size() {
-            let at = match self.legend_place {
+            let at = match self.legend_side(outer.w) {
                 LegendPlace::Right => (r.right() + 8.0, r.y),
                 LegendPlace::Inside => self.free_corner(t, size, &placed),
             };
