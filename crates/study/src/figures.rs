@@ -356,6 +356,32 @@ fn trace(samples: &[Sample], phase: Option<Phase>, f: impl Fn(&Sample) -> f64) -
     decimate(&out, MAX_POINTS)
 }
 
+/// Like [`trace`] for the samples of `phase`, with the time counted from
+/// the start of each stretch of that phase (phase-local time): the double
+/// supports of a walk then lie on top of each other instead of leaving most
+/// of the axis empty.
+fn trace_local(samples: &[Sample], phase: Phase, f: impl Fn(&Sample) -> f64) -> Vec<(f64, f64)> {
+    let mut out = Vec::with_capacity(samples.len());
+    let mut start = None;
+    for s in samples {
+        if s.phase == phase {
+            let t0 = *start.get_or_insert_with(|| {
+                if !out.is_empty() {
+                    out.push((f64::NAN, f64::NAN));
+                }
+                s.t
+            });
+            out.push((s.t - t0, f(s)));
+        } else {
+            start = None;
+        }
+    }
+    decimate(&out, MAX_POINTS)
+}
+
+/// Time axis of the phase-local double-support panels.
+const DSP_TIME: &str = "time in the double support [s]";
+
 /// Shades the double-support intervals of `run`.
 fn shade(mut axes: Axes, run: Option<&RunTrace>) -> Axes {
     for (a, b) in run.map(RunTrace::dsp_intervals).unwrap_or_default() {
@@ -585,14 +611,23 @@ fn error_panels(runs: &[&RunTrace], phase: Phase) -> Vec<Axes> {
         .iter()
         .enumerate()
         .map(|(j, (name, joint))| {
+            let time = if phase == Phase::Dsp { DSP_TIME } else { TIME };
             let axes = runs.iter().enumerate().fold(
-                Axes::new(format!("{tag} {name} ({joint})"), TIME, format!("{name} error [mrad]")),
+                Axes::new(format!("{tag} {name} ({joint})"), time, format!("{name} error [mrad]")),
                 |a, (i, r)| {
-                    let pts = trace(&r.samples, Some(phase), |s| 1e3 * s.control.error()[j]);
+                    let error = |s: &Sample| 1e3 * s.control.error()[j];
+                    let pts = match phase {
+                        Phase::Dsp => trace_local(&r.samples, phase, error),
+                        Phase::Ssp => trace(&r.samples, Some(phase), error),
+                    };
                     r.series(i, r.legend(), pts, Style::Line).into_iter().fold(a, Axes::series)
                 },
             );
-            shade(axes.legend(false).legend_place(LegendPlace::Right), reference_run(runs))
+            let axes = axes.legend(false).legend_place(LegendPlace::Right);
+            match phase {
+                Phase::Dsp => axes,
+                Phase::Ssp => shade(axes, reference_run(runs)),
+            }
         })
         .collect()
 }
@@ -696,10 +731,20 @@ pub fn push_figure(run: &RunTrace) -> Figure {
     };
     let step = |label: &str, pts| Series::new(label, pts).style(Style::Step);
     let errors = |title: &str, phase: Phase, coords: &[(&str, &str)]| {
-        let axes = coords.iter().enumerate().fold(Axes::new(title, TIME, "error [mrad]"), |a, (j, c)| {
-            a.series(Series::new(c.0, trace(s, Some(phase), |x| 1e3 * x.control.error()[j])))
+        let time = if phase == Phase::Dsp { DSP_TIME } else { TIME };
+        let axes = coords.iter().enumerate().fold(Axes::new(title, time, "error [mrad]"), |a, (j, c)| {
+            let error = |x: &Sample| 1e3 * x.control.error()[j];
+            let pts = match phase {
+                Phase::Dsp => trace_local(s, phase, error),
+                Phase::Ssp => trace(s, Some(phase), error),
+            };
+            a.series(Series::new(c.0, pts))
         });
-        shade(axes.legend_place(LegendPlace::Right), Some(run))
+        let axes = axes.legend_place(LegendPlace::Right);
+        match phase {
+            Phase::Dsp => axes,
+            Phase::Ssp => shade(axes, Some(run)),
+        }
     };
     let reactions = Axes::new("(d) ground reaction forces", TIME, "force [N]")
         .legend_place(LegendPlace::Right)
