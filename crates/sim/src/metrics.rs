@@ -131,42 +131,28 @@ impl TrackingMetrics {
 /// Chattering in one phase: each motor's commanded torque, and each
 /// controlled coordinate's sliding variable (`N` = 6 in the SSP, the 5
 /// independent coordinates in the DSP).
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct PhaseChatter<const N: usize> {
     /// Per motor `[τ1..τ5, τ0]`: the torque's high-frequency RMS [N·m],
     /// total variations [N·m] and their ratio over the samples whose whole
     /// low-pass window lies in one phase segment.
+    #[serde(serialize_with = "motors")]
     pub torque: [ChatterStats; 6],
     /// Per controlled coordinate: sign changes of its sliding variable per
     /// second (with hysteresis) [1/s].
+    #[serde(serialize_with = "controlled_rates")]
     pub switching_rate: [f64; N],
+}
+
+/// The switching rates of a phase keyed by its controlled coordinates (6
+/// in the SSP, the 5 independent ones in the DSP).
+fn controlled_rates<S: serde::Serializer, const N: usize>(v: &[f64; N], s: S) -> Result<S::Ok, S::Error> {
+    by_coordinate(if N == 6 { Phase::Ssp } else { Phase::Dsp }, v, s)
 }
 
 impl<const N: usize> Default for PhaseChatter<N> {
     fn default() -> Self {
         PhaseChatter { torque: [ChatterStats::default(); 6], switching_rate: [0.0; N] }
-    }
-}
-
-impl<const N: usize> Serialize for PhaseChatter<N> {
-    fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
-        use serde::ser::SerializeStruct;
-        struct Motors<'a>(&'a [ChatterStats; 6]);
-        impl Serialize for Motors<'_> {
-            fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
-                by_motor(self.0, s)
-            }
-        }
-        struct Coords<'a>(&'a [f64]);
-        impl Serialize for Coords<'_> {
-            fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
-                by_coordinate(if self.0.len() == 6 { Phase::Ssp } else { Phase::Dsp }, self.0, s)
-            }
-        }
-        let mut st = s.serialize_struct("PhaseChatter", 2)?;
-        st.serialize_field("torque", &Motors(&self.torque))?;
-        st.serialize_field("switching_rate", &Coords(&self.switching_rate))?;
-        st.end()
     }
 }
 

@@ -10,34 +10,9 @@
 //! `events.max_wait` is a missed contact.
 
 use biped_core::{Phase, Side, wrap_near};
-use biped_gait::{GaitPlan, Joints, Reference};
+use biped_gait::{Joints, Reference};
 use biped_model::{Landmark, Robot, SSP_ANGLE_CENTRES, Vector5, Vector7, relabel, relabel_velocity};
 use nalgebra::{Matrix2x3, Vector2, Vector3, Vector6};
-
-/// A phase segment of the plan at the control rate.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub(crate) struct Segment {
-    /// First sample index.
-    pub(crate) start: usize,
-    /// The plan's instant of the switch into it [s].
-    pub(crate) planned_t: f64,
-    pub(crate) phase: Phase,
-}
-
-/// The plan's phase segments at period `dt` (sample `j` at `j·dt`).
-pub(crate) fn segments(plan: &GaitPlan, dt: f64) -> Vec<Segment> {
-    let phase = |j: usize| plan.phase_at(j as f64 * dt).1;
-    let mut v = vec![Segment { start: 0, planned_t: 0.0, phase: phase(0) }];
-    for (t, p) in plan.switches() {
-        // the first sample at or after t whose phase is p
-        let mut j = ((t / dt).floor() as usize).saturating_sub(1);
-        while j as f64 * dt < t + dt && !(phase(j) == p && (j == 0 || phase(j - 1) != p)) {
-            j += 1;
-        }
-        v.push(Segment { start: j, planned_t: t, phase: p });
-    }
-    v
-}
 
 /// The plan's reference `r` in the robot's contact configuration (`phase`
 /// on `stance`) when the two differ because the robot's contact came early

@@ -9,7 +9,7 @@ use crate::integrate::Dopri;
 use crate::metrics::{Metrics, Recorder};
 use crate::outcome::{Fall, FallReason, Outcome};
 use crate::plant::{Forces, Guard, Heights, Hold, MAX_FORCES, Plant, check_contact};
-use crate::reference::{Segment, mapped, matches, segments};
+use crate::reference::{mapped, matches};
 use crate::sample::{ControlSignals, Event, EventKind, Sample, Signals};
 use crate::sensing::{Actuator, Blend, Sensor};
 use crate::settings::{ContactPolicy, Integrator, Switching};
@@ -38,8 +38,8 @@ pub struct Simulation<'a> {
     nominal: &'a Robot,
     settings: SimSettings,
     pushes: Vec<Disturbance>,
-    /// The plan's phase segments at the control rate.
-    segments: Vec<Segment>,
+    /// The plan's phase switches `(t, phase after)`.
+    switches: Vec<(f64, Phase)>,
     /// Plan samples.
     samples: usize,
     /// A fresh recorder (its low-pass kernels are built once).
@@ -76,7 +76,7 @@ impl<'a> Simulation<'a> {
             table: None,
             real,
             nominal,
-            segments: segments(plan, settings.control_dt),
+            switches: plan.switches(),
             samples: (plan.duration() / settings.control_dt).round() as usize,
             settings,
             pushes,
@@ -708,10 +708,10 @@ impl<S: Controller<6>, D: Controller<5>> Run<'_, S, D> {
     fn planned(&self, phase: Phase, t: f64) -> Option<f64> {
         let sim = self.sim;
         let end = std::iter::once(sim.plan.duration()).filter(|_| phase == Phase::Dsp);
-        sim.segments
+        sim.switches
             .iter()
-            .filter(|s| s.phase == phase && s.start > 0)
-            .map(|s| s.planned_t)
+            .filter(|(_, p)| *p == phase)
+            .map(|(t, _)| *t)
             .chain(end)
             .min_by(|a, b| (a - t).abs().total_cmp(&(b - t).abs()))
     }

@@ -122,3 +122,25 @@ fn a_variant_sharing_the_plan_runs_exactly_as_a_fresh_preparation() {
     let c = prepared.variant(&v).unwrap();
     assert_eq!(c.plan().params().z_max, 0.09);
 }
+
+/// The report's contact-model line is computed from the runs' settings: a
+/// changed switching mode or friction coefficient changes the words.
+#[test]
+fn the_contact_model_line_follows_the_settings() {
+    use biped_study::reproduce::{Overrides, contact_model, run_cells};
+    let p = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../fixtures/scenarios/paper-fuzzy.ron");
+    let mut s = Scenario::load(&p).unwrap();
+    s.cycles = 1;
+    let line =
+        |s: &Scenario, o: Overrides| contact_model(&run_cells(&[(p.clone(), s.clone())], o, false).unwrap());
+    let events = line(&s, Overrides::default());
+    assert!(events.contains("`switching: events`") && events.contains("μ = 0.6"), "{events}");
+    let idealised = line(&s, Overrides::idealised(None));
+    assert!(
+        idealised.contains("`switching: scheduled`") && idealised.contains("`contact: record`"),
+        "{idealised}"
+    );
+    s.settings.friction = 0.8;
+    let other = line(&s, Overrides::default());
+    assert!(other.contains("μ = 0.8") && !other.contains("μ = 0.6"), "{other}");
+}
