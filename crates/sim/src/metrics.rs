@@ -396,6 +396,16 @@ impl Recorder {
         c.max_toe_slide = c.max_toe_slide.max(distance);
     }
 
+    /// Events recorded so far.
+    pub(crate) fn events_recorded(&self) -> usize {
+        self.metrics.contact.events.len()
+    }
+
+    /// The kind of the `i`-th event recorded, if there is one.
+    pub(crate) fn event_kind(&self, i: usize) -> Option<EventKind> {
+        self.metrics.contact.events.get(i).map(|e| e.kind)
+    }
+
     pub(crate) fn reserve_events(&mut self, n: usize) {
         self.metrics.contact.events.reserve(n);
     }

@@ -4,7 +4,7 @@
 
 use crate::integrate::{Dopri, step};
 use crate::outcome::FallReason;
-use crate::sample::{ContactState, Coordinates, EventKind};
+use crate::sample::{ContactState, Coordinates};
 use biped_core::{Phase, Side};
 use biped_model::{Baumgarte, Landmark, PointForce, Robot, Vector7};
 use nalgebra::{Vector2, Vector6};
@@ -96,16 +96,6 @@ pub(crate) enum Guard {
 }
 
 impl Guard {
-    pub(crate) fn kind(self) -> EventKind {
-        match self {
-            Guard::SwingHeel => EventKind::HeelStrike,
-            Guard::SwingToe => EventKind::Scuff,
-            Guard::FrontToe => EventKind::ToeTouchdown,
-            Guard::RearHeel => EventKind::RearHeelTouchdown,
-            Guard::Release => EventKind::ToeLiftOff,
-        }
-    }
-
     fn landmark(self) -> Landmark {
         match self {
             Guard::SwingHeel => Landmark::SwingHeel,

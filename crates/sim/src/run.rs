@@ -257,6 +257,8 @@ impl<S: Controller<6>, D: Controller<5>> Run<'_, S, D> {
         let k = self.k;
         let t = k as f64 * dt;
         let fall = |reason| Fall::at(t, reason);
+        // the events of this period are the ones recorded from here on
+        let events_before = self.recorder.events_recorded();
         // plan → reference
         let Some((r, joints)) = self.reference(k, t)? else { return Ok(None) };
         if set.switching == Switching::Scheduled {
@@ -312,12 +314,10 @@ impl<S: Controller<6>, D: Controller<5>> Run<'_, S, D> {
         }
         // plant
         match self.integrate(u, t, qdd0) {
-            Ok((event, depth)) => {
-                sample.event = event;
-                sample.penetration = depth;
-            }
+            Ok(depth) => sample.penetration = depth,
             Err(f) => self.done = Some(f.into()),
         }
+        sample.event = self.recorder.event_kind(events_before);
         Ok(Some(sample))
     }
 
@@ -512,14 +512,9 @@ impl<S: Controller<6>, D: Controller<5>> Run<'_, S, D> {
     /// torques `u` held; `qdd0` is the acceleration at the start (the
     /// contact check's). With events, guards crossed inside a step are
     /// located, the reset applied at the located state and the integration
-    /// restarted there. Returns the first event of the period and the
-    /// deepest foot point below the floor at its end.
-    fn integrate(
-        &mut self,
-        mut u: Vector6<f64>,
-        t: f64,
-        qdd0: Vector7,
-    ) -> Result<(Option<EventKind>, f64), Fall> {
+    /// restarted there. Returns the deepest foot point below the floor at
+    /// the end of the period.
+    fn integrate(&mut self, mut u: Vector6<f64>, t: f64, qdd0: Vector7) -> Result<f64, Fall> {
         let sim = self.sim;
         let set = &sim.settings;
         let dt = set.control_dt;
@@ -530,7 +525,6 @@ impl<S: Controller<6>, D: Controller<5>> Run<'_, S, D> {
         let h = dt / substeps as f64;
         let events = set.switching == Switching::Events;
         let mut first = Some(qdd0);
-        let mut event = None;
         let mut depth = 0.0;
         for j in 0..substeps {
             let t0 = t + j as f64 * h;
@@ -569,7 +563,6 @@ impl<S: Controller<6>, D: Controller<5>> Run<'_, S, D> {
                 let te = t0 + s + sigma;
                 self.plant = xe;
                 self.heights = None;
-                event.get_or_insert(guard.kind());
                 if self.located(guard, te, &u).map_err(|r| Fall::at(te, r))? {
                     u = relabel_torque(&u);
                 }
@@ -616,7 +609,7 @@ impl<S: Controller<6>, D: Controller<5>> Run<'_, S, D> {
             }
         }
         self.recorder.heel_drift(self.plant.heel_drift(sim.real));
-        Ok((event, depth))
+        Ok(depth)
     }
 
     /// The earliest guard of `x0`'s phase crossed between `x0` and `x1`
@@ -687,8 +680,10 @@ impl<S: Controller<6>, D: Controller<5>> Run<'_, S, D> {
                 // a swing toe that never rose `TOE_CLEARANCE` since it left
                 // the floor is the same contact again, not a trip
                 let scuff = guard == Guard::SwingToe && self.toe_cleared;
+                let kind =
+                    if guard == Guard::SwingToe { EventKind::Scuff } else { EventKind::RearHeelTouchdown };
                 if scuff || guard == Guard::RearHeel {
-                    self.recorder.event(Event { kind: guard.kind(), t: te, planned_t: None });
+                    self.recorder.event(Event { kind, t: te, planned_t: None });
                 }
                 if strict && scuff {
                     return Err(FallReason::Scuff { point: "swing toe" });
@@ -834,16 +829,10 @@ mod event_tests {
             let t = k as f64 * 1e-3;
             let (_, qdd0) = run.plant.contact(&robot, &u, &Forces::default(), settings.baumgarte).unwrap();
             run.k = 3301 + k;
-            let (event, _) = run.integrate(u, t, qdd0).unwrap();
-            if event == Some(EventKind::HeelStrike) {
-                located = run
-                    .recorder
-                    .metrics
-                    .contact
-                    .events
-                    .iter()
-                    .find(|e| e.kind == EventKind::HeelStrike)
-                    .copied();
+            run.integrate(u, t, qdd0).unwrap();
+            located =
+                run.recorder.metrics.contact.events.iter().find(|e| e.kind == EventKind::HeelStrike).copied();
+            if located.is_some() {
                 break;
             }
         }

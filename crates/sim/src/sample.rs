@@ -268,7 +268,9 @@ pub struct Sample {
     pub zmp_plan: f64,
     /// Ground contact of the real robot at `t`, under that torque.
     pub contact: ContactState,
-    /// The first contact event located inside the period, if any.
+    /// The first contact event of the period (as recorded in
+    /// `metrics.contact.events`: located events, lift-offs of held
+    /// contacts, scheduled switches), if any.
     pub event: Option<EventKind>,
     /// Deepest foot point below the floor at the end of the period (0 if
     /// none) [m].
