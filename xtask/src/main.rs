@@ -6,9 +6,10 @@
 mod ci;
 mod reproduce;
 mod sweep;
+mod tune;
 
 use clap::{Parser, Subcommand};
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
 #[derive(Parser)]
@@ -31,6 +32,15 @@ enum Task {
         /// Folder of scenario files.
         #[arg(long, default_value = "fixtures/scenarios")]
         scenarios: PathBuf,
+        /// Folder of tuned gains (`*.provenance.ron` beside the tuned
+        /// controllers): each study scenario whose controller was tuned also
+        /// runs with the tuned gains. `none`: the default gains only.
+        #[arg(long, default_value = "fixtures/control/tuned")]
+        tuned: PathBuf,
+        /// Folder of map specs (sweep specs run in full, summarised in the
+        /// report). `none`: no maps.
+        #[arg(long, default_value = "fixtures/maps")]
+        maps: PathBuf,
         /// Override every scenario's number of gait cycles.
         #[arg(long)]
         cycles: Option<usize>,
@@ -41,6 +51,22 @@ enum Task {
     },
     /// Run a parameter sweep (see docs/sweeps.md).
     Sweep(SweepArgs),
+    /// Tune a controller's gains on a robustness set (see docs/tuning.md):
+    /// writes the tuned controller and its provenance where the spec says.
+    Tune {
+        /// Tuning spec (RON), e.g. fixtures/tuning/smc-bl.ron.
+        #[arg(long)]
+        spec: PathBuf,
+        /// Folder of the streamed evaluations (default target/tuning/<spec name>).
+        #[arg(long)]
+        out: Option<PathBuf>,
+        /// Parallel jobs (results are identical whatever the number).
+        #[arg(long, default_value_t = 2)]
+        jobs: usize,
+        /// Keep the evaluations already in the output folder.
+        #[arg(long)]
+        resume: bool,
+    },
 }
 
 #[derive(clap::Args)]
@@ -84,8 +110,12 @@ fn main() -> ExitCode {
     let cli = Cli::parse();
     let result = match cli.task {
         Task::Ci => ci::run(),
-        Task::Reproduce { out, scenarios, cycles, format } => {
-            reproduce::run(&out, &scenarios, cycles, format.contains(&reproduce::Format::Png))
+        Task::Reproduce { out, scenarios, tuned, maps, cycles, format } => {
+            fn given(p: &Path) -> Option<&Path> {
+                (p.as_os_str() != "none").then_some(p)
+            }
+            let extras = biped_study::reproduce::Extras { tuned: given(&tuned), maps: given(&maps) };
+            reproduce::run(&out, &scenarios, extras, cycles, format.contains(&reproduce::Format::Png))
         }
         Task::Sweep(SweepArgs { merge: Some(SweepCommand::Merge { spec, out, inputs }), .. }) => {
             sweep::merge(&spec, &out, &inputs)
@@ -93,6 +123,7 @@ fn main() -> ExitCode {
         Task::Sweep(SweepArgs { spec: Some(spec), out, jobs, resume, shard, .. }) => {
             sweep::run(&spec, out, jobs, resume, shard)
         }
+        Task::Tune { spec, out, jobs, resume } => tune::run(&spec, out, jobs, resume),
         Task::Sweep(_) => Err(anyhow::anyhow!("sweep: give --spec FILE (or the `merge` subcommand)")),
     };
     match result {

@@ -17,7 +17,13 @@ pub(crate) enum Format {
     Png,
 }
 
-pub(crate) fn run(out: &Path, scenarios: &Path, cycles: Option<usize>, png: bool) -> Result<()> {
+pub(crate) fn run(
+    out: &Path,
+    scenarios: &Path,
+    extras: biped_study::reproduce::Extras<'_>,
+    cycles: Option<usize>,
+    png: bool,
+) -> Result<()> {
     let started = std::time::Instant::now();
     // (the study reports a folder it cannot list as unwritable: say it here)
     if !scenarios.is_dir() {
@@ -29,7 +35,7 @@ pub(crate) fn run(out: &Path, scenarios: &Path, cycles: Option<usize>, png: bool
         .suffix(".partial")
         .tempdir_in(out)
         .with_context(|| format!("{}: cannot create a staging folder", out.display()))?;
-    let mut staged = biped_study::reproduce::write_reproduction(scenarios, staging.path(), cycles)?;
+    let mut staged = biped_study::reproduce::write_reproduction(scenarios, extras, staging.path(), cycles)?;
     if png {
         let pngs = biped_study::png::write_pngs(&staged)?;
         staged.extend(pngs);

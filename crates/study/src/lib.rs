@@ -16,8 +16,10 @@
 //! # Ok::<(), biped_study::StudyError>(())
 //! ```
 
+pub mod claims;
 mod figure_set;
 pub mod figures;
+pub mod maps;
 pub mod output;
 #[cfg(feature = "png")]
 pub mod png;
@@ -27,6 +29,7 @@ mod summary;
 pub mod sweep;
 mod table;
 mod trace;
+pub mod tune;
 
 pub use output::{AtomicFile, write_atomic};
 pub use scenario::{Prepared, RunReport, Scenario, ScenarioFile, Source, StudyTags};

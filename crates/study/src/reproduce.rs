@@ -1,6 +1,8 @@
 //! The paper's study: every tagged scenario run, the controllers ×
 //! conditions comparison table, and the paper's claims checked one by one.
 
+pub use crate::claims::{Claim, claims, claims_markdown};
+use crate::claims::{ControllerKind, Gains};
 use crate::{RunReport, Scenario, StudyError, Summary};
 use biped_sim::{Outcome, Sample};
 use std::fmt::Write;
@@ -17,6 +19,8 @@ pub struct Cell {
     pub controller: String,
     /// Condition label.
     pub condition: String,
+    /// The default or the tuned gains.
+    pub gains: Gains,
     /// Outcome and metrics.
     pub report: RunReport,
     /// Every control sample, if kept.
@@ -115,10 +119,21 @@ pub fn run_cells(
     overrides: Overrides,
     keep_samples: bool,
 ) -> Result<Vec<Cell>, StudyError> {
+    let tagged: Vec<(PathBuf, Scenario, Gains)> =
+        scenarios.iter().map(|(p, s)| (p.clone(), s.clone(), Gains::Default)).collect();
+    run_tagged(&tagged, overrides, keep_samples)
+}
+
+/// [`run_cells`] of scenarios tagged with their gain set.
+pub fn run_tagged(
+    scenarios: &[(PathBuf, Scenario, Gains)],
+    overrides: Overrides,
+    keep_samples: bool,
+) -> Result<Vec<Cell>, StudyError> {
     use rayon::prelude::*;
     scenarios
         .par_iter()
-        .map(|(path, s)| {
+        .map(|(path, s, gains)| {
             let mut s = s.clone();
             if let Some(c) = overrides.cycles {
                 s.cycles = c;
@@ -144,11 +159,69 @@ pub fn run_cells(
                 scenario: s,
                 controller: tags.controller,
                 condition: tags.condition,
+                gains: *gains,
                 report,
                 samples,
             })
         })
         .collect()
+}
+
+/// A tuned controller's provenance with the controller its spec tuned.
+#[derive(Debug, Clone)]
+pub struct TunedGains {
+    /// The provenance file.
+    pub path: PathBuf,
+    /// What it records.
+    pub provenance: crate::tune::Provenance,
+    /// The base controller of its spec (scenarios with this controller get
+    /// the tuned variant).
+    pub base: biped_control::ControllerParams,
+}
+
+/// The tuned gains of a folder (`*.provenance.ron`, sorted by name).
+pub fn tuned_gains(dir: &Path) -> Result<Vec<TunedGains>, StudyError> {
+    let io = |source| StudyError::Read { path: dir.to_owned(), source };
+    let mut files: Vec<PathBuf> = std::fs::read_dir(dir)
+        .map_err(io)?
+        .filter_map(|e| e.ok().map(|e| e.path()))
+        .filter(|p| p.to_string_lossy().ends_with(".provenance.ron"))
+        .collect();
+    files.sort();
+    let mut out = Vec::new();
+    for f in files {
+        let text = biped_config::read_text(&f)?;
+        let provenance: crate::tune::Provenance = ron::from_str(&text).map_err(|e| {
+            StudyError::Config(biped_config::ConfigError::Syntax {
+                path: f.clone(),
+                line: e.span.start.line,
+                column: e.span.start.col,
+                message: e.code.to_string(),
+            })
+        })?;
+        let base = provenance.base.clone();
+        out.push(TunedGains { path: f, provenance, base });
+    }
+    Ok(out)
+}
+
+/// The study's scenarios run with the tuned gains: every scenario whose
+/// controller is the base of a tuning, with the tuned values applied.
+pub fn tuned_scenarios(
+    scenarios: &[(PathBuf, Scenario)],
+    tuned: &[TunedGains],
+) -> Result<Vec<(PathBuf, Scenario, Gains)>, StudyError> {
+    let mut out = Vec::new();
+    for (path, s) in scenarios {
+        for t in tuned.iter().filter(|t| t.base == s.controller) {
+            let params =
+                t.provenance.set.iter().map(|(p, v)| (p.clone(), serde_json::Value::from(*v))).collect();
+            let variant: Scenario = biped_sweep::apply(s, &biped_sweep::Case::new(0, params))
+                .map_err(|e| StudyError::Sweep { path: t.path.clone(), message: e.to_string() })?;
+            out.push((path.clone(), variant, Gains::Tuned));
+        }
+    }
+    Ok(out)
 }
 
 /// Labels in order of first appearance, with a preferred order first.
@@ -163,7 +236,6 @@ fn ordered(labels: impl Iterator<Item = String>, preferred: &[&str]) -> Vec<Stri
     all
 }
 
-const CONTROLLERS: [&str; 5] = ["CTM", "SMC sgn", "SMC boundary layer", "fuzzy SMC", "fuzzy SMC, η̂(0) = 0"];
 const CONDITIONS: [&str; 4] = ["nominal", "model +100 %", "real +100 %", "20 N push"];
 
 /// A number with 3 significant digits (stable across machines, readable).
@@ -193,7 +265,7 @@ pub fn sig(x: f64) -> String {
     s
 }
 
-fn outcome_text(o: &Outcome) -> String {
+pub(crate) fn outcome_text(o: &Outcome) -> String {
     match o {
         Outcome::Completed => "walked".into(),
         Outcome::Fell { t, reason } => {
@@ -203,14 +275,26 @@ fn outcome_text(o: &Outcome) -> String {
     }
 }
 
-/// The cells in table order: controllers, then conditions, in the
-/// canonical order (unknown labels after, in order of appearance).
+/// The cells in table order: controllers (by kind, then label), gains,
+/// then conditions in the canonical order (unknown labels after, in order of
+/// appearance).
 #[must_use]
 pub fn sorted_cells(cells: &[Cell]) -> Vec<&Cell> {
-    let mut out = Vec::new();
-    for ctrl in ordered(cells.iter().map(|c| c.controller.clone()), &CONTROLLERS) {
-        for cond in ordered(cells.iter().map(|c| c.condition.clone()), &CONDITIONS) {
-            out.extend(cells.iter().filter(|c| c.controller == ctrl && c.condition == cond));
+    let mut out: Vec<&Cell> = Vec::new();
+    let mut controllers: Vec<(ControllerKind, String)> =
+        cells.iter().map(|c| (ControllerKind::of(&c.scenario.controller), c.controller.clone())).collect();
+    controllers.sort();
+    controllers.dedup();
+    for (kind, label) in controllers {
+        for gains in [Gains::Default, Gains::Tuned] {
+            for cond in ordered(cells.iter().map(|c| c.condition.clone()), &CONDITIONS) {
+                out.extend(cells.iter().filter(|c| {
+                    c.controller == label
+                        && ControllerKind::of(&c.scenario.controller) == kind
+                        && c.gains == gains
+                        && c.condition == cond
+                }));
+            }
         }
     }
     out
@@ -221,10 +305,10 @@ pub fn sorted_cells(cells: &[Cell]) -> Vec<&Cell> {
 pub fn comparison_table(cells: &[Cell]) -> String {
     let mut o = String::new();
     o.push_str(
-        "| controller | condition | outcome | RMS err [mrad] | max err [mrad] | HF τ RMS [N m] | TV ratio | \
+        "| controller | gains | condition | outcome | RMS err [mrad] | max err [mrad] | HF τ RMS [N m] | TV ratio | \
          sgn(s) switches [1/s] | ZMP dev [mm] | ZMP margin [mm] | min F_n [N] | friction | peak τ [N m] | work [J] |\n",
     );
-    o.push_str("|---|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n");
+    o.push_str("|---|---|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n");
     for c in sorted_cells(cells) {
         let (ctrl, cond) = (&c.controller, &c.condition);
         {
@@ -232,7 +316,8 @@ pub fn comparison_table(cells: &[Cell]) -> String {
                 let s = c.summary();
                 let _ = writeln!(
                     o,
-                    "| {ctrl} | {cond} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} |",
+                    "| {ctrl} | {} | {cond} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} |",
+                    c.gains,
                     outcome_text(&c.report.outcome),
                     sig(s.rms_error_mrad),
                     sig(s.max_error_mrad),
@@ -252,215 +337,6 @@ pub fn comparison_table(cells: &[Cell]) -> String {
     o
 }
 
-fn find<'a>(cells: &'a [Cell], controller: &str, condition: &str) -> Option<&'a Cell> {
-    cells.iter().find(|c| c.controller == controller && c.condition == condition)
-}
-
-/// A claim of the paper and whether this reproduction supports it.
-#[derive(Debug, Clone, PartialEq)]
-pub struct Claim {
-    /// The claim, with its place in the paper.
-    pub claim: &'static str,
-    /// `holds`, `partly` or `does not hold` (or `not tested`).
-    pub verdict: &'static str,
-    /// The numbers behind the verdict.
-    pub evidence: String,
-}
-
-/// The paper's claims checked against the comparison cells (thresholds
-/// stated in the evidence).
-#[must_use]
-pub fn claims(cells: &[Cell]) -> Vec<Claim> {
-    let mut out = Vec::new();
-    let walked = |c: &Cell| c.report.outcome == Outcome::Completed;
-    // walking is physically possible only if the CoP stayed in the support
-    // (with glued feet a run can "walk" with the CoP far outside)
-    let physical = |c: &Cell| walked(c) && c.report.metrics.zmp.min_margin >= 0.0;
-    let verdict = |c: &Cell, ok: bool| {
-        if ok && physical(c) {
-            "holds"
-        } else if ok && walked(c) {
-            "holds only with glued feet"
-        } else {
-            "does not hold"
-        }
-    };
-    let sgn = find(cells, "SMC sgn", "nominal");
-    let fuzzy = find(cells, "fuzzy SMC", "nominal");
-    let bl = find(cells, "SMC boundary layer", "nominal");
-    // 1. ordinary SMC chatters and this endangers the biped (§1, Fig. 11)
-    if let Some(s) = sgn {
-        let sum = s.summary();
-        let (verdict, evidence) = if walked(s) {
-            ("holds", format!("sgn SMC walks with HF torque RMS {} N m", sig(sum.hf_torque_rms_nm)))
-        } else {
-            (
-                "holds (more strongly)",
-                format!(
-                    "with sgn the sampled (1 kHz) controller does not even complete the first double support: {}; \
-                     peak torque {} N m (the control-rate sweep shows the chattering where sgn can run: \
-                     fixtures/sweeps/control-rate.ron, docs/reproduce.md)",
-                    s.report.outcome,
-                    sig(sum.peak_torque_nm)
-                ),
-            )
-        };
-        out.push(Claim {
-            claim: "Ordinary SMC chatters, and the chattering can destabilise the biped (§1, §6, Fig. 11)",
-            verdict,
-            evidence,
-        });
-    }
-    // 2. the fuzzy-regulated gain eliminates chattering (title, §5, Fig. 12)
-    if let Some(f) = fuzzy {
-        let fs = f.summary();
-        let verdict = if fs.max_switch_rate_hz < 1.0 && fs.hf_torque_rms_nm < 0.05 {
-            "holds"
-        } else if walked(f) {
-            "partly"
-        } else {
-            "does not hold"
-        };
-        let mut ev = format!(
-            "fuzzy SMC: {}, HF torque RMS {} N m, max TV ratio {}, sign(s) switches up to {} /s \
-             (the control rate is 1000 /s: η̂(0) = 0.0714 > 0 leaves a switching gain at s = 0, so the \
-             sliding variable still flips every sample; chattering is reduced, not eliminated)",
-            outcome_text(&f.report.outcome),
-            sig(fs.hf_torque_rms_nm),
-            sig(fs.max_tv_ratio),
-            sig(fs.max_switch_rate_hz)
-        );
-        if let Some(b) = bl {
-            let bs = b.summary();
-            let _ = write!(
-                ev,
-                "; the boundary-layer SMC (same Λ, η, F): {}, HF torque RMS {} N m, switches {} /s, RMS error {} mrad vs {} mrad",
-                outcome_text(&b.report.outcome),
-                sig(bs.hf_torque_rms_nm),
-                sig(bs.max_switch_rate_hz),
-                sig(bs.rms_error_mrad),
-                sig(fs.rms_error_mrad)
-            );
-        }
-        out.push(Claim {
-            claim: "The fuzzy-regulated switching gain eliminates chattering (title, §5, Fig. 12)",
-            verdict,
-            evidence: ev,
-        });
-    }
-    // 2b. the same with a regulator that vanishes on the surface (not in the paper)
-    if let Some(z) = find(cells, "fuzzy SMC, η̂(0) = 0", "nominal") {
-        let zs = z.summary();
-        let verdict = if walked(z) && zs.max_switch_rate_hz < 1.0 && zs.hf_torque_rms_nm < 0.05 {
-            "holds"
-        } else {
-            "does not hold"
-        };
-        let mut ev = format!(
-            "with a full Z output triangle (η̂(0) = 0, fixtures/control/fuzzy-zero.ron, otherwise the paper's \
-             regulator): {}, HF torque RMS {} N m, max TV ratio {}, sign(s) switches {} /s, RMS error {} mrad",
-            outcome_text(&z.report.outcome),
-            sig(zs.hf_torque_rms_nm),
-            sig(zs.max_tv_ratio),
-            sig(zs.max_switch_rate_hz),
-            sig(zs.rms_error_mrad)
-        );
-        if let Some(f) = fuzzy {
-            let _ = write!(
-                ev,
-                " (the paper's sets: HF torque RMS {} N m, RMS error {} mrad)",
-                sig(f.summary().hf_torque_rms_nm),
-                sig(f.summary().rms_error_mrad)
-            );
-        }
-        out.push(Claim {
-            claim: "… and it does if the regulated gain vanishes on the sliding surface (this project's variant)",
-            verdict,
-            evidence: ev,
-        });
-    }
-    // 3. robust to 100 % parameter error (§6)
-    for (cond, reading) in [("model +100 %", "the paper's wording"), ("real +100 %", "the other reading")] {
-        if let Some(f) = find(cells, "fuzzy SMC", cond) {
-            let s = f.summary();
-            out.push(Claim {
-                claim: "Tracking stays almost the same with parameters up to 100 % off (§6)",
-                verdict: verdict(f, s.max_error_mrad < 20.0),
-                evidence: format!(
-                    "{cond} ({reading}): {}, RMS error {} mrad, max {} mrad, ZMP margin {} mm (threshold for \
-                     'almost the same': walks, max < 20 mrad; physical: margin ≥ 0)",
-                    outcome_text(&f.report.outcome),
-                    sig(s.rms_error_mrad),
-                    sig(s.max_error_mrad),
-                    sig(s.zmp_min_margin_mm)
-                ),
-            });
-        }
-    }
-    // 4. 20 N push (§6, Fig. 13)
-    if let Some(f) = find(cells, "fuzzy SMC", "20 N push") {
-        let s = f.summary();
-        let others: Vec<String> = cells
-            .iter()
-            .filter(|c| c.condition == "20 N push" && c.controller != "fuzzy SMC")
-            .map(|c| format!("{}: {}", c.controller, outcome_text(&c.report.outcome)))
-            .collect();
-        out.push(Claim {
-            claim: "A constant 20 N push at the hip is rejected with vanishing errors (§6, Fig. 13)",
-            verdict: verdict(f, true),
-            evidence: format!(
-                "fuzzy SMC: {}, max error {} mrad, ZMP margin {} mm; {}. Statics: tracking the unchanged plan, the \
-                 ground must take the push, moving the CoP by F·h/(m g) ≈ 20·0.9/(14.4·9.81) = 0.127 m, more than \
-                 the sole (0.20 m) leaves around the planned ZMP",
-                outcome_text(&f.report.outcome),
-                sig(s.max_error_mrad),
-                sig(s.zmp_min_margin_mm),
-                others.join(", ")
-            ),
-        });
-        out.push(Claim {
-            claim: "Under the push the reaction forces avoid sliding on ordinary friction (§6, Fig. 13d)",
-            verdict: if walked(f) && s.max_friction < 0.5 {
-                verdict(f, true)
-            } else if s.max_friction < 0.5 {
-                "holds until the fall"
-            } else {
-                "does not hold"
-            },
-            evidence: format!(
-                "largest required |F_t|/F_n {} over {} s (threshold 0.5)",
-                sig(s.max_friction),
-                sig(s.t_end_s)
-            ),
-        });
-    }
-    // 5. ZMP error vanishes quickly (§6, Fig. 12)
-    if let Some(f) = fuzzy {
-        let s = f.summary();
-        out.push(Claim {
-            claim: "The ZMP stays in the support polygon and its error vanishes in a short period (§6, Fig. 12)",
-            verdict: verdict(f, true),
-            evidence: format!(
-                "fuzzy SMC nominal: CoP deviation from the planned ZMP up to {} mm (RMS {} mm), smallest margin {} mm",
-                sig(s.zmp_max_dev_mm),
-                sig(f.report.metrics.zmp.rms_deviation * 1e3),
-                sig(s.zmp_min_margin_mm)
-            ),
-        });
-    }
-    out
-}
-
-/// The claims as a Markdown list.
-#[must_use]
-pub fn claims_markdown(claims: &[Claim]) -> String {
-    let mut o = String::new();
-    for c in claims {
-        let _ = writeln!(o, "- **{}** — *{}*. {}.", c.claim, c.verdict, c.evidence);
-    }
-    o
-}
-
 /// Writes `text` to `path` (creating its folder) and records it in `written`.
 pub(crate) fn write_file(path: &Path, text: &str, written: &mut Vec<PathBuf>) -> Result<(), StudyError> {
     crate::write_atomic(path, text.as_bytes())?;
@@ -471,14 +347,15 @@ pub(crate) fn write_file(path: &Path, text: &str, written: &mut Vec<PathBuf>) ->
 /// The comparison as CSV: one row per cell, [`Summary::COLUMNS`] after the labels.
 #[must_use]
 pub fn comparison_csv(cells: &[Cell]) -> String {
-    let mut o = format!("scenario,controller,condition,outcome,{}\n", Summary::COLUMNS.join(","));
+    let mut o = format!("scenario,controller,gains,condition,outcome,{}\n", Summary::COLUMNS.join(","));
     for c in cells {
         let vals: Vec<String> = c.summary().values().iter().map(|v| v.to_string()).collect();
         let _ = writeln!(
             o,
-            "{},\"{}\",\"{}\",\"{}\",{}",
+            "{},\"{}\",{},\"{}\",\"{}\",{}",
             c.scenario.name,
             c.controller,
+            c.gains,
             c.condition,
             c.report.outcome,
             vals.join(",")
@@ -487,35 +364,193 @@ pub fn comparison_csv(cells: &[Cell]) -> String {
     o
 }
 
-/// The whole report (Markdown); `glued` are the same runs with contact
-/// failures only counted.
+/// A per-joint gain in words: `10`, or `[10, 12, …]`.
+fn per_joint(p: &biped_control::PerJoint) -> String {
+    match p {
+        biped_control::PerJoint::All(x) => sig(*x),
+        biped_control::PerJoint::Each(v) => {
+            format!("[{}]", v.iter().map(|x| sig(*x)).collect::<Vec<_>>().join(", "))
+        }
+    }
+}
+
+/// A controller's gains in words, from its parameters.
 #[must_use]
-pub fn report_markdown(cells: &[Cell], glued: &[Cell], figures: &[(String, String)]) -> String {
+pub fn gains_text(params: &biped_control::ControllerParams) -> String {
+    use biped_control::{ControllerParams, EtaRule, ModelBound, Switching};
+    match params {
+        ControllerParams::ComputedTorque(c) => {
+            format!("K_p = {} 1/s², K_v = {} 1/s", per_joint(&c.kp), per_joint(&c.kv))
+        }
+        ControllerParams::SlidingMode(m) => {
+            let bound = match &m.bound {
+                ModelBound::Constant(f) => format!("F = {} N m", per_joint(f)),
+                ModelBound::Relative(r) => format!("F = {} × the model terms", sig(*r)),
+            };
+            let eta = match &m.eta_rule {
+                EtaRule::Fuzzy { phi, .. } => format!(
+                    "η_max = {} N m regulated by the fuzzy rule over s/φ with φ = {} rad/s (η̂(0) = {})",
+                    per_joint(&m.eta),
+                    per_joint(phi),
+                    crate::claims::eta_at_zero(params).map_or_else(|| "n/a".into(), sig)
+                ),
+                _ => format!("η = {} N m", per_joint(&m.eta)),
+            };
+            let switching = match &m.switching {
+                Switching::Sign => "sgn(s)".to_owned(),
+                Switching::Saturation { phi } => format!("sat(s/φ) with φ = {} rad/s", per_joint(phi)),
+            };
+            format!("Λ = {} 1/s, {eta}, {bound}, {switching}", per_joint(&m.lambda))
+        }
+        #[allow(unreachable_patterns)]
+        _ => "(not described)".into(),
+    }
+}
+
+/// One line per controller of the study (label, gain set, gains, setpoint
+/// blend), from the runs.
+#[must_use]
+pub fn controllers_markdown(cells: &[Cell]) -> String {
+    let mut lines: Vec<String> = Vec::new();
+    for c in sorted_cells(cells) {
+        let blend = c.scenario.settings.blend;
+        let line = format!(
+            "- {} ({} gains): {}; setpoint blend {}",
+            c.controller,
+            c.gains,
+            gains_text(&c.scenario.controller),
+            if blend > 0.0 { format!("{} s", sig(blend)) } else { "off".into() }
+        );
+        if !lines.contains(&line) {
+            lines.push(line);
+        }
+    }
+    lines.join("\n") + "\n"
+}
+
+/// The runs' common settings in words (each distinct value once).
+fn settings_text(cells: &[Cell]) -> String {
+    let mut parts: Vec<String> = cells
+        .iter()
+        .map(|c| {
+            let s = &c.scenario.settings;
+            let integrator = match s.integrator {
+                biped_sim::Integrator::Rk4 { substeps } => format!("{substeps} RK4 step(s) per period"),
+                biped_sim::Integrator::Adaptive { rtol, atol, .. } => {
+                    format!("adaptive Dormand–Prince (rtol {}, atol {})", sig(rtol), sig(atol))
+                }
+            };
+            format!(
+                "{} Hz sample-and-hold, {integrator}, {} gait cycles of {} s",
+                sig(1.0 / s.control_dt),
+                c.scenario.cycles,
+                sig(c.scenario.gait.cycle)
+            )
+        })
+        .collect();
+    parts.sort();
+    parts.dedup();
+    parts.join("; ")
+}
+
+/// The metrics' parameters in words, from the runs' settings.
+fn metrics_text(cells: &[Cell]) -> String {
+    let mut parts: Vec<String> = cells
+        .iter()
+        .map(|c| {
+            let m = &c.scenario.settings.metrics;
+            format!("above {} Hz, hysteresis {} rad/s", sig(m.cutoff_hz), sig(m.hysteresis))
+        })
+        .collect();
+    parts.sort();
+    parts.dedup();
+    parts.join("; ")
+}
+
+/// Where each tuned gain set walks its robustness set, from the provenance.
+#[must_use]
+pub fn tuning_markdown(tuned: &[TunedGains]) -> String {
+    let mut o = String::new();
+    for t in tuned {
+        let p = &t.provenance;
+        let set: Vec<String> = p.set.iter().map(|(k, v)| format!("`{k}` = {}", sig(*v))).collect();
+        let _ = writeln!(
+            o,
+            "- `{}` ({} candidates, {} runs, objective J = {} against {} for the default gains): {}. Walks {} of {} \
+             cases (the default gains: {} of {}), max error {} mrad, HF torque RMS {} N m over those.",
+            p.spec,
+            p.candidates,
+            p.runs,
+            sig(p.tuned.cost),
+            sig(p.default.cost),
+            set.join(", "),
+            p.tuned.cases - p.tuned.fell,
+            p.tuned.cases,
+            p.default.cases - p.default.fell,
+            p.default.cases,
+            sig(p.tuned.max_error_mrad),
+            sig(p.tuned.hf_torque_rms_nm)
+        );
+        let walked: Vec<&str> = p
+            .cases
+            .iter()
+            .filter(|c| c.status == biped_sweep::COMPLETED)
+            .map(|c| c.params.as_str())
+            .collect();
+        let _ = writeln!(
+            o,
+            "  Walked: {}.",
+            if walked.is_empty() {
+                "none".into()
+            } else {
+                walked.iter().map(|w| format!("`{w}`")).collect::<Vec<_>>().join(", ")
+            }
+        );
+    }
+    o
+}
+
+/// The whole report (Markdown); `glued` are the same runs with contact
+/// failures only counted, `tuned` the gains the tuned rows used.
+#[must_use]
+pub fn report_markdown(
+    cells: &[Cell],
+    glued: &[Cell],
+    tuned: &[TunedGains],
+    maps: &str,
+    figures: &[(String, String)],
+) -> String {
     let mut o = String::new();
     o.push_str("# Reproduction of Takhmar et al. (2013)\n\n");
-    o.push_str(
-        "Generated by `cargo xtask reproduce` from the tagged scenarios in `fixtures/scenarios/` \
-         (forward gait `fixtures/gait/forward.ron`, robot `fixtures/robot/paper.ron`, controller gains in \
-         `fixtures/control/`: Λ = 10, η = 0.5 N m, F = relative(0.1), φ = 0.5 rad/s, CTM K_p = 100, K_v = 20 — \
-         the paper's Table 3 is lost, these are this project's defaults, docs/control.md). Every run: 1 kHz \
-         sample-and-hold, one RK4 step per period, unilateral contacts checked at every sample (a lift-off or a \
-         centre of pressure outside the support ends the run). Metrics are defined in docs/metrics.md.\n\n",
+    let _ = writeln!(
+        o,
+        "Generated by `cargo xtask reproduce` from the tagged scenarios ({} runs). The paper's Table 3 (its gains) \
+         is lost: the default gains are this project's (`fixtures/control/`, docs/control.md); the tuned gains come \
+         from `cargo xtask tune` (`fixtures/control/tuned/`, docs/tuning.md). Every run: {}. Metrics: \
+         docs/metrics.md.\n",
+        cells.len(),
+        settings_text(cells)
     );
-    let cycles: Vec<usize> = cells.iter().map(|c| c.scenario.cycles).collect();
-    if let (Some(lo), Some(hi)) = (cycles.iter().min(), cycles.iter().max()) {
-        let _ = writeln!(o, "Horizon: {lo}–{hi} gait cycles of 3.5 s.\n");
+    o.push_str("## Controllers\n\n");
+    o.push_str(&controllers_markdown(cells));
+    o.push('\n');
+    if !tuned.is_empty() {
+        o.push_str("### Tuning\n\nEvery controller tuned on the same robustness set, objective and search budget:\n\n");
+        o.push_str(&tuning_markdown(tuned));
+        o.push('\n');
     }
     o.push_str("## Comparison\n\n");
     let _ = writeln!(o, "Contacts: {}.\n", contact_model(cells));
     o.push_str(&comparison_table(cells));
     o.push_str(
         "\nRMS/max err: joint tracking error over all coordinates of both phases; HF τ RMS: RMS of the commanded \
-         torque above 20 Hz (zero-phase Gaussian low-pass), pooled over motors and phases; TV ratio: largest \
+         torque (zero-phase Gaussian low-pass), pooled over motors and phases; TV ratio: largest \
          total variation of a torque over that of its low-passed part; sgn(s) switches: largest sign-change rate \
-         of a sliding variable (hysteresis 1e-3 rad/s); ZMP dev/margin: centre of pressure of the real robot \
+         of a sliding variable; ZMP dev/margin: centre of pressure of the real robot \
          against the planned ZMP and the support polygon; friction: largest |F_t|/F_n. A run that falls is \
-         measured up to the fall.\n\n",
+         measured up to the fall.",
     );
+    let _ = writeln!(o, " Chattering meters: {}.\n", metrics_text(cells));
     if !glued.is_empty() {
         o.push_str(
             "### The paper's idealisation: the same runs with scheduled switches and glued feet\n\nThe paper \
@@ -523,19 +558,36 @@ pub fn report_markdown(cells: &[Cell], glued: &[Cell], figures: &[(String, Strin
              plan's instants (its state projected onto the next phase) and every contact failure (lift-off, \
              centre of pressure outside the support, slip) is only counted: the feet are held to the ground as \
              bilateral joints, as a simulation that assumes the contacts would do. This separates what the \
-             controller does from what the contacts allow. A run can still end by runaway (an error above \
-             1 rad), a torque blow-up or divergence.\n\n",
+             controller does from what the contacts allow. A run can still end by runaway, a torque blow-up \
+             or divergence.",
         );
+        let mut limits: Vec<String> = glued
+            .iter()
+            .map(|c| {
+                let s = &c.scenario.settings;
+                format!(
+                    "an error above {} rad, a motor torque above {} N m",
+                    sig(s.runaway),
+                    sig(s.max_torque)
+                )
+            })
+            .collect();
+        limits.sort();
+        limits.dedup();
+        let _ = writeln!(o, " (Limits: {}.)\n", limits.join("; "));
         let _ = writeln!(o, "Contacts: {}.\n", contact_model(glued));
         o.push_str(&comparison_table(glued));
         o.push_str("\nExtra columns for these runs (time the contacts would have failed):\n\n");
-        o.push_str("| controller | condition | lift-off time [s] | CoP outside [s] |\n|---|---|---:|---:|\n");
+        o.push_str(
+            "| controller | gains | condition | lift-off time [s] | CoP outside [s] |\n|---|---|---|---:|---:|\n",
+        );
         for c in sorted_cells(glued) {
             let m = &c.report.metrics;
             let _ = writeln!(
                 o,
-                "| {} | {} | {} | {} |",
+                "| {} | {} | {} | {} | {} |",
                 c.controller,
+                c.gains,
                 c.condition,
                 sig(m.contact.time_lift_off),
                 sig(m.zmp.time_outside)
@@ -549,6 +601,13 @@ pub fn report_markdown(cells: &[Cell], glued: &[Cell], figures: &[(String, Strin
         o.push_str("\nIn the paper's idealisation (the same checks on the runs above):\n\n");
         o.push_str(&claims_markdown(&claims(glued)));
     }
+    if !maps.is_empty() {
+        o.push_str(
+            "\n## Maps\n\nWhere each controller walks over a grid (default gains unless the map's base says \
+             otherwise; contacts as in the comparison):\n\n",
+        );
+        o.push_str(maps);
+    }
     if !figures.is_empty() {
         o.push_str("\n## Figures\n\n");
         for (file, caption) in figures {
@@ -558,20 +617,47 @@ pub fn report_markdown(cells: &[Cell], glued: &[Cell], figures: &[(String, Strin
     o
 }
 
-/// Runs the study of `scenarios` (a folder) and writes `report.md`,
-/// `comparison.csv` and the figures under `out`; returns the files written.
+/// The inputs of a reproduction besides the scenarios.
+#[derive(Debug, Clone, Copy, Default)]
+pub struct Extras<'a> {
+    /// A folder of tuned gains (`*.provenance.ron`).
+    pub tuned: Option<&'a Path>,
+    /// A folder of map specs (sweep specs, `*.ron`).
+    pub maps: Option<&'a Path>,
+}
+
+/// Runs the study of `scenarios` (a folder), with the tuned gains and the
+/// maps of `extras` where given, and writes `report.md`, `comparison.csv`,
+/// the maps' CSVs and the figures under `out`; returns the files written.
 pub fn write_reproduction(
     scenarios: &Path,
+    extras: Extras<'_>,
     out: &Path,
     cycles: Option<usize>,
 ) -> Result<Vec<PathBuf>, StudyError> {
     let list = study_scenarios(scenarios)?;
-    let cells = run_cells(&list, Overrides { cycles, ..Overrides::default() }, true)?;
-    let glued = run_cells(&list, Overrides::idealised(cycles), false)?;
+    let tuned = match extras.tuned {
+        Some(dir) => tuned_gains(dir)?,
+        None => Vec::new(),
+    };
+    let mut all: Vec<(PathBuf, Scenario, Gains)> =
+        list.iter().map(|(p, s)| (p.clone(), s.clone(), Gains::Default)).collect();
+    all.extend(tuned_scenarios(&list, &tuned)?);
+    let cells = run_tagged(&all, Overrides { cycles, ..Overrides::default() }, true)?;
+    let glued = run_tagged(&all, Overrides::idealised(cycles), false)?;
     let mut written = Vec::new();
-    let figures = crate::figure_set::write_study_figures(&cells, &out.join("figures"), &mut written)?;
+    let defaults: Vec<Cell> = cells.iter().filter(|c| c.gains == Gains::Default).cloned().collect();
+    let figures = crate::figure_set::write_study_figures(&defaults, &out.join("figures"), &mut written)?;
     write_file(&out.join("comparison.csv"), &comparison_csv(&cells), &mut written)?;
     write_file(&out.join("comparison-glued.csv"), &comparison_csv(&glued), &mut written)?;
-    write_file(&out.join("report.md"), &report_markdown(&cells, &glued, &figures), &mut written)?;
+    let maps = match extras.maps {
+        Some(dir) => crate::maps::write_maps(dir, out, cycles, &mut written)?,
+        None => String::new(),
+    };
+    write_file(
+        &out.join("report.md"),
+        &report_markdown(&cells, &glued, &tuned, &maps, &figures),
+        &mut written,
+    )?;
     Ok(written)
 }

@@ -50,14 +50,35 @@ impl Sweep {
             e => sweep_error(path, e),
         })?;
         let base_path = path.parent().unwrap_or(Path::new(".")).join(&spec.base);
-        let base = Scenario::load(&base_path)?;
+        Self::from_spec(path, spec, &base_path)
+    }
+
+    /// A sweep of `spec` (read from `path`) over the scenario at `base_path`.
+    pub(crate) fn from_spec(path: &Path, spec: SweepSpec, base_path: &Path) -> Result<Self, StudyError> {
+        let base = Scenario::load(base_path)?;
         let cases = spec.cases().map_err(|e| sweep_error(path, e))?;
         // every case must at least produce a scenario (catches typos in paths up front)
         if let Some(first) = cases.first() {
             biped_sweep::apply(&base, first).map_err(|e| sweep_error(path, e))?;
         }
-        let prepared = base.prepare(&base_path)?;
-        Ok(Sweep { path: path.to_owned(), spec, base, base_path, cases, plans: Mutex::new(vec![prepared]) })
+        let prepared = base.prepare(base_path)?;
+        Ok(Sweep {
+            path: path.to_owned(),
+            spec,
+            base,
+            base_path: base_path.to_owned(),
+            cases,
+            plans: Mutex::new(vec![prepared]),
+        })
+    }
+
+    /// The base plan's duration [s].
+    pub(crate) fn horizon(&self) -> Result<f64, StudyError> {
+        let plans = self.plans.lock().unwrap_or_else(std::sync::PoisonError::into_inner);
+        match plans.first() {
+            Some(p) => Ok(p.plan().duration()),
+            None => Ok(self.base.prepare(&self.base_path)?.plan().duration()),
+        }
     }
 
     /// Runs every case over `cycles` gait cycles instead of the base's

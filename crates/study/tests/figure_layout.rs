@@ -8,9 +8,16 @@ use std::path::PathBuf;
 fn every_study_figure_has_its_texts_inside_the_canvas_and_apart() {
     let root = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../..");
     let out = tempfile::tempdir().unwrap();
-    let written =
-        biped_study::reproduce::write_reproduction(&root.join("fixtures/scenarios"), out.path(), Some(1))
-            .unwrap();
+    let written = biped_study::reproduce::write_reproduction(
+        &root.join("fixtures/scenarios"),
+        biped_study::reproduce::Extras {
+            tuned: Some(&root.join("fixtures/control/tuned")),
+            maps: Some(&root.join("fixtures/maps")),
+        },
+        out.path(),
+        Some(1),
+    )
+    .unwrap();
     let figures: Vec<&PathBuf> =
         written.iter().filter(|p| p.extension().is_some_and(|e| e == "svg")).collect();
     assert!(figures.len() >= 9, "{figures:?}");

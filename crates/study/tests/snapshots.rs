@@ -4,8 +4,10 @@
 //! shipped sweep. Numbers are rounded to three significant digits, so the
 //! snapshots are stable across machines while any change of the physics,
 //! the controllers or the metrics shows up in review.
+use biped_study::claims::Gains;
 use biped_study::reproduce::{
-    Overrides, claims, claims_markdown, comparison_table, contact_model, run_cells, sig, study_scenarios,
+    Overrides, claims, claims_markdown, comparison_table, contact_model, run_tagged, sig, study_scenarios,
+    tuned_gains, tuned_scenarios, tuning_markdown,
 };
 use biped_study::sweep::Sweep;
 use biped_sweep::RunOptions;
@@ -18,11 +20,19 @@ fn fixtures(dir: &str) -> PathBuf {
 #[test]
 fn comparison_table_and_claims_one_cycle() {
     let list = study_scenarios(&fixtures("scenarios")).unwrap();
-    let cells = run_cells(&list, Overrides { cycles: Some(1), ..Overrides::default() }, false).unwrap();
-    let text = format!("{}\n{}", comparison_table(&cells), claims_markdown(&claims(&cells)));
+    let tuned = tuned_gains(&fixtures("control/tuned")).unwrap();
+    let mut all: Vec<_> = list.iter().map(|(p, s)| (p.clone(), s.clone(), Gains::Default)).collect();
+    all.extend(tuned_scenarios(&list, &tuned).unwrap());
+    let cells = run_tagged(&all, Overrides { cycles: Some(1), ..Overrides::default() }, false).unwrap();
+    let text = format!(
+        "{}\n{}\n{}",
+        tuning_markdown(&tuned),
+        comparison_table(&cells),
+        claims_markdown(&claims(&cells))
+    );
     insta::assert_snapshot!("comparison_one_cycle", text);
     // the paper's idealisation: scheduled switches, glued feet
-    let glued = run_cells(&list, Overrides::idealised(Some(1)), false).unwrap();
+    let glued = run_tagged(&all, Overrides::idealised(Some(1)), false).unwrap();
     let text = format!("{}\n{}", contact_model(&glued), comparison_table(&glued));
     insta::assert_snapshot!("comparison_glued_one_cycle", text);
 }

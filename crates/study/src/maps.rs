@@ -1,0 +1,180 @@
+//! Maps of the study (`fixtures/maps/*.ron`, sweep specs): where each
+//! controller walks over a grid of gains, pushes or model errors, run by
+//! `cargo xtask reproduce` and summarised in the report from the runs.
+
+use crate::StudyError;
+use crate::reproduce::sig;
+use crate::sweep::{Sweep, summary_figure};
+use biped_sweep::{RunOptions, Table};
+use std::fmt::Write;
+use std::path::{Path, PathBuf};
+
+/// A map run: its sweep and results.
+#[derive(Debug)]
+pub struct MapRun {
+    /// The sweep (spec, base, cases).
+    pub sweep: Sweep,
+    /// The results, in case order.
+    pub table: Table,
+    /// The results file.
+    pub csv: PathBuf,
+}
+
+/// The map specs of a folder (`*.ron`), sorted by name.
+pub fn map_specs(dir: &Path) -> Result<Vec<PathBuf>, StudyError> {
+    let io = |source| StudyError::Read { path: dir.to_owned(), source };
+    let mut files: Vec<PathBuf> = std::fs::read_dir(dir)
+        .map_err(io)?
+        .filter_map(|e| e.ok().map(|e| e.path()))
+        .filter(|p| p.extension().is_some_and(|e| e == "ron"))
+        .collect();
+    files.sort();
+    Ok(files)
+}
+
+/// Runs one map (every case, `jobs` threads, over `cycles` if given) into
+/// `out/<name>.csv`.
+pub fn run_map(spec: &Path, out: &Path, cycles: Option<usize>, jobs: usize) -> Result<MapRun, StudyError> {
+    let mut sweep = Sweep::load(spec)?;
+    if let Some(c) = cycles {
+        sweep.set_cycles(c)?;
+    }
+    std::fs::create_dir_all(out).map_err(|source| StudyError::Io { path: out.to_owned(), source })?;
+    let stem = spec.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_default();
+    let csv = out.join(format!("{stem}.csv"));
+    let options =
+        RunOptions { jobs, param_columns: Some(sweep.spec.param_columns()), ..RunOptions::default() };
+    let err =
+        |e: biped_sweep::SweepError| StudyError::Sweep { path: spec.to_owned(), message: e.to_string() };
+    biped_sweep::run(&sweep.cases, &Sweep::columns(), &csv, &options, |c| sweep.run_case(c), |_| {})
+        .map_err(err)?;
+    let table = biped_sweep::read_results(&csv).map_err(err)?;
+    Ok(MapRun { sweep, table, csv })
+}
+
+/// Contiguous runs of `walked` over `values` as `a–b` ranges (`a` alone for
+/// one value).
+fn ranges(values: &[f64], walked: &[bool]) -> String {
+    let mut parts = Vec::new();
+    let mut i = 0;
+    while i < values.len() {
+        if !walked[i] {
+            i += 1;
+            continue;
+        }
+        let start = i;
+        while i + 1 < values.len() && walked[i + 1] {
+            i += 1;
+        }
+        parts.push(if start == i {
+            sig(values[start])
+        } else {
+            format!("{}…{}", sig(values[start]), sig(values[i]))
+        });
+        i += 1;
+    }
+    if parts.is_empty() { "none".into() } else { parts.join(", ") }
+}
+
+/// What a map shows, in words: cases walked, and for two numeric axes,
+/// the values of the second axis walked at each value of the first; for
+/// one axis, the values walked; the largest error over the walked cases.
+#[must_use]
+pub fn map_text(run: &MapRun) -> String {
+    let t = &run.table;
+    let names = run.sweep.spec.param_columns();
+    let status = t.column("status");
+    let walked_row = |r: &Vec<String>| status.is_some_and(|c| r[c] == biped_sweep::COMPLETED);
+    let num = |r: &Vec<String>, name: &str| t.column(name).and_then(|c| r[c].parse::<f64>().ok());
+    let walked = t.rows.iter().filter(|r| walked_row(r)).count();
+    let mut o = format!("walks {walked} of {} cases", t.rows.len());
+    let max_err = t
+        .rows
+        .iter()
+        .filter(|r| walked_row(r))
+        .filter_map(|r| num(r, "max_error_mrad"))
+        .fold(None::<f64>, |m, e| Some(m.map_or(e, |m| m.max(e))));
+    if let Some(e) = max_err {
+        let _ = write!(o, " (largest error of those {} mrad)", sig(e));
+    }
+    let values = |name: &str| {
+        let mut v: Vec<f64> = t.rows.iter().filter_map(|r| num(r, name)).collect();
+        v.sort_by(f64::total_cmp);
+        v.dedup();
+        v
+    };
+    match names.as_slice() {
+        [x] => {
+            let xs = values(x);
+            let w: Vec<bool> =
+                xs.iter().map(|v| t.rows.iter().any(|r| num(r, x) == Some(*v) && walked_row(r))).collect();
+            let _ = write!(o, "; walked at {x} = {}", ranges(&xs, &w));
+        }
+        [x, y] => {
+            let (xs, ys) = (values(x), values(y));
+            let mut lines = Vec::new();
+            for vx in &xs {
+                let w: Vec<bool> = ys
+                    .iter()
+                    .map(|vy| {
+                        t.rows
+                            .iter()
+                            .any(|r| num(r, x) == Some(*vx) && num(r, y) == Some(*vy) && walked_row(r))
+                    })
+                    .collect();
+                lines.push(format!("{x} = {}: {y} = {}", sig(*vx), ranges(&ys, &w)));
+            }
+            let _ = write!(o, "; walked at {}", lines.join("; "));
+        }
+        _ => {}
+    }
+    o
+}
+
+/// Runs every map of `dir`, writes each one's CSV under `out/maps/` and
+/// its summary figure under `out/figures/`, and returns the report's
+/// "Maps" section.
+pub fn write_maps(
+    dir: &Path,
+    out: &Path,
+    cycles: Option<usize>,
+    written: &mut Vec<PathBuf>,
+) -> Result<String, StudyError> {
+    let jobs = rayon::current_num_threads().clamp(1, biped_sweep::MAX_JOBS);
+    let mut o = String::new();
+    for spec in map_specs(dir)? {
+        let run = run_map(&spec, &out.join("maps"), cycles, jobs)?;
+        written.push(run.csv.clone());
+        let stem = spec.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_default();
+        let mut figure = String::new();
+        if let Some(fig) = summary_figure(&run.sweep, &run.table) {
+            let svg = out.join("figures").join(format!("map-{stem}.svg"));
+            crate::reproduce::write_file(&svg, &fig.to_svg(), written)?;
+            figure = format!(" ([figure](figures/map-{stem}.svg))");
+        }
+        let base = &run.sweep.base;
+        let axes: Vec<String> =
+            run.sweep.spec.axes.iter().map(|a| format!("`{}` {}", a.path, a.values)).collect();
+        let _ = writeln!(
+            o,
+            "- **{stem}** — {} over {}: {}{figure}.",
+            if base.description.is_empty() { &base.name } else { &base.description },
+            axes.join(" × "),
+            map_text(&run)
+        );
+    }
+    Ok(o)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::ranges;
+
+    #[test]
+    fn walked_values_become_ranges() {
+        let v = [1.0, 2.0, 3.0, 4.0, 5.0];
+        assert_eq!(ranges(&v, &[true, true, false, true, false]), "1.00…2.00, 4.00");
+        assert_eq!(ranges(&v, &[false; 5]), "none");
+        assert_eq!(ranges(&v, &[true; 5]), "1.00…5.00");
+    }
+}
