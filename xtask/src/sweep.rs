@@ -6,6 +6,7 @@ use biped_study::AtomicFile;
 use biped_study::sweep::{Sweep, check_results_path, write_summary_plot};
 use biped_sweep::{Progress, RunOptions, Shard};
 use indicatif::{ProgressBar, ProgressStyle};
+use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
 
 /// Default output of a spec: `target/sweeps/<name>.csv`.
@@ -27,14 +28,17 @@ pub(crate) fn run(
     if let Some(dir) = out.parent().filter(|d| !d.as_os_str().is_empty()) {
         std::fs::create_dir_all(dir).with_context(|| format!("{}: cannot create", dir.display()))?;
     }
+    let started = std::time::Instant::now();
     let total = sweep.cases.iter().filter(|c| shard.is_none_or(|s| s.contains(c.index))).count();
-    let bar = ProgressBar::new(total as u64);
+    // a terminal gets a bar; a log file (a cluster job) one line per 5 % of the cases
+    let tty = std::io::stderr().is_terminal();
+    let bar = if tty { ProgressBar::new(total as u64) } else { ProgressBar::hidden() };
+    let step = total.div_ceil(20).max(1);
     bar.set_style(
         ProgressStyle::with_template("{bar:40} {pos}/{len} cases  {msg}  [{elapsed_precise}, ETA {eta}]")
             .context("progress template")?,
     );
     let options = RunOptions { jobs, resume, shard, param_columns: Some(sweep.spec.param_columns()) };
-    let started = std::time::Instant::now();
     let summary = biped_sweep::run(
         &sweep.cases,
         &Sweep::columns(),
@@ -44,6 +48,16 @@ pub(crate) fn run(
         |p: &Progress| {
             bar.set_position((p.done + p.skipped) as u64);
             bar.set_message(format!("{} failed, {} skipped", p.failed, p.skipped));
+            let at = p.done + p.skipped;
+            if !tty && (at % step == 0 || at == p.total) {
+                eprintln!(
+                    "{at}/{} cases ({} did not complete, {} skipped) [{:.0} s]",
+                    p.total,
+                    p.failed,
+                    p.skipped,
+                    started.elapsed().as_secs_f64()
+                );
+            }
         },
     )
     .with_context(|| format!("sweep {}", spec.display()))?;

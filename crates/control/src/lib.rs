@@ -26,11 +26,13 @@
 //! ```
 
 mod ctm;
+mod observer;
 mod params;
 mod smc;
 
 pub use biped_core::{Dynamics, DynamicsTerms};
 pub use ctm::ComputedTorque;
+pub use observer::MomentumObserver;
 pub use params::{
     ComputedTorqueParams, ControllerParams, EtaRule, FuzzyScope, IntegralPolicy, ModelBound, PerJoint, Range,
     SlidingModeParams, Switching, bounds,

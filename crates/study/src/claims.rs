@@ -100,7 +100,7 @@ impl Condition {
     pub fn of(cell: &Cell) -> Self {
         let s = &cell.scenario;
         let u = &s.uncertainty;
-        let uniform = u.trunk == 0.0 && u.thigh == 0.0 && u.shank == 0.0 && u.foot == 0.0;
+        let uniform = u.trunk == 0.0 && u.legs == 0.0 && u.thigh == 0.0 && u.shank == 0.0 && u.foot == 0.0;
         match (uniform, u.all, s.disturbances.as_slice()) {
             (true, 0.0, []) => Condition::Nominal,
             (true, 0.0, [d]) if d.end.is_none() && d.force[1] == 0.0 => {
