@@ -105,6 +105,25 @@ fn lower(nominal: &Robot, stance: Side, joints: Joints, tau: f64, speed: f64) ->
     }
 }
 
+/// The robot's own phase extended past its planned end: `last` (the plan's
+/// last sample of that phase, `since` seconds ago) moved on at its
+/// velocity, acceleration dropped, plus the motion that lowers the landing
+/// point (`lower` over `late` seconds at `speed`).
+pub(crate) fn extended(
+    nominal: &Robot,
+    last: &Reference,
+    since: f64,
+    stance: Side,
+    late: f64,
+    speed: f64,
+) -> Option<Joints> {
+    let joints = match last.joints {
+        Joints::Ssp { q, qd, .. } => Joints::Ssp { q: q + qd * since, qd, qdd: Vector6::zeros() },
+        Joints::Dsp { q, qd, .. } => Joints::Dsp { q: q + qd * since, qd, qdd: Vector7::zeros() },
+    };
+    lower(nominal, stance, joints, late, speed)
+}
+
 /// Whether the reference `r` is for the plant's phase and stance.
 pub(crate) fn matches(r: &Reference, phase: Phase, stance: Side) -> bool {
     r.phase == phase && r.stance == stance

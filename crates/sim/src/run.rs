@@ -9,10 +9,10 @@ use crate::integrate::Dopri;
 use crate::metrics::{Metrics, Recorder};
 use crate::outcome::{Fall, FallReason, Outcome};
 use crate::plant::{Forces, Guard, Heights, Hold, MAX_FORCES, Plant, check_contact};
-use crate::reference::{mapped, matches};
+use crate::reference::{extended, mapped, matches};
 use crate::sample::{ControlSignals, Event, EventKind, Sample, Signals};
 use crate::sensing::{Actuator, Blend, Sensor};
-use crate::settings::{ContactPolicy, Integrator, Switching};
+use crate::settings::{ContactPolicy, Integrator, LateReference, Switching};
 use crate::{Disturbance, ReferenceTable, SimError, SimSettings};
 use biped_control::{Controller, DynamicsTerms, IntegralPolicy, Setpoint, State};
 use biped_core::{Phase, Validate, wrap_near};
@@ -343,6 +343,17 @@ impl<S: Controller<6>, D: Controller<5>> Run<'_, S, D> {
             (Phase::Dsp, Phase::Ssp) => stance != r.stance,
             _ => false,
         };
+        // a late landing point resting on the floor has landed (`events.touch`)
+        if late {
+            let guard = if phase == Phase::Ssp { Guard::SwingHeel } else { Guard::FrontToe };
+            let heights = self.heights.unwrap_or_else(|| self.plant.heights(sim.real));
+            if heights.of(guard).is_some_and(|z| z <= set.events.touch) {
+                self.heights = None;
+                self.located(guard, t, &Vector6::zeros()).map_err(fall)?;
+                self.mismatch = None;
+                return self.reference(k, t);
+            }
+        }
         let since = *self.mismatch.get_or_insert(t);
         let waited = t - since;
         if waited > set.events.max_wait {
@@ -355,7 +366,21 @@ impl<S: Controller<6>, D: Controller<5>> Run<'_, S, D> {
             return Err(fall(FallReason::MissedContact { expected, waited }));
         }
         let lower = late.then_some(waited + set.control_dt);
-        let joints = mapped(sim.nominal, &r, phase, stance, lower, set.events.late_speed);
+        // the plan's last sample of the robot's phase (the one before the mismatch began)
+        let last = match (late, set.events.late) {
+            (true, LateReference::Extend) => {
+                let k0 = ((since / set.control_dt).round() as usize).saturating_sub(1);
+                Some((k0, sim.reference(k0).map_err(fall)?)).filter(|(_, r0)| matches(r0, phase, stance))
+            }
+            _ => None,
+        };
+        let joints = match last {
+            Some((k0, r0)) => {
+                let ago = t - k0 as f64 * set.control_dt;
+                extended(sim.nominal, &r0, ago, stance, waited + set.control_dt, set.events.late_speed)
+            }
+            None => mapped(sim.nominal, &r, phase, stance, lower, set.events.late_speed),
+        };
         let joints = joints.ok_or(fall(FallReason::Plan))?;
         Ok(Some((r, joints)))
     }

@@ -84,11 +84,46 @@ pub struct EventSettings {
     /// Waiting longer than this for a late contact ends the run as
     /// `Fell { missed_contact }` [s] (default 0.1).
     pub max_wait: f64,
+    /// What the reference is while a contact is late (default `extend`).
+    pub late: LateReference,
+    /// A late landing point (swing heel, front toe) within this height of
+    /// the floor at a control sample has landed [m] (default 1e-6, the
+    /// penetration tolerance mirrored): the plan lands each foot
+    /// tangentially, so a robot that tracks it closely brings the point to
+    /// rest on the floor without ever crossing it. The landing's reset
+    /// projects the state onto the floor, so this also bounds what the
+    /// projection moves.
+    pub touch: f64,
+}
+
+/// The reference while the robot waits for a late contact (the plan's
+/// phase is over, the robot's has not ended).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum LateReference {
+    /// The robot's own phase goes on: its last planned sample extended at
+    /// its planned velocity (first order), so the robot is never asked for
+    /// the next phase's motion before the contact that starts it (lifting
+    /// the rear foot before the front toe is down would pull on the rear
+    /// toe).
+    #[default]
+    Extend,
+    /// The next phase's reference mapped into the robot's contact
+    /// configuration (the same body pose and motion), as for an early
+    /// contact.
+    Map,
 }
 
 impl Default for EventSettings {
     fn default() -> Self {
-        EventSettings { time_tolerance: 1e-10, penetration: 1e-6, late_speed: 0.01, max_wait: 0.1 }
+        EventSettings {
+            time_tolerance: 1e-10,
+            penetration: 1e-6,
+            late_speed: 0.01,
+            max_wait: 0.1,
+            late: LateReference::Extend,
+            touch: 1e-6,
+        }
     }
 }
 
@@ -97,7 +132,8 @@ impl Validate for EventSettings {
         check_range("time_tolerance", self.time_tolerance, 1e-14, 1e-4)?;
         check_range("penetration", self.penetration, 1e-12, 1e-2)?;
         check_range("late_speed", self.late_speed, 1e-6, 1.0)?;
-        check_range("max_wait", self.max_wait, 0.0, 10.0)
+        check_range("max_wait", self.max_wait, 0.0, 10.0)?;
+        check_range("touch", self.touch, 0.0, 1e-2)
     }
 }
 

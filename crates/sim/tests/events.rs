@@ -5,7 +5,7 @@
 //! its planned instant; the scheduled mode keeps the plan's instants.
 mod common;
 
-use biped_sim::{EventKind, Outcome, SimSettings};
+use biped_sim::{EventKind, Outcome, SimSettings, Simulation};
 use common::{samples, scheduled};
 
 #[test]
@@ -55,4 +55,45 @@ fn runs_with_events_are_repeatable_to_the_bit() {
     let a = samples("fuzzy", 1, SimSettings::default());
     let b = samples("fuzzy", 1, SimSettings::default());
     assert_eq!(format!("{a:?}"), format!("{b:?}"));
+}
+
+/// A stiff computed-torque tracker (K_p = 5e5, K_v = 750) brings the front
+/// toe to rest on the floor at the plan's instant (the plan lands the foot
+/// tangentially) without crossing it. With the touch tolerance the landing
+/// happens there and the walk goes on; without it the robot waits on the
+/// front heel while its rear foot unloads, and the rear toe would pull.
+#[test]
+fn a_toe_brought_to_rest_on_the_floor_has_landed() {
+    let stiff = || {
+        let p: biped_control::ControllerParams =
+            ron::from_str("computed_torque((kp: 500000.0, kv: 750.0))").unwrap();
+        (
+            biped_control::AnyController::<6>::new(&p).unwrap(),
+            biped_control::AnyController::<5>::new(&p).unwrap(),
+        )
+    };
+    let robot = common::robot();
+    let plan = common::plan(&robot, 1);
+    let run = |touch: f64| {
+        let settings = SimSettings {
+            events: biped_sim::EventSettings { touch, ..biped_sim::EventSettings::default() },
+            ..SimSettings::default()
+        };
+        let (ssp, dsp) = stiff();
+        Simulation::new(&plan, &robot, &robot, settings, vec![]).unwrap().run(ssp, dsp, |_| {})
+    };
+    let (o, m) = run(biped_sim::EventSettings::default().touch);
+    assert_eq!(o, Outcome::Completed, "{o}");
+    let touchdown = m.contact.events.iter().find(|e| e.kind == EventKind::ToeTouchdown).unwrap();
+    // at the first sample at or after the plan's instant
+    let planned = touchdown.planned_t.unwrap();
+    assert!(touchdown.t >= planned - 1e-12 && touchdown.t - planned < 1e-3 + 1e-12, "{touchdown:?}");
+    assert!(m.contact.max_penetration <= 1e-6);
+    let (o, _) = run(0.0);
+    match o {
+        Outcome::Fell { reason: biped_sim::FallReason::LiftOff { .. }, t } => {
+            assert!((t - planned).abs() < 2e-3, "{t}")
+        }
+        o => panic!("without the touch tolerance: {o}"),
+    }
 }
