@@ -49,7 +49,7 @@ pub(crate) fn run(
             bar.set_position((p.done + p.skipped) as u64);
             bar.set_message(format!("{} failed, {} skipped", p.failed, p.skipped));
             let at = p.done + p.skipped;
-            if !tty && (at % step == 0 || at == p.total) {
+            if !tty && (at.is_multiple_of(step) || at == p.total) {
                 eprintln!(
                     "{at}/{} cases ({} did not complete, {} skipped) [{:.0} s]",
                     p.total,

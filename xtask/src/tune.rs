@@ -54,7 +54,10 @@ pub(crate) fn run(spec: &Path, out: Option<PathBuf>, jobs: usize, resume: bool) 
         p.runs,
         started.elapsed().as_secs_f64()
     );
-    for f in &result.written {
+    let svgs: Vec<PathBuf> =
+        result.written.iter().filter(|f| f.extension().is_some_and(|e| e == "svg")).cloned().collect();
+    let pngs = biped_study::png::write_pngs(&svgs)?;
+    for f in result.written.iter().chain(&pngs) {
         eprintln!("-> {}", f.display());
     }
     Ok(())

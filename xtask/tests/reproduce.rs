@@ -26,7 +26,7 @@ fn outputs_are_replaced_whole_or_kept() {
     let o = out.to_str().unwrap();
     let ok = xtask(&["reproduce", "--out", o, "--cycles", "1"]);
     assert!(ok.status.success(), "{}", String::from_utf8_lossy(&ok.stderr));
-    assert_eq!(names(&out), ["comparison-glued.csv", "comparison.csv", "figures", "report.md"]);
+    assert_eq!(names(&out), ["comparison-glued.csv", "comparison.csv", "figures", "maps", "report.md"]);
     let report = std::fs::read_to_string(out.join("report.md")).unwrap();
     assert!(report.starts_with("# Reproduction"));
     // a study that fails part way (a broken scenario file) changes nothing
@@ -47,7 +47,7 @@ fn outputs_are_replaced_whole_or_kept() {
     assert!(err.contains("zz-broken.ron"), "{err}");
     assert_eq!(
         names(&out),
-        ["comparison-glued.csv", "comparison.csv", "figures", "report.md"],
+        ["comparison-glued.csv", "comparison.csv", "figures", "maps", "report.md"],
         "no staging left"
     );
     assert_eq!(std::fs::read_to_string(out.join("report.md")).unwrap(), report);

@@ -67,8 +67,8 @@ pub use outcome::{FallReason, Outcome};
 pub use run::{Run, Simulation};
 pub use sample::{ContactState, ControlSignals, Coordinates, Event, EventKind, Sample, Signal, Signals};
 pub use settings::{
-    ContactPolicy, Disturbance, EventSettings, Integrator, LateReference, MAX_DELAY, MetricSettings, Noise, SimSettings,
-    Switching,
+    ContactPolicy, Disturbance, EventSettings, Integrator, LateReference, MAX_DELAY, MetricSettings, Noise,
+    SimSettings, Switching,
 };
 pub use table::ReferenceTable;
 pub use uncertainty::Uncertainty;

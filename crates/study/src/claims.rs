@@ -137,8 +137,6 @@ impl fmt::Display for Gains {
 pub enum Verdict {
     /// The runs support the claim.
     Holds,
-    /// They support it more strongly than it is stated.
-    HoldsMoreStrongly,
     /// Only with the feet glued (the CoP left the support).
     HoldsOnlyGlued,
     /// It holds until the robot fell.
@@ -153,7 +151,6 @@ impl fmt::Display for Verdict {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         f.write_str(match self {
             Verdict::Holds => "holds",
-            Verdict::HoldsMoreStrongly => "holds (more strongly)",
             Verdict::HoldsOnlyGlued => "holds only with glued feet",
             Verdict::HoldsUntilFall => "holds until the fall",
             Verdict::Partly => "partly",
@@ -316,11 +313,8 @@ pub fn claims(cells: &[Cell]) -> Vec<Claim> {
             let bl_hf = bl.map(|b| b.summary().hf_torque_rms_nm);
             let chatters = ss.max_switch_rate_hz >= CHATTER_FREE_SWITCH_FRACTION * control_rate(s)
                 && bl_hf.is_none_or(|b| ss.hf_torque_rms_nm >= CHATTER_HF_RATIO * b);
-            let verdict = match (chatters, walked(s)) {
-                (true, true) => Verdict::Holds,
-                (true, false) => Verdict::HoldsMoreStrongly,
-                (false, _) => Verdict::DoesNotHold,
-            };
+            // the fall's cause is in the outcome: a fall is not credited to the chattering
+            let verdict = if chatters { Verdict::Holds } else { Verdict::DoesNotHold };
             let mut ev = format!(
                 "{}: {}, HF torque RMS {} N m, sign(s) switches up to {} /s, max error {} mrad, peak torque {} N m",
                 s.controller,
@@ -354,14 +348,20 @@ pub fn claims(cells: &[Cell]) -> Vec<Claim> {
         }
         // 2. the fuzzy-regulated gain eliminates chattering (title, §5, Fig. 12): judged on every fuzzy
         // controller of the study (the paper's sets, η̂(0) > 0, and any with η̂(0) = 0)
-        for f in cells.iter().filter(|c| {
-            c.gains == g
-                && matches!(
-                    ControllerKind::of(&c.scenario.controller),
-                    ControllerKind::Fuzzy | ControllerKind::FuzzyVanishing
-                )
-                && nominal(Condition::of(c))
-        }) {
+        let mut fuzzies: Vec<&Cell> = cells
+            .iter()
+            .filter(|c| {
+                c.gains == g
+                    && matches!(
+                        ControllerKind::of(&c.scenario.controller),
+                        ControllerKind::Fuzzy | ControllerKind::FuzzyVanishing
+                    )
+                    && nominal(Condition::of(c))
+            })
+            .collect();
+        // the paper's sets first
+        fuzzies.sort_by_key(|c| ControllerKind::of(&c.scenario.controller));
+        for f in fuzzies {
             push(
                 "The fuzzy-regulated switching gain eliminates chattering (title, §5, Fig. 12)",
                 Judgement {

@@ -22,14 +22,7 @@ pub struct MapRun {
 
 /// The map specs of a folder (`*.ron`), sorted by name.
 pub fn map_specs(dir: &Path) -> Result<Vec<PathBuf>, StudyError> {
-    let io = |source| StudyError::Read { path: dir.to_owned(), source };
-    let mut files: Vec<PathBuf> = std::fs::read_dir(dir)
-        .map_err(io)?
-        .filter_map(|e| e.ok().map(|e| e.path()))
-        .filter(|p| p.extension().is_some_and(|e| e == "ron"))
-        .collect();
-    files.sort();
-    Ok(files)
+    crate::reproduce::files_ending(dir, ".ron")
 }
 
 /// Runs one map (every case, `jobs` threads, over `cycles` if given) into

@@ -35,18 +35,23 @@ impl Cell {
     }
 }
 
-/// The tagged scenarios of a folder (`*.ron` with `study` tags), sorted by
-/// file name.
-pub fn study_scenarios(dir: &Path) -> Result<Vec<(PathBuf, Scenario)>, StudyError> {
+/// The files of `dir` whose names end with `suffix`, sorted by name.
+pub(crate) fn files_ending(dir: &Path, suffix: &str) -> Result<Vec<PathBuf>, StudyError> {
     let io = |source| StudyError::Read { path: dir.to_owned(), source };
     let mut files: Vec<PathBuf> = std::fs::read_dir(dir)
         .map_err(io)?
         .filter_map(|e| e.ok().map(|e| e.path()))
-        .filter(|p| p.extension().is_some_and(|e| e == "ron"))
+        .filter(|p| p.is_file() && p.file_name().is_some_and(|n| n.to_string_lossy().ends_with(suffix)))
         .collect();
     files.sort();
+    Ok(files)
+}
+
+/// The tagged scenarios of a folder (`*.ron` with `study` tags), sorted by
+/// file name.
+pub fn study_scenarios(dir: &Path) -> Result<Vec<(PathBuf, Scenario)>, StudyError> {
     let mut out = Vec::new();
-    for f in files {
+    for f in files_ending(dir, ".ron")? {
         let s = Scenario::load(&f)?;
         if s.study.is_some() {
             out.push((f, s));
@@ -181,15 +186,8 @@ pub struct TunedGains {
 
 /// The tuned gains of a folder (`*.provenance.ron`, sorted by name).
 pub fn tuned_gains(dir: &Path) -> Result<Vec<TunedGains>, StudyError> {
-    let io = |source| StudyError::Read { path: dir.to_owned(), source };
-    let mut files: Vec<PathBuf> = std::fs::read_dir(dir)
-        .map_err(io)?
-        .filter_map(|e| e.ok().map(|e| e.path()))
-        .filter(|p| p.to_string_lossy().ends_with(".provenance.ron"))
-        .collect();
-    files.sort();
     let mut out = Vec::new();
-    for f in files {
+    for f in files_ending(dir, ".provenance.ron")? {
         let text = biped_config::read_text(&f)?;
         let provenance: crate::tune::Provenance = ron::from_str(&text).map_err(|e| {
             StudyError::Config(biped_config::ConfigError::Syntax {
@@ -467,6 +465,34 @@ fn metrics_text(cells: &[Cell]) -> String {
     parts.join("; ")
 }
 
+/// The cases that walked, grouped by their first parameter: `path = value
+/// (walked/of the rest)` (e.g. `uncertainty.all = 0.5 (4/4)`).
+fn walked_cases(cases: &[crate::tune::CaseRecord]) -> String {
+    let mut groups: Vec<(String, usize, usize)> = Vec::new();
+    for c in cases {
+        let params: serde_json::Value = serde_json::from_str(&c.params).unwrap_or_default();
+        let first = params.get(0).map_or_else(String::new, |p| {
+            let path = p.get(0).and_then(|x| x.as_str()).unwrap_or("");
+            let v = p.get(1).map_or_else(String::new, |v| v.as_f64().map_or_else(|| v.to_string(), sig));
+            format!("`{path}` = {v}")
+        });
+        let walked = usize::from(c.status == biped_sweep::COMPLETED);
+        match groups.iter_mut().find(|g| g.0 == first) {
+            Some(g) => {
+                g.1 += walked;
+                g.2 += 1;
+            }
+            None => groups.push((first, walked, 1)),
+        }
+    }
+    let parts: Vec<String> = groups
+        .iter()
+        .filter(|g| g.1 > 0)
+        .map(|(k, w, n)| if *n > 1 { format!("{k} ({w} of its {n} cases)") } else { k.clone() })
+        .collect();
+    if parts.is_empty() { "none".into() } else { parts.join(", ") }
+}
+
 /// Where each tuned gain set walks its robustness set, from the provenance.
 #[must_use]
 pub fn tuning_markdown(tuned: &[TunedGains]) -> String {
@@ -491,21 +517,7 @@ pub fn tuning_markdown(tuned: &[TunedGains]) -> String {
             sig(p.tuned.max_error_mrad),
             sig(p.tuned.hf_torque_rms_nm)
         );
-        let walked: Vec<&str> = p
-            .cases
-            .iter()
-            .filter(|c| c.status == biped_sweep::COMPLETED)
-            .map(|c| c.params.as_str())
-            .collect();
-        let _ = writeln!(
-            o,
-            "  Walked: {}.",
-            if walked.is_empty() {
-                "none".into()
-            } else {
-                walked.iter().map(|w| format!("`{w}`")).collect::<Vec<_>>().join(", ")
-            }
-        );
+        let _ = writeln!(o, "  Walked: {}.", walked_cases(&p.cases));
     }
     o
 }
