@@ -21,6 +21,14 @@ pub const CHATTER_HF_RATIO: f64 = 10.0;
 pub const ALMOST_SAME_MRAD: f64 = 20.0;
 /// "Ordinary friction": the largest required |F_t|/F_n below this.
 pub const ORDINARY_FRICTION: f64 = 0.5;
+/// The claim on the ordinary SMC.
+pub const CLAIM_SGN: &str =
+    "Ordinary SMC chatters, and the chattering can destabilise the biped (§1, §6, Fig. 11)";
+/// The claim on model error.
+pub const CLAIM_ROBUST: &str = "Tracking stays almost the same with parameters up to 100 % off (§6)";
+/// The claim on the push.
+pub const CLAIM_PUSH: &str = "A constant push at the hip is rejected with vanishing errors (§6, Fig. 13)";
+
 /// A fuzzy regulator with `η̂(0)` below this vanishes on the surface.
 pub const VANISHING_ETA: f64 = 1e-9;
 
@@ -164,6 +172,8 @@ impl fmt::Display for Verdict {
 pub struct Judgement {
     /// The gains of the runs judged.
     pub gains: Gains,
+    /// The map judged (its spec's name), if not the comparison's runs.
+    pub map: Option<String>,
     /// The verdict.
     pub verdict: Verdict,
     /// The numbers behind it.
@@ -341,10 +351,7 @@ pub fn claims(cells: &[Cell]) -> Vec<Claim> {
                     outcome_text(&r.report.outcome)
                 );
             }
-            push(
-                "Ordinary SMC chatters, and the chattering can destabilise the biped (§1, §6, Fig. 11)",
-                Judgement { gains: g, verdict, evidence: ev },
-            );
+            push(CLAIM_SGN, Judgement { gains: g, map: None, verdict, evidence: ev });
         }
         // 2. the fuzzy-regulated gain eliminates chattering (title, §5, Fig. 12): judged on every fuzzy
         // controller of the study (the paper's sets, η̂(0) > 0, and any with η̂(0) = 0)
@@ -366,6 +373,7 @@ pub fn claims(cells: &[Cell]) -> Vec<Claim> {
                 "The fuzzy-regulated switching gain eliminates chattering (title, §5, Fig. 12)",
                 Judgement {
                     gains: g,
+                    map: None,
                     verdict: chattering_verdict(f, bl, sgn),
                     evidence: chattering_evidence(f, bl, sgn),
                 },
@@ -387,9 +395,10 @@ pub fn claims(cells: &[Cell]) -> Vec<Claim> {
                     _ => f64::NAN,
                 };
                 push(
-                    "Tracking stays almost the same with parameters up to 100 % off (§6)",
+                    CLAIM_ROBUST,
                     Judgement {
                         gains: g,
+                        map: None,
                         verdict: verdict_of(f, s.max_error_mrad < ALMOST_SAME_MRAD),
                         evidence: format!(
                             "{} % ({reading}): {}, RMS error {} mrad, max {} mrad, ZMP margin {} mm (almost the \
@@ -425,9 +434,10 @@ pub fn claims(cells: &[Cell]) -> Vec<Claim> {
             let shift = force.abs() * h / (mass * g0);
             let margin = fuzzy.map(|n| n.summary().zmp_min_margin_mm);
             push(
-                "A constant push at the hip is rejected with vanishing errors (§6, Fig. 13)",
+                CLAIM_PUSH,
                 Judgement {
                     gains: g,
+                    map: None,
                     verdict: verdict_of(f, true),
                     evidence: format!(
                         "{} N from {} s: {}, max error {} mrad, ZMP margin {} mm; {}. Statics: tracking the \
@@ -460,6 +470,7 @@ pub fn claims(cells: &[Cell]) -> Vec<Claim> {
                 "Under the push the reaction forces avoid sliding on ordinary friction (§6, Fig. 13d)",
                 Judgement {
                     gains: g,
+                    map: None,
                     verdict: if walked(f) && s.max_friction < ORDINARY_FRICTION {
                         verdict_of(f, true)
                     } else if s.max_friction < ORDINARY_FRICTION {
@@ -484,6 +495,7 @@ pub fn claims(cells: &[Cell]) -> Vec<Claim> {
                 "The ZMP stays in the support polygon and its error vanishes in a short period (§6, Fig. 12)",
                 Judgement {
                     gains: g,
+                    map: None,
                     verdict: verdict_of(f, true),
                     evidence: format!(
                         "{} nominal: CoP deviation from the planned ZMP up to {} mm (RMS {} mm), smallest margin {} mm",
@@ -506,8 +518,71 @@ pub fn claims_markdown(claims: &[Claim]) -> String {
     for c in claims {
         let _ = writeln!(o, "- **{}**", c.claim);
         for j in &c.judged {
-            let _ = writeln!(o, "  - {} gains: *{}*. {}.", j.gains, j.verdict, j.evidence);
+            match &j.map {
+                Some(m) => {
+                    let _ = writeln!(
+                        o,
+                        "  - over the map `{m}` ({} gains): *{}*. {}.",
+                        j.gains, j.verdict, j.evidence
+                    );
+                }
+                None => {
+                    let _ = writeln!(o, "  - {} gains: *{}*. {}.", j.gains, j.verdict, j.evidence);
+                }
+            }
         }
     }
     o
+}
+
+/// A criterion on a results row.
+type RowTest<'a> = Box<dyn Fn(&Vec<String>) -> bool + 'a>;
+
+/// Adds to `claims` their judgement over the maps: the model-error claim
+/// over every map of the paper's fuzzy SMC that varies the model
+/// (`uncertainty`), the push claim over every one that varies the push
+/// (`disturbances`), the sgn claim's "can destabilise" over every map of
+/// the sgn SMC: holds if every case of the map meets the claim's criterion,
+/// partly if some do, does not hold if none does; the evidence says where.
+pub fn judge_maps(claims: &mut Vec<Claim>, maps: &[crate::maps::MapRun]) {
+    for run in maps {
+        let kind = ControllerKind::of(&run.sweep.base.controller);
+        let varies = |what: &str| run.sweep.spec.axes.iter().any(|a| a.path.starts_with(what));
+        let t = &run.table;
+        let col = |name: &str| t.column(name);
+        let value = |r: &Vec<String>, c: Option<usize>| c.and_then(|c| r[c].parse::<f64>().ok());
+        let completed = |r: &Vec<String>| col("status").is_some_and(|c| r[c] == biped_sweep::COMPLETED);
+        let (claim, criterion, ok): (&'static str, String, RowTest<'_>) =
+            match (kind, varies("uncertainty"), varies("disturbances")) {
+                (ControllerKind::Fuzzy, true, _) => (
+                    CLAIM_ROBUST,
+                    format!("walks with max error < {} mrad", sig(ALMOST_SAME_MRAD)),
+                    Box::new(move |r| {
+                        completed(r) && value(r, col("max_error_mrad")).is_some_and(|e| e < ALMOST_SAME_MRAD)
+                    }),
+                ),
+                (ControllerKind::Fuzzy, _, true) => (CLAIM_PUSH, "walks".into(), Box::new(completed)),
+                (ControllerKind::Sign, false, false) => {
+                    (CLAIM_SGN, "destabilised: does not walk".into(), Box::new(move |r| !completed(r)))
+                }
+                _ => continue,
+            };
+        let met = t.rows.iter().filter(|r| ok(r)).count();
+        let verdict = match met {
+            0 => Verdict::DoesNotHold,
+            m if m == t.rows.len() => Verdict::Holds,
+            _ => Verdict::Partly,
+        };
+        let stem = run.csv.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_default();
+        let evidence = format!(
+            "{met} of {} cases meet the criterion ({criterion}); the map {}",
+            t.rows.len(),
+            crate::maps::map_text(run)
+        );
+        let j = Judgement { gains: Gains::Default, map: Some(stem), verdict, evidence };
+        match claims.iter_mut().find(|c| c.claim == claim) {
+            Some(c) => c.judged.push(j),
+            None => claims.push(Claim { claim, judged: vec![j] }),
+        }
+    }
 }

@@ -115,9 +115,13 @@ pub fn map_text(run: &MapRun) -> String {
                             .any(|r| num(r, x) == Some(*vx) && num(r, y) == Some(*vy) && walked_row(r))
                     })
                     .collect();
-                lines.push(format!("{x} = {}: {y} = {}", sig(*vx), ranges(&ys, &w)));
+                if w.iter().any(|b| *b) {
+                    lines.push(format!("{x} = {}: {y} = {}", sig(*vx), ranges(&ys, &w)));
+                }
             }
-            let _ = write!(o, "; walked at {}", lines.join("; "));
+            if !lines.is_empty() {
+                let _ = write!(o, "; walked at {} (nowhere else)", lines.join("; "));
+            }
         }
         _ => {}
     }
@@ -126,13 +130,14 @@ pub fn map_text(run: &MapRun) -> String {
 
 /// Runs every map of `dir`, writes each one's CSV under `out/maps/` and
 /// its summary figure under `out/figures/`, and returns the report's
-/// "Maps" section.
+/// "Maps" section and the runs.
 pub fn write_maps(
     dir: &Path,
     out: &Path,
     cycles: Option<usize>,
     written: &mut Vec<PathBuf>,
-) -> Result<String, StudyError> {
+) -> Result<(String, Vec<MapRun>), StudyError> {
+    let mut runs = Vec::new();
     let jobs = rayon::current_num_threads().clamp(1, biped_sweep::MAX_JOBS);
     let mut o = String::new();
     for spec in map_specs(dir)? {
@@ -148,15 +153,17 @@ pub fn write_maps(
         let base = &run.sweep.base;
         let axes: Vec<String> =
             run.sweep.spec.axes.iter().map(|a| format!("`{}` {}", a.path, a.values)).collect();
+        let controller = base.study.as_ref().map_or(base.name.as_str(), |t| t.controller.as_str());
         let _ = writeln!(
             o,
-            "- **{stem}** — {} over {}: {}{figure}.",
-            if base.description.is_empty() { &base.name } else { &base.description },
+            "- **{stem}** — {controller} (base `{}`) over {}: {}{figure}.",
+            base.name,
             axes.join(" × "),
             map_text(&run)
         );
+        runs.push(run);
     }
-    Ok(o)
+    Ok((o, runs))
 }
 
 #[cfg(test)]

@@ -529,9 +529,10 @@ pub fn report_markdown(
     cells: &[Cell],
     glued: &[Cell],
     tuned: &[TunedGains],
-    maps: &str,
+    maps: &(String, Vec<crate::maps::MapRun>),
     figures: &[(String, String)],
 ) -> String {
+    let (maps_text, map_runs) = maps;
     let mut o = String::new();
     o.push_str("# Reproduction of Takhmar et al. (2013)\n\n");
     let _ = writeln!(
@@ -608,17 +609,19 @@ pub fn report_markdown(
         o.push('\n');
     }
     o.push_str("## The paper's claims\n\n");
-    o.push_str(&claims_markdown(&claims(cells)));
+    let mut judged = claims(cells);
+    crate::claims::judge_maps(&mut judged, map_runs);
+    o.push_str(&claims_markdown(&judged));
     if !glued.is_empty() {
         o.push_str("\nIn the paper's idealisation (the same checks on the runs above):\n\n");
         o.push_str(&claims_markdown(&claims(glued)));
     }
-    if !maps.is_empty() {
+    if !maps_text.is_empty() {
         o.push_str(
             "\n## Maps\n\nWhere each controller walks over a grid (default gains unless the map's base says \
              otherwise; contacts as in the comparison):\n\n",
         );
-        o.push_str(maps);
+        o.push_str(maps_text);
     }
     if !figures.is_empty() {
         o.push_str("\n## Figures\n\n");
@@ -664,7 +667,7 @@ pub fn write_reproduction(
     write_file(&out.join("comparison-glued.csv"), &comparison_csv(&glued), &mut written)?;
     let maps = match extras.maps {
         Some(dir) => crate::maps::write_maps(dir, out, cycles, &mut written)?,
-        None => String::new(),
+        None => (String::new(), Vec::new()),
     };
     write_file(
         &out.join("report.md"),
