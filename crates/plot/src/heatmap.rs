@@ -48,6 +48,9 @@ pub struct Heatmap {
     pub z_label: String,
     /// Values mapped to the colour map's ends; `None`: the finite min and max of `z`.
     pub z_range: Option<(f64, f64)>,
+    /// Cells `(ix, iy)` crossed out (e.g. runs that fell; say so in the
+    /// title).
+    pub marks: Vec<(usize, usize)>,
 }
 
 impl Heatmap {
@@ -67,7 +70,14 @@ impl Heatmap {
             z: Vec::new(),
             z_label: z_label.into(),
             z_range: None,
+            marks: Vec::new(),
         }
+    }
+
+    /// Crosses out the cells `cells` (`(ix, iy)`) with a white ×.
+    pub fn marks(mut self, cells: Vec<(usize, usize)>) -> Self {
+        self.marks = cells;
+        self
     }
 
     /// Sets the cell centres and values (`z[iy][ix]`).
@@ -155,6 +165,26 @@ impl Heatmap {
             );
         }
         out.push_str("</g>\n");
+        if !self.marks.is_empty() {
+            out.push_str("<g class=\"marks\" stroke=\"#ffffff\" stroke-width=\"1.5\" opacity=\"0.9\">\n");
+            for &(ix, iy) in &self.marks {
+                let (Some(x0), Some(x1), Some(y0), Some(y1)) =
+                    (ex.get(ix), ex.get(ix + 1), ey.get(iy), ey.get(iy + 1))
+                else {
+                    continue;
+                };
+                let (xa, ya) = t.map(*x0, *y0);
+                let (xb, yb) = t.map(*x1, *y1);
+                let (cx, cy) = (0.5 * (xa + xb), 0.5 * (ya + yb));
+                let d = 0.2 * (xb - xa).abs().min((yb - ya).abs()).min(20.0);
+                if !(d.is_finite() && d > 0.0) {
+                    continue;
+                }
+                line(out, (cx - d, cy - d), (cx + d, cy + d), "");
+                line(out, (cx - d, cy + d), (cx + d, cy - d), "");
+            }
+            out.push_str("</g>\n");
+        }
         chrome.frame(out, &l, outer);
 
         // Colour bar, with an "n/a" swatch below it when needed.
@@ -222,6 +252,20 @@ mod tests {
         assert_eq!(viridis(-3.0), viridis(0.0));
         assert_eq!(viridis(f64::NAN), viridis(0.0));
         assert_eq!(viridis(0.5), VIRIDIS[5]);
+    }
+
+    #[test]
+    fn marked_cells_are_crossed_out() {
+        let h = Heatmap::new("t", "x", "y", "z").data(
+            vec![0.0, 1.0],
+            vec![0.0, 1.0],
+            vec![vec![1.0, 2.0], vec![3.0, 4.0]],
+        );
+        let plain = crate::Figure::new("f").panel(h.clone()).to_svg();
+        let marked = crate::Figure::new("f").panel(h.marks(vec![(1, 0), (0, 1)])).to_svg();
+        assert!(!plain.contains("class=\"marks\""));
+        let group = marked.split("class=\"marks\"").nth(1).unwrap().split("</g>").next().unwrap();
+        assert_eq!(group.matches("<line").count(), 4, "two crosses of two strokes");
     }
 
     #[test]

@@ -230,28 +230,65 @@ pub fn summary_figure(sweep: &Sweep, table: &Table) -> Option<Figure> {
                 v.sort_by(f64::total_cmp);
                 v.dedup();
             }
+            // log-spaced values on a log axis: cells centred on log10 of the value
+            let (lx, ly) = (geometric(&xs), geometric(&ys));
+            let axis = |v: &[f64], log: bool| -> Vec<f64> {
+                v.iter().map(|x| if log { x.log10() } else { *x }).collect()
+            };
+            let label = |name: &str, log: bool| if log { format!("log10 {name}") } else { name.to_owned() };
+            let status = col("status");
             let mut fig = Figure::new(title).columns(3);
-            for (metric, label) in [
+            for (metric, label_text) in [
                 ("rms_error_mrad", "RMS tracking error [mrad]"),
                 ("hf_torque_rms_nm", "HF torque RMS [N m]"),
                 ("t_end_s", "time walked [s]"),
             ] {
                 let mc = col(metric)?;
                 let mut z = vec![vec![f64::NAN; xs.len()]; ys.len()];
+                let mut fell = Vec::new();
                 for r in &table.rows {
                     let (Some(vx), Some(vy)) = (num(r, xc), num(r, yc)) else { continue };
                     let ix = xs.iter().position(|v| *v == vx)?;
                     let iy = ys.iter().position(|v| *v == vy)?;
                     z[iy][ix] = num(r, mc).unwrap_or(f64::NAN);
+                    if status.is_some_and(|c| r[c] != biped_sweep::COMPLETED) {
+                        fell.push((ix, iy));
+                    }
                 }
-                fig = fig.panel(Heatmap::new(label, x.as_str(), y.as_str(), label).data(
-                    xs.clone(),
-                    ys.clone(),
-                    z,
-                ));
+                let title =
+                    if fell.is_empty() { label_text.to_owned() } else { format!("{label_text} (× fell)") };
+                fig = fig.panel(
+                    Heatmap::new(title, label(x, lx), label(y, ly), label_text)
+                        .data(axis(&xs, lx), axis(&ys, ly), z)
+                        .marks(fell),
+                );
             }
             Some(fig)
         }
         _ => None,
+    }
+}
+
+/// Whether sorted distinct values are log-spaced: at least 3, all positive,
+/// spanning at least a factor 10, with equal ratios (to 1e-6).
+fn geometric(v: &[f64]) -> bool {
+    if v.len() < 3 || v[0] <= 0.0 || v[v.len() - 1] / v[0] < 10.0 {
+        return false;
+    }
+    let r = v[1] / v[0];
+    v.windows(2).all(|w| ((w[1] / w[0]) / r - 1.0).abs() < 1e-6)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::geometric;
+
+    #[test]
+    fn log_spaced_values_are_recognised() {
+        assert!(geometric(&[0.1, 1.0, 10.0]));
+        assert!(geometric(&[3.162_277_660_168_379_5, 10.0, 31.622_776_601_683_793, 100.0]));
+        assert!(!geometric(&[1.0, 2.0, 3.0, 40.0]));
+        assert!(!geometric(&[0.0, 1.0, 10.0]));
+        assert!(!geometric(&[1.0, 2.0, 4.0])); // a factor 4 only
     }
 }
