@@ -365,7 +365,8 @@ impl<S: Controller<6>, D: Controller<5>> Run<'_, S, D> {
             };
             return Err(fall(FallReason::MissedContact { expected, waited }));
         }
-        let lower = late.then_some(waited + set.control_dt);
+        // how long the landing point has been lowered, including this period
+        let pushed = waited + set.control_dt;
         // the plan's last sample of the robot's phase (the one before the mismatch began)
         let last = match (late, set.events.late) {
             (true, LateReference::Extend) => {
@@ -377,9 +378,9 @@ impl<S: Controller<6>, D: Controller<5>> Run<'_, S, D> {
         let joints = match last {
             Some((k0, r0)) => {
                 let ago = t - k0 as f64 * set.control_dt;
-                extended(sim.nominal, &r0, ago, stance, waited + set.control_dt, set.events.late_speed)
+                extended(sim.nominal, &r0, ago, stance, pushed, set.events.late_speed)
             }
-            None => mapped(sim.nominal, &r, phase, stance, lower, set.events.late_speed),
+            None => mapped(sim.nominal, &r, phase, stance, late.then_some(pushed), set.events.late_speed),
         };
         let joints = joints.ok_or(fall(FallReason::Plan))?;
         Ok(Some((r, joints)))

@@ -172,16 +172,14 @@ pub fn run_tagged(
         .collect()
 }
 
-/// A tuned controller's provenance with the controller its spec tuned.
+/// A tuned controller's provenance (scenarios whose controller is its
+/// `base` get the tuned variant).
 #[derive(Debug, Clone)]
 pub struct TunedGains {
     /// The provenance file.
     pub path: PathBuf,
     /// What it records.
     pub provenance: crate::tune::Provenance,
-    /// The base controller of its spec (scenarios with this controller get
-    /// the tuned variant).
-    pub base: biped_control::ControllerParams,
 }
 
 /// The tuned gains of a folder (`*.provenance.ron`, sorted by name).
@@ -197,8 +195,7 @@ pub fn tuned_gains(dir: &Path) -> Result<Vec<TunedGains>, StudyError> {
                 message: e.code.to_string(),
             })
         })?;
-        let base = provenance.base.clone();
-        out.push(TunedGains { path: f, provenance, base });
+        out.push(TunedGains { path: f, provenance });
     }
     Ok(out)
 }
@@ -211,7 +208,7 @@ pub fn tuned_scenarios(
 ) -> Result<Vec<(PathBuf, Scenario, Gains)>, StudyError> {
     let mut out = Vec::new();
     for (path, s) in scenarios {
-        for t in tuned.iter().filter(|t| t.base == s.controller) {
+        for t in tuned.iter().filter(|t| t.provenance.base == s.controller) {
             let params =
                 t.provenance.set.iter().map(|(p, v)| (p.clone(), serde_json::Value::from(*v))).collect();
             let variant: Scenario = biped_sweep::apply(s, &biped_sweep::Case::new(0, params))

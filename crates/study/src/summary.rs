@@ -56,6 +56,12 @@ impl Summary {
         "toe_off_foot_angle_mrad",
     ];
 
+    /// The position of column `name` in [`Summary::COLUMNS`].
+    #[must_use]
+    pub fn column(name: &str) -> Option<usize> {
+        Self::COLUMNS.iter().position(|c| *c == name)
+    }
+
     /// The summary of a run.
     #[must_use]
     pub fn of(r: &RunReport) -> Self {

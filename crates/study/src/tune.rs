@@ -156,7 +156,7 @@ pub struct CaseRecord {
 pub struct Provenance {
     /// The spec, as given to `cargo xtask tune`.
     pub spec: String,
-    /// FNV-1a 64 of the spec file's bytes (a changed spec makes the tuned
+    /// `biped_sweep::fnv1a_hex` of the spec file's bytes (a changed spec makes the tuned
     /// gains stale).
     pub spec_hash: String,
     /// The base scenario's controller, untuned (scenarios with this
@@ -231,15 +231,6 @@ impl biped_core::Validate for TuneSpec {
         }
         Ok(())
     }
-}
-
-/// FNV-1a 64 of `bytes`, 16 hex digits.
-#[must_use]
-pub fn fnv_hex(bytes: &[u8]) -> String {
-    let hash = bytes
-        .iter()
-        .fold(0xcbf2_9ce4_8422_2325_u64, |h, &b| (h ^ u64::from(b)).wrapping_mul(0x0000_0100_0000_01b3));
-    format!("{hash:016x}")
 }
 
 /// `x` rounded to `digits` significant decimal digits (the nearest double to
@@ -320,11 +311,8 @@ pub struct Tuning {
     /// The spec.
     pub spec: TuneSpec,
     spec_hash: String,
-    /// The base scenario (resolved).
-    pub base: Scenario,
+    /// The base scenario and the robustness set's cases (the base gains).
     sweep: Sweep,
-    /// The robustness cases' parameters.
-    robustness: Vec<Vec<(String, Value)>>,
     /// The base plan's duration [s].
     horizon: f64,
 }
@@ -346,22 +334,18 @@ impl Tuning {
         let robust =
             SweepSpec { base: spec.base.clone(), combine: Combine::Product, axes: spec.cases.clone() };
         let sweep = Sweep::from_spec(path, robust, &base_path)?;
-        let robustness: Vec<Vec<(String, Value)>> = sweep.cases.iter().map(|c| c.params.clone()).collect();
         let horizon = sweep.horizon()?;
-        let base = sweep.base.clone();
         let tuning = Tuning {
             path: path.to_owned(),
-            spec_hash: fnv_hex(text.as_bytes()),
+            spec_hash: biped_sweep::fnv1a_hex(text.as_bytes()),
             spec,
-            base,
             sweep,
-            robustness,
             horizon,
         };
         // every parameter path must take a number in the base (catches typos before any run)
         let mid: Vec<f64> = tuning.spec.parameters.iter().map(|p| p.value(0.5)).collect();
         for case in tuning.cases_of(&mid, 0) {
-            biped_sweep::apply(&tuning.base, &case).map_err(|e| StudyError::Sweep {
+            biped_sweep::apply(tuning.base(), &case).map_err(|e| StudyError::Sweep {
                 path: path.to_owned(),
                 message: format!("a parameter does not fit the base scenario: {e}"),
             })?;
@@ -369,20 +353,28 @@ impl Tuning {
         Ok(tuning)
     }
 
+    /// The base scenario (resolved).
+    #[must_use]
+    pub fn base(&self) -> &Scenario {
+        &self.sweep.base
+    }
+
     /// The robustness set's size.
     #[must_use]
     pub fn case_count(&self) -> usize {
-        self.robustness.len()
+        self.sweep.cases.len()
     }
 
     /// The cases of candidate `values`, indexed from `first`.
     fn cases_of(&self, values: &[f64], first: usize) -> Vec<Case> {
         let gains: Vec<(String, Value)> =
             self.spec.parameters.iter().zip(values).map(|(p, &v)| (p.path.clone(), Value::from(v))).collect();
-        self.robustness
+        self.sweep
+            .cases
             .iter()
-            .enumerate()
-            .map(|(k, r)| Case::new(first + k, r.iter().cloned().chain(gains.iter().cloned()).collect()))
+            .map(|c| {
+                Case::new(first + c.index, c.params.iter().cloned().chain(gains.iter().cloned()).collect())
+            })
             .collect()
     }
 
@@ -401,23 +393,17 @@ impl Tuning {
     /// The base gains' values at the parameters' paths, where they are
     /// numbers within range (else `None`: the base is scored unmodified).
     fn base_values(&self) -> Option<Vec<f64>> {
-        let doc = serde_json::to_value(&self.base).ok()?;
+        let doc = serde_json::to_value(self.base()).ok()?;
         self.spec
             .parameters
             .iter()
-            .map(|p| {
-                let mut v = &doc;
-                for part in p.path.split('.') {
-                    v = v.get(part)?;
-                }
-                v.as_f64().filter(|x| (p.min..=p.max).contains(x))
-            })
+            .map(|p| biped_sweep::value_at(&doc, &p.path)?.as_f64().filter(|x| (p.min..=p.max).contains(x)))
             .collect()
     }
 
     /// Scores rows of one candidate (in robustness order).
     fn score(&self, rows: &[(String, Vec<f64>)]) -> Score {
-        let col = |name: &str| Summary::COLUMNS.iter().position(|c| *c == name).unwrap_or(0);
+        let col = |name: &str| Summary::column(name).unwrap_or(0);
         let (t_end, err, hf) = (col("t_end_s"), col("max_error_mrad"), col("hf_torque_rms_nm"));
         let o = &self.spec.objective;
         let (mut fell, mut penalty, mut e, mut h) = (0, 0.0, 0.0_f64, 0.0_f64);
@@ -484,10 +470,9 @@ impl Tuning {
         let s = self.spec.search;
         let batches = s.iterations + 2;
         // batch 0: the base gains, unmodified
-        let base_cases: Vec<Case> =
-            self.robustness.iter().enumerate().map(|(k, r)| Case::new(k, r.clone())).collect();
-        let (rows, skipped) = self.evaluate(&base_cases, &dir.join("batch-0000.csv"), options)?;
-        let default = self.score(&ordered_rows(&base_cases, &rows));
+        let base_cases = &self.sweep.cases;
+        let (rows, skipped) = self.evaluate(base_cases, &dir.join("batch-0000.csv"), options)?;
+        let default = self.score(&ordered_rows(base_cases, &rows));
         report(&BatchReport { batch: 0, batches, skipped, best: default });
 
         let dims = self.spec.parameters.len();
@@ -529,13 +514,7 @@ impl Tuning {
             return Err(problem.take_error());
         }
         let history = problem.history.into_inner().unwrap_or_else(std::sync::PoisonError::into_inner);
-        // the best candidate: smallest cost, the first one evaluated on ties
-        let best = history
-            .iter()
-            .fold(None::<&Evaluated>, |b, e| match b {
-                Some(b) if b.score.cost <= e.score.cost => Some(b),
-                _ => Some(e),
-            })
+        let best = best(&history)
             .ok_or_else(|| invalid(&self.path, "search", "no candidate", "at least one evaluation"))?
             .clone();
         let mut written = Vec::new();
@@ -550,15 +529,15 @@ impl Tuning {
         let cases = self.cases_of(&best.values, 0);
         let best_rows = ordered_rows(&cases, &best.rows);
         let records = self
-            .robustness
+            .sweep
+            .cases
             .iter()
             .zip(&best_rows)
-            .map(|(r, (status, v))| CaseRecord {
-                params: biped_sweep::canonical_params(r),
+            .map(|(c, (status, v))| CaseRecord {
+                params: biped_sweep::canonical_params(&c.params),
                 status: status.clone(),
-                max_error_mrad: v[Summary::COLUMNS.iter().position(|c| *c == "max_error_mrad").unwrap_or(0)],
-                hf_torque_rms_nm: v
-                    [Summary::COLUMNS.iter().position(|c| *c == "hf_torque_rms_nm").unwrap_or(0)],
+                max_error_mrad: v[Summary::column("max_error_mrad").unwrap_or(0)],
+                hf_torque_rms_nm: v[Summary::column("hf_torque_rms_nm").unwrap_or(0)],
             })
             .collect();
         let mut distinct: Vec<&Vec<f64>> = history.iter().map(|e| &e.values).collect();
@@ -567,7 +546,7 @@ impl Tuning {
         let provenance = Provenance {
             spec: self.path.display().to_string(),
             spec_hash: self.spec_hash.clone(),
-            base: self.base.controller.clone(),
+            base: self.base().controller.clone(),
             objective: self.spec.objective,
             search: s,
             set: self.spec.parameters.iter().zip(&best.values).map(|(p, &v)| (p.path.clone(), v)).collect(),
@@ -577,7 +556,7 @@ impl Tuning {
             runs: distinct.len() * self.case_count(),
             cases: records,
         };
-        let tuned = biped_sweep::apply(&self.base, &cases[0])
+        let tuned = biped_sweep::apply(self.base(), &cases[0])
             .map_err(|e| StudyError::Sweep { path: self.path.clone(), message: e.to_string() })?;
         let output = self.path.parent().unwrap_or(Path::new(".")).join(&self.spec.output);
         let (controller, prov) = write_tuned(&output, &tuned, &provenance, self)?;
@@ -664,6 +643,14 @@ fn ordered_rows(cases: &[Case], rows: &Rows) -> Vec<(String, Vec<f64>)> {
                 .unwrap_or_else(|| ("error: missing row".into(), vec![f64::NAN; Summary::COLUMNS.len()]))
         })
         .collect()
+}
+
+/// The best candidate: the smallest cost, the first one evaluated on ties.
+fn best(history: &[Evaluated]) -> Option<&Evaluated> {
+    history.iter().fold(None, |b: Option<&Evaluated>, e| match b {
+        Some(b) if b.score.cost <= e.score.cost => Some(b),
+        _ => Some(e),
+    })
 }
 
 #[derive(Debug, Clone)]
@@ -801,20 +788,13 @@ impl<R: Fn(&BatchReport) + Sync> Problem<'_, R> {
                 history.push(Evaluated { batch, values: c.clone(), score, rows: mine });
             }
         }
-        let best = history
-            .iter()
-            .map(|e| e.score)
-            .fold(None::<Score>, |b, s| match b {
-                Some(b) if b.cost <= s.cost => Some(b),
-                _ => Some(s),
-            })
-            .unwrap_or(Score {
-                cost: f64::NAN,
-                fell: 0,
-                cases: 0,
-                max_error_mrad: 0.0,
-                hf_torque_rms_nm: 0.0,
-            });
+        let best = best(&history).map(|e| e.score).unwrap_or(Score {
+            cost: f64::NAN,
+            fell: 0,
+            cases: 0,
+            max_error_mrad: 0.0,
+            hf_torque_rms_nm: 0.0,
+        });
         drop(history);
         (self.report)(&BatchReport { batch, batches: self.batches, skipped, best });
         Ok(costs)

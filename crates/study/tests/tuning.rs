@@ -4,7 +4,7 @@
 //! for any number of jobs and after an interruption.
 
 use biped_study::Scenario;
-use biped_study::tune::{Provenance, TuneOptions, TuneSpec, Tuning, fnv_hex, provenance_path};
+use biped_study::tune::{Provenance, TuneOptions, TuneSpec, Tuning, provenance_path};
 use std::path::{Path, PathBuf};
 
 fn root() -> PathBuf {
@@ -46,7 +46,7 @@ fn tuned_fixtures_are_what_their_specs_give() {
         // not stale: the spec is the one that was run
         assert_eq!(
             p.spec_hash,
-            fnv_hex(&std::fs::read(&spec_path).unwrap()),
+            biped_sweep::fnv1a_hex(&std::fs::read(&spec_path).unwrap()),
             "{name}: spec changed since tuning"
         );
         assert_eq!((p.objective, p.search), (s.objective, s.search), "{name}");

@@ -107,6 +107,15 @@ fn set_path(doc: &mut Value, path: &str, value: Value) -> Result<(), SweepError>
     Ok(())
 }
 
+/// The value at `path` (the paths of [`apply`]) in `doc`, if the path is well formed and exists.
+#[must_use]
+pub fn value_at<'a>(doc: &'a Value, path: &str) -> Option<&'a Value> {
+    parse_path(path).ok()?.iter().try_fold(doc, |cur, seg| match seg {
+        Segment::Key(k) => cur.get(k.as_str()),
+        Segment::Index(i) => cur.get(*i),
+    })
+}
+
 /// `base` with the case's values set at their paths.
 ///
 /// The paths address `serde_json::to_value(base)`: struct fields and map keys by name, sequence elements
@@ -128,6 +137,16 @@ pub fn apply<T: Serialize + DeserializeOwned>(base: &T, case: &Case) -> Result<T
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn values_are_read_at_their_paths() {
+        let doc = serde_json::json!({"a": {"b": [1.0, {"c": 2.5}]}});
+        assert_eq!(value_at(&doc, "a.b[1].c"), Some(&serde_json::json!(2.5)));
+        assert_eq!(value_at(&doc, "a.b[0]"), Some(&serde_json::json!(1.0)));
+        assert_eq!(value_at(&doc, "a.b[2]"), None);
+        assert_eq!(value_at(&doc, "a.x"), None);
+        assert_eq!(value_at(&doc, "a..b"), None);
+    }
 
     #[test]
     fn paths_parse_and_print_back() {

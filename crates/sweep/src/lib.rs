@@ -52,8 +52,8 @@ mod error;
 mod run;
 mod spec;
 
-pub use apply::apply;
+pub use apply::{apply, value_at};
 pub use csv::{Table, read_results};
 pub use error::SweepError;
 pub use run::{COMPLETED, CaseResult, Progress, RunOptions, Summary, merge, run};
-pub use spec::{Axis, Case, Combine, Shard, SweepSpec, Values, canonical_params, case_id};
+pub use spec::{Axis, Case, Combine, Shard, SweepSpec, Values, canonical_params, case_id, fnv1a_hex};

@@ -169,9 +169,15 @@ pub(crate) fn canonical(v: &Value) -> Value {
 /// A case's id: the FNV-1a 64-bit hash of [`canonical_params`]'s UTF-8 bytes as 16 lowercase hex digits.
 /// It depends on nothing but the parameters (not on the case index, the machine or the Rust version).
 pub fn case_id(params: &[(String, Value)]) -> String {
-    let hash = canonical_params(params)
-        .bytes()
-        .fold(0xcbf2_9ce4_8422_2325_u64, |h, b| (h ^ u64::from(b)).wrapping_mul(0x0000_0100_0000_01b3));
+    fnv1a_hex(canonical_params(params).as_bytes())
+}
+
+/// The FNV-1a 64-bit hash of `bytes` as 16 lowercase hex digits (stable across machines and Rust versions).
+#[must_use]
+pub fn fnv1a_hex(bytes: &[u8]) -> String {
+    let hash = bytes
+        .iter()
+        .fold(0xcbf2_9ce4_8422_2325_u64, |h, &b| (h ^ u64::from(b)).wrapping_mul(0x0000_0100_0000_01b3));
     format!("{hash:016x}")
 }
 
