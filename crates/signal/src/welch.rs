@@ -310,7 +310,7 @@ impl Welch {
         let scale = 1.0 / (self.settings.rate_hz * self.window_power);
         let last = self.sum.len() - 1;
         for (k, (s, x)) in self.sum.iter_mut().zip(&self.output).enumerate() {
-            let c = if k == 0 || (n % 2 == 0 && k == last) { 1.0 } else { 2.0 };
+            let c = if k == 0 || (n.is_multiple_of(2) && k == last) { 1.0 } else { 2.0 };
             *s += c * scale * x.norm_sqr();
         }
         self.windows += 1;

@@ -47,7 +47,7 @@ fn direct(x: &[f64], s: WelchSettings) -> Vec<f64> {
                 re += v * a.cos();
                 im += v * a.sin();
             }
-            let ck = if k == 0 || (n % 2 == 0 && k == n / 2) { 1.0 } else { 2.0 };
+            let ck = if k == 0 || (n.is_multiple_of(2) && k == n / 2) { 1.0 } else { 2.0 };
             *out += ck * (re * re + im * im) / (s.rate_hz * u);
         }
         m += 1;
@@ -59,10 +59,14 @@ fn direct(x: &[f64], s: WelchSettings) -> Vec<f64> {
 #[test]
 fn equals_a_direct_dft_of_each_window() {
     // a chirp plus a step: every bin is excited
-    let x: Vec<f64> = (0..700).map(|k| (0.002 * (k * k) as f64).sin() + if k > 350 { 0.7 } else { 0.0 }).collect();
-    for (n, overlap, detrend) in
-        [(64, 32, Detrend::Linear), (100, 25, Detrend::Constant), (37, 0, Detrend::None), (128, 127, Detrend::Linear)]
-    {
+    let x: Vec<f64> =
+        (0..700).map(|k| (0.002 * (k * k) as f64).sin() + if k > 350 { 0.7 } else { 0.0 }).collect();
+    for (n, overlap, detrend) in [
+        (64, 32, Detrend::Linear),
+        (100, 25, Detrend::Constant),
+        (37, 0, Detrend::None),
+        (128, 127, Detrend::Linear),
+    ] {
         let s = settings(500.0, n, overlap, detrend);
         let got = welch(&x, s).unwrap();
         let want = direct(&x, s);
@@ -81,7 +85,8 @@ fn one_window_integrates_to_the_window_weighted_mean_square() {
     let x: Vec<f64> = (0..256).map(|k| ((k * 7919) % 101) as f64 / 50.0 - 1.0).collect();
     let s = welch(&x, settings(1000.0, 256, 0, Detrend::None)).unwrap();
     let w: Vec<f64> = (0..256).map(|j| (PI * j as f64 / 256.0).sin().powi(2)).collect();
-    let want = x.iter().zip(&w).map(|(v, w)| (v * w).powi(2)).sum::<f64>() / w.iter().map(|w| w * w).sum::<f64>();
+    let want =
+        x.iter().zip(&w).map(|(v, w)| (v * w).powi(2)).sum::<f64>() / w.iter().map(|w| w * w).sum::<f64>();
     assert!((s.total_power() - want).abs() < 1e-12 * want, "{} against {want}", s.total_power());
 }
 

@@ -60,8 +60,8 @@ mod uncertainty;
 
 pub use chatter::{ChatterError, ChatterMeter, ChatterStats, SwitchCounter};
 pub use metrics::{
-    ChatterMetrics, ContactMetrics, EffortMetrics, JointStats, Metrics, PhaseChatter, TrackingMetrics,
-    ZmpMetrics,
+    BandPower, ChatterMetrics, ContactMetrics, EffortMetrics, JointStats, Metrics, PhaseChatter,
+    SpectralChatter, TrackingMetrics, ZmpMetrics, band_power, spectrum_settings, torque_spectra,
 };
 pub use outcome::{FallReason, Outcome};
 pub use run::{Run, Simulation};

@@ -1,11 +1,12 @@
 //! Streamed run metrics: O(1) memory per run (formulas in docs/metrics.md).
 
-use crate::chatter::{ChatterError, ChatterMeter, ChatterStats, SwitchCounter};
+use crate::chatter::{ChatterMeter, ChatterStats, SwitchCounter};
 use crate::sample::{Event, EventKind};
 use crate::{Sample, SimSettings};
 use biped_core::Phase;
 use biped_model::{Impact, ToeOff};
 use biped_model::{Motor, controlled};
+use biped_signal::{Spectrum, Welch, WelchSettings};
 use serde::Serialize;
 
 /// RMS and maximum of one joint's tracking error in one phase
@@ -156,13 +157,57 @@ impl<const N: usize> Default for PhaseChatter<N> {
     }
 }
 
-/// Chattering per phase.
+/// One motor torque's spectral content at and above the spectral cutoff.
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize)]
+pub struct BandPower {
+    /// Welch windows averaged.
+    pub windows: usize,
+    /// `√(∫_{f ≥ f_c} S(f) df)`: RMS of the content at or above the cutoff
+    /// [N·m].
+    pub rms_above: f64,
+    /// That power's share of the (detrended) torque's whole power (0 when
+    /// the whole is 0).
+    pub share_above: f64,
+}
+
+/// The commanded torques' Welch spectra (Hann windows, linear trend
+/// removed, half overlapping; segments restarted at every phase switch, so
+/// both phases pool per motor) reduced to the power at or above a cutoff
+/// (docs/metrics.md).
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize)]
+pub struct SpectralChatter {
+    /// Window length [s].
+    pub window: f64,
+    /// The cutoff `f_c` [Hz].
+    pub cutoff_hz: f64,
+    /// Per motor `[τ1..τ5, τ0]`.
+    #[serde(serialize_with = "motors")]
+    pub torque: [BandPower; 6],
+}
+
+impl SpectralChatter {
+    /// RMS over the motors of the content at or above the cutoff [N·m].
+    #[must_use]
+    pub fn rms_above(&self) -> f64 {
+        (self.torque.iter().map(|b| b.rms_above * b.rms_above).sum::<f64>() / 6.0).sqrt()
+    }
+
+    /// Largest share of a motor's torque power at or above the cutoff.
+    #[must_use]
+    pub fn max_share_above(&self) -> f64 {
+        self.torque.iter().map(|b| b.share_above).fold(0.0, f64::max)
+    }
+}
+
+/// Chattering per phase, and spectrally per motor.
 #[derive(Debug, Clone, PartialEq, Default, Serialize)]
 pub struct ChatterMetrics {
     /// Single support.
     pub ssp: PhaseChatter<6>,
     /// Double support.
     pub dsp: PhaseChatter<5>,
+    /// The torque spectra's content above the spectral cutoff.
+    pub spectrum: SpectralChatter,
 }
 
 impl ChatterMetrics {
@@ -328,12 +373,53 @@ pub struct Metrics {
 #[derive(Debug, Clone)]
 pub(crate) struct Recorder {
     dt: f64,
+    spectrum_cutoff_hz: f64,
     pub(crate) metrics: Metrics,
     zmp_sq: f64,
     /// Torque meters per phase (SSP, DSP) and motor.
     torque: [[ChatterMeter; 6]; 2],
     /// Sliding-variable switch counters per phase and coordinate.
     switches: [[SwitchCounter; 6]; 2],
+    /// Welch spectra of the commanded torque per motor (both phases).
+    spectra: [Welch; 6],
+}
+
+/// The Welch settings of the torque spectra of a run.
+#[must_use]
+pub fn spectrum_settings(s: &SimSettings) -> WelchSettings {
+    WelchSettings::new(1.0 / s.control_dt, s.metrics.spectrum_samples(s.control_dt))
+}
+
+/// The Welch spectrum of each motor's commanded torque `[τ1..τ5, τ0]` over
+/// `samples` (a run's, in time order), a segment per phase occurrence, with
+/// the settings of the run: the spectra behind
+/// [`ChatterMetrics::spectrum`], computed again from the samples.
+///
+/// # Errors
+/// Spectrum settings out of range (see [`SimSettings`]'s validation).
+pub fn torque_spectra(
+    samples: &[Sample],
+    settings: &SimSettings,
+) -> Result<[Spectrum; 6], biped_signal::WelchError> {
+    let welch = Welch::new(spectrum_settings(settings))?;
+    let mut w: [Welch; 6] = std::array::from_fn(|_| welch.clone());
+    let mut last = None;
+    for s in samples {
+        if last.is_some_and(|p| p != s.phase) {
+            w.iter_mut().for_each(Welch::restart);
+        }
+        last = Some(s.phase);
+        for (m, x) in w.iter_mut().zip(&s.command) {
+            m.push(*x);
+        }
+    }
+    Ok(std::array::from_fn(|i| w[i].spectrum()))
+}
+
+/// A spectrum's content at or above `f_c` [Hz].
+#[must_use]
+pub fn band_power(s: &Spectrum, f_c: f64) -> BandPower {
+    BandPower { windows: s.windows, rms_above: s.power_above(f_c).sqrt(), share_above: s.share_above(f_c) }
 }
 
 fn phase_index(p: Phase) -> usize {
@@ -344,15 +430,25 @@ fn phase_index(p: Phase) -> usize {
 }
 
 impl Recorder {
-    pub(crate) fn new(s: &SimSettings) -> Result<Self, ChatterError> {
-        let meter = ChatterMeter::new(1.0 / s.control_dt, s.metrics.cutoff_hz)?;
-        let counter = SwitchCounter::new(s.metrics.hysteresis)?;
+    /// A recorder for a run with settings `s` (an error names the metric
+    /// setting it cannot be built with).
+    pub(crate) fn new(s: &SimSettings) -> Result<Self, biped_core::ParamError> {
+        let m = &s.metrics;
+        let meter = ChatterMeter::new(1.0 / s.control_dt, m.cutoff_hz)
+            .map_err(|e| biped_core::ParamError::new("metrics.cutoff_hz", m.cutoff_hz, e.to_string()))?;
+        let counter = SwitchCounter::new(m.hysteresis)
+            .map_err(|e| biped_core::ParamError::new("metrics.hysteresis", m.hysteresis, e.to_string()))?;
+        let welch = Welch::new(spectrum_settings(s)).map_err(|e| {
+            biped_core::ParamError::new("metrics.spectrum_window", s.metrics.spectrum_window, e.to_string())
+        })?;
         Ok(Recorder {
             dt: s.control_dt,
+            spectrum_cutoff_hz: s.metrics.spectrum_cutoff_hz,
             metrics: Metrics::default(),
             zmp_sq: 0.0,
             torque: std::array::from_fn(|_| std::array::from_fn(|_| meter.clone())),
             switches: [[counter; 6]; 2],
+            spectra: std::array::from_fn(|_| welch.clone()),
         })
     }
 
@@ -363,6 +459,7 @@ impl Recorder {
         let p = phase_index(s.phase);
         for i in 0..6 {
             self.torque[p][i].push(s.command[i]);
+            self.spectra[i].push(s.command[i]);
         }
         for (i, v) in s.control.sliding().iter().enumerate() {
             self.switches[p][i].push(*v);
@@ -434,6 +531,7 @@ impl Recorder {
     pub(crate) fn phase_switch(&mut self) {
         self.torque.iter_mut().flatten().for_each(ChatterMeter::restart);
         self.switches.iter_mut().flatten().for_each(SwitchCounter::restart);
+        self.spectra.iter_mut().for_each(Welch::restart);
     }
 
     pub(crate) fn heel_strike(&mut self, i: &Impact) {
@@ -462,6 +560,12 @@ impl Recorder {
         c.dsp.torque = std::array::from_fn(|i| self.torque[1][i].stats());
         c.ssp.switching_rate = std::array::from_fn(|i| self.switches[0][i].rate(self.dt));
         c.dsp.switching_rate = std::array::from_fn(|i| self.switches[1][i].rate(self.dt));
+        let f_c = self.spectrum_cutoff_hz;
+        c.spectrum = SpectralChatter {
+            window: self.spectra[0].settings().segment as f64 * self.dt,
+            cutoff_hz: f_c,
+            torque: std::array::from_fn(|i| band_power(&self.spectra[i].spectrum(), f_c)),
+        };
         self.metrics
     }
 }

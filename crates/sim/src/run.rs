@@ -68,9 +68,7 @@ impl<'a> Simulation<'a> {
             )
             .into());
         }
-        let recorder = Recorder::new(&settings).map_err(|e| {
-            biped_core::ParamError::new("metrics.cutoff_hz", settings.metrics.cutoff_hz, e.to_string())
-        })?;
+        let recorder = Recorder::new(&settings)?;
         Ok(Simulation {
             plan,
             table: None,

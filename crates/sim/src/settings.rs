@@ -158,11 +158,26 @@ pub struct MetricSettings {
     pub cutoff_hz: f64,
     /// Hysteresis of the `sign(s)` switching counter [rad/s] (default 1e-3).
     pub hysteresis: f64,
+    /// Welch window of the torque spectra [s] (default 0.128: 128 samples
+    /// at 1 kHz, bins 7.8 Hz apart; rounded to whole samples, at least 8).
+    pub spectrum_window: f64,
+    /// The frequency at or above which the torque spectra's power counts
+    /// as chattering [Hz] (default 50: above the gait's content and the
+    /// Hann main lobe of content at `cutoff_hz`).
+    pub spectrum_cutoff_hz: f64,
 }
 
 impl Default for MetricSettings {
     fn default() -> Self {
-        MetricSettings { cutoff_hz: 20.0, hysteresis: 1e-3 }
+        MetricSettings { cutoff_hz: 20.0, hysteresis: 1e-3, spectrum_window: 0.128, spectrum_cutoff_hz: 50.0 }
+    }
+}
+
+impl MetricSettings {
+    /// The torque spectra's window in samples at the control period `dt`.
+    #[must_use]
+    pub fn spectrum_samples(&self, dt: f64) -> usize {
+        (self.spectrum_window / dt).round().max(0.0) as usize
     }
 }
 
@@ -272,6 +287,19 @@ impl Validate for SimSettings {
         check_positive("metrics.cutoff_hz", self.metrics.cutoff_hz)?;
         check_range("metrics.cutoff_hz", self.metrics.cutoff_hz, 0.0, 0.5 / self.control_dt)?;
         check_range("metrics.hysteresis", self.metrics.hysteresis, 0.0, 1e6)?;
+        check_range(
+            "metrics.spectrum_window",
+            self.metrics.spectrum_window,
+            8.0 * self.control_dt,
+            (biped_signal::Welch::MAX_SEGMENT as f64 * self.control_dt).min(10.0),
+        )?;
+        check_positive("metrics.spectrum_cutoff_hz", self.metrics.spectrum_cutoff_hz)?;
+        check_range(
+            "metrics.spectrum_cutoff_hz",
+            self.metrics.spectrum_cutoff_hz,
+            0.0,
+            0.5 / self.control_dt,
+        )?;
         self.split.validate().map_err(|e| e.within("split"))?;
         self.events.validate().map_err(|e| e.within("events"))?;
         check_range("friction", self.friction, 0.0, 10.0)?;

@@ -28,6 +28,15 @@ pub const CLAIM_SGN: &str =
 pub const CLAIM_ROBUST: &str = "Tracking stays almost the same with parameters up to 100 % off (§6)";
 /// The claim on the push.
 pub const CLAIM_PUSH: &str = "A constant push at the hip is rejected with vanishing errors (§6, Fig. 13)";
+/// The claim on chattering.
+pub const CLAIM_CHATTER: &str =
+    "The fuzzy-regulated switching gain eliminates chattering (title, §5, Fig. 12)";
+/// The claim on friction under the push.
+pub const CLAIM_FRICTION: &str =
+    "Under the push the reaction forces avoid sliding on ordinary friction (§6, Fig. 13d)";
+/// The claim on the ZMP.
+pub const CLAIM_ZMP: &str =
+    "The ZMP stays in the support polygon and its error vanishes in a short period (§6, Fig. 12)";
 
 /// A fuzzy regulator with `η̂(0)` below this vanishes on the surface.
 pub const VANISHING_ETA: f64 = 1e-9;
@@ -71,6 +80,20 @@ impl ControllerKind {
             #[allow(unreachable_patterns)]
             _ => ControllerKind::Other,
         }
+    }
+}
+
+impl fmt::Display for ControllerKind {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(match self {
+            ControllerKind::ComputedTorque => "computed torque",
+            ControllerKind::Sign => "sgn SMC with a constant bound",
+            ControllerKind::SignRelative => "sgn SMC with a relative bound",
+            ControllerKind::BoundaryLayer => "boundary-layer SMC",
+            ControllerKind::Fuzzy => "fuzzy SMC with η̂(0) > 0 (the paper's sets)",
+            ControllerKind::FuzzyVanishing => "fuzzy SMC with η̂(0) = 0",
+            ControllerKind::Other => "other controller",
+        })
     }
 }
 
@@ -153,6 +176,8 @@ pub enum Verdict {
     Partly,
     /// The runs contradict it.
     DoesNotHold,
+    /// No run the claim needs was in the study.
+    NotJudged,
 }
 
 impl fmt::Display for Verdict {
@@ -163,6 +188,7 @@ impl fmt::Display for Verdict {
             Verdict::HoldsUntilFall => "holds until the fall",
             Verdict::Partly => "partly",
             Verdict::DoesNotHold => "does not hold",
+            Verdict::NotJudged => "not judged",
         })
     }
 }
@@ -211,6 +237,16 @@ fn verdict_of(c: &Cell, ok: bool) -> Verdict {
 
 /// A test on a condition.
 type ConditionTest = fn(Condition) -> bool;
+
+/// The judgement of a claim none of whose runs is present.
+fn not_judged(gains: Gains, kind: ControllerKind, condition: &str) -> Judgement {
+    Judgement {
+        gains,
+        map: None,
+        verdict: Verdict::NotJudged,
+        evidence: format!("no run of the {kind} {condition} with the {gains} gains is in the study"),
+    }
+}
 
 /// The first cell of `kind` in `cond` with `gains`.
 fn find(cells: &[Cell], kind: ControllerKind, cond: ConditionTest, gains: Gains) -> Option<&Cell> {
@@ -352,6 +388,8 @@ pub fn claims(cells: &[Cell]) -> Vec<Claim> {
                 );
             }
             push(CLAIM_SGN, Judgement { gains: g, map: None, verdict, evidence: ev });
+        } else {
+            push(CLAIM_SGN, not_judged(g, ControllerKind::Sign, "on the nominal model"));
         }
         // 2. the fuzzy-regulated gain eliminates chattering (title, §5, Fig. 12): judged on every fuzzy
         // controller of the study (the paper's sets, η̂(0) > 0, and any with η̂(0) = 0)
@@ -368,9 +406,12 @@ pub fn claims(cells: &[Cell]) -> Vec<Claim> {
             .collect();
         // the paper's sets first
         fuzzies.sort_by_key(|c| ControllerKind::of(&c.scenario.controller));
+        if fuzzies.is_empty() {
+            push(CLAIM_CHATTER, not_judged(g, ControllerKind::Fuzzy, "on the nominal model"));
+        }
         for f in fuzzies {
             push(
-                "The fuzzy-regulated switching gain eliminates chattering (title, §5, Fig. 12)",
+                CLAIM_CHATTER,
                 Judgement {
                     gains: g,
                     map: None,
@@ -388,7 +429,11 @@ pub fn claims(cells: &[Cell]) -> Vec<Claim> {
             (|c| matches!(c, Condition::RealHeavy(_)), "the other reading: the robot heavier"),
         ];
         for (cond, reading) in readings {
-            if let Some(f) = find(cells, ControllerKind::Fuzzy, cond, g) {
+            let Some(f) = find(cells, ControllerKind::Fuzzy, cond, g) else {
+                push(CLAIM_ROBUST, not_judged(g, ControllerKind::Fuzzy, &format!("in {reading}")));
+                continue;
+            };
+            {
                 let s = f.summary();
                 let by = match Condition::of(f) {
                     Condition::ModelHeavy(x) | Condition::RealHeavy(x) => x * 100.0,
@@ -416,7 +461,13 @@ pub fn claims(cells: &[Cell]) -> Vec<Claim> {
         }
         // 4. the push (§6, Fig. 13)
         let is_push = |c: Condition| matches!(c, Condition::Push { .. });
-        if let Some(f) = find(cells, ControllerKind::Fuzzy, is_push, g) {
+        let pushed = find(cells, ControllerKind::Fuzzy, is_push, g);
+        if pushed.is_none() {
+            for claim in [CLAIM_PUSH, CLAIM_FRICTION] {
+                push(claim, not_judged(g, ControllerKind::Fuzzy, "under a constant push"));
+            }
+        }
+        if let Some(f) = pushed {
             let s = f.summary();
             let others: Vec<String> = cells
                 .iter()
@@ -467,7 +518,7 @@ pub fn claims(cells: &[Cell]) -> Vec<Claim> {
             );
             let mu = f.scenario.settings.friction;
             push(
-                "Under the push the reaction forces avoid sliding on ordinary friction (§6, Fig. 13d)",
+                CLAIM_FRICTION,
                 Judgement {
                     gains: g,
                     map: None,
@@ -489,10 +540,13 @@ pub fn claims(cells: &[Cell]) -> Vec<Claim> {
             );
         }
         // 5. ZMP error vanishes quickly (§6, Fig. 12)
+        if fuzzy.is_none() {
+            push(CLAIM_ZMP, not_judged(g, ControllerKind::Fuzzy, "on the nominal model"));
+        }
         if let Some(f) = fuzzy {
             let s = f.summary();
             push(
-                "The ZMP stays in the support polygon and its error vanishes in a short period (§6, Fig. 12)",
+                CLAIM_ZMP,
                 Judgement {
                     gains: g,
                     map: None,

@@ -2,12 +2,15 @@
 //! comparisons, written as SVG files.
 
 use crate::StudyError;
+use crate::claims::{Condition, ControllerKind};
 use crate::figures::{
-    RunTrace, condition_color, controller_color, eta_surface, push_figure, stick_figures, swing_foot_figure,
-    torque_figure, tracking_figure, walking_animation,
+    RunTrace, condition_color, controller_color, eta_surface, gain_figure, phase_portrait_figure,
+    push_figure, stick_figures, swing_foot_figure, torque_figure, torque_spectra_figure, tracking_figure,
+    walking_animation,
 };
 use crate::reproduce::{Cell, contact_model, write_file};
 use biped_sim::Outcome;
+use biped_sim::Signal;
 use std::path::{Path, PathBuf};
 
 /// What names the runs of a figure apart.
@@ -22,13 +25,16 @@ enum Label {
     Both,
 }
 
+fn kind(c: &Cell) -> ControllerKind {
+    ControllerKind::of(&c.scenario.controller)
+}
+
 fn trace(c: &Cell, by: Label) -> RunTrace {
+    let color = controller_color(kind(c));
     let (label, color) = match by {
-        Label::Controller => (c.controller.clone(), controller_color(&c.controller)),
-        Label::Condition => {
-            (c.condition.clone(), condition_color(&c.condition).or_else(|| controller_color(&c.controller)))
-        }
-        Label::Both => (format!("{} ({})", c.controller, c.condition), controller_color(&c.controller)),
+        Label::Controller => (c.controller.clone(), color),
+        Label::Condition => (c.condition.clone(), condition_color(Condition::of(c)).or(color)),
+        Label::Both => (format!("{} ({})", c.controller, c.condition), color),
     };
     let mut run = RunTrace::new(label, c.samples.clone()).with_disturbances(c.scenario.disturbances.clone());
     if let Some(color) = color {
@@ -40,6 +46,18 @@ fn trace(c: &Cell, by: Label) -> RunTrace {
     run
 }
 
+/// A condition in words, its numbers from the scenario.
+fn condition_words(c: Condition) -> String {
+    use crate::reproduce::sig;
+    match c {
+        Condition::Nominal => "nominal".into(),
+        Condition::ModelHeavy(x) => format!("model {} % heavier", sig(100.0 * x)),
+        Condition::RealHeavy(x) => format!("real robot {} % heavier", sig(100.0 * x)),
+        Condition::Push { force, start } => format!("{} N push at the hip from {} s", sig(force), sig(start)),
+        Condition::Other => "other".into(),
+    }
+}
+
 /// Writes the figures under `dir`; returns `(file name relative to the
 /// report, caption)` for each.
 pub(crate) fn write_study_figures(
@@ -47,14 +65,18 @@ pub(crate) fn write_study_figures(
     dir: &Path,
     written: &mut Vec<PathBuf>,
 ) -> Result<Vec<(String, String)>, StudyError> {
-    let find = |ctrl: &str, cond: &str| cells.iter().find(|c| c.controller == ctrl && c.condition == cond);
+    let find = |k: ControllerKind, cond: fn(Condition) -> bool| {
+        cells.iter().find(|c| kind(c) == k && cond(Condition::of(c)))
+    };
+    let nominal = |c: Condition| c == Condition::Nominal;
+    let is_push = |c: Condition| matches!(c, Condition::Push { .. });
     let mut out = Vec::new();
     let mut put = |name: &str, svg: String, caption: String| -> Result<(), StudyError> {
         write_file(&dir.join(name), &svg, written)?;
         out.push((format!("figures/{name}"), caption));
         Ok(())
     };
-    let Some(fuzzy) = find("fuzzy SMC", "nominal") else { return Ok(out) };
+    let Some(fuzzy) = find(ControllerKind::Fuzzy, nominal) else { return Ok(out) };
     let prepared = fuzzy.scenario.prepare(&fuzzy.path)?;
     put(
         "fig09-swing-foot.svg",
@@ -72,13 +94,16 @@ pub(crate) fn write_study_figures(
         walking_animation(prepared.real(), &ft, 25.0),
         "animated walk (fuzzy SMC, nominal) with the CoP and the support polygon (open in a browser)".into(),
     )?;
-    let nominal: Vec<RunTrace> =
-        cells.iter().filter(|c| c.condition == "nominal").map(|c| trace(c, Label::Controller)).collect();
     // the sgn SMC with the relative bound collapses within milliseconds: its
     // row in the report says so; the figures show the laws that walk
-    let fig11: Vec<&RunTrace> = nominal.iter().filter(|r| !r.label.contains("relative bound")).collect();
-    let relative = find("SMC sgn, relative bound", "nominal")
-        .map(|c| format!("; the sgn SMC with the relative bound: {}", c.report.outcome))
+    let fig11_cells: Vec<&Cell> = cells
+        .iter()
+        .filter(|c| nominal(Condition::of(c)) && kind(c) != ControllerKind::SignRelative)
+        .collect();
+    let nominal_runs: Vec<RunTrace> = fig11_cells.iter().map(|c| trace(c, Label::Controller)).collect();
+    let fig11: Vec<&RunTrace> = nominal_runs.iter().collect();
+    let relative = find(ControllerKind::SignRelative, nominal)
+        .map(|c| format!("; {}: {}", c.controller, c.report.outcome))
         .unwrap_or_default();
     put(
         "fig11-12-tracking.svg",
@@ -93,34 +118,98 @@ pub(crate) fn write_study_figures(
         torque_figure("Commanded motor torques, nominal model", &fig11).to_svg(),
         "commanded torques of the controllers side by side (chattering shows in the zoom)".into(),
     )?;
-    let model: Vec<RunTrace> = cells
+    let spectra: Vec<(&RunTrace, &biped_sim::SimSettings)> =
+        fig11.iter().zip(&fig11_cells).map(|(r, c)| (*r, &c.scenario.settings)).collect();
+    put(
+        "torque-spectra.svg",
+        torque_spectra_figure("Welch spectra of the commanded motor torques, nominal model", &spectra)
+            .to_svg(),
+        "Welch power spectra of each motor's commanded torque, every controller on the nominal model (the \
+         shaded band is what the spectral chattering column integrates)"
+            .into(),
+    )?;
+    let sliding = |k: ControllerKind| {
+        matches!(
+            k,
+            ControllerKind::Sign
+                | ControllerKind::BoundaryLayer
+                | ControllerKind::Fuzzy
+                | ControllerKind::FuzzyVanishing
+        )
+    };
+    let smc: Vec<&RunTrace> =
+        fig11.iter().zip(&fig11_cells).filter(|(_, c)| sliding(kind(c))).map(|(r, _)| *r).collect();
+    if !smc.is_empty() {
+        put(
+            "phase-portraits.svg",
+            phase_portrait_figure("Phase portraits (s, ds/dt) of the sliding variables, nominal model", &smc)
+                .to_svg(),
+            "phase portraits of the sliding variables per phase: each sliding-mode controller's longest double \
+             support and a stretch of its longest single support"
+                .into(),
+        )?;
+        put(
+            "switching-gains.svg",
+            gain_figure(
+                "Switching gain K(t) of the sliding-mode controllers, nominal model",
+                &smc,
+                Signal::Gain,
+            )
+            .to_svg(),
+            "the switching gain K = F + η each sliding-mode controller applied, per coordinate and phase"
+                .into(),
+        )?;
+    }
+    let fuzzy_runs: Vec<&RunTrace> = fig11
         .iter()
-        .filter(|c| c.controller == "fuzzy SMC" && c.condition != "20 N push")
-        .map(|c| trace(c, Label::Condition))
+        .zip(&fig11_cells)
+        .filter(|(_, c)| matches!(kind(c), ControllerKind::Fuzzy | ControllerKind::FuzzyVanishing))
+        .map(|(r, _)| *r)
         .collect();
+    if !fuzzy_runs.is_empty() {
+        put(
+            "fuzzy-eta-trace.svg",
+            gain_figure("Fuzzy-regulated η(t) = η_max η̂(s/φ), nominal model", &fuzzy_runs, Signal::Eta).to_svg(),
+            "the η the fuzzy regulator gave each coordinate over the walk (its floor η_max η̂(0) shows where s \
+             sits on the surface)"
+                .into(),
+        )?;
+    }
+    let model_cells: Vec<&Cell> = cells
+        .iter()
+        .filter(|c| {
+            kind(c) == ControllerKind::Fuzzy
+                && matches!(
+                    Condition::of(c),
+                    Condition::Nominal | Condition::ModelHeavy(_) | Condition::RealHeavy(_)
+                )
+        })
+        .collect();
+    let model: Vec<RunTrace> = model_cells.iter().map(|c| trace(c, Label::Condition)).collect();
     let model_refs: Vec<&RunTrace> = model.iter().collect();
+    let conditions: Vec<String> = model_cells.iter().map(|c| condition_words(Condition::of(c))).collect();
     put(
         "fuzzy-model-error.svg",
-        tracking_figure("Fuzzy SMC under model error", &model_refs).to_svg(),
-        "fuzzy SMC tracking and ZMP: nominal, model 100 % heavier, real robot 100 % heavier".into(),
+        tracking_figure(&format!("{} under model error", fuzzy.controller), &model_refs).to_svg(),
+        format!("{} tracking and ZMP: {}", fuzzy.controller, conditions.join(", ")),
     )?;
-    if let Some(p) = find("fuzzy SMC", "20 N push") {
+    if let Some(p) = find(ControllerKind::Fuzzy, is_push) {
+        let push = condition_words(Condition::of(p));
         put(
             "fig13-push.svg",
             push_figure(&trace(p, Label::Both)).to_svg(),
-            "Fig. 13: 20 N push at the hip — force, errors, ZMP, reactions and friction ratio (fuzzy SMC)"
-                .into(),
+            format!("Fig. 13: {push} — force, errors, ZMP, reactions and friction ratio ({})", p.controller),
         )?;
         let pushes: Vec<RunTrace> = cells
             .iter()
-            .filter(|c| c.condition == "20 N push")
+            .filter(|c| Condition::of(c) == Condition::of(p))
             .map(|c| trace(c, Label::Controller))
             .collect();
         let refs: Vec<&RunTrace> = pushes.iter().collect();
         put(
             "push-tracking.svg",
-            tracking_figure("Tracking and ZMP under the 20 N push, all controllers", &refs).to_svg(),
-            "every controller under the 20 N push".into(),
+            tracking_figure(&format!("Tracking and ZMP under the {push}, all controllers"), &refs).to_svg(),
+            format!("every controller under the {push}"),
         )?;
     }
     if let Some(f) = eta_surface(&fuzzy.scenario.controller) {

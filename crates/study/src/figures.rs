@@ -26,6 +26,7 @@
 //! # let _ = svg;
 //! ```
 
+use crate::claims::{Condition, ControllerKind};
 use biped_control::{ControllerParams, EtaRule, SlidingMode};
 use biped_core::{Phase, Side};
 use biped_gait::{FootState, GaitPlan};
@@ -36,6 +37,11 @@ use biped_plot::{
 };
 use biped_sim::{Coordinates, Disturbance, Sample};
 use nalgebra::{SVector, Vector6};
+
+mod chattering;
+pub use chattering::{
+    PORTRAIT_QUANTILE, PORTRAIT_SSP_WINDOW, gain_figure, phase_portrait_figure, torque_spectra_figure,
+};
 
 /// About the most points a plotted series keeps (see [`decimate`]).
 pub const MAX_POINTS: usize = 1500;
@@ -75,33 +81,32 @@ const MOTORS: [(&str, &str); 6] = [
 
 const TIME: &str = "time [s]";
 
-/// The study's controllers (the `study` tags of the scenarios) with the
-/// colour each has in every figure.
-const CONTROLLER_COLORS: [(&str, Rgb); 5] = [
-    ("CTM", PALETTE[3]),
-    ("SMC sgn", PALETTE[4]),
-    ("SMC boundary layer", PALETTE[2]),
-    ("fuzzy SMC", PALETTE[0]),
-    ("fuzzy SMC, η̂(0) = 0", PALETTE[5]),
-];
-
-/// The fixed colour of a controller of the study, by its tag (`None` for
-/// another label): the one place a controller gets its colour, so that it
-/// has the same one in every figure.
+/// The fixed colour of a kind of controller (`None` for
+/// [`ControllerKind::Other`]): the one place a controller gets its colour,
+/// so that it has the same one in every figure.
 #[must_use]
-pub fn controller_color(controller: &str) -> Option<Rgb> {
-    CONTROLLER_COLORS.iter().find(|(c, _)| *c == controller).map(|(_, rgb)| *rgb)
+pub fn controller_color(kind: ControllerKind) -> Option<Rgb> {
+    match kind {
+        ControllerKind::ComputedTorque => Some(PALETTE[3]),
+        ControllerKind::Sign => Some(PALETTE[4]),
+        ControllerKind::SignRelative => Some(PALETTE[7]),
+        ControllerKind::BoundaryLayer => Some(PALETTE[2]),
+        ControllerKind::Fuzzy => Some(PALETTE[0]),
+        ControllerKind::FuzzyVanishing => Some(PALETTE[5]),
+        ControllerKind::Other => None,
+    }
 }
 
-/// Colours of the study's conditions, for figures of one controller under
-/// several conditions (the nominal one keeps the controller's colour).
+/// Colours of the conditions, for figures of one controller under several
+/// conditions (`None` for the nominal one, which keeps the controller's
+/// colour, and for [`Condition::Other`]).
 #[must_use]
-pub fn condition_color(condition: &str) -> Option<Rgb> {
+pub fn condition_color(condition: Condition) -> Option<Rgb> {
     match condition {
-        "model +100 %" => Some(PALETTE[1]),
-        "real +100 %" => Some(PALETTE[6]),
-        "20 N push" => Some(PALETTE[4]),
-        _ => None,
+        Condition::ModelHeavy(_) => Some(PALETTE[1]),
+        Condition::RealHeavy(_) => Some(PALETTE[6]),
+        Condition::Push { .. } => Some(PALETTE[4]),
+        Condition::Nominal | Condition::Other => None,
     }
 }
 const GREY: Rgb = Rgb(0x77, 0x77, 0x77);

@@ -295,15 +295,28 @@ pub fn sorted_cells(cells: &[Cell]) -> Vec<&Cell> {
     out
 }
 
+/// The spectral column's header: the torque spectra's RMS at or above the
+/// runs' spectral cutoff (`f_c` when the runs differ).
+fn spectral_header(cells: &[Cell]) -> String {
+    let mut cutoffs = cells.iter().map(|c| c.scenario.settings.metrics.spectrum_cutoff_hz);
+    match cutoffs.next() {
+        Some(f) if cutoffs.all(|g| g == f) => format!("τ ≥ {} Hz RMS", sig(f)),
+        _ => "τ ≥ f_c RMS".into(),
+    }
+}
+
 /// The comparison table (Markdown): one row per controller and condition.
 #[must_use]
 pub fn comparison_table(cells: &[Cell]) -> String {
     let mut o = String::new();
-    o.push_str(
-        "| controller | gains | condition | outcome | RMS err [mrad] | max err [mrad] | HF τ RMS [N m] | TV ratio | \
-         sgn(s) switches [1/s] | ZMP dev [mm] | ZMP margin [mm] | min F_n [N] | friction | peak τ [N m] | work [J] |\n",
+    let _ = writeln!(
+        o,
+        "| controller | gains | condition | outcome | RMS err [mrad] | max err [mrad] | HF τ RMS [N m] | {} [N m] | \
+         TV ratio | sgn(s) switches [1/s] | ZMP dev [mm] | ZMP margin [mm] | min F_n [N] | friction | peak τ [N m] | \
+         work [J] |",
+        spectral_header(cells)
     );
-    o.push_str("|---|---|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n");
+    o.push_str("|---|---|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n");
     for c in sorted_cells(cells) {
         let (ctrl, cond) = (&c.controller, &c.condition);
         {
@@ -311,12 +324,13 @@ pub fn comparison_table(cells: &[Cell]) -> String {
                 let s = c.summary();
                 let _ = writeln!(
                     o,
-                    "| {ctrl} | {} | {cond} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} |",
+                    "| {ctrl} | {} | {cond} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} |",
                     c.gains,
                     outcome_text(&c.report.outcome),
                     sig(s.rms_error_mrad),
                     sig(s.max_error_mrad),
                     sig(s.hf_torque_rms_nm),
+                    sig(s.spectral_hf_rms_nm),
                     sig(s.max_tv_ratio),
                     sig(s.max_switch_rate_hz),
                     sig(s.zmp_max_dev_mm),
@@ -454,7 +468,14 @@ fn metrics_text(cells: &[Cell]) -> String {
         .iter()
         .map(|c| {
             let m = &c.scenario.settings.metrics;
-            format!("above {} Hz, hysteresis {} rad/s", sig(m.cutoff_hz), sig(m.hysteresis))
+            format!(
+                "above {} Hz, hysteresis {} rad/s, Welch windows of {} s (Hann, linear trend removed, half \
+                 overlapping) integrated from {} Hz",
+                sig(m.cutoff_hz),
+                sig(m.hysteresis),
+                sig(m.spectrum_window),
+                sig(m.spectrum_cutoff_hz)
+            )
         })
         .collect();
     parts.sort();
@@ -554,7 +575,8 @@ pub fn report_markdown(
     o.push_str(&comparison_table(cells));
     o.push_str(
         "\nRMS/max err: joint tracking error over all coordinates of both phases; HF τ RMS: RMS of the commanded \
-         torque (zero-phase Gaussian low-pass), pooled over motors and phases; TV ratio: largest \
+         torque (zero-phase Gaussian low-pass), pooled over motors and phases; τ ≥ … Hz RMS: the commanded \
+         torques' Welch spectra integrated from that frequency up, RMS over the motors; TV ratio: largest \
          total variation of a torque over that of its low-passed part; sgn(s) switches: largest sign-change rate \
          of a sliding variable; ZMP dev/margin: centre of pressure of the real robot \
          against the planned ZMP and the support polygon; friction: largest |F_t|/F_n. A run that falls is \

@@ -21,6 +21,12 @@ pub struct Summary {
     pub max_tv_ratio: f64,
     /// Largest `sign(s)` switching rate [1/s].
     pub max_switch_rate_hz: f64,
+    /// RMS over the motors of the commanded torque's Welch-spectrum content
+    /// at or above the spectral cutoff (`metrics.spectrum_cutoff_hz`,
+    /// default 50 Hz) [N·m].
+    pub spectral_hf_rms_nm: f64,
+    /// Largest share of a motor torque's power at or above that cutoff.
+    pub spectral_hf_share: f64,
     /// Largest CoP deviation from the planned ZMP [mm].
     pub zmp_max_dev_mm: f64,
     /// Smallest CoP margin to the support polygon [mm].
@@ -39,7 +45,7 @@ pub struct Summary {
 
 impl Summary {
     /// Column names, in the order of [`Summary::values`].
-    pub const COLUMNS: [&'static str; 14] = [
+    pub const COLUMNS: [&'static str; 16] = [
         "completed",
         "t_end_s",
         "rms_error_mrad",
@@ -47,6 +53,8 @@ impl Summary {
         "hf_torque_rms_nm",
         "max_tv_ratio",
         "max_switch_rate_hz",
+        "spectral_hf_rms_nm",
+        "spectral_hf_share",
         "zmp_max_dev_mm",
         "zmp_min_margin_mm",
         "min_normal_n",
@@ -78,6 +86,8 @@ impl Summary {
             hf_torque_rms_nm: m.chattering.hf_rms(),
             max_tv_ratio: m.chattering.max_tv_ratio(),
             max_switch_rate_hz: m.chattering.max_switching_rate(),
+            spectral_hf_rms_nm: m.chattering.spectrum.rms_above(),
+            spectral_hf_share: m.chattering.spectrum.max_share_above(),
             zmp_max_dev_mm: m.zmp.max_deviation * 1e3,
             zmp_min_margin_mm: m.zmp.min_margin * 1e3,
             min_normal_n: m.contact.min_normal,
@@ -99,6 +109,8 @@ impl Summary {
             self.hf_torque_rms_nm,
             self.max_tv_ratio,
             self.max_switch_rate_hz,
+            self.spectral_hf_rms_nm,
+            self.spectral_hf_share,
             self.zmp_max_dev_mm,
             self.zmp_min_margin_mm,
             self.min_normal_n,

@@ -29,6 +29,9 @@ pub struct Sweep {
 /// How many distinct plans a sweep keeps prepared.
 const PLAN_CACHE: usize = 8;
 
+/// The colour of the cases that fell in the sweep line plots.
+const FELL: biped_plot::Rgb = biped_plot::Rgb(0xd6, 0x27, 0x28);
+
 fn sweep_error(path: &Path, e: biped_sweep::SweepError) -> StudyError {
     StudyError::Sweep { path: path.to_owned(), message: e.to_string() }
 }
@@ -211,14 +214,27 @@ pub fn summary_figure(sweep: &Sweep, table: &Table) -> Option<Figure> {
                 ("t_end_s", "time walked [s]"),
             ] {
                 let mc = col(metric)?;
-                let pts: Vec<(f64, f64)> = table
-                    .rows
-                    .iter()
-                    .filter_map(|r| Some((num(r, xc)?, num(r, mc).unwrap_or(f64::NAN))))
-                    .collect();
-                fig = fig.panel(
-                    Axes::new(label, x.as_str(), label).series(Series::new(metric, pts).style(Style::Line)),
-                );
+                let status = col("status");
+                let fell = |r: &Vec<String>| status.is_some_and(|c| r[c] != biped_sweep::COMPLETED);
+                // cases that walked joined by a line (broken at the others);
+                // the cases that fell as markers of their own
+                let (mut walked, mut fallen) = (Vec::new(), Vec::new());
+                for r in &table.rows {
+                    let Some(vx) = num(r, xc) else { continue };
+                    let v = num(r, mc).unwrap_or(f64::NAN);
+                    if fell(r) {
+                        walked.push((vx, f64::NAN));
+                        fallen.push((vx, v));
+                    } else {
+                        walked.push((vx, v));
+                    }
+                }
+                let mut axes = Axes::new(label, x.as_str(), label)
+                    .series(Series::new("walked", walked).style(Style::Line));
+                if !fallen.is_empty() {
+                    axes = axes.series(Series::new("fell", fallen).style(Style::Markers).color(FELL));
+                }
+                fig = fig.panel(axes);
             }
             Some(fig)
         }

@@ -3,7 +3,7 @@
 //! chattering verdict and its evidence, with every number recomputed.
 
 use biped_study::Scenario;
-use biped_study::claims::{ControllerKind, Verdict, eta_at_zero};
+use biped_study::claims::{CLAIM_PUSH, CLAIM_ROBUST, CLAIM_ZMP, ControllerKind, Verdict, eta_at_zero};
 use biped_study::reproduce::{Overrides, claims, claims_markdown, run_cells};
 use std::path::{Path, PathBuf};
 
@@ -28,7 +28,7 @@ fn scenarios(fuzzy: &str) -> Vec<(PathBuf, Scenario)> {
         .collect()
 }
 
-const CLAIM: &str = "The fuzzy-regulated switching gain eliminates chattering (title, §5, Fig. 12)";
+const CLAIM: &str = biped_study::claims::CLAIM_CHATTER;
 
 #[test]
 fn swapping_the_fuzzy_fixture_changes_the_chattering_verdict_text() {
@@ -60,6 +60,25 @@ fn swapping_the_fuzzy_fixture_changes_the_chattering_verdict_text() {
             }
             k => panic!("{fuzzy}: {k:?}"),
         }
+        // the claims on the paper's sets say so when their runs are absent
+        let verdict = |name: &str| {
+            let c = all.iter().find(|c| c.claim == name).unwrap_or_else(|| panic!("{fuzzy}: {name} missing"));
+            assert_eq!(c.judged.len(), 1, "{fuzzy}: {name}");
+            c.judged[0].clone()
+        };
+        let zmp = verdict(CLAIM_ZMP);
+        match ControllerKind::of(params) {
+            ControllerKind::Fuzzy => assert_ne!(zmp.verdict, Verdict::NotJudged, "{}", zmp.evidence),
+            _ => {
+                assert_eq!(zmp.verdict, Verdict::NotJudged);
+                assert!(zmp.evidence.contains("fuzzy SMC with η̂(0) > 0"), "{}", zmp.evidence);
+            }
+        }
+        // no model-error or push run in this set, whatever the fuzzy fixture
+        assert_eq!(verdict(CLAIM_PUSH).verdict, Verdict::NotJudged);
+        let robust = all.iter().find(|c| c.claim == CLAIM_ROBUST).unwrap();
+        assert_eq!(robust.judged.len(), 2, "both readings");
+        assert!(robust.judged.iter().all(|j| j.verdict == Verdict::NotJudged));
         texts.push(claims_markdown(&all));
     }
     assert_ne!(texts[0], texts[1]);
