@@ -8,9 +8,9 @@ use biped_core::Phase;
 use biped_plot::{Axes, Figure, LegendPlace, PALETTE, Series, Style};
 use biped_sim::{Sample, Signal, SimSettings, torque_spectra};
 
-/// Quantile of `|s|` and `|ṡ|` that bounds a phase portrait's axes: a
-/// few post-impact samples would otherwise set the scale and hide the
-/// sliding regime (the panel says so).
+/// Quantile of `|s|` and `|ṡ|` that scales each coordinate of a phase
+/// portrait: a few post-impact samples would otherwise set the scale and
+/// hide the sliding regime (the axis labels say so).
 pub const PORTRAIT_QUANTILE: f64 = 0.99;
 
 /// Length of the single-support stretch of a phase portrait [s].
@@ -82,15 +82,19 @@ fn abs_quantile(v: impl Iterator<Item = f64>, q: f64) -> f64 {
 
 /// One phase portrait panel: `(s_c, ṡ_c)` of every controlled coordinate
 /// `c` of `phase` over `samples` (one stretch of that phase), `ṡ` the
-/// forward difference over one control period.
+/// forward difference over one control period, each coordinate scaled by
+/// its own [`PORTRAIT_QUANTILE`] of `|s_c|` and `|ṡ_c|` (stated in the
+/// legend), so that every coordinate's portrait shows whatever its size.
 fn portrait(title: String, samples: &[Sample], phase: Phase) -> Axes {
+    use crate::reproduce::sig;
     let coords: &[(&str, &str)] = match phase {
         Phase::Ssp => &SSP_COORDS,
         Phase::Dsp => &DSP_COORDS,
     };
-    let mut axes = Axes::new(String::new(), "s [rad/s]", "ds/dt [rad/s²]");
-    let mut all: Vec<(f64, f64)> = Vec::new();
-    let mut series = Vec::new();
+    let q = format!("{:.0}", 100.0 * PORTRAIT_QUANTILE);
+    let mut axes = Axes::new(title, format!("s / p{q}(|s|)"), format!("(ds/dt) / p{q}(|ds/dt|)"))
+        .x_range(-1.2, 1.2)
+        .y_range(-1.2, 1.2);
     for (j, (name, _)) in coords.iter().enumerate() {
         let pts: Vec<(f64, f64)> = samples
             .windows(2)
@@ -100,17 +104,14 @@ fn portrait(title: String, samples: &[Sample], phase: Phase) -> Axes {
                 (a, (b - a) / (w[1].t - w[0].t))
             })
             .collect();
-        all.extend(&pts);
-        series.push(Series::new(*name, pts).style(Style::Line).color(PALETTE[j % PALETTE.len()]));
+        let sx = abs_quantile(pts.iter().map(|p| p.0), PORTRAIT_QUANTILE);
+        let sy = abs_quantile(pts.iter().map(|p| p.1), PORTRAIT_QUANTILE);
+        let scale = |v: f64, by: f64| if by > 0.0 { v / by } else { 0.0 };
+        let scaled = pts.iter().map(|&(x, y)| (scale(x, sx), scale(y, sy))).collect();
+        let label = format!("{name}: {} rad/s, {} rad/s²", sig(sx), sig(sy));
+        axes = axes.series(Series::new(label, scaled).style(Style::Line).color(PALETTE[j % PALETTE.len()]));
     }
-    let sx = abs_quantile(all.iter().map(|p| p.0), PORTRAIT_QUANTILE);
-    let sy = abs_quantile(all.iter().map(|p| p.1), PORTRAIT_QUANTILE);
-    if sx > 0.0 && sy > 0.0 {
-        axes = axes.x_range(-1.1 * sx, 1.1 * sx).y_range(-1.1 * sy, 1.1 * sy);
-    }
-    axes.title =
-        format!("{title} (axes: {} % of |s|, |ds/dt|)", crate::reproduce::sig(100.0 * PORTRAIT_QUANTILE));
-    series.into_iter().fold(axes, Axes::series).legend_place(LegendPlace::Right)
+    axes.legend_place(LegendPlace::Right)
 }
 
 /// Phase portraits `(s, ṡ)` of the sliding variables, a row per run: the
@@ -121,7 +122,8 @@ fn portrait(title: String, samples: &[Sample], phase: Phase) -> Axes {
 /// towards it.
 #[must_use]
 pub fn phase_portrait_figure(title: &str, runs: &[&RunTrace]) -> Figure {
-    let mut fig = Figure::new(title).columns(2);
+    // wide panels: the legend, with each coordinate's scale, goes beside the data
+    let mut fig = Figure::new(title).columns(2).panel_size(760.0, 340.0);
     for r in runs {
         let s = &r.samples;
         if let Some(range) = longest(s, Phase::Ssp) {
