@@ -2,7 +2,7 @@
 //! conditions comparison table, and the paper's claims checked one by one.
 
 pub use crate::claims::{Claim, claims, claims_markdown};
-use crate::claims::{ControllerKind, Gains};
+use crate::claims::{Condition, ControllerKind, Gains};
 use crate::{RunReport, Scenario, StudyError, Summary};
 use biped_sim::{Outcome, Sample};
 use std::fmt::Write;
@@ -219,20 +219,6 @@ pub fn tuned_scenarios(
     Ok(out)
 }
 
-/// Labels in order of first appearance, with a preferred order first.
-fn ordered(labels: impl Iterator<Item = String>, preferred: &[&str]) -> Vec<String> {
-    let mut all: Vec<String> = Vec::new();
-    for l in labels {
-        if !all.contains(&l) {
-            all.push(l);
-        }
-    }
-    all.sort_by_key(|l| preferred.iter().position(|p| p == l).unwrap_or(preferred.len()));
-    all
-}
-
-const CONDITIONS: [&str; 4] = ["nominal", "model +100 %", "real +100 %", "20 N push"];
-
 /// A number with 3 significant digits (stable across machines, readable).
 #[must_use]
 pub fn sig(x: f64) -> String {
@@ -271,27 +257,23 @@ pub(crate) fn outcome_text(o: &Outcome) -> String {
 }
 
 /// The cells in table order: controllers (by kind, then label), gains,
-/// then conditions in the canonical order (unknown labels after, in order of
-/// appearance).
+/// then conditions by what they are (nominal, model heavier, robot heavier,
+/// push, other; by size within each), ties in order of appearance.
 #[must_use]
 pub fn sorted_cells(cells: &[Cell]) -> Vec<&Cell> {
-    let mut out: Vec<&Cell> = Vec::new();
-    let mut controllers: Vec<(ControllerKind, String)> =
-        cells.iter().map(|c| (ControllerKind::of(&c.scenario.controller), c.controller.clone())).collect();
-    controllers.sort();
-    controllers.dedup();
-    for (kind, label) in controllers {
-        for gains in [Gains::Default, Gains::Tuned] {
-            for cond in ordered(cells.iter().map(|c| c.condition.clone()), &CONDITIONS) {
-                out.extend(cells.iter().filter(|c| {
-                    c.controller == label
-                        && ControllerKind::of(&c.scenario.controller) == kind
-                        && c.gains == gains
-                        && c.condition == cond
-                }));
-            }
-        }
-    }
+    let rank = |c: Condition| match c {
+        Condition::Nominal => (0, 0.0, 0.0),
+        Condition::ModelHeavy(x) => (1, x, 0.0),
+        Condition::RealHeavy(x) => (2, x, 0.0),
+        Condition::Push { force, start } => (3, force, start),
+        Condition::Other => (4, 0.0, 0.0),
+    };
+    let mut out: Vec<&Cell> = cells.iter().collect();
+    out.sort_by(|a, b| {
+        let key = |c: &Cell| (ControllerKind::of(&c.scenario.controller), c.controller.clone(), c.gains);
+        let (ra, rb) = (rank(Condition::of(a)), rank(Condition::of(b)));
+        key(a).cmp(&key(b)).then(ra.0.cmp(&rb.0)).then(ra.1.total_cmp(&rb.1)).then(ra.2.total_cmp(&rb.2))
+    });
     out
 }
 
