@@ -633,7 +633,7 @@ pub fn judge_maps(claims: &mut Vec<Claim>, maps: &[crate::maps::MapRun]) {
             t.rows.len(),
             crate::maps::map_text(run)
         );
-        let j = Judgement { gains: Gains::Default, map: Some(stem), verdict, evidence };
+        let j = Judgement { gains: run.gains, map: Some(stem), verdict, evidence };
         match claims.iter_mut().find(|c| c.claim == claim) {
             Some(c) => c.judged.push(j),
             None => claims.push(Claim { claim, judged: vec![j] }),

@@ -3,7 +3,8 @@
 //! `cargo xtask reproduce` and summarised in the report from the runs.
 
 use crate::StudyError;
-use crate::reproduce::sig;
+use crate::claims::Gains;
+use crate::reproduce::{TunedGains, sig, tuned_variant};
 use crate::sweep::{Sweep, summary_figure};
 use biped_sweep::{RunOptions, Table};
 use std::fmt::Write;
@@ -14,6 +15,8 @@ use std::path::{Path, PathBuf};
 pub struct MapRun {
     /// The sweep (spec, base, cases).
     pub sweep: Sweep,
+    /// The base's gains: the defaults, or a tuning's values applied.
+    pub gains: Gains,
     /// The results, in case order.
     pub table: Table,
     /// The results file.
@@ -28,12 +31,33 @@ pub fn map_specs(dir: &Path) -> Result<Vec<PathBuf>, StudyError> {
 /// Runs one map (every case, `jobs` threads, over `cycles` if given) into
 /// `out/<name>.csv`.
 pub fn run_map(spec: &Path, out: &Path, cycles: Option<usize>, jobs: usize) -> Result<MapRun, StudyError> {
+    run_map_with(spec, out, cycles, jobs, None)
+}
+
+/// [`run_map`], with the tuned values of `tuned` applied to the base if
+/// given (into `out/<name>-tuned.csv`).
+pub fn run_map_with(
+    spec: &Path,
+    out: &Path,
+    cycles: Option<usize>,
+    jobs: usize,
+    tuned: Option<&TunedGains>,
+) -> Result<MapRun, StudyError> {
     let mut sweep = Sweep::load(spec)?;
+    let mut stem = spec.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_default();
+    let gains = match tuned {
+        Some(t) => {
+            let base = tuned_variant(&sweep.base, t)?;
+            sweep.set_base(base)?;
+            stem.push_str("-tuned");
+            Gains::Tuned
+        }
+        None => Gains::Default,
+    };
     if let Some(c) = cycles {
         sweep.set_cycles(c)?;
     }
     std::fs::create_dir_all(out).map_err(|source| StudyError::Io { path: out.to_owned(), source })?;
-    let stem = spec.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_default();
     let csv = out.join(format!("{stem}.csv"));
     let options =
         RunOptions { jobs, param_columns: Some(sweep.spec.param_columns()), ..RunOptions::default() };
@@ -42,7 +66,7 @@ pub fn run_map(spec: &Path, out: &Path, cycles: Option<usize>, jobs: usize) -> R
     biped_sweep::run(&sweep.cases, &Sweep::columns(), &csv, &options, |c| sweep.run_case(c), |_| {})
         .map_err(err)?;
     let table = biped_sweep::read_results(&csv).map_err(err)?;
-    Ok(MapRun { sweep, table, csv })
+    Ok(MapRun { sweep, gains, table, csv })
 }
 
 /// Contiguous runs of `walked` over `values` as `a–b` ranges (`a` alone for
@@ -128,40 +152,52 @@ pub fn map_text(run: &MapRun) -> String {
     o
 }
 
-/// Runs every map of `dir`, writes each one's CSV under `out/maps/` and
-/// its summary figure under `out/figures/`, and returns the report's
-/// "Maps" section and the runs.
+/// Runs every map of `dir` (and, for a map whose base controller is the
+/// base of a tuning in `tuned`, the map again with the tuned gains), writes
+/// each one's CSV under `out/maps/` and its summary figure under
+/// `out/figures/`, and returns the report's "Maps" section and the runs.
 pub fn write_maps(
     dir: &Path,
     out: &Path,
     cycles: Option<usize>,
+    tuned: &[TunedGains],
     written: &mut Vec<PathBuf>,
 ) -> Result<(String, Vec<MapRun>), StudyError> {
     let mut runs = Vec::new();
     let jobs = rayon::current_num_threads().clamp(1, biped_sweep::MAX_JOBS);
     let mut o = String::new();
     for spec in map_specs(dir)? {
-        let run = run_map(&spec, &out.join("maps"), cycles, jobs)?;
-        written.push(run.csv.clone());
-        let stem = spec.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_default();
-        let mut figure = String::new();
-        if let Some(fig) = summary_figure(&run.sweep, &run.table) {
-            let svg = out.join("figures").join(format!("map-{stem}.svg"));
-            crate::reproduce::write_file(&svg, &fig.to_svg(), written)?;
-            figure = format!(" ([figure](figures/map-{stem}.svg))");
+        let plain = run_map(&spec, &out.join("maps"), cycles, jobs)?;
+        let mut variants = vec![];
+        for t in tuned.iter().filter(|t| t.provenance.base == plain.sweep.base.controller) {
+            variants.push((run_map_with(&spec, &out.join("maps"), cycles, jobs, Some(t))?, Some(t)));
         }
-        let base = &run.sweep.base;
-        let axes: Vec<String> =
-            run.sweep.spec.axes.iter().map(|a| format!("`{}` {}", a.path, a.values)).collect();
-        let controller = base.study.as_ref().map_or(base.name.as_str(), |t| t.controller.as_str());
-        let _ = writeln!(
-            o,
-            "- **{stem}** — {controller} (base `{}`) over {}: {}{figure}.",
-            base.name,
-            axes.join(" × "),
-            map_text(&run)
-        );
-        runs.push(run);
+        for (run, t) in std::iter::once((plain, None)).chain(variants) {
+            written.push(run.csv.clone());
+            let stem = run.csv.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_default();
+            let mut figure = String::new();
+            if let Some(fig) = summary_figure(&run.sweep, &run.table) {
+                let svg = out.join("figures").join(format!("map-{stem}.svg"));
+                crate::reproduce::write_file(&svg, &fig.to_svg(), written)?;
+                figure = format!(" ([figure](figures/map-{stem}.svg))");
+            }
+            let base = &run.sweep.base;
+            let axes: Vec<String> =
+                run.sweep.spec.axes.iter().map(|a| format!("`{}` {}", a.path, a.values)).collect();
+            let controller = base.study.as_ref().map_or(base.name.as_str(), |t| t.controller.as_str());
+            let gains = match t {
+                Some(t) => format!("tuned gains of `{}`", t.provenance.spec),
+                None => "default gains".into(),
+            };
+            let _ = writeln!(
+                o,
+                "- **{stem}** — {controller}, {gains} (base `{}`) over {}: {}{figure}.",
+                base.name,
+                axes.join(" × "),
+                map_text(&run)
+            );
+            runs.push(run);
+        }
     }
     Ok((o, runs))
 }

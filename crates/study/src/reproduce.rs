@@ -200,6 +200,14 @@ pub fn tuned_gains(dir: &Path) -> Result<Vec<TunedGains>, StudyError> {
     Ok(out)
 }
 
+/// `s` with the tuned values of `t` applied (`t`'s base must be `s`'s
+/// controller for the result to mean "tuned").
+pub fn tuned_variant(s: &Scenario, t: &TunedGains) -> Result<Scenario, StudyError> {
+    let params = t.provenance.set.iter().map(|(p, v)| (p.clone(), serde_json::Value::from(*v))).collect();
+    biped_sweep::apply(s, &biped_sweep::Case::new(0, params))
+        .map_err(|e| StudyError::Sweep { path: t.path.clone(), message: e.to_string() })
+}
+
 /// The study's scenarios run with the tuned gains: every scenario whose
 /// controller is the base of a tuning, with the tuned values applied.
 pub fn tuned_scenarios(
@@ -209,11 +217,7 @@ pub fn tuned_scenarios(
     let mut out = Vec::new();
     for (path, s) in scenarios {
         for t in tuned.iter().filter(|t| t.provenance.base == s.controller) {
-            let params =
-                t.provenance.set.iter().map(|(p, v)| (p.clone(), serde_json::Value::from(*v))).collect();
-            let variant: Scenario = biped_sweep::apply(s, &biped_sweep::Case::new(0, params))
-                .map_err(|e| StudyError::Sweep { path: t.path.clone(), message: e.to_string() })?;
-            out.push((path.clone(), variant, Gains::Tuned));
+            out.push((path.clone(), tuned_variant(s, t)?, Gains::Tuned));
         }
     }
     Ok(out)
@@ -619,8 +623,9 @@ pub fn report_markdown(
     }
     if !maps_text.is_empty() {
         o.push_str(
-            "\n## Maps\n\nWhere each controller walks over a grid (default gains unless the map's base says \
-             otherwise; contacts as in the comparison):\n\n",
+            "\n## Maps\n\nWhere each controller walks over a grid, with its default gains and, for a tuned \
+             controller, again with the tuned gains (the map's own axes replacing the tuned values of the \
+             parameters they vary); contacts as in the comparison:\n\n",
         );
         o.push_str(maps_text);
     }
@@ -667,7 +672,7 @@ pub fn write_reproduction(
     write_file(&out.join("comparison.csv"), &comparison_csv(&cells), &mut written)?;
     write_file(&out.join("comparison-glued.csv"), &comparison_csv(&glued), &mut written)?;
     let maps = match extras.maps {
-        Some(dir) => crate::maps::write_maps(dir, out, cycles, &mut written)?,
+        Some(dir) => crate::maps::write_maps(dir, out, cycles, &tuned, &mut written)?,
         None => (String::new(), Vec::new()),
     };
     write_file(

@@ -75,6 +75,19 @@ impl Sweep {
         })
     }
 
+    /// Runs every case on `base` instead of the spec's base scenario (e.g.
+    /// with tuned gains applied); `base` keeps the base file's folder for
+    /// its relative paths.
+    pub fn set_base(&mut self, base: Scenario) -> Result<(), StudyError> {
+        if let Some(first) = self.cases.first() {
+            biped_sweep::apply(&base, first).map_err(|e| sweep_error(&self.path, e))?;
+        }
+        let prepared = base.prepare(&self.base_path)?;
+        self.base = base;
+        self.plans = Mutex::new(vec![prepared]);
+        Ok(())
+    }
+
     /// The base plan's duration [s].
     pub(crate) fn horizon(&self) -> Result<f64, StudyError> {
         let plans = self.plans.lock().unwrap_or_else(std::sync::PoisonError::into_inner);
