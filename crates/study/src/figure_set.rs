@@ -46,6 +46,9 @@ fn trace(c: &Cell, by: Label) -> RunTrace {
     run
 }
 
+/// The time between the stick figures of Fig. 10 [s].
+const STICK_EVERY: f64 = 0.25;
+
 /// A condition in words, its numbers from the scenario.
 fn condition_words(c: Condition) -> String {
     use crate::reproduce::sig;
@@ -86,13 +89,20 @@ pub(crate) fn write_study_figures(
     let ft = trace(fuzzy, Label::Both);
     put(
         "fig10-stick-figures.svg",
-        stick_figures(prepared.real(), &ft, 0.25),
-        "Fig. 10: stick figures of the simulated fuzzy-SMC walk every 0.25 s".into(),
+        stick_figures(prepared.real(), &ft, STICK_EVERY),
+        format!(
+            "Fig. 10: stick figures of the simulated walk of the {} (nominal) every {} s",
+            fuzzy.controller,
+            crate::reproduce::sig(STICK_EVERY)
+        ),
     )?;
     put(
         "fig10-walking.svg",
         walking_animation(prepared.real(), &ft, 25.0),
-        "animated walk (fuzzy SMC, nominal) with the CoP and the support polygon (open in a browser)".into(),
+        format!(
+            "animated walk ({}, nominal) with the CoP and the support polygon (open in a browser)",
+            fuzzy.controller
+        ),
     )?;
     // the sgn SMC with the relative bound collapses within milliseconds: its
     // row in the report says so; the figures show the laws that walk
@@ -175,8 +185,8 @@ pub(crate) fn write_study_figures(
                 .into(),
         )?;
     }
-    let model_cells: Vec<&Cell> = cells
-        .iter()
+    let model_cells: Vec<&Cell> = crate::reproduce::sorted_cells(cells)
+        .into_iter()
         .filter(|c| {
             kind(c) == ControllerKind::Fuzzy
                 && matches!(
