@@ -1,4 +1,10 @@
-//! Measures of sampled signals that need no robot.
+//! Measures of sampled signals that need no robot: the chattering meters
+//! and the spectra `biped-sim` reports, usable on any controller's torques.
+//!
+//! [`ChatterMeter`] splits a signal with a zero-phase Gaussian low-pass and
+//! measures the high-frequency RMS and the total-variation ratio;
+//! [`SwitchCounter`] counts the sign changes of a sliding variable with
+//! hysteresis. Both stream over disjoint segments with fixed memory.
 //!
 //! [`Welch`] streams a one-sided power spectral density estimate (Hann
 //! windows, trend removed, averaged periodograms) over disjoint segments —
@@ -18,6 +24,13 @@
 //! assert!(s.share_above(50.0) > 0.999);
 //! ```
 
+mod chatter;
 mod welch;
 
+pub use chatter::{ChatterError, ChatterMeter, ChatterStats, SwitchCounter};
 pub use welch::{Detrend, Spectrum, Welch, WelchError, WelchSettings, welch};
+
+/// The README's example, compiled and run as a doctest.
+#[cfg(doctest)]
+#[doc = include_str!("../README.md")]
+pub struct ReadmeDoctests;

@@ -43,7 +43,6 @@
 //! This crate does no I/O; `biped-study` reads scenario files and writes
 //! traces.
 
-mod chatter;
 mod events;
 mod integrate;
 mod metrics;
@@ -58,7 +57,7 @@ mod settings;
 mod table;
 mod uncertainty;
 
-pub use chatter::{ChatterError, ChatterMeter, ChatterStats, SwitchCounter};
+pub use biped_signal::{ChatterError, ChatterMeter, ChatterStats, SwitchCounter};
 pub use metrics::{
     BandPower, ChatterMetrics, ContactMetrics, EffortMetrics, JointStats, Metrics, PhaseChatter,
     SpectralChatter, TrackingMetrics, ZmpMetrics, band_power, spectrum_settings, torque_spectra,

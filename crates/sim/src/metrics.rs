@@ -1,11 +1,11 @@
 //! Streamed run metrics: O(1) memory per run (formulas in docs/metrics.md).
 
-use crate::chatter::{ChatterMeter, ChatterStats, SwitchCounter};
 use crate::sample::{Event, EventKind};
 use crate::{Sample, SimSettings};
 use biped_core::Phase;
 use biped_model::{Impact, ToeOff};
 use biped_model::{Motor, controlled};
+use biped_signal::{ChatterMeter, ChatterStats, SwitchCounter};
 use biped_signal::{Spectrum, Welch, WelchSettings};
 use serde::Serialize;
 
