@@ -4,8 +4,27 @@
 
 use crate::params::{EtaRule, FuzzyScope, ModelBound, SlidingModeParams, Switching, bounds};
 use crate::{ControlError, Controller, Diagnostics, DynamicsTerms, Setpoint, State};
-use biped_fuzzy::PaperRegulator;
+use biped_fuzzy::{PaperRegulator, Regulator};
 use nalgebra::SVector;
+use std::sync::Arc;
+
+/// The regulator of a fuzzy sliding mode: the paper's in closed form (the
+/// default, inline), or any [`Regulator`] given by the user.
+#[derive(Debug, Clone)]
+enum Eta {
+    Paper(PaperRegulator),
+    Custom(Arc<dyn Regulator>),
+}
+
+impl Eta {
+    #[inline]
+    fn eval(&self, x: f64) -> f64 {
+        match self {
+            Eta::Paper(r) => r.eval(x),
+            Eta::Custom(r) => r.eval(x),
+        }
+    }
+}
 
 #[derive(Debug, Clone)]
 enum Bound<const N: usize> {
@@ -15,7 +34,7 @@ enum Bound<const N: usize> {
 
 #[derive(Debug, Clone)]
 struct Fuzzy<const N: usize> {
-    regulator: PaperRegulator,
+    regulator: Eta,
     inv_phi: SVector<f64, N>,
     /// 1 / η̂(saturated) if normalising, else 1.
     scale: f64,
@@ -69,7 +88,7 @@ impl<const N: usize> SlidingMode<N> {
             EtaRule::Fuzzy { phi, sets, normalize, scope } => {
                 let mut sets = *sets;
                 sets.phi = 1.0;
-                let regulator = PaperRegulator::new(sets)?;
+                let regulator = Eta::Paper(PaperRegulator::new(sets)?);
                 let top = regulator.eval(1.0e3);
                 let scale = if *normalize { 1.0 / top } else { 1.0 };
                 Some(Fuzzy {
@@ -89,6 +108,43 @@ impl<const N: usize> SlidingMode<N> {
             integral: SVector::zeros(),
             last: Diagnostics::default(),
         })
+    }
+
+    /// Like [`SlidingMode::new`] with the fuzzy rule's regulator replaced
+    /// by `regulator` (e.g. a user's `biped_fuzzy::Engine<1>` over `s/φ`):
+    /// `p.eta_rule` must be [`EtaRule::Fuzzy`], whose `phi`, `normalize`
+    /// (dividing by `regulator(1000)`) and `scope` apply; its `sets` are
+    /// not used.
+    ///
+    /// # Errors
+    /// As [`SlidingMode::new`]; [`ControlError::InvalidGain`] (field
+    /// `eta_rule`) if the rule is not fuzzy or the regulator's saturated
+    /// output to normalise by is not finite and `> 0`.
+    pub fn with_regulator(
+        p: &SlidingModeParams,
+        regulator: Arc<dyn Regulator>,
+    ) -> Result<Self, ControlError> {
+        let mut c = Self::new(p)?;
+        let Some(fz) = c.fuzzy.as_mut() else {
+            return Err(ControlError::InvalidGain {
+                field: "eta_rule".into(),
+                value: f64::NAN,
+                allowed: "the fuzzy rule (a regulator needs its φ, normalisation and scope)",
+            });
+        };
+        let top = regulator.eval(1.0e3);
+        if matches!(p.eta_rule, EtaRule::Fuzzy { normalize: true, .. }) {
+            if !(top.is_finite() && top > 0.0) {
+                return Err(ControlError::InvalidGain {
+                    field: "eta_rule".into(),
+                    value: top,
+                    allowed: "a regulator whose output at s/φ = 1000 is finite and > 0 (to normalise by)",
+                });
+            }
+            fz.scale = 1.0 / top;
+        }
+        fz.regulator = Eta::Custom(regulator);
+        Ok(c)
     }
 
     /// The error integral `∫e`.

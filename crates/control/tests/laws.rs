@@ -230,3 +230,48 @@ fn invalid_gains_are_rejected_and_reset_forgets() {
     c.reset();
     assert_eq!(*c.integral(), Vector2::zeros());
 }
+
+/// A user's regulator: `η̂ = min(|x|, 1)`, which vanishes on the surface.
+#[derive(Debug)]
+struct Ramp;
+
+impl biped_fuzzy::Regulator for Ramp {
+    fn eval(&self, x: f64) -> f64 {
+        x.abs().min(1.0)
+    }
+}
+
+#[test]
+fn any_regulator_drives_the_fuzzy_rule() {
+    use std::sync::Arc;
+    let arm = Arm::nominal();
+    let p = smc(Switching::Sign, fuzzy_rule(FuzzyScope::Eta), ModelBound::Constant(PerJoint::All(0.5)), 3.0);
+    // the paper's system as a general Mamdani engine gives the closed form's torques
+    let sets = PaperEtaParams { phi: 1.0, ..PaperEtaParams::default() };
+    let engine = biped_fuzzy::paper_eta_regulator(sets).unwrap();
+    let mut paper = SlidingMode::<2>::new(&p).unwrap();
+    let mut general = SlidingMode::<2>::with_regulator(&p, Arc::new(engine)).unwrap();
+    for k in 0..200 {
+        let t = k as f64 * 0.01;
+        let r = reference(t);
+        let x = State {
+            q: r.q + Vector2::new(0.02 * (3.0 * t).sin(), -0.01),
+            qd: r.qd + Vector2::new(0.05, 0.3 * t.cos()),
+        };
+        let (a, b) = (paper.control(&arm, &x, &r, 0.01), general.control(&arm, &x, &r, 0.01));
+        assert!((a - b).abs().max() < 1e-9, "t = {t}: {a} vs {b}");
+    }
+    // a user's regulator: η̂(0) = 0, normalised by its saturated value 1
+    let mut ramp = SlidingMode::<2>::with_regulator(&p, Arc::new(Ramp)).unwrap();
+    assert_eq!(ramp.fuzzy_eta(0.0), Some(0.0));
+    assert_eq!(ramp.fuzzy_eta(0.25), Some(0.25));
+    let r = reference(0.3);
+    ramp.control(&arm, &State { q: r.q, qd: r.qd }, &r, 0.0);
+    assert_eq!(ramp.diagnostics().gain, Vector2::repeat(0.5), "only F is left on the surface");
+    // a regulator needs the fuzzy rule
+    let constant = smc(Switching::Sign, EtaRule::Constant, ModelBound::Constant(PerJoint::All(0.5)), 3.0);
+    match SlidingMode::<2>::with_regulator(&constant, Arc::new(Ramp)) {
+        Err(ControlError::InvalidGain { field, .. }) => assert_eq!(field, "eta_rule"),
+        other => panic!("{other:?}"),
+    }
+}

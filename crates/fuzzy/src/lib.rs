@@ -78,6 +78,7 @@ mod engine;
 mod error;
 mod membership;
 mod paper;
+mod regulator;
 mod variable;
 
 pub use aggregate::{Aggregate, Piece};
@@ -87,6 +88,7 @@ pub use membership::{FuzzySet, Membership};
 pub use paper::{
     INPUT_SET_NAMES, OUTPUT_SET_NAMES, PAPER_RULES, PaperEtaParams, PaperRegulator, paper_eta_regulator,
 };
+pub use regulator::Regulator;
 pub use variable::LinguisticVariable;
 
 /// Largest number of sets the output variable of an [`Engine`] may have
