@@ -86,9 +86,10 @@ struct SweepArgs {
     /// Skip cases already in the output file.
     #[arg(long)]
     resume: bool,
-    /// Run only shard i of N (`i/N`, 0-based).
+    /// Run only shard i of N (`i/N`, 0-based); `auto` or `auto/N`: from
+    /// SLURM_ARRAY_TASK_ID/COUNT or JOB_COMPLETION_INDEX (docs/sweeps.md).
     #[arg(long)]
-    shard: Option<biped_sweep::Shard>,
+    shard: Option<biped_study::batch::ShardChoice>,
 }
 
 #[derive(Subcommand)]

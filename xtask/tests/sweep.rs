@@ -109,3 +109,36 @@ fn a_missing_spec_cannot_be_read_and_says_so_once() {
     assert!(!err.contains("cannot write"), "{err}");
     assert_eq!(err.matches("No such file").count(), 1, "{err}");
 }
+
+#[test]
+fn xtask_writes_what_the_library_and_so_biped_sweep_writes() {
+    // `biped sweep` calls `biped_study::batch::run_sweep` too
+    // (crates/cli/tests/sweep.rs checks that side)
+    let dir = tempfile::tempdir().unwrap();
+    let spec = tiny_sweep(dir.path());
+    let lib = dir.path().join("lib");
+    std::fs::create_dir(&lib).unwrap();
+    let job = biped_study::batch::SweepJob {
+        spec: spec.clone(),
+        out: lib.join("r.csv"),
+        jobs: 1,
+        resume: false,
+        shard: None,
+    };
+    biped_study::batch::run_sweep(&job, |_| {}).unwrap();
+    let csv = dir.path().join("r.csv");
+    let out = xtask(&["sweep", "--spec", s(&spec), "--out", s(&csv), "--jobs", "2"]);
+    assert!(out.status.success(), "{}", stderr(&out));
+    assert!(
+        stderr(&out).contains("2/2 cases (1 did not complete, 0 skipped)"),
+        "progress lines: {}",
+        stderr(&out)
+    );
+    assert_eq!(std::fs::read(&csv).unwrap(), std::fs::read(lib.join("r.csv")).unwrap());
+    assert_eq!(std::fs::read(dir.path().join("r.svg")).unwrap(), std::fs::read(lib.join("r.svg")).unwrap());
+    // `--shard auto` resolves like biped's
+    let mut c = Command::new(env!("CARGO_BIN_EXE_xtask"));
+    c.args(["sweep", "--spec", s(&spec), "--out", s(&dir.path().join("k.csv")), "--shard", "auto"]);
+    let out = c.env_remove("SLURM_ARRAY_TASK_ID").env("JOB_COMPLETION_INDEX", "0").output().unwrap();
+    fails_with(&out, &["JOB_COMPLETION_INDEX=0", "auto/N"]);
+}

@@ -1,7 +1,7 @@
 //! The study layer of `biped`: scenario files (robot, gait, controller,
 //! uncertainty, pushes and settings, inline or by file reference), runs with
 //! their metrics, CSV traces, metric tables, and the paper's reproduction
-//! (comparison report and figures) and sweeps used by `biped simulate` and
+//! (comparison report and figures) and sweeps used by `biped` and
 //! `cargo xtask`.
 //!
 //! Unlike the numeric crates this one reads and writes files; it never
@@ -16,6 +16,7 @@
 //! # Ok::<(), biped_study::StudyError>(())
 //! ```
 
+pub mod batch;
 pub mod claims;
 mod figure_set;
 pub mod figures;
