@@ -3,6 +3,7 @@
 //! Thin by design: it parses arguments, reads files through `biped-config`,
 //! calls the library crates and prints. See `docs/cli.md`.
 
+mod batch_cmd;
 mod control_cmd;
 mod finite;
 mod io;
@@ -10,6 +11,7 @@ mod model_cmd;
 mod plan_cmd;
 mod simulate_cmd;
 
+use anyhow::Context;
 use clap::{CommandFactory, Parser, Subcommand};
 use std::io::{BufWriter, Write};
 use std::path::PathBuf;
@@ -95,10 +97,105 @@ enum Command {
         #[arg(long)]
         json: bool,
     },
+    /// Run a parameter sweep over a scenario (docs/sweeps.md); `biped sweep
+    /// merge` joins the shards' CSVs.
+    #[command(after_help = AFTER_HELP)]
+    Sweep(SweepArgs),
+    /// Reproduce the paper's study: run every tagged scenario, write the
+    /// comparison report and the figures (docs/reproduce.md).
+    #[command(after_help = AFTER_HELP)]
+    Reproduce {
+        /// Output folder.
+        #[arg(long, default_value = "reproduce")]
+        out: PathBuf,
+        /// Folder of scenario files [default: fixtures/scenarios, which must exist: run at the root of a checkout].
+        #[arg(long)]
+        scenarios: Option<PathBuf>,
+        /// Folder of tuned gains (`*.provenance.ron`); `none`: the default gains only
+        /// [default: fixtures/control/tuned, which must exist].
+        #[arg(long)]
+        tuned: Option<PathBuf>,
+        /// Folder of map specs; `none`: no maps [default: fixtures/maps, which must exist].
+        #[arg(long)]
+        maps: Option<PathBuf>,
+        /// Override every scenario's number of gait cycles (1 to 1000).
+        #[arg(long, allow_negative_numbers = true)]
+        cycles: Option<i64>,
+        /// Figure formats, comma-separated: `svg` (always written), `png` (also a PNG beside each SVG).
+        #[arg(long, value_delimiter = ',', default_value = "svg")]
+        format: Vec<Format>,
+    },
+    /// Tune a controller's gains on a robustness set (docs/tuning.md): writes
+    /// the tuned controller and its provenance where the spec says.
+    #[command(after_help = AFTER_HELP)]
+    Tune {
+        /// Tuning spec (RON), e.g. fixtures/tuning/smc-bl.ron.
+        #[arg(long)]
+        spec: PathBuf,
+        /// Folder of the streamed evaluations [default: <spec name>-tuning in the current folder].
+        #[arg(long)]
+        out: Option<PathBuf>,
+        /// Parallel jobs (results are identical whatever the number).
+        #[arg(long, default_value_t = 2)]
+        jobs: usize,
+        /// Keep the evaluations already in the output folder.
+        #[arg(long)]
+        resume: bool,
+    },
     /// Print a shell completion script (e.g. `biped completions bash > ~/.local/share/bash-completion/completions/biped`).
     Completions {
         /// The shell.
         shell: clap_complete::Shell,
+    },
+}
+
+/// A figure format of `biped reproduce --format`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+enum Format {
+    /// SVG (always written).
+    Svg,
+    /// PNG beside each SVG.
+    Png,
+}
+
+#[derive(clap::Args)]
+#[command(args_conflicts_with_subcommands = true, subcommand_negates_reqs = true)]
+struct SweepArgs {
+    #[command(subcommand)]
+    merge: Option<SweepCommand>,
+    /// Sweep spec (RON), e.g. fixtures/sweeps/uncertainty.ron.
+    #[arg(long, required = true)]
+    spec: Option<PathBuf>,
+    /// Results CSV [default: <spec name>.csv in the current folder].
+    #[arg(long)]
+    out: Option<PathBuf>,
+    /// Parallel jobs (results are identical whatever the number).
+    #[arg(long, default_value_t = 2)]
+    jobs: usize,
+    /// Skip cases already in the output file.
+    #[arg(long)]
+    resume: bool,
+    /// Run only shard i of N (`i/N`, 0-based); `auto`: from SLURM_ARRAY_TASK_ID and
+    /// SLURM_ARRAY_TASK_COUNT; `auto/N`: N shards, the index from SLURM_ARRAY_TASK_ID or
+    /// JOB_COMPLETION_INDEX (docs/sweeps.md).
+    #[arg(long)]
+    shard: Option<biped_study::batch::ShardChoice>,
+}
+
+#[derive(Subcommand)]
+enum SweepCommand {
+    /// Join shard CSVs into a new file, checking that no case is missing or duplicated.
+    #[command(after_help = AFTER_HELP)]
+    Merge {
+        /// Sweep spec the shards ran.
+        #[arg(long)]
+        spec: PathBuf,
+        /// Merged CSV (must not exist).
+        #[arg(long)]
+        out: PathBuf,
+        /// Shard CSVs.
+        #[arg(required = true)]
+        inputs: Vec<PathBuf>,
     },
 }
 
@@ -172,6 +269,22 @@ fn run(command: Command, out: &mut dyn Write) -> anyhow::Result<Status> {
                 json,
             };
             plan_cmd::plan(&args, out).map(|()| Status::Ok)
+        }
+        Command::Sweep(SweepArgs { merge: Some(SweepCommand::Merge { spec, out, inputs }), .. }) => {
+            batch_cmd::merge(&spec, &out, &inputs).map(|()| Status::Ok)
+        }
+        Command::Sweep(SweepArgs { spec, out, jobs, resume, shard, .. }) => {
+            // (clap requires --spec without the `merge` subcommand)
+            let spec = spec.context("sweep: give --spec FILE (or the `merge` subcommand)")?;
+            batch_cmd::sweep(&spec, out, jobs, resume, shard).map(|()| Status::Ok)
+        }
+        Command::Reproduce { out, scenarios, tuned, maps, cycles, format } => {
+            let png = format.contains(&Format::Png);
+            let args = batch_cmd::ReproduceArgs { out, scenarios, tuned, maps, cycles, png };
+            batch_cmd::reproduce(args).map(|()| Status::Ok)
+        }
+        Command::Tune { spec, out, jobs, resume } => {
+            batch_cmd::tune(&spec, out, jobs, resume).map(|()| Status::Ok)
         }
         Command::Completions { shell } => {
             clap_complete::generate(shell, &mut Cli::command(), "biped", out);
