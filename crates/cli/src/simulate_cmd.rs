@@ -7,12 +7,43 @@ use crate::plan_cmd::cycles_flag;
 use anyhow::{Context, Result};
 use biped_study::{RunReport, Scenario, TraceWriter, metrics_table};
 use std::io::{BufWriter, Write};
-use std::path::Path;
+use std::path::{Path, PathBuf};
 
 /// Every number of the report finite; if not, the error says how the run ended.
 fn checked(path: &Path, report: &RunReport) -> Result<()> {
     finite::check("report", report)
         .with_context(|| format!("{}: the run ended ({})", path.display(), report.outcome))
+}
+
+/// The sidecar of a trace file: `<trace>.json` (`run.csv` → `run.csv.json`).
+fn sidecar_path(trace: &Path) -> PathBuf {
+    let mut name = trace.file_name().map(|n| n.to_os_string()).unwrap_or_default();
+    name.push(".json");
+    trace.with_file_name(name)
+}
+
+/// Writes `<trace>.json` beside a trace written to a regular file (not
+/// beside a device or FIFO such as `/dev/null`): the crate version, the
+/// command's inputs and the resolved scenario the trace is a run of
+/// (every file reference read, every default filled in, `--cycles`
+/// applied; its `settings` are the simulation settings used).
+fn write_sidecar(trace: &Path, scenario_file: &Path, cycles: Option<i64>, scenario: &Scenario) -> Result<()> {
+    if !std::fs::metadata(trace).is_ok_and(|m| m.is_file()) {
+        return Ok(());
+    }
+    let doc = serde_json::json!({
+        "biped": { "crate": env!("CARGO_PKG_NAME"), "version": env!("CARGO_PKG_VERSION") },
+        "command": {
+            "scenario": scenario_file.display().to_string(),
+            "cycles": cycles,
+            "trace": trace.file_name().map(|n| n.to_string_lossy().into_owned()),
+        },
+        "scenario": scenario,
+    });
+    let sidecar = sidecar_path(trace);
+    let text = serde_json::to_string_pretty(&doc)? + "\n";
+    biped_study::write_atomic(&sidecar, text.as_bytes())?;
+    Ok(())
 }
 
 pub(crate) fn simulate(
@@ -54,6 +85,9 @@ pub(crate) fn simulate(
                 .with_context(cannot)?;
             checked(path, &report)?;
             sink.finish().with_context(cannot)?;
+            if let Dest::File(file) = dest {
+                write_sidecar(file, path, cycles, prepared.scenario())?;
+            }
             report
         }
         None => prepared.run(|_| {})?,

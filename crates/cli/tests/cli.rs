@@ -191,6 +191,17 @@ fn simulate_prints_metrics_writes_a_trace_and_reports_falls_by_exit_status() {
     assert_eq!(text.lines().count(), 3501);
     assert!(text.starts_with("t,phase,stance,event,phi1,theta1,"));
     let _ = std::fs::remove_file(&trace);
+    // the sidecar `<trace>.json`: version, command, the resolved scenario
+    let sidecar = PathBuf::from(format!("{}.json", trace.display()));
+    let meta: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&sidecar).unwrap()).unwrap();
+    let _ = std::fs::remove_file(&sidecar);
+    assert_eq!(meta["biped"]["version"], env!("CARGO_PKG_VERSION"));
+    assert_eq!(meta["command"]["scenario"], "fixtures/scenarios/paper-fuzzy.ron");
+    assert_eq!(meta["command"]["cycles"], 1);
+    assert_eq!(meta["scenario"]["cycles"], 1, "--cycles applied");
+    assert_eq!(meta["scenario"]["name"], v["scenario"]);
+    assert!(meta["scenario"]["robot"]["trunk"]["mass"].is_number(), "file references resolved: {meta}");
+    assert!(meta["scenario"]["settings"]["control_dt"].is_number(), "settings filled in: {meta}");
     // the ordinary SMC with the relative bound lifts the front heel: exit
     // status 3, outcome printed
     let out = biped(&["simulate", "fixtures/scenarios/smc-relative-nominal.ron"]);

@@ -275,13 +275,13 @@ fn outputs_appear_whole_or_not_at_all() {
     assert!(out.status.success(), "{}", stderr(&out));
     assert_eq!(std::fs::read_to_string(&trace).unwrap().lines().count(), 3501);
     std::fs::remove_file(dir.path().join(&partial)).unwrap();
-    assert_eq!(entries(dir.path()), ["run.csv"]);
+    assert_eq!(entries(dir.path()), ["run.csv", "run.csv.json"], "the trace and its sidecar");
     // a failed write removes its temporary and keeps what was there
     let blocked = dir.path().join("plan.csv");
     std::fs::create_dir(&blocked).unwrap();
     std::fs::write(blocked.join("keep"), "x").unwrap();
     fails_with(&biped(&["plan", "--out", blocked.to_str().unwrap()]), &["plan.csv"]);
-    assert_eq!(entries(dir.path()), ["plan.csv", "run.csv"]);
+    assert_eq!(entries(dir.path()), ["plan.csv", "run.csv", "run.csv.json"]);
     assert_eq!(entries(&blocked), ["keep"]);
     // a device is written in place, never renamed over
     #[cfg(unix)]
@@ -290,6 +290,17 @@ fn outputs_appear_whole_or_not_at_all() {
         let out = biped(&["plan", "--steps", "1", "--out", "/dev/null"]);
         assert!(out.status.success(), "{}", stderr(&out));
         assert!(std::fs::metadata("/dev/null").unwrap().file_type().is_char_device());
+        // and gets no sidecar (`/dev/null.json`)
+        let out = biped(&[
+            "simulate",
+            "fixtures/scenarios/paper-fuzzy.ron",
+            "--cycles",
+            "1",
+            "--trace",
+            "/dev/null",
+        ]);
+        assert!(out.status.success(), "{}", stderr(&out));
+        assert!(!Path::new("/dev/null.json").exists());
     }
 }
 
