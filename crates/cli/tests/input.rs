@@ -96,6 +96,27 @@ fn a_closed_stdout_ends_quietly() {
 }
 
 #[test]
+fn a_stdout_closed_before_the_first_write_ends_quietly() {
+    // the reader is gone before the command writes anything: every write fails
+    // (short outputs that fit a pipe buffer would otherwise race `head -1`)
+    for args in [&["completions", "zsh"][..], &["model", "report"], &["control", "eta"]] {
+        let mut child = Command::new(env!("CARGO_BIN_EXE_biped"))
+            .args(args)
+            .current_dir(root())
+            .stdout(Stdio::piped())
+            .stderr(Stdio::piped())
+            .spawn()
+            .unwrap();
+        drop(child.stdout.take());
+        let status = child.wait().unwrap();
+        let mut err = String::new();
+        child.stderr.take().unwrap().read_to_string(&mut err).unwrap();
+        assert_eq!(status.code(), Some(0), "{args:?}: {err}");
+        assert!(!err.contains("Broken pipe") && !err.contains("panicked"), "{args:?}: {err}");
+    }
+}
+
+#[test]
 fn unbounded_work_is_refused_against_a_named_limit() {
     let dir = tempfile::tempdir().unwrap();
     let started = Instant::now();
