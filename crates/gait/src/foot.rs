@@ -80,12 +80,14 @@ impl Swing {
         // points over-rotates by about 80 %), and the ankle leaves and reaches
         // the ground with zero velocity and acceleration (docs/gait.md).
         let rest = |t, y| Knot::clamped(t, y, 0.0, 0.0);
+        // the front foot comes flat at `landing.toe_rate` (0: at rest)
+        let flat_rate = if p.landing.toe_rate == 0.0 { 0.0 } else { -p.landing.toe_rate };
         let angle = spline(
             &[
                 Knot::clamped(t0, 0.0, 0.0, 0.0),
                 rest(lift, p.lift_angle),
                 rest(strike, p.strike_angle),
-                Knot::clamped(t1, 0.0, 0.0, 0.0),
+                Knot::clamped(t1, 0.0, flat_rate, 0.0),
             ],
             "foot angle",
         )?;
@@ -131,7 +133,8 @@ impl Swing {
             &[
                 Knot::clamped(lift, off[0].y, off[1].y, off[2].y),
                 Knot { t: t_top, y: p.z_max, v: Some(0.0), a: None },
-                Knot::clamped(strike, on[0].y, on[1].y, on[2].y),
+                // the heel reaches the floor moving down at `landing.heel_speed` (0: at rest)
+                Knot::clamped(strike, on[0].y, on[1].y - p.landing.heel_speed, on[2].y),
             ],
             "ankle z",
         )?;

@@ -23,7 +23,7 @@ pub mod spline;
 mod summary;
 
 pub use foot::{Contact, FootState};
-pub use params::{ComBoundary, ComPlan, GaitParams, ZmpCorrection, ZmpPlan, bounds};
+pub use params::{ComBoundary, ComPlan, GaitParams, Landing, ZmpCorrection, ZmpPlan, bounds};
 pub use plan::{GaitPlan, Joints, Reference};
 pub use summary::{BreakPoint, PhaseStats, PlanSummary, break_points, summarize};
 

@@ -72,6 +72,24 @@ impl Default for ZmpCorrection {
     }
 }
 
+/// How the feet arrive at the floor. The paper's plan lands them at rest
+/// (zeros, the default): the swing heel reaches the floor with zero
+/// vertical speed and the front foot comes flat with zero angular rate, so
+/// a small tracking error moves the robot's contact instant by a lot (the
+/// time to close a gap `δ` grows like `√δ`). A small approach speed makes
+/// the contact a (small) impact at a well-defined instant: the gap then
+/// closes in `δ / speed` (docs/gait.md).
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(default, deny_unknown_fields))]
+pub struct Landing {
+    /// Downward speed of the swing heel at heel strike [m/s] (`≥ 0`).
+    pub heel_speed: f64,
+    /// Angular rate at which the front foot comes flat at the end of the
+    /// double support [rad/s] (`≥ 0`).
+    pub toe_rate: f64,
+}
+
 /// Gait parameters. Times in seconds from the start of a cycle, lengths in
 /// metres, angles in radians (MODEL.md conventions).
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -111,6 +129,9 @@ pub struct GaitParams {
     /// Optional multibody-ZMP correction (default: none).
     #[cfg_attr(feature = "serde", serde(default))]
     pub zmp_correction: ZmpCorrection,
+    /// Approach speeds of the landings (default: at rest, as the paper).
+    #[cfg_attr(feature = "serde", serde(default))]
+    pub landing: Landing,
 }
 
 /// Physical bounds of the gait parameters, `(lo, hi)` inclusive, checked
@@ -129,6 +150,10 @@ pub mod bounds {
     pub const OFFSET: (f64, f64) = (-1.0, 1.0);
     /// `zmp_correction.iterations`.
     pub const ZMP_CORRECTION_ITERATIONS: (f64, f64) = (0.0, 100.0);
+    /// `landing.heel_speed` [m/s].
+    pub const HEEL_SPEED: (f64, f64) = (0.0, 1.0);
+    /// `landing.toe_rate` [rad/s].
+    pub const TOE_RATE: (f64, f64) = (0.0, 10.0);
 }
 
 fn within(field: &str, value: f64, (lo, hi): (f64, f64)) -> Result<(), ParamError> {
@@ -138,6 +163,8 @@ fn within(field: &str, value: f64, (lo, hi): (f64, f64)) -> Result<(), ParamErro
 impl Validate for GaitParams {
     fn validate(&self) -> Result<(), ParamError> {
         within("cycle", self.cycle, bounds::CYCLE)?;
+        within("landing.heel_speed", self.landing.heel_speed, bounds::HEEL_SPEED)?;
+        within("landing.toe_rate", self.landing.toe_rate, bounds::TOE_RATE)?;
         check_range("double_support", self.double_support, 0.0, self.cycle)?;
         if self.double_support <= 0.0 || self.double_support >= self.cycle {
             return Err(ParamError::new(

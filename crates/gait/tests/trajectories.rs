@@ -160,3 +160,35 @@ fn the_printed_table_walks_backwards_in_double_support_and_the_variant_does_not(
     assert!(fwd.hip_monotone && fwd.hip_dsp_advance > 0.0);
     assert!(fwd.ssp.min_margin > 0.0 && fwd.dsp.min_margin > 0.0, "forward variant keeps the ZMP inside");
 }
+
+#[test]
+fn feet_arrive_at_the_floor_at_the_landing_speeds() {
+    let mut p = common::forward_gait();
+    let (heel_speed, toe_rate) = (0.02, 0.4);
+    p.landing = biped_gait::Landing { heel_speed, toe_rate };
+    let plan = common::plan(&p, 3);
+    let foot = |side| plan.robot().params().leg(side).foot;
+    for k in 0..2 {
+        let side = if k % 2 == 0 { p.first_swing } else { p.first_swing.other() };
+        let heel = foot(side).heel;
+        // heel strike at (k+1) Tc: the heel, just before, moves down at heel_speed
+        let strike = (k + 1) as f64 * p.cycle;
+        let f = plan.foot(side, strike - 1e-9);
+        assert_eq!(f.contact, Contact::Air);
+        let v_heel = f.ankle[1] - biped_core::e_perp(f.angle[0]) * (heel * f.angle[1]);
+        assert!((v_heel.y + heel_speed).abs() < 1e-6, "cycle {k}: heel at {} m/s", v_heel.y);
+        let h = f.ankle[0] - biped_core::e(f.angle[0]) * heel;
+        assert!(h.y.abs() < 1e-9, "cycle {k}: heel {} m above the floor", h.y);
+        // foot flat at (k+1) Tc + Td: the foot angle reaches 0 at toe_rate
+        let flat = strike + p.double_support;
+        let f = plan.foot(side, flat - 1e-9);
+        assert_eq!(f.contact, Contact::Heel);
+        assert!((f.angle[1] + toe_rate).abs() < 1e-6, "cycle {k}: foot comes flat at {} rad/s", f.angle[1]);
+        assert!(f.angle[0] > 0.0 && f.angle[0] < 1e-8, "cycle {k}: {}", f.angle[0]);
+    }
+    // a negative speed is refused by name
+    let mut bad = common::forward_gait();
+    bad.landing.toe_rate = -0.1;
+    let e = biped_core::Validate::validate(&bad).unwrap_err();
+    assert!(e.to_string().contains("landing.toe_rate"), "{e}");
+}

@@ -97,3 +97,42 @@ fn a_toe_brought_to_rest_on_the_floor_has_landed() {
         o => panic!("without the touch tolerance: {o}"),
     }
 }
+
+/// The forward gait with the feet arriving at the floor at a small speed.
+fn landing_plan(robot: &biped_model::Robot, heel_speed: f64, toe_rate: f64) -> biped_gait::GaitPlan {
+    let mut p: biped_gait::GaitParams =
+        ron::from_str(include_str!("../../../fixtures/gait/forward.ron")).unwrap();
+    p.landing = biped_gait::Landing { heel_speed, toe_rate };
+    biped_gait::GaitPlan::new(robot, &p, 2).unwrap()
+}
+
+#[test]
+fn feet_that_arrive_at_a_small_speed_touch_down_within_a_few_milliseconds_of_the_plan() {
+    let robot = common::robot();
+    // the paper's rest-to-rest landing leaves the toe touchdowns tens of ms off
+    let (_, rest) = common::simulate_with("fuzzy", 2, SimSettings::default(), vec![], |_| {});
+    assert!(rest.contact.max_timing_offset > 0.03, "{}", rest.contact.max_timing_offset);
+    let plan = landing_plan(&robot, 0.01, 0.5);
+    for name in ["ctm", "smc-bl", "fuzzy", "fuzzy-zero", "smc"] {
+        let (ssp, dsp) = common::controllers(name);
+        let (o, m) = Simulation::new(&plan, &robot, &robot, SimSettings::default(), vec![]).unwrap().run(
+            ssp,
+            dsp,
+            |_| {},
+        );
+        assert_eq!(o, Outcome::Completed, "{name}: {o}");
+        let c = &m.contact;
+        let timed: Vec<_> = c.events.iter().filter(|e| e.planned_t.is_some()).collect();
+        assert!(timed.len() >= 3, "{name}: {:?}", c.events);
+        assert!(c.max_timing_offset < 5e-3, "{name}: {} s off: {:?}", c.max_timing_offset, c.events);
+        assert!(c.max_penetration <= 1e-6, "{name}: {:e} m", c.max_penetration);
+        assert!(c.max_friction <= 0.6, "{name}: {}", c.max_friction);
+    }
+    // zero speeds are the paper's plan, bit for bit
+    let p0 = landing_plan(&robot, 0.0, 0.0);
+    let p1 = common::plan(&robot, 2);
+    for k in 0..700 {
+        let t = k as f64 * 0.01;
+        assert_eq!(p0.reference(t).unwrap(), p1.reference(t).unwrap(), "t = {t}");
+    }
+}
