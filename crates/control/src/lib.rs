@@ -25,12 +25,14 @@
 //! # Ok::<(), biped_control::ControlError>(())
 //! ```
 
+mod compensated;
 mod ctm;
 mod observer;
 mod params;
 mod smc;
 
 pub use biped_core::{Dynamics, DynamicsTerms};
+pub use compensated::Compensated;
 pub use ctm::ComputedTorque;
 pub use observer::MomentumObserver;
 pub use params::{
@@ -107,6 +109,12 @@ pub trait Controller<const N: usize> {
     /// Forgets all memory (integrals, last outputs).
     fn reset(&mut self);
 
+    /// Called when the phase this controller drives begins (the simulator
+    /// calls it at every phase switch, whatever its integral policy): a
+    /// controller with memory tied to the phase's coordinates (an observer)
+    /// restarts it here. Default: nothing.
+    fn on_phase_start(&mut self) {}
+
     /// What the last step computed.
     fn diagnostics(&self) -> Diagnostics<N>;
 }
@@ -144,6 +152,12 @@ impl<const N: usize> Controller<N> for AnyController<N> {
         match self {
             AnyController::ComputedTorque(c) => c.reset(),
             AnyController::SlidingMode(c) => c.reset(),
+        }
+    }
+    fn on_phase_start(&mut self) {
+        match self {
+            AnyController::ComputedTorque(c) => c.on_phase_start(),
+            AnyController::SlidingMode(c) => c.on_phase_start(),
         }
     }
     fn diagnostics(&self) -> Diagnostics<N> {

@@ -275,3 +275,48 @@ fn any_regulator_drives_the_fuzzy_rule() {
         other => panic!("{other:?}"),
     }
 }
+
+/// Computed torque on the arm under a constant external torque `d`, with
+/// or without observer feedforward: the largest error over the last second
+/// of 3 s, sample-and-hold at 1 kHz.
+fn ctm_under_a_constant_disturbance(bandwidth: Option<f64>) -> f64 {
+    use biped_control::Compensated;
+    let arm = Arm::nominal();
+    let d = Vector2::new(1.5, -0.8);
+    let ctm =
+        ComputedTorque::<2>::new(&ComputedTorqueParams { kp: PerJoint::All(25.0), kv: PerJoint::All(10.0) })
+            .unwrap();
+    let mut c: Box<dyn Controller<2>> = match bandwidth {
+        None => Box::new(ctm),
+        Some(k) => Box::new(Compensated::new(ctm, k).unwrap()),
+    };
+    let r0 = reference(0.0);
+    let (mut q, mut v) = (r0.q, r0.qd);
+    let (dt, mut worst) = (1e-3, 0.0f64);
+    for k in 0..3000 {
+        let t = k as f64 * dt;
+        let r = reference(t);
+        let terms = biped_control::Dynamics::terms(&arm, &q, &v);
+        let u = c.step(&terms, &State { q, qd: v }, &r, dt);
+        if t >= 2.0 {
+            worst = worst.max((q - r.q).abs().max());
+        }
+        rk4(&arm, t, &mut q, &mut v, dt, |_, _, _| u + d);
+    }
+    worst
+}
+
+#[test]
+fn observer_feedforward_cancels_a_constant_external_torque() {
+    let plain = ctm_under_a_constant_disturbance(None);
+    let compensated = ctm_under_a_constant_disturbance(Some(50.0));
+    // without it the error settles where K_p e balances d / M; with it the
+    // estimate converges (time constant 20 ms) and the error vanishes
+    assert!(plain > 0.01, "{plain}");
+    assert!(compensated < 1e-3 * plain, "{compensated} against {plain}");
+    // a bandwidth that is not positive is refused
+    let ctm =
+        ComputedTorque::<2>::new(&ComputedTorqueParams { kp: PerJoint::All(1.0), kv: PerJoint::All(1.0) })
+            .unwrap();
+    assert!(biped_control::Compensated::new(ctm, 0.0).is_err());
+}

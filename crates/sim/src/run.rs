@@ -449,6 +449,10 @@ impl<S: Controller<6>, D: Controller<5>> Run<'_, S, D> {
         self.heights = None;
         self.recorder.phase_switch();
         self.blend = Blend::arm(self.sim.settings.blend);
+        match self.plant.phase() {
+            Phase::Ssp => self.ssp.on_phase_start(),
+            Phase::Dsp => self.dsp.on_phase_start(),
+        }
         if self.sim.settings.integral == IntegralPolicy::Reset {
             self.ssp.reset();
             self.dsp.reset();

@@ -67,6 +67,19 @@ pub struct ScenarioFile {
     /// Simulation settings (defaults for missing fields).
     #[serde(default)]
     pub settings: SimSettings,
+    /// Disturbance-observer feedforward around both controllers (beyond
+    /// the paper; default none).
+    #[serde(default)]
+    pub observer: Option<ObserverSettings>,
+}
+
+/// A generalized-momentum disturbance observer whose estimate is fed
+/// forward (`biped_control::Compensated`, docs/control.md).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ObserverSettings {
+    /// Bandwidth `K_o` [1/s]: finite, `> 0`, at most `1 / settings.control_dt`.
+    pub bandwidth: f64,
 }
 
 fn one() -> usize {
@@ -99,6 +112,9 @@ pub struct Scenario {
     pub disturbances: Vec<Disturbance>,
     /// Simulation settings.
     pub settings: SimSettings,
+    /// Disturbance-observer feedforward around both controllers.
+    #[serde(default)]
+    pub observer: Option<ObserverSettings>,
 }
 
 /// What a run gives.
@@ -189,6 +205,7 @@ impl ScenarioFile {
             uncertainty: self.uncertainty,
             disturbances: self.disturbances,
             settings: self.settings,
+            observer: self.observer,
         })
     }
 }
@@ -225,6 +242,11 @@ impl Scenario {
         self.gait.validate().map_err(|e| invalid(path, e.within("gait")))?;
         check_cycles(self.cycles).map_err(|e| invalid(path, e))?;
         self.settings.validate().map_err(|e| invalid(path, e.within("settings")))?;
+        if let Some(o) = &self.observer {
+            // the sampled observer is stable for K_o dt ≤ 1
+            biped_core::check_range("observer.bandwidth", o.bandwidth, 1e-6, 1.0 / self.settings.control_dt)
+                .map_err(|e| invalid(path, e))?;
+        }
         let samples = self.cycles as f64 * self.gait.cycle / self.settings.control_dt;
         biped_core::LimitExceeded::check(
             "control samples per run (cycles × gait.cycle / settings.control_dt)",
@@ -334,7 +356,15 @@ impl Prepared {
         let sim = Simulation::new(&self.plan, &self.real, &self.nominal, s.settings, s.disturbances.clone())
             .and_then(|sim| sim.with_references(&self.table))
             .map_err(|e| StudyError::Sim { path: path.clone(), source: e })?;
-        let (outcome, metrics) = sim.run(ssp, dsp, observe);
+        let (outcome, metrics) = match s.observer {
+            None => sim.run(ssp, dsp, observe),
+            Some(o) => {
+                let wrap = |e| control_error(path, "observer.bandwidth", e);
+                let ssp = biped_control::Compensated::new(ssp, o.bandwidth).map_err(wrap)?;
+                let dsp = biped_control::Compensated::new(dsp, o.bandwidth).map_err(wrap)?;
+                sim.run(ssp, dsp, observe)
+            }
+        };
         Ok(RunReport { scenario: s.name.clone(), outcome, metrics })
     }
 }
