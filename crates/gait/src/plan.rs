@@ -5,7 +5,7 @@ use crate::foot::{FootState, Swing, hip_spline};
 use crate::lipm::{Lipm, LipmSolution, ZmpProfile};
 use crate::spline::QuinticSpline;
 use crate::{ComBoundary, GaitError, GaitParams};
-use biped_core::linalg::lu_solve;
+use biped_core::linalg::SmallLu;
 use biped_core::{LimitExceeded, Phase, Side, Validate};
 use biped_model::{Body, Chain, DspTarget, Landmark, Robot, SspTarget, SupportPolygon, Vector7};
 use nalgebra::{SMatrix, SVector, Vector2, Vector6};
@@ -487,16 +487,18 @@ impl GaitPlan {
             v[o + 4] = foot.angle[d];
         };
         fill(&mut v, 1);
-        let mut qd = lu_solve(&j, &v).ok_or_else(singular)?;
+        // one factorisation for both solves, one trigonometry for both states
+        let lu = SmallLu::new(&j).ok_or_else(singular)?;
+        let mut qd = lu.solve(&v);
         fill(&mut a, 2);
-        let moving = chain.at(&q, &qd);
+        let moving = at_rest.with_rates(&qd);
         let bias_h = moving.landmark_jdot_qdot(Landmark::Hip);
         let bias_a = moving.landmark_jdot_qdot(Landmark::SwingAnkle);
         a[o] -= bias_h.x;
         a[o + 1] -= bias_h.y;
         a[o + 2] -= bias_a.x;
         a[o + 3] -= bias_a.y;
-        let mut qdd = lu_solve(&j, &a).ok_or_else(singular)?;
+        let mut qdd = lu.solve(&a);
 
         // Trunk: the legs do not depend on θ0, so their part of q, q̇, q̈ is final.
         let m = chain.total_mass();

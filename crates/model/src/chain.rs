@@ -537,6 +537,15 @@ pub struct ChainState<'a, const N: usize> {
 }
 
 impl<const N: usize> ChainState<'_, N> {
+    /// The same configuration with the rates `q̇`: equals
+    /// `chain.at(q, q̇)` bit for bit, reusing this state's trigonometry.
+    #[must_use]
+    pub fn with_rates(&self, qd: &SVector<f64, N>) -> Self {
+        let mut kin = self.kin;
+        kin.rate = self.chain.tree.absolute(qd);
+        ChainState { chain: self.chain, kin }
+    }
+
     /// ZMP x of the motion with accelerations `q̈` (see [`Chain::zmp`]).
     #[must_use]
     pub fn zmp(&self, qdd: &SVector<f64, N>, origin: f64) -> f64 {
