@@ -393,12 +393,7 @@ impl<const N: usize> Chain<N> {
     /// evaluation (what a model-based controller needs each step).
     #[must_use]
     pub fn terms(&self, q: &SVector<f64, N>, qd: &SVector<f64, N>) -> DynamicsTerms<N> {
-        let kin = self.kin(q, qd);
-        DynamicsTerms {
-            mass: self.tree.congruence(self.tree.d_matrix(&kin)),
-            coriolis: self.tree.congruence(self.tree.coriolis_matrix_alpha(&kin)),
-            gravity: self.tree.subtree_sum(&self.tree.gravity_alpha(&kin)),
-        }
+        self.at(q, qd).terms()
     }
 
     /// Inverse dynamics of the free tree (no contact forces): `M q̈ + C q̇ + G`.
@@ -536,7 +531,26 @@ pub struct ChainState<'a, const N: usize> {
     pub(crate) kin: Kin<N>,
 }
 
+impl<'a, const N: usize> ChainState<'a, N> {
+    /// The chain this state is of.
+    #[must_use]
+    pub fn chain(&self) -> &'a Chain<N> {
+        self.chain
+    }
+}
+
 impl<const N: usize> ChainState<'_, N> {
+    /// `M`, `C` and `G` at this state (see [`Chain::terms`]).
+    #[must_use]
+    pub fn terms(&self) -> DynamicsTerms<N> {
+        let (tree, kin) = (&self.chain.tree, &self.kin);
+        DynamicsTerms {
+            mass: tree.congruence(tree.d_matrix(kin)),
+            coriolis: tree.congruence(tree.coriolis_matrix_alpha(kin)),
+            gravity: tree.subtree_sum(&tree.gravity_alpha(kin)),
+        }
+    }
+
     /// The same configuration with the rates `q̇`: equals
     /// `chain.at(q, q̇)` bit for bit, reusing this state's trigonometry.
     #[must_use]

@@ -134,6 +134,37 @@ impl biped_core::Validate for TorqueSplit {
 }
 
 impl crate::chain::ChainState<'_, 7> {
+    /// The reduced model at this state (see [`DspModel::reduced`]).
+    #[must_use]
+    pub fn reduced(&self) -> Option<Reduced> {
+        let (tree, kin) = (&self.chain.tree, &self.kin);
+        let heel = self.chain.coeffs(Landmark::SwingHeel);
+        let a = tree.point_jacobian(kin, heel);
+        let (psi, ad_inv) = complement(&a)?;
+        let adot = tree.columns_to_joints(tree.point_jacobian_alpha_dot(kin, heel));
+        let dd = -ad_inv * (adot * psi);
+        let mut psi_dot = SMatrix::<f64, 7, 5>::zeros();
+        for (r, &i) in DEPENDENT.iter().enumerate() {
+            psi_dot.set_row(i, &dd.row(r));
+        }
+        let m = tree.congruence(tree.d_matrix(kin));
+        let c = tree.congruence(tree.coriolis_matrix_alpha(kin));
+        let g = tree.subtree_sum(&tree.gravity_alpha(kin));
+        let pt = psi.transpose();
+        let mut input = SMatrix::<f64, 5, 6>::zeros();
+        for j in 0..6 {
+            input.set_column(j, &psi.row(j + 1).transpose());
+        }
+        Some(Reduced {
+            psi,
+            psi_dot,
+            mass: pt * m * psi,
+            coriolis: pt * m * psi_dot + pt * c * psi,
+            gravity: pt * g,
+            input,
+        })
+    }
+
     /// Constrained dynamics at this state (see [`DspModel::constrained_dynamics`]).
     #[must_use]
     pub fn constrained_dynamics(
@@ -274,32 +305,7 @@ impl DspModel {
     /// [`Self::orthogonal_complement`] is.
     #[must_use]
     pub fn reduced(&self, q: &Vector7, qd: &Vector7) -> Option<Reduced> {
-        let kin = self.kin(q, qd);
-        let heel = self.coeffs(Landmark::SwingHeel);
-        let a = self.tree.point_jacobian(&kin, heel);
-        let (psi, ad_inv) = complement(&a)?;
-        let adot = self.tree.columns_to_joints(self.tree.point_jacobian_alpha_dot(&kin, heel));
-        let dd = -ad_inv * (adot * psi);
-        let mut psi_dot = SMatrix::<f64, 7, 5>::zeros();
-        for (r, &i) in DEPENDENT.iter().enumerate() {
-            psi_dot.set_row(i, &dd.row(r));
-        }
-        let m = self.tree.congruence(self.tree.d_matrix(&kin));
-        let c = self.tree.congruence(self.tree.coriolis_matrix_alpha(&kin));
-        let g = self.tree.subtree_sum(&self.tree.gravity_alpha(&kin));
-        let pt = psi.transpose();
-        let mut input = SMatrix::<f64, 5, 6>::zeros();
-        for j in 0..6 {
-            input.set_column(j, &psi.row(j + 1).transpose());
-        }
-        Some(Reduced {
-            psi,
-            psi_dot,
-            mass: pt * m * psi,
-            coriolis: pt * m * psi_dot + pt * c * psi,
-            gravity: pt * g,
-            input,
-        })
+        self.at(q, qd).reduced()
     }
 
     /// Motor torques `u` with `ΨᵀS u = τ̂`, split as `split` says. `None`
@@ -497,3 +503,4 @@ impl biped_core::Dynamics<5> for ReducedDsp<'_> {
         }
     }
 }
+

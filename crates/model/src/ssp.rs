@@ -27,6 +27,43 @@ impl ChainState<'_, 6> {
         let ankle_moment = self.chain.ground_moment_about(&self.kin, &add, Vector2::zeros(), external);
         SspReaction { force, ankle_moment, cop: origin + ankle_moment / force.y }
     }
+
+    /// [`Self::ground_reaction`] and [`ChainState::zmp`] together, bit for
+    /// bit equal to the two, with one pass over the bodies (their positions
+    /// and accelerations serve both).
+    #[must_use]
+    pub fn ground_reaction_and_zmp(
+        &self,
+        qdd: &Vector6<f64>,
+        external: &[PointForce],
+        origin: f64,
+    ) -> (SspReaction, f64) {
+        let (c, kin) = (self.chain, &self.kin);
+        let tree = &c.tree;
+        let add = tree.absolute(qdd);
+        let force = self.total_ground_force(qdd, external);
+        let g = tree.gravity;
+        let o = Vector2::zeros();
+        // the moment about the ankle (`Chain::ground_moment_about`) and the ZMP sums
+        let (mut m, mut num, mut den) = (0.0, 0.0, 0.0);
+        for b in &tree.bodies {
+            let pb = tree.point(kin, &b.com);
+            let a = tree.point_acceleration(kin, &b.com, &add);
+            let inertial = b.segment.map_or(0.0, |s| b.inertia * add[s]);
+            let r = pb - o;
+            m += b.mass * biped_core::cross(&r, &a) + inertial;
+            m += b.mass * g * r.x;
+            let p = pb + Vector2::new(origin, 0.0);
+            let w = b.mass * (a.y + g);
+            num += w * p.x - b.mass * a.x * p.y + inertial;
+            den += w;
+        }
+        for e in external {
+            let r = tree.point(kin, c.coeffs(e.at)) - o;
+            m -= biped_core::cross(&r, &e.force);
+        }
+        (SspReaction { force, ankle_moment: m, cop: origin + m / force.y }, num / den)
+    }
 }
 
 /// Ground reaction on the stance foot in the SSP.

@@ -6,7 +6,7 @@ use crate::integrate::{Dopri, step};
 use crate::outcome::FallReason;
 use crate::sample::{ContactState, Coordinates};
 use biped_core::{Phase, Side};
-use biped_model::{Baumgarte, Landmark, PointForce, Robot, Vector7};
+use biped_model::{Baumgarte, ChainState, Landmark, PointForce, Robot, Vector7};
 use nalgebra::{Vector2, Vector6};
 
 /// The real robot's state.
@@ -73,7 +73,8 @@ impl Forces {
 }
 
 /// Accelerations with the held contacts, and the held contact's force.
-struct Held {
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct Held {
     qdd: Vector7,
     /// Force of the held contact (SSP: the swing toe; DSP: `(0, F_z)` at
     /// the rear heel) [N]; `None` without a held contact.
@@ -105,14 +106,23 @@ impl Guard {
     }
 }
 
-/// Heights of a state's foot points ([`Plant::heights`]).
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub(crate) struct Heights {
-    phase: Phase,
-    z: [f64; 4],
+/// A plant state's kinematics (its trigonometry evaluated once).
+#[derive(Debug, Clone, Copy)]
+pub(crate) enum Kinematics<'a> {
+    Ssp(ChainState<'a, 6>),
+    Dsp(ChainState<'a, 7>),
 }
 
-impl Heights {
+/// Heights of a state's foot points ([`Plant::heights`]), with the
+/// kinematics they came from (shared with whatever else needs that state).
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct Heights<'a> {
+    phase: Phase,
+    z: [f64; 4],
+    pub(crate) kin: Kinematics<'a>,
+}
+
+impl Heights<'_> {
     fn points(&self) -> &'static [(Landmark, &'static str)] {
         match self.phase {
             Phase::Ssp => &SSP_POINTS,
@@ -259,25 +269,37 @@ impl Plant {
         }
     }
 
+    /// The kinematics of this state.
+    pub(crate) fn kinematics<'a>(&self, robot: &'a Robot) -> Kinematics<'a> {
+        match self {
+            Plant::Ssp { stance, q, qd, .. } => Kinematics::Ssp(robot.ssp(*stance).at(q, qd)),
+            Plant::Dsp { rear, q, qd, .. } => Kinematics::Dsp(robot.dsp(*rear).at(q, qd)),
+        }
+    }
+
     /// Heights of the phase's foot points (SSP: swing heel, swing toe; DSP:
     /// rear toe, rear heel, front heel, front toe) from one kinematics.
-    pub(crate) fn heights(&self, robot: &Robot) -> Heights {
+    pub(crate) fn heights<'a>(&self, robot: &'a Robot) -> Heights<'a> {
+        self.heights_at(self.kinematics(robot))
+    }
+
+    /// [`Plant::heights`] from this state's kinematics `kin`.
+    pub(crate) fn heights_at<'a>(&self, kin: Kinematics<'a>) -> Heights<'a> {
         let mut h = [f64::INFINITY; 4];
-        match self {
-            Plant::Ssp { stance, origin, q, qd, .. } => {
-                let st = robot.ssp(*stance).at(q, qd);
+        let origin = self.origin();
+        match &kin {
+            Kinematics::Ssp(st) => {
                 for (i, (lm, _)) in SSP_POINTS.iter().enumerate() {
-                    h[i] = st.landmark(*lm, *origin).y;
+                    h[i] = st.landmark(*lm, origin).y;
                 }
             }
-            Plant::Dsp { rear, origin, q, qd, .. } => {
-                let st = robot.dsp(*rear).at(q, qd);
+            Kinematics::Dsp(st) => {
                 for (i, (lm, _)) in DSP_POINTS.iter().enumerate() {
-                    h[i] = st.landmark(*lm, *origin).y;
+                    h[i] = st.landmark(*lm, origin).y;
                 }
             }
         }
-        Heights { phase: self.phase(), z: h }
+        Heights { phase: self.phase(), z: h, kin }
     }
 
     /// The guard function: the point's height [m], or for `Release` the
@@ -294,15 +316,19 @@ impl Plant {
         mu: f64,
     ) -> f64 {
         match g {
-            Guard::Release => {
-                let sticks = matches!(self, Plant::Ssp { toe: Some(Hold { slide: false, .. }), .. });
-                match self.held(robot, u, ext, baumgarte).force {
-                    Some(f) if sticks => f.y.min(mu * f.y - f.x.abs()),
-                    Some(f) => f.y,
-                    None => f64::INFINITY,
-                }
-            }
+            Guard::Release => self.release_margin(&self.held(robot, u, ext, baumgarte), mu),
             _ => self.height(robot, g.landmark()),
+        }
+    }
+
+    /// The `Release` guard from the held contact's accelerations and force
+    /// `held` at this state ([`Plant::held_at`]).
+    pub(crate) fn release_margin(&self, held: &Held, mu: f64) -> f64 {
+        let sticks = matches!(self, Plant::Ssp { toe: Some(Hold { slide: false, .. }), .. });
+        match held.force {
+            Some(f) if sticks => f.y.min(mu * f.y - f.x.abs()),
+            Some(f) => f.y,
+            None => f64::INFINITY,
         }
     }
 
@@ -311,10 +337,20 @@ impl Plant {
     /// point on the floor (Baumgarte-stabilised like the DSP heel) comes
     /// from the responses to unit forces there.
     fn held(&self, robot: &Robot, u: &Vector6<f64>, ext: &Forces, baumgarte: f64) -> Held {
+        self.held_at(&self.kinematics(robot), u, ext, baumgarte)
+    }
+
+    /// [`Plant::held`] from this state's kinematics `kin`.
+    pub(crate) fn held_at(
+        &self,
+        kin: &Kinematics<'_>,
+        u: &Vector6<f64>,
+        ext: &Forces,
+        baumgarte: f64,
+    ) -> Held {
         let (a, b) = (baumgarte, baumgarte);
-        match self {
-            Plant::Ssp { stance, origin, q, qd, toe } => {
-                let st = robot.ssp(*stance).at(q, qd);
+        match (self, kin) {
+            (Plant::Ssp { origin, qd, toe, .. }, Kinematics::Ssp(st)) => {
                 let a0 = st.forward_dynamics(u, ext.as_slice());
                 let pad = |v: Vector6<f64>| Vector7::from_fn(|i, _| if i < 6 { v[i] } else { 0.0 });
                 let Some(hold) = toe else { return Held { qdd: pad(a0), force: None } };
@@ -337,9 +373,7 @@ impl Plant {
                 let f = inv * (target - j * a0);
                 Held { qdd: pad(a0 + dx * f.x + dz * f.y), force: Some(f) }
             }
-            Plant::Dsp { rear, origin, heel, q, qd, rear_flat } => {
-                let m = robot.dsp(*rear);
-                let st = m.at(q, qd);
+            (Plant::Dsp { origin, heel, qd, rear_flat, .. }, Kinematics::Dsp(st)) => {
                 let stab = Baumgarte { heel: *heel, a, b };
                 let a0 = st.constrained_dynamics(u, ext.as_slice(), Some(&stab), *origin).qdd;
                 if !rear_flat {
@@ -354,6 +388,7 @@ impl Plant {
                 let f = (target - (j * a0)[0]) / (j * d)[0];
                 Held { qdd: a0 + d * f, force: Some(Vector2::new(0.0, f)) }
             }
+            _ => unreachable!("kinematics of the other phase"),
         }
     }
 
@@ -404,10 +439,18 @@ impl Plant {
     }
 
     /// Distance of the DSP front heel from where it struck [m] (0 in the SSP).
+    #[cfg(test)]
     pub(crate) fn heel_drift(&self, robot: &Robot) -> f64 {
-        match self {
-            Plant::Dsp { rear, origin, heel, q, .. } => (robot.dsp(*rear).heel(q, *origin) - heel).norm(),
-            Plant::Ssp { .. } => 0.0,
+        self.heel_drift_at(&self.kinematics(robot))
+    }
+
+    /// [`Plant::heel_drift`] from this state's kinematics `kin`.
+    pub(crate) fn heel_drift_at(&self, kin: &Kinematics<'_>) -> f64 {
+        match (self, kin) {
+            (Plant::Dsp { origin, heel, .. }, Kinematics::Dsp(st)) => {
+                (st.landmark(Landmark::SwingHeel, *origin) - heel).norm()
+            }
+            _ => 0.0,
         }
     }
 
@@ -468,6 +511,7 @@ impl Plant {
 
     /// The ground reactions under the torque `u` at this state, and the
     /// acceleration (SSP padded to 7 entries; the first integration stage).
+    #[cfg(test)]
     pub(crate) fn contact(
         &self,
         robot: &Robot,
@@ -475,32 +519,45 @@ impl Plant {
         ext: &Forces,
         baumgarte: f64,
     ) -> Result<(ContactState, Vector7), FallReason> {
+        self.contact_at(&self.kinematics(robot), u, ext, baumgarte, None)
+    }
+
+    /// [`Plant::contact`] from this state's kinematics `kin`; `held`: the
+    /// held contact's accelerations and force if already computed
+    /// ([`Plant::held_at`] with the same torque and forces).
+    pub(crate) fn contact_at(
+        &self,
+        kin: &Kinematics<'_>,
+        u: &Vector6<f64>,
+        ext: &Forces,
+        baumgarte: f64,
+        held: Option<Held>,
+    ) -> Result<(ContactState, Vector7), FallReason> {
         let ratio = |f: Vector2<f64>| (f.x / f.y).abs();
-        match self {
-            Plant::Ssp { stance, origin, q, qd, toe } => {
-                let m = robot.ssp(*stance);
-                let st = m.at(q, qd);
+        match (self, kin) {
+            (Plant::Ssp { origin, toe, .. }, Kinematics::Ssp(st)) => {
+                let m = st.chain();
                 let (qdd, held) = match toe {
                     None => (st.forward_dynamics(u, ext.as_slice()), None),
                     Some(_) => {
-                        let h = self.held(robot, u, ext, baumgarte);
+                        let h = held.unwrap_or_else(|| self.held_at(kin, u, ext, baumgarte));
                         (h.qdd.fixed_rows::<6>(0).into_owned(), h.force)
                     }
                 };
                 let sp = m.support_polygon(*origin);
-                let (r, toe_x) = match (held, toe) {
+                let ((r, zmp), toe_x) = match (held, toe) {
                     (Some(f), Some(h)) => {
                         let with = ext.with(PointForce { at: Landmark::SwingToe, force: f });
-                        (st.ground_reaction(&qdd, with.as_slice(), *origin), Some((h.at.x, f)))
+                        (st.ground_reaction_and_zmp(&qdd, with.as_slice(), *origin), Some((h.at.x, f)))
                     }
-                    _ => (st.ground_reaction(&qdd, ext.as_slice(), *origin), None),
+                    _ => (st.ground_reaction_and_zmp(&qdd, ext.as_slice(), *origin), None),
                 };
                 if !(r.force.y.is_finite() && r.cop.is_finite()) {
                     return Err(FallReason::Diverged);
                 }
                 let sole_margin = sp.margin(r.cop);
                 let mut state = ContactState {
-                    zmp: st.zmp(&qdd, *origin),
+                    zmp,
                     cop: r.cop,
                     support: [sp.lo, sp.hi],
                     rear: r.force.into(),
@@ -519,12 +576,10 @@ impl Plant {
                 }
                 Ok((state, Vector7::from_fn(|i, _| if i < 6 { qdd[i] } else { 0.0 })))
             }
-            Plant::Dsp { rear, origin, heel, q, qd, rear_flat } => {
-                let m = robot.dsp(*rear);
+            (Plant::Dsp { origin, heel, rear_flat, .. }, Kinematics::Dsp(st)) => {
                 let b = Baumgarte { heel: *heel, a: baumgarte, b: baumgarte };
-                let st = m.at(q, qd);
                 let (r, qdd, rear_heel) = if *rear_flat {
-                    let h = self.held(robot, u, ext, baumgarte);
+                    let h = held.unwrap_or_else(|| self.held_at(kin, u, ext, baumgarte));
                     let f = h.force.unwrap_or_default();
                     let with = ext.with(PointForce { at: Landmark::StanceHeel, force: f });
                     let acc = st.constrained_dynamics(u, with.as_slice(), Some(&b), *origin);
@@ -556,6 +611,7 @@ impl Plant {
                 }
                 Ok((state, qdd))
             }
+            _ => unreachable!("kinematics of the other phase"),
         }
     }
 }

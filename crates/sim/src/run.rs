@@ -8,7 +8,7 @@ use crate::events::locate;
 use crate::integrate::Dopri;
 use crate::metrics::{Metrics, Recorder};
 use crate::outcome::{Fall, FallReason, Outcome};
-use crate::plant::{Forces, Guard, Heights, Hold, MAX_FORCES, Plant, check_contact};
+use crate::plant::{Forces, Guard, Heights, Hold, Kinematics, MAX_FORCES, Plant, check_contact};
 use crate::reference::{extended, mapped, matches};
 use crate::sample::{ControlSignals, Event, EventKind, Sample, Signals};
 use crate::sensing::{Actuator, Blend, Sensor};
@@ -44,6 +44,10 @@ pub struct Simulation<'a> {
     samples: usize,
     /// A fresh recorder (its low-pass kernels are built once).
     recorder: Recorder,
+    /// The nominal robot is the real one: the controller's model at the
+    /// measured state is the plant's kinematics whenever the measured state
+    /// is the true one bit for bit.
+    exact: bool,
 }
 
 impl<'a> Simulation<'a> {
@@ -81,6 +85,7 @@ impl<'a> Simulation<'a> {
             settings,
             pushes,
             recorder,
+            exact: real == nominal,
         })
     }
 
@@ -204,7 +209,7 @@ pub struct Run<'s, S, D> {
     toe_cleared: bool,
     /// Foot heights of `plant` as the last step left it (`None` once the
     /// plant changed otherwise).
-    heights: Option<Heights>,
+    heights: Option<Heights<'s>>,
     dopri: Option<Dopri>,
     /// The external forces acting now.
     active: Forces,
@@ -265,22 +270,32 @@ impl<S: Controller<6>, D: Controller<5>> Run<'_, S, D> {
             self.switch_scheduled(&r, t).map_err(fall)?;
         }
         self.k += 1;
+        // the kinematics of this state, from the last step's foot heights
+        let kin = match &self.heights {
+            Some(h) => h.kin,
+            None => self.plant.kinematics(sim.real),
+        };
         // control
-        let (control, command) = self.control(&joints, t).map_err(fall)?;
+        let (control, command) = self.control(&joints, t, &kin).map_err(fall)?;
         // actuation
         let stance = self.plant.stance();
         let torque = self.actuator.apply(stance, command);
         self.forces_at(t);
         let u = Vector6::from(torque);
-        if self.plant.holds()
-            && self.plant.guard(sim.real, Guard::Release, &u, &self.active, set.baumgarte, set.friction)
-                <= 0.0
-        {
-            // the new torque makes the held contact pull: it leaves now
-            self.release(t, &u);
+        // the held contact's force, computed once for the release check and the reactions
+        let mut held = None;
+        if self.plant.holds() {
+            let h = self.plant.held_at(&kin, &u, &self.active, set.baumgarte);
+            if self.plant.release_margin(&h, set.friction) <= 0.0 {
+                // the new torque makes the held contact pull: it leaves now
+                self.release(t, &u);
+            } else {
+                held = Some(h);
+            }
         }
         // contact
-        let (contact, qdd0) = self.plant.contact(sim.real, &u, &self.active, set.baumgarte).map_err(fall)?;
+        let (contact, qdd0) =
+            self.plant.contact_at(&kin, &u, &self.active, set.baumgarte, held).map_err(fall)?;
         let phase = self.plant.phase();
         if set.contact == ContactPolicy::End {
             check_contact(phase, &contact, set.friction).map_err(fall)?;
@@ -481,7 +496,14 @@ impl<S: Controller<6>, D: Controller<5>> Run<'_, S, D> {
 
     /// The controller of the plant's phase: its signals and the commanded
     /// motor torques `[τ1..τ5, τ0]`.
-    fn control(&mut self, joints: &Joints, t: f64) -> Result<(ControlSignals, [f64; 6]), FallReason> {
+    /// `kin`: the plant's kinematics (the model's, if the model is exact
+    /// and the measurement too).
+    fn control(
+        &mut self,
+        joints: &Joints,
+        t: f64,
+        kin: &Kinematics<'_>,
+    ) -> Result<(ControlSignals, [f64; 6]), FallReason> {
         let sim = self.sim;
         let dt = sim.settings.control_dt;
         let len = sim.settings.blend;
@@ -492,7 +514,10 @@ impl<S: Controller<6>, D: Controller<5>> Run<'_, S, D> {
                 // reference) and rates
                 let mq = Vector6::from_fn(|i, _| rq[i] + self.sensor.measure(error[i], true));
                 let mqd = Vector6::from_fn(|i, _| self.sensor.measure(qd[i], false));
-                let terms = sim.nominal.ssp(stance).terms(&mq, &mqd);
+                let terms = match kin {
+                    Kinematics::Ssp(st) if sim.exact && same(&mq, &q) && same(&mqd, &qd) => st.terms(),
+                    _ => sim.nominal.ssp(stance).terms(&mq, &mqd),
+                };
                 let x = State { q: mq, qd: mqd };
                 let sp = self.blend.apply(t, len, Setpoint { q: *rq, qd: *rqd, qdd: *rqdd }, &x);
                 let tau = self.ssp.step(&terms, &x, &sp, dt);
@@ -511,7 +536,11 @@ impl<S: Controller<6>, D: Controller<5>> Run<'_, S, D> {
                     Vector7::from_fn(|i, _| rq[i] + self.sensor.measure(wrap_near(q[i] - rq[i], 0.0), true));
                 let mqd = Vector7::from_fn(|i, _| self.sensor.measure(qd[i], false));
                 let m = sim.nominal.dsp(rear);
-                let red = m.reduced(&mq, &mqd).ok_or(FallReason::Singular)?;
+                let red = match kin {
+                    Kinematics::Dsp(st) if sim.exact && same(&mq, &q) && same(&mqd, &qd) => st.reduced(),
+                    _ => m.reduced(&mq, &mqd),
+                };
+                let red = red.ok_or(FallReason::Singular)?;
                 let pick = |v: &Vector7| Vector5::from_fn(|i, _| v[INDEPENDENT[i]]);
                 let rb = pick(rq);
                 let error: [f64; 5] = std::array::from_fn(|i| wrap_near(q[INDEPENDENT[i]] - rb[i], 0.0));
@@ -634,7 +663,11 @@ impl<S: Controller<6>, D: Controller<5>> Run<'_, S, D> {
                 return Err(Fall::at(t0 + h, FallReason::Penetration { point, depth: d }));
             }
         }
-        self.recorder.heel_drift(self.plant.heel_drift(sim.real));
+        let drift = match &self.heights {
+            Some(h) => self.plant.heel_drift_at(&h.kin),
+            None => self.plant.heel_drift_at(&self.plant.kinematics(sim.real)),
+        };
+        self.recorder.heel_drift(drift);
         Ok(depth)
     }
 
@@ -645,9 +678,9 @@ impl<S: Controller<6>, D: Controller<5>> Run<'_, S, D> {
     fn crossing(
         &self,
         x0: &Plant,
-        h0: &Heights,
+        h0: &Heights<'_>,
         x1: &Plant,
-        h1: &Heights,
+        h1: &Heights<'_>,
         u: &Vector6<f64>,
         span: f64,
         dopri0: Option<Dopri>,
@@ -736,6 +769,11 @@ impl<S: Controller<6>, D: Controller<5>> Run<'_, S, D> {
             .chain(end)
             .min_by(|a, b| (a - t).abs().total_cmp(&(b - t).abs()))
     }
+}
+
+/// Whether two vectors are equal bit for bit.
+fn same<const N: usize>(a: &nalgebra::SVector<f64, N>, b: &nalgebra::SVector<f64, N>) -> bool {
+    a.iter().zip(b.iter()).all(|(x, y)| x.to_bits() == y.to_bits())
 }
 
 /// The paper's robot and one cycle of the forward gait (unit tests).
