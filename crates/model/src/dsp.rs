@@ -142,7 +142,7 @@ impl crate::chain::ChainState<'_, 7> {
         let a = tree.point_jacobian(kin, heel);
         let (psi, ad_inv) = complement(&a)?;
         let adot = tree.columns_to_joints(tree.point_jacobian_alpha_dot(kin, heel));
-        let dd = -ad_inv * (adot * psi);
+        let dd = -ad_inv * mul_psi(&adot, &psi);
         let mut psi_dot = SMatrix::<f64, 7, 5>::zeros();
         for (r, &i) in DEPENDENT.iter().enumerate() {
             psi_dot.set_row(i, &dd.row(r));
@@ -150,17 +150,20 @@ impl crate::chain::ChainState<'_, 7> {
         let m = tree.congruence(tree.d_matrix(kin));
         let c = tree.congruence(tree.coriolis_matrix_alpha(kin));
         let g = tree.subtree_sum(&tree.gravity_alpha(kin));
-        let pt = psi.transpose();
         let mut input = SMatrix::<f64, 5, 6>::zeros();
         for j in 0..6 {
             input.set_column(j, &psi.row(j + 1).transpose());
         }
+        // ΨᵀMΨ, ΨᵀMΨ̇ + ΨᵀCΨ, ΨᵀG with the structure of Ψ (unit rows at
+        // the independent coordinates) and Ψ̇ (zero there): the products of
+        // the dense ones without their zero terms, in the same order
+        let ptm = psi_t_mul(&psi, &m);
         Some(Reduced {
             psi,
             psi_dot,
-            mass: pt * m * psi,
-            coriolis: pt * m * psi_dot + pt * c * psi,
-            gravity: pt * g,
+            mass: mul_psi(&ptm, &psi),
+            coriolis: mul_psi_dot(&ptm, &psi_dot) + mul_psi(&psi_t_mul(&psi, &c), &psi),
+            gravity: psi_t_mul(&psi, &g),
             input,
         })
     }
@@ -345,6 +348,41 @@ impl DspModel {
     }
 }
 
+/// The rows where column `l` of `Ψ` may be nonzero, increasing: its
+/// independent coordinate's (where it is 1) and the dependent ones.
+#[inline]
+fn psi_rows(l: usize) -> [usize; 3] {
+    let i = INDEPENDENT[l];
+    if i < DEPENDENT[0] { [i, DEPENDENT[0], DEPENDENT[1]] } else { [DEPENDENT[0], DEPENDENT[1], i] }
+}
+
+/// `Ψᵀ X` summed like the dense product (over the rows of `X` in order),
+/// the zero terms of `Ψ` left out.
+#[inline]
+fn psi_t_mul<const C: usize>(psi: &SMatrix<f64, 7, 5>, x: &SMatrix<f64, 7, C>) -> SMatrix<f64, 5, C> {
+    SMatrix::from_fn(|j, c| {
+        let [a, b, d] = psi_rows(j);
+        psi[(a, j)] * x[(a, c)] + psi[(b, j)] * x[(b, c)] + psi[(d, j)] * x[(d, c)]
+    })
+}
+
+/// `X Ψ` summed like the dense product, the zero terms of `Ψ` left out.
+#[inline]
+fn mul_psi<const R: usize>(x: &SMatrix<f64, R, 7>, psi: &SMatrix<f64, 7, 5>) -> SMatrix<f64, R, 5> {
+    SMatrix::from_fn(|r, l| {
+        let [a, b, d] = psi_rows(l);
+        x[(r, a)] * psi[(a, l)] + x[(r, b)] * psi[(b, l)] + x[(r, d)] * psi[(d, l)]
+    })
+}
+
+/// `X Ψ̇` summed like the dense product: only the dependent rows of `Ψ̇`
+/// are nonzero.
+#[inline]
+fn mul_psi_dot<const R: usize>(x: &SMatrix<f64, R, 7>, psi_dot: &SMatrix<f64, 7, 5>) -> SMatrix<f64, R, 5> {
+    let [a, b] = DEPENDENT;
+    SMatrix::from_fn(|r, l| x[(r, a)] * psi_dot[(a, l)] + x[(r, b)] * psi_dot[(b, l)])
+}
+
 /// `S u`: the six motors on the seven DSP coordinates (`φ1` passive).
 pub(crate) fn motor_vector(u: &SVector<f64, 6>) -> Vector7 {
     Vector7::from_fn(|i, _| if i == 0 { 0.0 } else { u[i - 1] })
@@ -504,3 +542,46 @@ impl biped_core::Dynamics<5> for ReducedDsp<'_> {
     }
 }
 
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The structured products equal nalgebra's dense ones bit for bit on
+    /// a `Ψ`-shaped matrix (unit rows at the independent coordinates).
+    #[test]
+    fn structured_products_equal_the_dense_ones_bit_for_bit() {
+        let mut seed = 0x9e37_79b9_7f4a_7c15_u64;
+        let mut next = move || {
+            seed ^= seed << 13;
+            seed ^= seed >> 7;
+            seed ^= seed << 17;
+            (seed >> 11) as f64 / (1u64 << 53) as f64 - 0.5
+        };
+        let bits = |m: &[f64]| m.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+        for _ in 0..100 {
+            let mut psi = SMatrix::<f64, 7, 5>::zeros();
+            let mut psi_dot = SMatrix::<f64, 7, 5>::zeros();
+            for (j, &i) in INDEPENDENT.iter().enumerate() {
+                psi[(i, j)] = 1.0;
+            }
+            for &i in &DEPENDENT {
+                for j in 0..5 {
+                    psi[(i, j)] = next();
+                    psi_dot[(i, j)] = next();
+                }
+            }
+            let m = SMatrix::<f64, 7, 7>::from_fn(|_, _| next());
+            let g = SVector::<f64, 7>::from_fn(|_, _| next());
+            let a = SMatrix::<f64, 2, 7>::from_fn(|_, _| next());
+            let pt = psi.transpose();
+            assert_eq!(bits(psi_t_mul(&psi, &m).as_slice()), bits((pt * m).as_slice()));
+            assert_eq!(bits(psi_t_mul(&psi, &g).as_slice()), bits((pt * g).as_slice()));
+            assert_eq!(bits(mul_psi(&(pt * m), &psi).as_slice()), bits((pt * m * psi).as_slice()));
+            assert_eq!(bits(mul_psi(&a, &psi).as_slice()), bits((a * psi).as_slice()));
+            assert_eq!(
+                bits(mul_psi_dot(&(pt * m), &psi_dot).as_slice()),
+                bits((pt * m * psi_dot).as_slice())
+            );
+        }
+    }
+}
