@@ -138,6 +138,7 @@ impl<'a> Simulation<'a> {
             actuator: Actuator::new(s.delay, s.torque_limit),
             blend: Blend::default(),
             mismatch: None,
+            last_planned: None,
             toe_cleared: false,
             heights: None,
             dopri,
@@ -205,6 +206,8 @@ pub struct Run<'s, S, D> {
     /// When the robot's contact state started to differ from the plan's
     /// phase.
     mismatch: Option<f64>,
+    /// The plan's sample `k` last extended for a late contact (`events.late: extend`).
+    last_planned: Option<(usize, Reference)>,
     /// Whether the swing toe has risen `TOE_CLEARANCE` in this single support.
     toe_cleared: bool,
     /// Foot heights of `plant` as the last step left it (`None` once the
@@ -386,7 +389,16 @@ impl<S: Controller<6>, D: Controller<5>> Run<'_, S, D> {
         let last = match (late, set.events.late) {
             (true, LateReference::Extend) => {
                 let k0 = ((since / set.control_dt).round() as usize).saturating_sub(1);
-                Some((k0, sim.reference(k0).map_err(fall)?)).filter(|(_, r0)| matches(r0, phase, stance))
+                // evaluated once per mismatch (a live plan costs a reference evaluation)
+                let r0 = match self.last_planned {
+                    Some((k, r0)) if k == k0 => r0,
+                    _ => {
+                        let r0 = sim.reference(k0).map_err(fall)?;
+                        self.last_planned = Some((k0, r0));
+                        r0
+                    }
+                };
+                Some((k0, r0)).filter(|(_, r0)| matches(r0, phase, stance))
             }
             _ => None,
         };
@@ -925,5 +937,73 @@ mod event_tests {
         // the heel struck on the floor: the DSP holds it there
         let Plant::Dsp { heel: struck, .. } = run.plant else { panic!("no double support") };
         assert!(struck.y.abs() < 1e-9, "heel struck at height {:e} m", struck.y);
+    }
+    /// `events.late: extend`: while the toe touchdown is late (the plan is in
+    /// its single support, the robot still in its double support with the
+    /// front toe in the air), the reference is the plan's last
+    /// double-support sample moved on at its planned velocity, plus the
+    /// motion that lowers the front toe at `events.late_speed` with the
+    /// front heel held, and no acceleration; it starts where the plan's
+    /// double support ended (one period on). `map` tracks the plan's single
+    /// support mapped into the double support instead: not the same.
+    #[test]
+    fn a_late_contact_extends_the_robots_own_phase() {
+        use crate::settings::EventSettings;
+        let (robot, plan) = robot_and_plan();
+        let dt = SimSettings::default().control_dt;
+        // the plan's first single-support sample and its last double-support one
+        let ks = (plan.params().double_support / dt).round() as usize;
+        let r0 = plan.reference((ks - 1) as f64 * dt).unwrap();
+        assert_eq!((r0.phase, plan.reference(ks as f64 * dt).unwrap().phase), (Phase::Dsp, Phase::Ssp));
+        let Joints::Dsp { q: q0, qd: qd0, .. } = r0.joints else { unreachable!() };
+        let m = robot.dsp(r0.stance);
+        let speed = EventSettings::default().late_speed;
+        let mut tracked = Vec::new();
+        for late in [LateReference::Extend, LateReference::Map] {
+            let settings = SimSettings {
+                events: EventSettings { late, ..EventSettings::default() },
+                ..SimSettings::default()
+            };
+            let sim = Simulation::new(&plan, &robot, &robot, settings, vec![]).unwrap();
+            let mut run = sim.start(Limp, Limp);
+            // the robot still in the double support, its front toe well above the floor
+            let early = plan.reference(0.1).unwrap();
+            let Joints::Dsp { q, qd, .. } = early.joints else { unreachable!() };
+            let heel = m.heel(&q, early.origin);
+            run.plant =
+                Plant::Dsp { rear: early.stance, origin: early.origin, heel, q, qd, rear_flat: false };
+            assert!(run.plant.heights(&robot).of(Guard::FrontToe).unwrap() > 1e-3);
+            let mut refs = Vec::new();
+            for n in 0..20 {
+                let k = ks + n;
+                let t = k as f64 * dt;
+                let (r, joints) = run.reference(k, t).unwrap().unwrap();
+                assert_eq!(r, plan.reference(t).unwrap(), "the plan's own sample is kept");
+                let Joints::Dsp { q, qd, qdd } = joints else { panic!("{late:?}: not a DSP reference") };
+                refs.push((q, qd, qdd));
+            }
+            tracked.push(refs);
+        }
+        for (n, (q, qd, qdd)) in tracked[0].iter().enumerate() {
+            let ago = (n + 1) as f64 * dt;
+            // the planned velocity, plus the lowering direction
+            let dir = qd - qd0;
+            let expected = q0 + qd0 * ago + dir * ago;
+            assert!((q - expected).amax() < 1e-12, "sample {n}: {q} vs {expected}");
+            assert_eq!(*qdd, Vector7::zeros());
+            // at the extended pose: the front toe lowered, the front heel held
+            let pose = q0 + qd0 * ago;
+            let toe_rate = (m.landmark_jacobian(Landmark::SwingToe, &pose) * dir).y;
+            assert!((toe_rate + speed).abs() < 1e-12, "front toe lowered at {toe_rate} m/s");
+            let heel_rate = m.constraint_jacobian(&pose) * dir;
+            assert!(heel_rate.amax() < 1e-12, "front heel moved at {heel_rate}");
+            if n == 0 {
+                // continuity at the planned instant: one period on from the plan's last sample
+                assert!((q - q0).amax() <= (qd0.amax() + dir.amax()) * dt * (1.0 + 1e-9));
+            }
+        }
+        let gap = tracked[0].iter().zip(&tracked[1]).map(|(e, m)| (e.0 - m.0).amax()).fold(0.0, f64::max);
+        assert!(gap > 1e-6, "extend and map track the same ({gap:e} rad)");
+        assert!(tracked[1].iter().any(|(_, _, qdd)| qdd.amax() > 1e-3), "map keeps the plan's accelerations");
     }
 }
