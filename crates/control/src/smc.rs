@@ -5,7 +5,20 @@
 use crate::params::{EtaRule, FuzzyScope, ModelBound, SlidingModeParams, Switching, bounds};
 use crate::{ControlError, Controller, Diagnostics, DynamicsTerms, Setpoint, State};
 use biped_fuzzy::PaperRegulator;
-use nalgebra::SVector;
+use nalgebra::{SMatrix, SVector};
+
+/// `|A| |x|` (entrywise absolute values), summed as `A.abs() * x.abs()` is
+/// (over the columns in order), without forming `|A|`.
+#[inline]
+fn abs_mul<const N: usize>(a: &SMatrix<f64, N, N>, x: &SVector<f64, N>) -> SVector<f64, N> {
+    SVector::from_fn(|i, _| {
+        let mut s = a[(i, 0)].abs() * x[0].abs();
+        for j in 1..N {
+            s += a[(i, j)].abs() * x[j].abs();
+        }
+        s
+    })
+}
 
 #[derive(Debug, Clone)]
 enum Bound<const N: usize> {
@@ -133,8 +146,7 @@ impl<const N: usize> Controller<N> for SlidingMode<N> {
         let f = match &self.bound {
             Bound::Constant(f) => *f,
             Bound::Relative(rho) => {
-                (terms.mass.abs() * qdd_r.abs() + terms.coriolis.abs() * qd_r.abs() + terms.gravity.abs())
-                    * *rho
+                (abs_mul(&terms.mass, &qdd_r) + abs_mul(&terms.coriolis, &qd_r) + terms.gravity.abs()) * *rho
             }
         };
         let mut eta = self.eta;
@@ -178,5 +190,21 @@ impl<const N: usize> Controller<N> for SlidingMode<N> {
 
     fn diagnostics(&self) -> Diagnostics<N> {
         self.last
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// `abs_mul` is `A.abs() * x.abs()` bit for bit.
+    #[test]
+    fn abs_mul_equals_the_dense_product_bit_for_bit() {
+        let a = SMatrix::<f64, 6, 6>::from_fn(|i, j| {
+            ((i * 7 + j * 13) % 11) as f64 * 0.37 - 1.9 + (j as f64).sin()
+        });
+        let x = SVector::<f64, 6>::from_fn(|i, _| (i as f64 * 1.3).cos() * 3.1);
+        let (p, q) = (abs_mul(&a, &x), a.abs() * x.abs());
+        assert!(p.iter().zip(q.iter()).all(|(p, q)| p.to_bits() == q.to_bits()), "{p} vs {q}");
     }
 }
