@@ -8,7 +8,7 @@ use crate::events::locate;
 use crate::integrate::Dopri;
 use crate::metrics::{Metrics, Recorder};
 use crate::outcome::{Fall, FallReason, Outcome};
-use crate::plant::{Forces, Guard, Heights, Hold, MAX_FORCES, Plant, check_contact};
+use crate::plant::{Forces, Guard, Heights, Hold, Kinematics, MAX_FORCES, Plant, check_contact};
 use crate::reference::{extended, mapped, matches};
 use crate::sample::{ControlSignals, Event, EventKind, Sample, Signals};
 use crate::sensing::{Actuator, Blend, Sensor};
@@ -44,6 +44,10 @@ pub struct Simulation<'a> {
     samples: usize,
     /// A fresh recorder (its low-pass kernels are built once).
     recorder: Recorder,
+    /// The nominal robot is the real one: the controller's model at the
+    /// measured state is the plant's kinematics whenever the measured state
+    /// is the true one bit for bit.
+    exact: bool,
 }
 
 impl<'a> Simulation<'a> {
@@ -79,6 +83,7 @@ impl<'a> Simulation<'a> {
             settings,
             pushes,
             recorder,
+            exact: real == nominal,
         })
     }
 
@@ -131,6 +136,7 @@ impl<'a> Simulation<'a> {
             actuator: Actuator::new(s.delay, s.torque_limit),
             blend: Blend::default(),
             mismatch: None,
+            last_planned: None,
             toe_cleared: false,
             heights: None,
             dopri,
@@ -198,11 +204,13 @@ pub struct Run<'s, S, D> {
     /// When the robot's contact state started to differ from the plan's
     /// phase.
     mismatch: Option<f64>,
+    /// The plan's sample `k` last extended for a late contact (`events.late: extend`).
+    last_planned: Option<(usize, Reference)>,
     /// Whether the swing toe has risen `TOE_CLEARANCE` in this single support.
     toe_cleared: bool,
     /// Foot heights of `plant` as the last step left it (`None` once the
     /// plant changed otherwise).
-    heights: Option<Heights>,
+    heights: Option<Heights<'s>>,
     dopri: Option<Dopri>,
     /// The external forces acting now.
     active: Forces,
@@ -263,22 +271,32 @@ impl<S: Controller<6>, D: Controller<5>> Run<'_, S, D> {
             self.switch_scheduled(&r, t).map_err(fall)?;
         }
         self.k += 1;
+        // the kinematics of this state, from the last step's foot heights
+        let kin = match &self.heights {
+            Some(h) => h.kin,
+            None => self.plant.kinematics(sim.real),
+        };
         // control
-        let (control, command) = self.control(&joints, t).map_err(fall)?;
+        let (control, command) = self.control(&joints, t, &kin).map_err(fall)?;
         // actuation
         let stance = self.plant.stance();
         let torque = self.actuator.apply(stance, command);
         self.forces_at(t);
         let u = Vector6::from(torque);
-        if self.plant.holds()
-            && self.plant.guard(sim.real, Guard::Release, &u, &self.active, set.baumgarte, set.friction)
-                <= 0.0
-        {
-            // the new torque makes the held contact pull: it leaves now
-            self.release(t, &u);
+        // the held contact's force, computed once for the release check and the reactions
+        let mut held = None;
+        if self.plant.holds() {
+            let h = self.plant.held_at(&kin, &u, &self.active, set.baumgarte);
+            if self.plant.release_margin(&h, set.friction) <= 0.0 {
+                // the new torque makes the held contact pull: it leaves now
+                self.release(t, &u);
+            } else {
+                held = Some(h);
+            }
         }
         // contact
-        let (contact, qdd0) = self.plant.contact(sim.real, &u, &self.active, set.baumgarte).map_err(fall)?;
+        let (contact, qdd0) =
+            self.plant.contact_at(&kin, &u, &self.active, set.baumgarte, held).map_err(fall)?;
         let phase = self.plant.phase();
         if set.contact == ContactPolicy::End {
             check_contact(phase, &contact, set.friction).map_err(fall)?;
@@ -369,7 +387,16 @@ impl<S: Controller<6>, D: Controller<5>> Run<'_, S, D> {
         let last = match (late, set.events.late) {
             (true, LateReference::Extend) => {
                 let k0 = ((since / set.control_dt).round() as usize).saturating_sub(1);
-                Some((k0, sim.reference(k0).map_err(fall)?)).filter(|(_, r0)| matches(r0, phase, stance))
+                // evaluated once per mismatch (a live plan costs a reference evaluation)
+                let r0 = match self.last_planned {
+                    Some((k, r0)) if k == k0 => r0,
+                    _ => {
+                        let r0 = sim.reference(k0).map_err(fall)?;
+                        self.last_planned = Some((k0, r0));
+                        r0
+                    }
+                };
+                Some((k0, r0)).filter(|(_, r0)| matches(r0, phase, stance))
             }
             _ => None,
         };
@@ -483,7 +510,14 @@ impl<S: Controller<6>, D: Controller<5>> Run<'_, S, D> {
 
     /// The controller of the plant's phase: its signals and the commanded
     /// motor torques `[τ1..τ5, τ0]`.
-    fn control(&mut self, joints: &Joints, t: f64) -> Result<(ControlSignals, [f64; 6]), FallReason> {
+    /// `kin`: the plant's kinematics (the model's, if the model is exact
+    /// and the measurement too).
+    fn control(
+        &mut self,
+        joints: &Joints,
+        t: f64,
+        kin: &Kinematics<'_>,
+    ) -> Result<(ControlSignals, [f64; 6]), FallReason> {
         let sim = self.sim;
         let dt = sim.settings.control_dt;
         let len = sim.settings.blend;
@@ -494,7 +528,10 @@ impl<S: Controller<6>, D: Controller<5>> Run<'_, S, D> {
                 // reference) and rates
                 let mq = Vector6::from_fn(|i, _| rq[i] + self.sensor.measure(error[i], true));
                 let mqd = Vector6::from_fn(|i, _| self.sensor.measure(qd[i], false));
-                let terms = sim.nominal.ssp(stance).terms(&mq, &mqd);
+                let terms = match kin {
+                    Kinematics::Ssp(st) if sim.exact && same(&mq, &q) && same(&mqd, &qd) => st.terms(),
+                    _ => sim.nominal.ssp(stance).terms(&mq, &mqd),
+                };
                 let x = State { q: mq, qd: mqd };
                 let sp = self.blend.apply(t, len, Setpoint { q: *rq, qd: *rqd, qdd: *rqdd }, &x);
                 let tau = self.ssp.step(&terms, &x, &sp, dt);
@@ -513,7 +550,11 @@ impl<S: Controller<6>, D: Controller<5>> Run<'_, S, D> {
                     Vector7::from_fn(|i, _| rq[i] + self.sensor.measure(wrap_near(q[i] - rq[i], 0.0), true));
                 let mqd = Vector7::from_fn(|i, _| self.sensor.measure(qd[i], false));
                 let m = sim.nominal.dsp(rear);
-                let red = m.reduced(&mq, &mqd).ok_or(FallReason::Singular)?;
+                let red = match kin {
+                    Kinematics::Dsp(st) if sim.exact && same(&mq, &q) && same(&mqd, &qd) => st.reduced(),
+                    _ => m.reduced(&mq, &mqd),
+                };
+                let red = red.ok_or(FallReason::Singular)?;
                 let pick = |v: &Vector7| Vector5::from_fn(|i, _| v[INDEPENDENT[i]]);
                 let rb = pick(rq);
                 let error: [f64; 5] = std::array::from_fn(|i| wrap_near(q[INDEPENDENT[i]] - rb[i], 0.0));
@@ -636,7 +677,11 @@ impl<S: Controller<6>, D: Controller<5>> Run<'_, S, D> {
                 return Err(Fall::at(t0 + h, FallReason::Penetration { point, depth: d }));
             }
         }
-        self.recorder.heel_drift(self.plant.heel_drift(sim.real));
+        let drift = match &self.heights {
+            Some(h) => self.plant.heel_drift_at(&h.kin),
+            None => self.plant.heel_drift_at(&self.plant.kinematics(sim.real)),
+        };
+        self.recorder.heel_drift(drift);
         Ok(depth)
     }
 
@@ -647,9 +692,9 @@ impl<S: Controller<6>, D: Controller<5>> Run<'_, S, D> {
     fn crossing(
         &self,
         x0: &Plant,
-        h0: &Heights,
+        h0: &Heights<'_>,
         x1: &Plant,
-        h1: &Heights,
+        h1: &Heights<'_>,
         u: &Vector6<f64>,
         span: f64,
         dopri0: Option<Dopri>,
@@ -738,6 +783,11 @@ impl<S: Controller<6>, D: Controller<5>> Run<'_, S, D> {
             .chain(end)
             .min_by(|a, b| (a - t).abs().total_cmp(&(b - t).abs()))
     }
+}
+
+/// Whether two vectors are equal bit for bit.
+fn same<const N: usize>(a: &nalgebra::SVector<f64, N>, b: &nalgebra::SVector<f64, N>) -> bool {
+    a.iter().zip(b.iter()).all(|(x, y)| x.to_bits() == y.to_bits())
 }
 
 /// The paper's robot and one cycle of the forward gait (unit tests).
@@ -889,5 +939,73 @@ mod event_tests {
         // the heel struck on the floor: the DSP holds it there
         let Plant::Dsp { heel: struck, .. } = run.plant else { panic!("no double support") };
         assert!(struck.y.abs() < 1e-9, "heel struck at height {:e} m", struck.y);
+    }
+    /// `events.late: extend`: while the toe touchdown is late (the plan is in
+    /// its single support, the robot still in its double support with the
+    /// front toe in the air), the reference is the plan's last
+    /// double-support sample moved on at its planned velocity, plus the
+    /// motion that lowers the front toe at `events.late_speed` with the
+    /// front heel held, and no acceleration; it starts where the plan's
+    /// double support ended (one period on). `map` tracks the plan's single
+    /// support mapped into the double support instead: not the same.
+    #[test]
+    fn a_late_contact_extends_the_robots_own_phase() {
+        use crate::settings::EventSettings;
+        let (robot, plan) = robot_and_plan();
+        let dt = SimSettings::default().control_dt;
+        // the plan's first single-support sample and its last double-support one
+        let ks = (plan.params().double_support / dt).round() as usize;
+        let r0 = plan.reference((ks - 1) as f64 * dt).unwrap();
+        assert_eq!((r0.phase, plan.reference(ks as f64 * dt).unwrap().phase), (Phase::Dsp, Phase::Ssp));
+        let Joints::Dsp { q: q0, qd: qd0, .. } = r0.joints else { unreachable!() };
+        let m = robot.dsp(r0.stance);
+        let speed = EventSettings::default().late_speed;
+        let mut tracked = Vec::new();
+        for late in [LateReference::Extend, LateReference::Map] {
+            let settings = SimSettings {
+                events: EventSettings { late, ..EventSettings::default() },
+                ..SimSettings::default()
+            };
+            let sim = Simulation::new(&plan, &robot, &robot, settings, vec![]).unwrap();
+            let mut run = sim.start(Limp, Limp);
+            // the robot still in the double support, its front toe well above the floor
+            let early = plan.reference(0.1).unwrap();
+            let Joints::Dsp { q, qd, .. } = early.joints else { unreachable!() };
+            let heel = m.heel(&q, early.origin);
+            run.plant =
+                Plant::Dsp { rear: early.stance, origin: early.origin, heel, q, qd, rear_flat: false };
+            assert!(run.plant.heights(&robot).of(Guard::FrontToe).unwrap() > 1e-3);
+            let mut refs = Vec::new();
+            for n in 0..20 {
+                let k = ks + n;
+                let t = k as f64 * dt;
+                let (r, joints) = run.reference(k, t).unwrap().unwrap();
+                assert_eq!(r, plan.reference(t).unwrap(), "the plan's own sample is kept");
+                let Joints::Dsp { q, qd, qdd } = joints else { panic!("{late:?}: not a DSP reference") };
+                refs.push((q, qd, qdd));
+            }
+            tracked.push(refs);
+        }
+        for (n, (q, qd, qdd)) in tracked[0].iter().enumerate() {
+            let ago = (n + 1) as f64 * dt;
+            // the planned velocity, plus the lowering direction
+            let dir = qd - qd0;
+            let expected = q0 + qd0 * ago + dir * ago;
+            assert!((q - expected).amax() < 1e-12, "sample {n}: {q} vs {expected}");
+            assert_eq!(*qdd, Vector7::zeros());
+            // at the extended pose: the front toe lowered, the front heel held
+            let pose = q0 + qd0 * ago;
+            let toe_rate = (m.landmark_jacobian(Landmark::SwingToe, &pose) * dir).y;
+            assert!((toe_rate + speed).abs() < 1e-12, "front toe lowered at {toe_rate} m/s");
+            let heel_rate = m.constraint_jacobian(&pose) * dir;
+            assert!(heel_rate.amax() < 1e-12, "front heel moved at {heel_rate}");
+            if n == 0 {
+                // continuity at the planned instant: one period on from the plan's last sample
+                assert!((q - q0).amax() <= (qd0.amax() + dir.amax()) * dt * (1.0 + 1e-9));
+            }
+        }
+        let gap = tracked[0].iter().zip(&tracked[1]).map(|(e, m)| (e.0 - m.0).amax()).fold(0.0, f64::max);
+        assert!(gap > 1e-6, "extend and map track the same ({gap:e} rad)");
+        assert!(tracked[1].iter().any(|(_, _, qdd)| qdd.amax() > 1e-3), "map keeps the plan's accelerations");
     }
 }
