@@ -29,6 +29,9 @@ pub struct Sweep {
 /// How many distinct plans a sweep keeps prepared.
 const PLAN_CACHE: usize = 8;
 
+/// The colour of the cases that walked in the sweep line plots.
+const WALKED: biped_plot::Rgb = biped_plot::PALETTE[0];
+
 /// The colour of the cases that fell in the sweep line plots.
 const FELL: biped_plot::Rgb = biped_plot::Rgb(0xd6, 0x27, 0x28);
 
@@ -242,8 +245,11 @@ pub fn summary_figure(sweep: &Sweep, table: &Table) -> Option<Figure> {
                         walked.push((vx, v));
                     }
                 }
+                // the walked cases also as markers: a lone one draws no line
+                let dots: Vec<(f64, f64)> = walked.iter().copied().filter(|p| p.1.is_finite()).collect();
                 let mut axes = Axes::new(label, x.as_str(), label)
-                    .series(Series::new("walked", walked).style(Style::Line));
+                    .series(Series::new("walked", walked).style(Style::Line).color(WALKED))
+                    .series(Series::new("", dots).style(Style::Markers).color(WALKED));
                 if !fallen.is_empty() {
                     axes = axes.series(Series::new("fell", fallen).style(Style::Markers).color(FELL));
                 }
