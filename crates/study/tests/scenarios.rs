@@ -22,6 +22,14 @@ fn every_shipped_scenario_and_sweep_loads_and_prepares() {
         assert!(s.study.is_some(), "{}: tagged", p.display());
         s.prepare(p).unwrap_or_else(|e| panic!("{e}"));
     }
+    // beyond the paper (outside the study: no tags): they load, and walk
+    for p in fixtures("beyond") {
+        let s = Scenario::load(&p).unwrap_or_else(|e| panic!("{e}"));
+        assert_eq!(p.file_stem().unwrap().to_str().unwrap(), s.name, "name matches the file");
+        assert!(s.study.is_none(), "{}: not in the study", p.display());
+        let r = s.prepare(&p).unwrap_or_else(|e| panic!("{e}")).run(|_| {}).unwrap();
+        assert_eq!(r.outcome, biped_sim::Outcome::Completed, "{}", p.display());
+    }
     for p in fixtures("sweeps") {
         let sweep = Sweep::load(&p).unwrap_or_else(|e| panic!("{e}"));
         assert!(!sweep.cases.is_empty());
