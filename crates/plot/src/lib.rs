@@ -68,6 +68,6 @@ pub use axes::{Axes, LegendPlace, Series, Span, Style};
 pub use figure::{Figure, Panel};
 pub use heatmap::{Heatmap, viridis};
 pub use layout::{Rect, Transform};
-pub use scene::{Frame, MAX_ANIMATION_FRAMES, Marker, MarkerShape, Scene, Stroke};
+pub use scene::{Frame, LegendKey, MAX_ANIMATION_FRAMES, Marker, MarkerShape, Scene, Stroke};
 pub use svg::{PALETTE, Rgb, TextBox, canvas_size, layout_problems, text_boxes};
 pub use ticks::{Ticks, nice_ticks, pad_range};

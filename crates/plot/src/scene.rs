@@ -1,7 +1,7 @@
 //! Stick-figure scenes: an overlay strip of frames, or a SMIL animation.
 
 use crate::layout::{Chrome, Layout, Rect, TICK_FONT, Transform, extent, open_clip, path_data};
-use crate::svg::{self, Anchor, Num, Rgb, fixed, line, text};
+use crate::svg::{self, Anchor, Num, Rgb, fixed, line, max_width, text};
 use crate::ticks::pad_range;
 
 /// The most frames [`Scene::animated_svg`] draws; longer scenes are subsampled evenly.
@@ -52,6 +52,19 @@ impl Marker {
     pub fn new(shape: MarkerShape, color: Rgb, size: f64) -> Self {
         Marker { shape, color, size }
     }
+}
+
+/// What a [`Scene`] legend entry shows beside its label.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum LegendKey {
+    /// A link drawn with this stroke (round caps).
+    Line(Stroke),
+    /// A point symbol.
+    Marker(Marker),
+    /// A ground interval drawn with this stroke (square ends).
+    Interval(Stroke),
+    /// No symbol: a note such as "older frames lighter".
+    Note,
 }
 
 /// What the scene shows at time `t`, in data units (e.g. metres).
@@ -118,37 +131,41 @@ impl Frame {
             }
         }
         for &((x, y), m) in &self.markers {
-            let (px, py) = t.map(x, y);
-            if !(px.is_finite() && py.is_finite()) {
-                continue;
-            }
-            let r = m.size;
-            match m.shape {
-                MarkerShape::Circle => {
-                    w!(
-                        out,
-                        "<circle cx=\"{}\" cy=\"{}\" r=\"{}\" fill=\"{}\"/>\n",
-                        Num(px),
-                        Num(py),
-                        Num(r),
-                        m.color
-                    );
-                }
-                MarkerShape::Cross => w!(
-                    out,
-                    "<path d=\"M{} {}L{} {}M{} {}L{} {}\" stroke=\"{}\" stroke-width=\"2\"/>\n",
-                    Num(px - r),
-                    Num(py - r),
-                    Num(px + r),
-                    Num(py + r),
-                    Num(px - r),
-                    Num(py + r),
-                    Num(px + r),
-                    Num(py - r),
-                    m.color
-                ),
-            }
+            draw_marker(out, t.map(x, y), m);
         }
+    }
+}
+
+/// Draws `m` centred on the pixel `(px, py)` (nothing if it is not finite).
+fn draw_marker(out: &mut String, (px, py): (f64, f64), m: Marker) {
+    if !(px.is_finite() && py.is_finite()) {
+        return;
+    }
+    let r = m.size;
+    match m.shape {
+        MarkerShape::Circle => {
+            w!(
+                out,
+                "<circle cx=\"{}\" cy=\"{}\" r=\"{}\" fill=\"{}\"/>\n",
+                Num(px),
+                Num(py),
+                Num(r),
+                m.color
+            );
+        }
+        MarkerShape::Cross => w!(
+            out,
+            "<path d=\"M{} {}L{} {}M{} {}L{} {}\" stroke=\"{}\" stroke-width=\"2\"/>\n",
+            Num(px - r),
+            Num(py - r),
+            Num(px + r),
+            Num(py + r),
+            Num(px - r),
+            Num(py + r),
+            Num(px + r),
+            Num(py - r),
+            m.color
+        ),
     }
 }
 
@@ -173,6 +190,11 @@ pub struct Scene {
     pub frames: Vec<Frame>,
     /// Document size in pixels, `(width, height)`; default 720×320.
     pub size: (f64, f64),
+    /// Legend entries `(label, key)`, in order; none: no legend. The legend
+    /// is drawn right of the plot area, which is narrowed to make room (never
+    /// over the data) unless it would take 45 % of the width or more, in
+    /// which case it goes in the plot area's top-right corner.
+    pub legend: Vec<(String, LegendKey)>,
 }
 
 impl Scene {
@@ -184,6 +206,75 @@ impl Scene {
             y_label: y_label.into(),
             frames: Vec::new(),
             size: (720.0, 320.0),
+            legend: Vec::new(),
+        }
+    }
+
+    /// Appends a legend entry.
+    pub fn legend(mut self, label: impl Into<String>, key: LegendKey) -> Self {
+        self.legend.push((label.into(), key));
+        self
+    }
+
+    /// The legend box's size `(w, h)` [px], if there is a legend.
+    pub fn legend_size(&self) -> Option<(f64, f64)> {
+        if self.legend.is_empty() {
+            return None;
+        }
+        let labels: Vec<String> = self.legend.iter().map(|e| e.0.clone()).collect();
+        let w = LEGEND_PAD + LEGEND_SWATCH + 6.0 + max_width(&labels, TICK_FONT) + LEGEND_PAD;
+        Some((w, 2.0 * LEGEND_PAD + LEGEND_ROW * self.legend.len() as f64))
+    }
+
+    /// Room kept right of the plot area for the legend [px]: its width and
+    /// a gap, 0 without a legend or when it goes inside.
+    fn legend_margin(&self, outer_w: f64) -> f64 {
+        match self.legend_size() {
+            Some((w, _)) if w + LEGEND_GAP < 0.45 * outer_w => w + LEGEND_GAP,
+            _ => 0.0,
+        }
+    }
+
+    fn draw_legend(&self, out: &mut String, r: Rect, outside: bool) {
+        let Some((w, h)) = self.legend_size() else { return };
+        let (x0, y0) = if outside { (r.right() + LEGEND_GAP, r.y) } else { (r.right() - w - 6.0, r.y + 6.0) };
+        w!(
+            out,
+            "<rect x=\"{}\" y=\"{}\" width=\"{}\" height=\"{}\" fill=\"#ffffff\" fill-opacity=\"0.85\" \
+             stroke=\"#bbbbbb\"/>\n",
+            Num(x0),
+            Num(y0),
+            Num(w),
+            Num(h)
+        );
+        for (k, (label, key)) in self.legend.iter().enumerate() {
+            let cy = y0 + LEGEND_PAD + LEGEND_ROW * (k as f64 + 0.5);
+            let (a, b) = (x0 + LEGEND_PAD, x0 + LEGEND_PAD + LEGEND_SWATCH);
+            match *key {
+                LegendKey::Line(s) => line(
+                    out,
+                    (a + 2.0, cy),
+                    (b - 2.0, cy),
+                    &format!(
+                        " stroke=\"{}\" stroke-width=\"{}\" stroke-linecap=\"round\"",
+                        s.color,
+                        Num(s.width)
+                    ),
+                ),
+                LegendKey::Interval(s) => {
+                    line(
+                        out,
+                        (a, cy),
+                        (b, cy),
+                        &format!(" stroke=\"{}\" stroke-width=\"{}\"", s.color, Num(s.width)),
+                    );
+                }
+                LegendKey::Marker(m) => draw_marker(out, (0.5 * (a + b), cy), m),
+                LegendKey::Note => {}
+            }
+            let x = if *key == LegendKey::Note { a } else { b + 6.0 };
+            let attrs = if *key == LegendKey::Note { " fill=\"#555555\"" } else { "" };
+            text(out, (x, cy + 0.35 * TICK_FONT), TICK_FONT, Anchor::Start, attrs, label);
         }
     }
 
@@ -301,7 +392,7 @@ impl Scene {
         let pts = || self.frames.iter().flat_map(Frame::points);
         let xr = extent(pts().map(|p| p.0)).map_or((-1.0, 1.0), |(a, b)| pad_range(a, b));
         let yr = extent(pts().map(|p| p.1).chain([0.0])).map_or((0.0, 1.0), |(a, b)| pad_range(a, b));
-        let l = self.chrome().layout(outer, xr, yr, true, 0.0);
+        let l = self.chrome().layout(outer, xr, yr, true, self.legend_margin(outer.w));
         let mut out = String::new();
         svg::open(&mut out, outer.w, outer.h);
         self.chrome().grid(&mut out, &l);
@@ -324,7 +415,9 @@ impl Scene {
 
     fn finish(&self, mut out: String, l: &Layout) -> String {
         out.push_str("</g>\n");
-        self.chrome().frame(&mut out, l, self.outer());
+        let outer = self.outer();
+        self.chrome().frame(&mut out, l, outer);
+        self.draw_legend(&mut out, l.t.rect, self.legend_margin(outer.w) > 0.0);
         out.push_str("</svg>\n");
         out
     }
@@ -339,6 +432,12 @@ impl Scene {
         Chrome { title: &self.title, x_label: &self.x_label, y_label: &self.y_label }
     }
 }
+
+const LEGEND_ROW: f64 = 19.0;
+const LEGEND_PAD: f64 = 6.0;
+const LEGEND_SWATCH: f64 = 22.0;
+/// Gap between the plot area and an outside legend [px].
+const LEGEND_GAP: f64 = 10.0;
 
 /// A time with two decimals (`0.50`), never `NaN` or `-0.00`.
 fn two_decimals(t: f64) -> String {

@@ -161,3 +161,44 @@ fn overlay_fades_older_frames_on_equal_axes() {
     assert!(dx > 0.0 && dy > 0.0 && (dx / 3.0 - dy).abs() < 0.02, "dx {dx} dy {dy}");
     assert_eq!(num(c[0], "cy"), num(c[1], "cy"));
 }
+
+#[test]
+fn the_legend_sits_right_of_the_data_and_names_every_key() {
+    use biped_plot::{LegendKey, layout_problems, text_boxes};
+    let keys = [
+        ("leg", LegendKey::Line(Stroke::new(PALETTE[0], 2.0))),
+        ("ZMP", LegendKey::Marker(Marker::new(MarkerShape::Cross, PALETTE[1], 4.0))),
+        ("support", LegendKey::Interval(Stroke::new(PALETTE[2], 4.0))),
+        ("older frames lighter", LegendKey::Note),
+    ];
+    let plain = walker(6, 0.1).size(900.0, 320.0);
+    let scene = keys.iter().fold(plain.clone(), |s, (l, k)| s.legend(*l, *k));
+    for svg in [scene.overlay_svg(), scene.animated_svg(1.0)] {
+        check_svg(&svg);
+        assert!(layout_problems(&svg).is_empty(), "{:?}", layout_problems(&svg));
+        let clip = elements(&svg, "rect").into_iter().find(|r| attr(r, "x").is_some()).unwrap();
+        let right = num(clip, "x") + num(clip, "width");
+        let boxes = text_boxes(&svg);
+        for (label, _) in keys {
+            let b = boxes.iter().find(|b| b.text == label).unwrap_or_else(|| panic!("{label} drawn"));
+            assert!(
+                b.rect.x > right,
+                "{label} at {:?} is right of the plot area (right edge {right})",
+                b.rect
+            );
+        }
+    }
+    // The plot area is narrowed by the legend; without one the data get it all.
+    let (w, _) = scene.legend_size().unwrap();
+    assert!(w > 100.0 && plain.legend_size().is_none());
+    let clip_w = |s: &Scene| {
+        let svg = s.overlay_svg();
+        num(elements(&svg, "rect").into_iter().find(|r| attr(r, "x").is_some()).unwrap(), "width")
+    };
+    assert!((clip_w(&plain) - clip_w(&scene) - (w + 10.0)).abs() < 0.02);
+    // Too narrow a scene keeps its data area and puts the legend inside.
+    let narrow = keys.iter().fold(walker(6, 0.1).size(300.0, 320.0), |s, (l, k)| s.legend(*l, *k));
+    let svg = narrow.overlay_svg();
+    assert!(text_boxes(&svg).iter().any(|b| b.text == "support"));
+    assert_eq!(clip_w(&narrow), clip_w(&walker(6, 0.1).size(300.0, 320.0)));
+}
