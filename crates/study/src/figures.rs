@@ -32,8 +32,8 @@ use biped_core::{Phase, Side};
 use biped_gait::{FootState, GaitPlan};
 use biped_model::{Chain, Landmark, Robot, Vector7};
 use biped_plot::{
-    Axes, Figure, Frame, LegendPlace, MAX_ANIMATION_FRAMES, Marker, MarkerShape, PALETTE, Rgb, Scene, Series,
-    Stroke, Style,
+    Axes, Figure, Frame, LegendKey, LegendPlace, MAX_ANIMATION_FRAMES, Marker, MarkerShape, PALETTE, Rgb,
+    Scene, Series, Stroke, Style,
 };
 use biped_sim::{Coordinates, Disturbance, Sample};
 use nalgebra::{SVector, Vector6};
@@ -455,6 +455,46 @@ fn leg_color(side: Side) -> Rgb {
     }
 }
 
+/// The links of a physical leg.
+fn leg_stroke(side: Side) -> Stroke {
+    Stroke::new(leg_color(side), 2.5)
+}
+
+/// The trunk link.
+const TRUNK_STROKE: Stroke = Stroke { color: BLACK, width: 3.5 };
+/// The centre of mass.
+const COM_MARKER: Marker = Marker { shape: MarkerShape::Circle, color: PALETTE[3], size: 3.5 };
+/// The centre of pressure on the ground.
+const COP_MARKER: Marker = Marker { shape: MarkerShape::Cross, color: PALETTE[2], size: 5.0 };
+/// The support polygon, a thick ground interval.
+const SUPPORT_STROKE: Stroke = Stroke { color: PALETTE[2], width: 6.0 };
+/// An active push, a line ending where it acts.
+const PUSH_STROKE: Stroke = Stroke { color: PALETTE[4], width: 2.0 };
+
+/// The legend of the stick figures [`robot_frame`] draws: the legs by
+/// physical side, the trunk, the centre of mass and of pressure, with
+/// `support` the support polygon, with `pushes` the push lines, and with
+/// `overlay` a note that older frames are lighter.
+fn stick_legend(support: bool, pushes: bool, overlay: bool) -> Vec<(String, LegendKey)> {
+    let mut v = vec![
+        ("left leg", LegendKey::Line(leg_stroke(Side::Left))),
+        ("right leg", LegendKey::Line(leg_stroke(Side::Right))),
+        ("trunk", LegendKey::Line(TRUNK_STROKE)),
+        ("centre of mass", LegendKey::Marker(COM_MARKER)),
+        ("centre of pressure", LegendKey::Marker(COP_MARKER)),
+    ];
+    if support {
+        v.push(("support polygon", LegendKey::Interval(SUPPORT_STROKE)));
+    }
+    if pushes {
+        v.push(("push (1 cm per N)", LegendKey::Line(PUSH_STROKE)));
+    }
+    if overlay {
+        v.push(("older frames lighter", LegendKey::Note));
+    }
+    v.into_iter().map(|(l, k)| (l.to_owned(), k)).collect()
+}
+
 /// One stick figure: links (legs in their side's colour, trunk black), the
 /// centre of mass, the centre of pressure on the ground, active pushes as
 /// lines ending at their point (0.01 m/N), and with `support` the support
@@ -462,26 +502,26 @@ fn leg_color(side: Side) -> Rgb {
 fn robot_frame(robot: &Robot, s: &Sample, pushes: &[Disturbance], support: bool) -> Frame {
     let k = skeleton(robot, s);
     let [stance_foot, stance_leg, swing_leg, swing_foot, trunk] = k.links();
-    let (st, sw) = (Stroke::new(leg_color(k.stance), 2.5), Stroke::new(leg_color(k.stance.other()), 2.5));
+    let (st, sw) = (leg_stroke(k.stance), leg_stroke(k.stance.other()));
     let mut f = Frame::new(s.t);
     if support {
-        f = f.interval((s.contact.support[0], s.contact.support[1]), 0.0, Stroke::new(PALETTE[2], 6.0));
+        f = f.interval((s.contact.support[0], s.contact.support[1]), 0.0, SUPPORT_STROKE);
     }
     f = f
         .polyline(stance_foot, st)
         .polyline(stance_leg, st)
         .polyline(swing_leg, sw)
         .polyline(swing_foot, sw)
-        .polyline(trunk, Stroke::new(BLACK, 3.5))
-        .marker(k.com, Marker::new(MarkerShape::Circle, PALETTE[3], 3.5))
-        .marker((s.contact.cop, 0.0), Marker::new(MarkerShape::Cross, PALETTE[2], 5.0));
+        .polyline(trunk, TRUNK_STROKE)
+        .marker(k.com, COM_MARKER)
+        .marker((s.contact.cop, 0.0), COP_MARKER);
     for d in pushes.iter().filter(|d| d.active(s.t)) {
         let at = match s.state {
             Coordinates::Ssp { q, .. } => robot.ssp(s.stance).landmark(d.at, &Vector6::from(q), s.origin),
             Coordinates::Dsp { q, .. } => robot.dsp(s.stance).landmark(d.at, &Vector7::from(q), s.origin),
         };
         let tail = (at.x - 0.01 * d.force[0], at.y - 0.01 * d.force[1]);
-        f = f.polyline(vec![tail, (at.x, at.y)], Stroke::new(PALETTE[4], 2.0));
+        f = f.polyline(vec![tail, (at.x, at.y)], PUSH_STROKE);
     }
     f
 }
@@ -514,8 +554,8 @@ fn pick(samples: &[Sample], step: f64, max: usize) -> (Vec<usize>, f64) {
 }
 
 /// A 420 px high scene of `frames`, as wide as their extent needs at one
-/// scale (480 to 1600 px).
-fn scene(title: String, frames: Vec<Frame>) -> Scene {
+/// scale (480 to 1600 px) plus the room of its `legend`, drawn right of the data.
+fn scene(title: String, frames: Vec<Frame>, legend: Vec<(String, LegendKey)>) -> Scene {
     let points = frames.iter().flat_map(|f| {
         let lines = f.polylines.iter().flat_map(|(p, _)| p.iter().copied());
         let marks = f.markers.iter().map(|(p, _)| *p);
@@ -533,14 +573,20 @@ fn scene(title: String, frames: Vec<Frame>) -> Scene {
     } else {
         720.0
     };
-    frames.into_iter().fold(Scene::new(title, "x [m]", "z [m]").size(width, height), Scene::frame)
+    let mut scene = Scene::new(title, "x [m]", "z [m]");
+    scene.legend = legend;
+    // The plot area is narrowed by the legend's width and a 10 px gap:
+    // widen the document by as much so the data keep their scale.
+    let room = scene.legend_size().map_or(0.0, |(w, _)| w + 10.0);
+    frames.into_iter().fold(scene.size(width + room, height), Scene::frame)
 }
 
 /// Paper Fig. 10: the stick figures of `run` every `every` seconds (at most
 /// 120, the step widened if needed; a non-positive `every` gives ten) overlaid, older ones lighter, on
 /// the ground, with each frame's centre of pressure (cross) and centre of
 /// mass (disc). Legs are coloured by physical side (left blue, right
-/// vermillion), the trunk black.
+/// vermillion), the trunk black; a legend right of the data says so (and
+/// names the push lines if the run has pushes).
 #[must_use]
 pub fn stick_figures(robot: &Robot, run: &RunTrace, every: f64) -> String {
     let (frames, step) = pick(&run.samples, every, MAX_OVERLAY_FRAMES);
@@ -550,7 +596,8 @@ pub fn stick_figures(robot: &Robot, run: &RunTrace, every: f64) -> String {
         format!("{}: stick figures (Fig. 10)", run.label)
     };
     let frames = frames.into_iter().map(|i| robot_frame(robot, &run.samples[i], &run.disturbances, false));
-    scene(title, frames.collect()).overlay_svg()
+    let legend = stick_legend(false, !run.disturbances.is_empty(), true);
+    scene(title, frames.collect(), legend).overlay_svg()
 }
 
 /// An animated SVG of `run` in real time, `fps` frames per second (a
@@ -564,7 +611,8 @@ pub fn walking_animation(robot: &Robot, run: &RunTrace, fps: f64) -> String {
     let title = format!("{}: walking (CoP ×, support polygon green)", run.label);
     let (frames, _) = pick(&run.samples, 1.0 / fps, MAX_ANIMATION_FRAMES);
     let frames = frames.into_iter().map(|i| robot_frame(robot, &run.samples[i], &run.disturbances, true));
-    scene(title, frames.collect()).animated_svg(1.0)
+    let legend = stick_legend(true, !run.disturbances.is_empty(), false);
+    scene(title, frames.collect(), legend).animated_svg(1.0)
 }
 
 /// The ZMP panel, as deviations from the plan [mm]: every run's centre
