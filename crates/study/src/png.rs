@@ -49,3 +49,42 @@ pub fn write_pngs(files: &[PathBuf]) -> Result<Vec<PathBuf>, StudyError> {
     }
     Ok(out)
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use biped_plot::{Axes, Figure, Series};
+
+    fn figure() -> String {
+        let pts = (0..50).map(|i| (0.1 * f64::from(i), (0.1 * f64::from(i)).sin())).collect();
+        let axes = Axes::new("(a) θ̇ panel", "time [s]", "angle [rad]").series(Series::new("sin", pts));
+        Figure::new("Determinism").panel(axes).to_svg()
+    }
+
+    /// `svg` without its `<text>` elements.
+    fn without_texts(svg: &str) -> String {
+        svg.lines().filter(|l| !l.contains("<text")).collect::<Vec<_>>().join("\n")
+    }
+
+    #[test]
+    fn the_same_svg_gives_the_same_png_bytes_twice_and_in_other_threads() {
+        let svg = figure();
+        let first = svg_to_png(&svg, Path::new("a.svg")).unwrap();
+        assert!(first.starts_with(b"\x89PNG\r\n\x1a\n"));
+        assert_eq!(first, svg_to_png(&svg, Path::new("b.svg")).unwrap());
+        let threads: Vec<_> = (0..2)
+            .map(|_| {
+                let svg = svg.clone();
+                std::thread::spawn(move || svg_to_png(&svg, Path::new("c.svg")).unwrap())
+            })
+            .collect();
+        for t in threads {
+            assert!(t.join().unwrap() == first, "a PNG rendered in another thread differs");
+        }
+        // The texts are drawn (the embedded fonts are found): without them
+        // the pixels differ.
+        assert!(
+            svg.contains("<text") && svg_to_png(&without_texts(&svg), Path::new("d.svg")).unwrap() != first
+        );
+    }
+}
