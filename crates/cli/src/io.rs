@@ -9,7 +9,9 @@ use serde::de::DeserializeOwned;
 use std::io::Write;
 use std::path::{Path, PathBuf};
 
-/// A built-in fixture: its name in messages and its text.
+/// A built-in fixture: its name in messages and its text. The texts are
+/// copies in `crates/cli/defaults/` (so the package builds on its own),
+/// kept identical to the workspace's `fixtures/` by a test.
 pub(crate) struct Builtin {
     pub(crate) name: &'static str,
     pub(crate) text: &'static str,
@@ -18,19 +20,19 @@ pub(crate) struct Builtin {
 /// The robot used when `--robot` is absent.
 pub(crate) const ROBOT: Builtin = Builtin {
     name: "(built-in fixtures/robot/paper.ron)",
-    text: include_str!("../../../fixtures/robot/paper.ron"),
+    text: include_str!("../defaults/robot-paper.ron"),
 };
 
 /// The gait used when `--gait` is absent.
 pub(crate) const GAIT: Builtin = Builtin {
     name: "(built-in fixtures/gait/forward.ron)",
-    text: include_str!("../../../fixtures/gait/forward.ron"),
+    text: include_str!("../defaults/gait-forward.ron"),
 };
 
 /// The controller used when `--controller` is absent.
 pub(crate) const CONTROLLER: Builtin = Builtin {
     name: "(built-in fixtures/control/fuzzy.ron)",
-    text: include_str!("../../../fixtures/control/fuzzy.ron"),
+    text: include_str!("../defaults/control-fuzzy.ron"),
 };
 
 /// A parameter input: a file given by a flag, or the built-in default.

@@ -428,6 +428,24 @@ fn the_default_fixtures_are_built_in() {
 }
 
 #[test]
+fn the_built_in_copies_are_the_workspace_fixtures() {
+    // `crates/cli/defaults/` holds copies so the package builds on its own
+    // (`cargo package`); they must stay byte-identical to `fixtures/`.
+    let defaults = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("defaults");
+    for (copy, original) in [
+        ("robot-paper.ron", "robot/paper.ron"),
+        ("gait-forward.ron", "gait/forward.ron"),
+        ("control-fuzzy.ron", "control/fuzzy.ron"),
+    ] {
+        assert_eq!(
+            std::fs::read_to_string(defaults.join(copy)).unwrap(),
+            fixture(original),
+            "crates/cli/defaults/{copy} differs from fixtures/{original}: copy it again"
+        );
+    }
+}
+
+#[test]
 fn shell_completions_are_printed() {
     for shell in ["bash", "zsh", "fish"] {
         let out = biped(&["completions", shell]);
