@@ -287,7 +287,11 @@ fn run(command: Command, out: &mut dyn Write) -> anyhow::Result<Status> {
             batch_cmd::tune(&spec, out, jobs, resume).map(|()| Status::Ok)
         }
         Command::Completions { shell } => {
-            clap_complete::generate(shell, &mut Cli::command(), "biped", out);
+            // Into a buffer first: clap_complete panics on a failed write
+            // (`biped completions zsh | head -1`); ours reports a closed pipe.
+            let mut script = Vec::new();
+            clap_complete::generate(shell, &mut Cli::command(), "biped", &mut script);
+            out.write_all(&script)?;
             Ok(Status::Ok)
         }
     }
