@@ -90,6 +90,10 @@ enum Command {
         /// Write every control sample as CSV here, `-` for stdout (columns in docs/metrics.md).
         #[arg(long)]
         trace: Option<PathBuf>,
+        /// Keep every N-th control sample in the trace (and every sample with a contact event):
+        /// an N times smaller file whose rows are the full trace's (1 to 1000000).
+        #[arg(long, default_value_t = 1, allow_negative_numbers = true, requires = "trace")]
+        trace_every: i64,
         /// Override the scenario's number of gait cycles (1 to 1000).
         #[arg(long, allow_negative_numbers = true)]
         cycles: Option<i64>,
@@ -247,8 +251,9 @@ enum ModelCommand {
 
 fn run(command: Command, out: &mut dyn Write) -> anyhow::Result<Status> {
     match command {
-        Command::Simulate { scenario, trace, cycles, json } => {
-            simulate_cmd::simulate(&scenario, trace.map(io::Dest::parse), cycles, json, out)
+        Command::Simulate { scenario, trace, trace_every, cycles, json } => {
+            let trace = trace.map(|t| (io::Dest::parse(t), trace_every));
+            simulate_cmd::simulate(&scenario, trace, cycles, json, out)
         }
         Command::Model(ModelCommand::Report { robot, json }) => {
             model_cmd::report(robot.as_deref(), json, out).map(|()| Status::Ok)

@@ -27,7 +27,13 @@ fn sidecar_path(trace: &Path) -> PathBuf {
 /// command's inputs and the resolved scenario the trace is a run of
 /// (every file reference read, every default filled in, `--cycles`
 /// applied; its `settings` are the simulation settings used).
-fn write_sidecar(trace: &Path, scenario_file: &Path, cycles: Option<i64>, scenario: &Scenario) -> Result<()> {
+fn write_sidecar(
+    trace: &Path,
+    scenario_file: &Path,
+    cycles: Option<i64>,
+    every: usize,
+    scenario: &Scenario,
+) -> Result<()> {
     if !std::fs::metadata(trace).is_ok_and(|m| m.is_file()) {
         return Ok(());
     }
@@ -37,6 +43,7 @@ fn write_sidecar(trace: &Path, scenario_file: &Path, cycles: Option<i64>, scenar
             "scenario": scenario_file.display().to_string(),
             "cycles": cycles,
             "trace": trace.file_name().map(|n| n.to_string_lossy().into_owned()),
+            "trace_every": every,
         },
         "scenario": scenario,
     });
@@ -46,9 +53,12 @@ fn write_sidecar(trace: &Path, scenario_file: &Path, cycles: Option<i64>, scenar
     Ok(())
 }
 
+/// The most samples `--trace-every` may skip between rows.
+const MAX_TRACE_EVERY: i64 = 1_000_000;
+
 pub(crate) fn simulate(
     path: &Path,
-    trace: Option<Dest>,
+    trace: Option<(Dest, i64)>,
     cycles: Option<i64>,
     as_json: bool,
     stdout: &mut dyn Write,
@@ -57,6 +67,14 @@ pub(crate) fn simulate(
     if let Some(c) = cycles {
         scenario.cycles = cycles_flag("--cycles", c)?;
     }
+    let every = match &trace {
+        Some((_, n)) if !(1..=MAX_TRACE_EVERY).contains(n) => {
+            anyhow::bail!("--trace-every = {n}: allowed an integer from 1 to {MAX_TRACE_EVERY}")
+        }
+        Some((_, n)) => usize::try_from(*n).unwrap_or(1),
+        None => 1,
+    };
+    let trace = trace.map(|(d, _)| d);
     // checks every limit (cycles, samples per run) before planning
     let prepared = scenario.prepare(path)?;
     let report = match &trace {
@@ -65,7 +83,7 @@ pub(crate) fn simulate(
             // a temporary beside the target: it becomes the trace only once
             // the run has finished and the trace is flushed (dropped, it is removed)
             let sink = Sink::open(dest, &mut *stdout)?;
-            let mut w = TraceWriter::new(BufWriter::new(sink)).with_context(cannot)?;
+            let mut w = TraceWriter::new(BufWriter::new(sink)).with_context(cannot)?.every(every);
             let mut failed = None;
             let report = prepared.run(|s| {
                 if failed.is_none()
@@ -86,7 +104,7 @@ pub(crate) fn simulate(
             checked(path, &report)?;
             sink.finish().with_context(cannot)?;
             if let Dest::File(file) = dest {
-                write_sidecar(file, path, cycles, prepared.scenario())?;
+                write_sidecar(file, path, cycles, every, prepared.scenario())?;
             }
             report
         }

@@ -210,6 +210,47 @@ fn simulate_prints_metrics_writes_a_trace_and_reports_falls_by_exit_status() {
 }
 
 #[test]
+fn a_decimated_trace_keeps_every_nth_row_and_every_event_row_of_the_full_one() {
+    let dir = tempfile::tempdir().unwrap();
+    let (full, thin) = (dir.path().join("full.csv"), dir.path().join("thin.csv"));
+    let run = |trace: &PathBuf, every: &str| {
+        let args = ["simulate", "fixtures/scenarios/paper-fuzzy.ron", "--cycles", "1", "--trace"];
+        let out = biped(&[&args[..], &[trace.to_str().unwrap(), "--trace-every", every]].concat());
+        assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+        std::fs::read_to_string(trace).unwrap()
+    };
+    let (full_text, thin_text) = (run(&full, "1"), run(&thin, "10"));
+    let full_rows: Vec<&str> = full_text.lines().collect();
+    let event = full_rows[0].split(',').position(|c| c == "event").unwrap();
+    let want: Vec<&str> = std::iter::once(full_rows[0])
+        .chain(
+            full_rows[1..]
+                .iter()
+                .enumerate()
+                .filter(|(i, r)| i % 10 == 0 || !r.split(',').nth(event).unwrap().is_empty())
+                .map(|(_, r)| *r),
+        )
+        .collect();
+    assert_eq!(thin_text.lines().collect::<Vec<_>>(), want);
+    assert!(want.len() > 350 && want.len() < 370, "{}", want.len());
+    let meta: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.path().join("thin.csv.json")).unwrap()).unwrap();
+    assert_eq!(meta["command"]["trace_every"], 10);
+    for bad in ["0", "-3", "1000001"] {
+        let out = biped(&[
+            "simulate",
+            "fixtures/scenarios/paper-fuzzy.ron",
+            "--trace",
+            thin.to_str().unwrap(),
+            "--trace-every",
+            bad,
+        ]);
+        assert_eq!(out.status.code(), Some(1), "{bad}");
+        fails_with(&out, &["--trace-every", bad]);
+    }
+}
+
+#[test]
 fn simulate_rejects_bad_scenarios_with_located_messages() {
     let fx = root().join("fixtures");
     let bad = scratch(

@@ -57,18 +57,37 @@ pub fn trace_header() -> Vec<String> {
 pub struct TraceWriter<W: Write> {
     out: W,
     line: String,
+    /// Keep every `every`-th sample (and every sample with an event).
+    every: usize,
+    /// Samples pushed so far.
+    seen: usize,
 }
 
 impl<W: Write> TraceWriter<W> {
     /// Writes the header.
     pub fn new(mut out: W) -> io::Result<Self> {
         writeln!(out, "{}", trace_header().join(","))?;
-        Ok(TraceWriter { out, line: String::with_capacity(4096) })
+        Ok(TraceWriter { out, line: String::with_capacity(4096), every: 1, seen: 0 })
     }
 
-    /// Writes one sample.
+    /// Keeps only samples `0, n, 2n, …` of those pushed, and every sample
+    /// that carries a contact event (`n ≥ 1`; 1, the default, keeps all):
+    /// an `n` times smaller trace whose rows are the full trace's rows,
+    /// byte for byte.
+    #[must_use]
+    pub fn every(mut self, n: usize) -> Self {
+        self.every = n.max(1);
+        self
+    }
+
+    /// Writes one sample (or skips it, see [`TraceWriter::every`]).
     pub fn push(&mut self, s: &Sample) -> io::Result<()> {
         use std::fmt::Write as _;
+        let index = self.seen;
+        self.seen += 1;
+        if index % self.every != 0 && s.event.is_none() {
+            return Ok(());
+        }
         let l = &mut self.line;
         l.clear();
         let phase = match s.phase {
