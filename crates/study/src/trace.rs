@@ -85,7 +85,7 @@ impl<W: Write> TraceWriter<W> {
         use std::fmt::Write as _;
         let index = self.seen;
         self.seen += 1;
-        if index % self.every != 0 && s.event.is_none() {
+        if !index.is_multiple_of(self.every) && s.event.is_none() {
             return Ok(());
         }
         let l = &mut self.line;
