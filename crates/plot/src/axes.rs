@@ -1,7 +1,10 @@
 //! Line plots: series, shaded spans, reference lines and a legend.
 
-use crate::layout::{Chrome, Rect, SMALL_FONT, TICK_FONT, Transform, extent, open_clip, path_data};
-use crate::svg::{Anchor, Num, PALETTE, Rgb, TextBox, line, max_width, text, text_width};
+use crate::layout::{
+    Chrome, Rect, SMALL_FONT, TICK_FONT, Transform, draw_legend_frame, extent, legend_size, open_clip,
+    path_data,
+};
+use crate::svg::{Anchor, Num, PALETTE, Rgb, TextBox, line, text, text_width};
 use crate::ticks::pad_range;
 
 /// How a [`Series`] is drawn.
@@ -202,13 +205,8 @@ impl Axes {
 
     /// The legend box's size `(w, h)` [px], if there is a legend.
     fn legend_size(&self) -> Option<(f64, f64)> {
-        let entries = self.entries();
-        if entries.is_empty() {
-            return None;
-        }
-        let labels: Vec<String> = entries.iter().map(|(_, s)| s.label.clone()).collect();
-        let w = LEGEND_PAD + LEGEND_SWATCH + 6.0 + max_width(&labels, TICK_FONT) + LEGEND_PAD;
-        Some((w, 2.0 * LEGEND_PAD + LEGEND_ROW * entries.len() as f64))
+        let labels: Vec<String> = self.entries().iter().map(|(_, s)| s.label.clone()).collect();
+        legend_size(&labels)
     }
 
     /// Where the legend goes in a panel of width `outer_w`: `Right` is kept
@@ -332,21 +330,11 @@ impl Axes {
         corners.iter().fold(corners[0], |best, c| if cost(c) < cost(&best) { *c } else { best })
     }
 
-    fn draw_legend(&self, out: &mut String, (x0, y0): (f64, f64), (w, h): (f64, f64)) {
-        let (row, pad, swatch) = (LEGEND_ROW, LEGEND_PAD, LEGEND_SWATCH);
-        w!(
-            out,
-            "<rect x=\"{}\" y=\"{}\" width=\"{}\" height=\"{}\" fill=\"#ffffff\" fill-opacity=\"0.85\" \
-             stroke=\"#bbbbbb\"/>\n",
-            Num(x0),
-            Num(y0),
-            Num(w),
-            Num(h)
-        );
-        for (k, (i, s)) in self.entries().iter().enumerate() {
+    fn draw_legend(&self, out: &mut String, at: (f64, f64), size: (f64, f64)) {
+        let entries = self.entries();
+        draw_legend_frame(out, at, size, entries.len(), |out, k, cy, (a, b)| {
+            let (i, s) = &entries[k];
             let color = s.color.unwrap_or(PALETTE[i % PALETTE.len()]);
-            let cy = y0 + pad + row * (k as f64 + 0.5);
-            let (a, b) = (x0 + pad, x0 + pad + swatch);
             match s.style {
                 Style::Markers => {
                     w!(
@@ -365,13 +353,9 @@ impl Axes {
                 }
             }
             text(out, (b + 6.0, cy + 0.35 * TICK_FONT), TICK_FONT, Anchor::Start, "", &s.label);
-        }
+        });
     }
 }
-
-const LEGEND_ROW: f64 = 19.0;
-const LEGEND_PAD: f64 = 6.0;
-const LEGEND_SWATCH: f64 = 22.0;
 
 /// Whether two boxes touch (within 1 px).
 fn touch(a: &Rect, b: &Rect) -> bool {

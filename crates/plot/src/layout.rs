@@ -291,3 +291,46 @@ mod tests {
         assert_eq!(d, "M50 220H150V120");
     }
 }
+
+/// Height of a legend row [px].
+pub(crate) const LEGEND_ROW: f64 = 19.0;
+/// Padding inside a legend's frame [px].
+pub(crate) const LEGEND_PAD: f64 = 6.0;
+/// Width of a legend row's key (line, marker) [px].
+pub(crate) const LEGEND_SWATCH: f64 = 22.0;
+
+/// The size `(w, h)` of a legend with these labels, one row each (`None`
+/// without any): axes and scenes lay their legends out alike.
+pub(crate) fn legend_size(labels: &[String]) -> Option<(f64, f64)> {
+    if labels.is_empty() {
+        return None;
+    }
+    let w = LEGEND_PAD + LEGEND_SWATCH + 6.0 + max_width(labels, TICK_FONT) + LEGEND_PAD;
+    Some((w, 2.0 * LEGEND_PAD + LEGEND_ROW * labels.len() as f64))
+}
+
+/// Draws a legend's frame of size `(w, h)` at `(x0, y0)` and, for each of
+/// its `rows`, calls `key(out, k, cy, (a, b))` with the row's centre line
+/// `cy` and the key's horizontal extent `a..b` (the label goes from
+/// `b + 6`).
+pub(crate) fn draw_legend_frame(
+    out: &mut String,
+    (x0, y0): (f64, f64),
+    (w, h): (f64, f64),
+    rows: usize,
+    mut key: impl FnMut(&mut String, usize, f64, (f64, f64)),
+) {
+    w!(
+        out,
+        "<rect x=\"{}\" y=\"{}\" width=\"{}\" height=\"{}\" fill=\"#ffffff\" fill-opacity=\"0.85\" \
+         stroke=\"#bbbbbb\"/>\n",
+        Num(x0),
+        Num(y0),
+        Num(w),
+        Num(h)
+    );
+    for k in 0..rows {
+        let cy = y0 + LEGEND_PAD + LEGEND_ROW * (k as f64 + 0.5);
+        key(out, k, cy, (x0 + LEGEND_PAD, x0 + LEGEND_PAD + LEGEND_SWATCH));
+    }
+}

@@ -1,7 +1,9 @@
 //! Stick-figure scenes: an overlay strip of frames, or a SMIL animation.
 
-use crate::layout::{Chrome, Layout, Rect, TICK_FONT, Transform, extent, open_clip, path_data};
-use crate::svg::{self, Anchor, Num, Rgb, fixed, line, max_width, text};
+use crate::layout::{
+    Chrome, Layout, Rect, TICK_FONT, Transform, draw_legend_frame, extent, legend_size, open_clip, path_data,
+};
+use crate::svg::{self, Anchor, Num, Rgb, fixed, line, text};
 use crate::ticks::pad_range;
 
 /// The most frames [`Scene::animated_svg`] draws; longer scenes are subsampled evenly.
@@ -218,12 +220,8 @@ impl Scene {
 
     /// The legend box's size `(w, h)` [px], if there is a legend.
     pub fn legend_size(&self) -> Option<(f64, f64)> {
-        if self.legend.is_empty() {
-            return None;
-        }
         let labels: Vec<String> = self.legend.iter().map(|e| e.0.clone()).collect();
-        let w = LEGEND_PAD + LEGEND_SWATCH + 6.0 + max_width(&labels, TICK_FONT) + LEGEND_PAD;
-        Some((w, 2.0 * LEGEND_PAD + LEGEND_ROW * self.legend.len() as f64))
+        legend_size(&labels)
     }
 
     /// Room kept right of the plot area for the legend [px]: its width and
@@ -238,18 +236,8 @@ impl Scene {
     fn draw_legend(&self, out: &mut String, r: Rect, outside: bool) {
         let Some((w, h)) = self.legend_size() else { return };
         let (x0, y0) = if outside { (r.right() + LEGEND_GAP, r.y) } else { (r.right() - w - 6.0, r.y + 6.0) };
-        w!(
-            out,
-            "<rect x=\"{}\" y=\"{}\" width=\"{}\" height=\"{}\" fill=\"#ffffff\" fill-opacity=\"0.85\" \
-             stroke=\"#bbbbbb\"/>\n",
-            Num(x0),
-            Num(y0),
-            Num(w),
-            Num(h)
-        );
-        for (k, (label, key)) in self.legend.iter().enumerate() {
-            let cy = y0 + LEGEND_PAD + LEGEND_ROW * (k as f64 + 0.5);
-            let (a, b) = (x0 + LEGEND_PAD, x0 + LEGEND_PAD + LEGEND_SWATCH);
+        draw_legend_frame(out, (x0, y0), (w, h), self.legend.len(), |out, k, cy, (a, b)| {
+            let (label, key) = &self.legend[k];
             match *key {
                 LegendKey::Line(s) => line(
                     out,
@@ -275,7 +263,7 @@ impl Scene {
             let x = if *key == LegendKey::Note { a } else { b + 6.0 };
             let attrs = if *key == LegendKey::Note { " fill=\"#555555\"" } else { "" };
             text(out, (x, cy + 0.35 * TICK_FONT), TICK_FONT, Anchor::Start, attrs, label);
-        }
+        });
     }
 
     /// Appends a frame.
@@ -433,9 +421,6 @@ impl Scene {
     }
 }
 
-const LEGEND_ROW: f64 = 19.0;
-const LEGEND_PAD: f64 = 6.0;
-const LEGEND_SWATCH: f64 = 22.0;
 /// Gap between the plot area and an outside legend [px].
 const LEGEND_GAP: f64 = 10.0;
 
