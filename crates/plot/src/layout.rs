@@ -260,38 +260,6 @@ impl Chrome<'_> {
     }
 }
 
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    const R: Rect = Rect { x: 50.0, y: 20.0, w: 400.0, h: 200.0 };
-
-    #[test]
-    fn transform_maps_corners_and_centre() {
-        let t = Transform::new((0.0, 4.0), (-1.0, 1.0), R);
-        assert_eq!(t.map(0.0, -1.0), (50.0, 220.0));
-        assert_eq!(t.map(4.0, 1.0), (450.0, 20.0));
-        assert_eq!(t.map(1.0, 0.0), (150.0, 120.0));
-    }
-
-    #[test]
-    fn equal_aspect_widens_only() {
-        let t = Transform::equal_aspect((0.0, 1.0), (0.0, 1.0), R);
-        assert!((t.x_scale() - t.y_scale()).abs() < 1e-9 * t.x_scale());
-        assert_eq!(t.y_range, (0.0, 1.0));
-        assert!((t.x_range.0 + 0.5).abs() < 1e-12 && (t.x_range.1 - 1.5).abs() < 1e-12);
-    }
-
-    #[test]
-    fn gaps_at_non_finite_points() {
-        let t = Transform::new((0.0, 4.0), (0.0, 2.0), R);
-        let d = path_data(&t, &[(0.0, 0.0), (1.0, 1.0), (f64::NAN, 1.0), (2.0, 2.0), (3.0, 0.0)], false);
-        assert_eq!(d, "M50 220L150 120M250 20L350 220");
-        let d = path_data(&t, &[(0.0, 0.0), (1.0, 1.0)], true);
-        assert_eq!(d, "M50 220H150V120");
-    }
-}
-
 /// Height of a legend row [px].
 pub(crate) const LEGEND_ROW: f64 = 19.0;
 /// Padding inside a legend's frame [px].
@@ -332,5 +300,37 @@ pub(crate) fn draw_legend_frame(
     for k in 0..rows {
         let cy = y0 + LEGEND_PAD + LEGEND_ROW * (k as f64 + 0.5);
         key(out, k, cy, (x0 + LEGEND_PAD, x0 + LEGEND_PAD + LEGEND_SWATCH));
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    const R: Rect = Rect { x: 50.0, y: 20.0, w: 400.0, h: 200.0 };
+
+    #[test]
+    fn transform_maps_corners_and_centre() {
+        let t = Transform::new((0.0, 4.0), (-1.0, 1.0), R);
+        assert_eq!(t.map(0.0, -1.0), (50.0, 220.0));
+        assert_eq!(t.map(4.0, 1.0), (450.0, 20.0));
+        assert_eq!(t.map(1.0, 0.0), (150.0, 120.0));
+    }
+
+    #[test]
+    fn equal_aspect_widens_only() {
+        let t = Transform::equal_aspect((0.0, 1.0), (0.0, 1.0), R);
+        assert!((t.x_scale() - t.y_scale()).abs() < 1e-9 * t.x_scale());
+        assert_eq!(t.y_range, (0.0, 1.0));
+        assert!((t.x_range.0 + 0.5).abs() < 1e-12 && (t.x_range.1 - 1.5).abs() < 1e-12);
+    }
+
+    #[test]
+    fn gaps_at_non_finite_points() {
+        let t = Transform::new((0.0, 4.0), (0.0, 2.0), R);
+        let d = path_data(&t, &[(0.0, 0.0), (1.0, 1.0), (f64::NAN, 1.0), (2.0, 2.0), (3.0, 0.0)], false);
+        assert_eq!(d, "M50 220L150 120M250 20L350 220");
+        let d = path_data(&t, &[(0.0, 0.0), (1.0, 1.0)], true);
+        assert_eq!(d, "M50 220H150V120");
     }
 }
