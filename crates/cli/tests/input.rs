@@ -61,8 +61,13 @@ fn scenario(dir: &Path, extra: &str) -> PathBuf {
     p
 }
 
-/// Reads one line of `args`'s stdout, then closes it (`biped … | head -1`).
-fn head_1(args: &[&str]) -> (Option<i32>, String, String) {
+/// Runs `args` with stdout piped to `read`, which may read some of it; the
+/// pipe is closed when `read` returns (`biped … | head -1`). The exit code,
+/// what `read` returned and stderr.
+fn closing_stdout<T>(
+    args: &[&str],
+    read: impl FnOnce(std::process::ChildStdout) -> T,
+) -> (Option<i32>, T, String) {
     let mut child = Command::new(env!("CARGO_BIN_EXE_biped"))
         .args(args)
         .current_dir(root())
@@ -70,13 +75,20 @@ fn head_1(args: &[&str]) -> (Option<i32>, String, String) {
         .stderr(Stdio::piped())
         .spawn()
         .unwrap();
-    let mut first = String::new();
-    BufReader::new(child.stdout.take().unwrap()).read_line(&mut first).unwrap();
-    // the reader is dropped here: stdout is closed
+    let got = read(child.stdout.take().unwrap());
     let status = child.wait().unwrap();
     let mut err = String::new();
     child.stderr.take().unwrap().read_to_string(&mut err).unwrap();
-    (status.code(), first, err)
+    (status.code(), got, err)
+}
+
+/// Reads one line of `args`'s stdout, then closes it (`biped … | head -1`).
+fn head_1(args: &[&str]) -> (Option<i32>, String, String) {
+    closing_stdout(args, |out| {
+        let mut first = String::new();
+        BufReader::new(out).read_line(&mut first).unwrap();
+        first
+    })
 }
 
 #[test]
@@ -100,18 +112,8 @@ fn a_stdout_closed_before_the_first_write_ends_quietly() {
     // the reader is gone before the command writes anything: every write fails
     // (short outputs that fit a pipe buffer would otherwise race `head -1`)
     for args in [&["completions", "zsh"][..], &["model", "report"], &["control", "eta"]] {
-        let mut child = Command::new(env!("CARGO_BIN_EXE_biped"))
-            .args(args)
-            .current_dir(root())
-            .stdout(Stdio::piped())
-            .stderr(Stdio::piped())
-            .spawn()
-            .unwrap();
-        drop(child.stdout.take());
-        let status = child.wait().unwrap();
-        let mut err = String::new();
-        child.stderr.take().unwrap().read_to_string(&mut err).unwrap();
-        assert_eq!(status.code(), Some(0), "{args:?}: {err}");
+        let (code, (), err) = closing_stdout(args, drop);
+        assert_eq!(code, Some(0), "{args:?}: {err}");
         assert!(!err.contains("Broken pipe") && !err.contains("panicked"), "{args:?}: {err}");
     }
 }
