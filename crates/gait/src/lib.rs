@@ -19,12 +19,14 @@ mod foot;
 pub mod lipm;
 mod params;
 mod plan;
+mod replan;
 pub mod spline;
 mod summary;
 
 pub use foot::{Contact, FootState};
 pub use params::{ComBoundary, ComPlan, GaitParams, Landing, ZmpCorrection, ZmpPlan, bounds};
 pub use plan::{GaitPlan, Joints, Reference};
+pub use replan::{ComReplan, MAX_REPLAN_FORCE, MIN_TRANSITION};
 pub use summary::{BreakPoint, PhaseStats, PlanSummary, break_points, summarize};
 
 use biped_core::{LimitExceeded, ParamError};

@@ -91,8 +91,10 @@ pub struct GaitPlan {
     zmp: ZmpProfile,
     /// The ZMP that drives the pendulum: the desired one, or its corrected version.
     drive: ZmpProfile,
-    com: LipmSolution,
+    pub(crate) com: LipmSolution,
     com_height: f64,
+    /// CoM re-plans for a push, in time order ([`GaitPlan::replanned`]).
+    pub(crate) replans: Vec<crate::replan::ComReplan>,
 }
 
 /// Pendulum height used when none is given: the whole-body CoM height of
@@ -214,8 +216,18 @@ impl GaitPlan {
         };
         let com = lipm.solve_exact(&zmp, &bcs)?;
         let drive = zmp.clone();
-        let mut plan =
-            GaitPlan { robot: robot.clone(), params: *p, cycles, hip, swings, zmp, drive, com, com_height };
+        let mut plan = GaitPlan {
+            robot: robot.clone(),
+            params: *p,
+            cycles,
+            hip,
+            swings,
+            zmp,
+            drive,
+            com,
+            com_height,
+            replans: Vec::new(),
+        };
         for _ in 0..p.zmp_correction.iterations {
             plan.correct_zmp(&lipm, &bcs)?;
         }
@@ -307,13 +319,19 @@ impl GaitPlan {
     /// The planned CoM `[x, ẋ, ẍ]` at `t`.
     #[must_use]
     pub fn com(&self, t: f64) -> [f64; 3] {
-        self.com.eval(t)
+        match self.replan_at(t) {
+            Some(r) => r.com.eval(t),
+            None => self.com.eval(t),
+        }
     }
 
     /// The desired ZMP at `t`.
     #[must_use]
     pub fn zmp(&self, t: f64) -> f64 {
-        self.zmp.eval(t).0
+        match self.replan_at(t) {
+            Some(r) => r.zmp.eval(t).0,
+            None => self.zmp.eval(t).0,
+        }
     }
 
     /// Cycle index and phase at `t` (clamped to the plan).
@@ -373,8 +391,7 @@ impl GaitPlan {
         let h = self.hip.eval(t);
         let hip =
             [Vector2::new(h[0], self.params.hip_height), Vector2::new(h[1], 0.0), Vector2::new(h[2], 0.0)];
-        let com = self.com.eval(t);
-        let zmp = self.zmp.eval(t).0;
+        let (com, zmp) = (self.com(t), self.zmp(t));
         let knee = self.params.knee;
         let unreachable = |source| GaitError::Unreachable { t, source };
         match phase {

@@ -1,0 +1,153 @@
+//! Force-aware CoM re-planning (`GaitPlan::replanned`): the reference is
+//! C² at the re-planning instant, the re-planned CoM obeys the pendulum with
+//! the force, the feet and hip are kept, and the desired centre of pressure
+//! returns to the plan's after the transition.
+
+mod common;
+
+use biped_gait::{GaitError, GaitPlan, Joints, Reference};
+
+const PUSH: f64 = 20.0;
+
+fn forward(cycles: usize) -> GaitPlan {
+    common::plan(&common::forward_gait(), cycles)
+}
+
+fn joints(r: &Reference) -> [Vec<f64>; 3] {
+    match r.joints {
+        Joints::Ssp { q, qd, qdd } => {
+            [q.as_slice().to_vec(), qd.as_slice().to_vec(), qdd.as_slice().to_vec()]
+        }
+        Joints::Dsp { q, qd, qdd } => {
+            [q.as_slice().to_vec(), qd.as_slice().to_vec(), qdd.as_slice().to_vec()]
+        }
+    }
+}
+
+#[test]
+fn the_reference_is_c2_at_the_replanning_instant_and_unchanged_before() {
+    let plan = forward(2);
+    let h = plan.params().hip_height;
+    for t in [0.35, 0.7, 1.3, 2.5, 3.6] {
+        let new = plan.replanned(t, PUSH, h, 0.6).unwrap();
+        let (a, b) = (plan.reference(t).unwrap(), new.reference(t).unwrap());
+        let (ja, jb) = (joints(&a), joints(&b));
+        for d in 0..3 {
+            for (x, y) in ja[d].iter().zip(&jb[d]) {
+                assert!((x - y).abs() < 1e-9 * (1.0 + x.abs()), "t = {t}, derivative {d}: {x} vs {y}");
+            }
+        }
+        for i in 0..3 {
+            assert!((a.com[i] - b.com[i]).abs() < 1e-9, "t = {t}: com[{i}] {} vs {}", a.com[i], b.com[i]);
+        }
+        // before t nothing changed, bit for bit
+        let early = plan.reference(t - 0.05).unwrap();
+        assert_eq!(early, new.reference(t - 0.05).unwrap(), "t = {t}");
+        // after t the feet and the hip are the plan's; the CoM is not
+        let late = t + 0.3;
+        let (a, b) = (plan.reference(late).unwrap(), new.reference(late).unwrap());
+        assert_eq!((a.hip, a.swing_foot, a.stance_foot), (b.hip, b.swing_foot, b.stance_foot));
+        assert!(b.com[0] < a.com[0] - 1e-3, "t = {t}: the CoM moves back against a forward push");
+        assert_eq!(new.planned_force(late), PUSH);
+        assert_eq!(new.planned_force(t - 1e-6), 0.0);
+    }
+}
+
+#[test]
+fn the_replanned_com_obeys_the_pendulum_with_the_force() {
+    // ẍ = ω² (x − (p − δ)), with p the desired CoP the plan reports
+    let plan = forward(2);
+    let h = plan.params().hip_height;
+    let new = plan.replanned(0.7, PUSH, h, 0.6).unwrap();
+    let w2 = plan.robot().params().gravity / plan.com_height();
+    let delta = new.zmp_shift(PUSH, h);
+    let m: f64 = plan.robot().ssp(biped_core::Side::Left).total_mass();
+    assert!((delta - PUSH * h / (m * plan.robot().params().gravity)).abs() < 1e-15);
+    for i in 0..600 {
+        let t = 0.7 + i as f64 * 0.01;
+        let [x, _, xdd] = new.com(t);
+        let p = new.zmp(t);
+        assert!((xdd - w2 * (x - (p - delta))).abs() < 1e-9, "t = {t}: {xdd} vs {}", w2 * (x - p + delta));
+    }
+    // after the transition the desired CoP is the plan's again, and the
+    // CoM is the plan's moved back by δ once the transient has decayed
+    for t in [1.4, 2.0, 3.0, 4.0, 6.0] {
+        assert!((new.zmp(t) - plan.zmp(t)).abs() < 1e-12, "t = {t}");
+    }
+    let end = plan.duration();
+    assert!((new.com(end)[0] - (plan.com(end)[0] - delta)).abs() < 1e-12);
+    let r = &new.replans()[0];
+    assert_eq!((r.start(), r.force(), r.height(), r.transition()), (0.7, PUSH, h, 0.6));
+    assert!((r.shift() - delta).abs() < 1e-15);
+}
+
+#[test]
+fn replanning_again_composes_and_zero_force_returns_to_the_plan() {
+    let plan = forward(2);
+    let h = plan.params().hip_height;
+    let once = plan.replanned(0.7, PUSH, h, 0.6).unwrap();
+    let twice = once.replanned(1.5, 1.5 * PUSH, h, 0.6).unwrap();
+    assert_eq!(twice.replans().len(), 2);
+    assert_eq!(twice.planned_force(1.2), PUSH);
+    assert_eq!(twice.planned_force(1.6), 1.5 * PUSH);
+    let (a, b) = (once.reference(1.5).unwrap(), twice.reference(1.5).unwrap());
+    for d in 0..3 {
+        for (x, y) in joints(&a)[d].iter().zip(&joints(&b)[d]) {
+            assert!((x - y).abs() < 1e-9 * (1.0 + x.abs()), "derivative {d}: {x} vs {y}");
+        }
+    }
+    // the push ends: planning for zero force brings the CoM back to the plan
+    let back = once.replanned(2.0, 0.0, h, 0.6).unwrap();
+    let end = plan.duration();
+    assert!((back.com(end)[0] - plan.com(end)[0]).abs() < 1e-12);
+    for t in [3.0, 5.0] {
+        assert!((back.zmp(t) - plan.zmp(t)).abs() < 1e-12);
+    }
+    // a re-plan before an existing one replaces it
+    let earlier = twice.replanned(1.0, PUSH, h, 0.6).unwrap();
+    assert_eq!(earlier.replans().len(), 2);
+    assert_eq!(earlier.planned_force(1.6), PUSH);
+}
+
+#[test]
+fn bad_requests_are_refused_by_name() {
+    let plan = forward(1);
+    let h = plan.params().hip_height;
+    let field = |e: GaitError| match e {
+        GaitError::InvalidParameter(p) => p.field.to_string(),
+        e => panic!("{e}"),
+    };
+    assert_eq!(field(plan.replanned(0.7, f64::NAN, h, 0.6).unwrap_err()), "force");
+    assert_eq!(field(plan.replanned(0.7, PUSH, -1.0, 0.6).unwrap_err()), "height");
+    assert_eq!(field(plan.replanned(0.7, PUSH, h, 0.0).unwrap_err()), "transition");
+    assert_eq!(field(plan.replanned(-1.0, PUSH, h, 0.6).unwrap_err()), "t");
+    let end = plan.duration();
+    assert!(matches!(plan.replanned(end - 1e-3, PUSH, h, 0.6), Err(GaitError::Infeasible { .. })));
+    // a force the trunk cannot lean against (its CoM would have to be
+    // further behind the hip than the trunk is long) is a typed error
+    assert!(matches!(plan.replanned(0.7, 2.0 * PUSH, h, 0.6), Err(GaitError::TrunkOutOfReach { .. })));
+}
+
+#[test]
+fn report_the_cop_excursion_of_a_20_n_replan() {
+    // not a bound: printed so that the docs can quote a measured value
+    let plan = forward(2);
+    let h = plan.params().hip_height;
+    for tau in [0.3, 0.45, 0.6, 0.9, 1.2] {
+        let new = plan.replanned(0.7, PUSH, h, tau).unwrap();
+        let r = &new.replans()[0];
+        let peak = (0..=(tau / 0.005) as usize)
+            .map(|i| 0.7 + i as f64 * 0.005)
+            .map(|t| new.zmp(t) - plan.zmp(t))
+            .fold(0.0f64, |m, d| if d.abs() > m.abs() { d } else { m });
+        let lean = (0..200)
+            .map(|i| new.reference(0.7 + i as f64 * 0.01).unwrap().trunk[0])
+            .fold(f64::INFINITY, f64::min);
+        println!(
+            "τ = {tau}: δ = {:.4} m, hat c = {:+.4} m, peak CoP change {peak:+.4} m, lowest trunk angle {:.1}°",
+            r.shift(),
+            r.hat(),
+            lean.to_degrees()
+        );
+    }
+}
