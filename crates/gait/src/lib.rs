@@ -26,7 +26,7 @@ mod summary;
 pub use foot::{Contact, FootState};
 pub use params::{ComBoundary, ComPlan, GaitParams, Landing, ZmpCorrection, ZmpPlan, bounds};
 pub use plan::{GaitPlan, Joints, Reference};
-pub use replan::{ComReplan, MAX_REPLAN_FORCE, MIN_TRANSITION};
+pub use replan::{ComReplan, MARGIN_AFTER, MAX_REPLAN_FORCE, MIN_TRANSITION, RISE, TRANSITION_FRACTIONS};
 pub use summary::{BreakPoint, PhaseStats, PlanSummary, break_points, summarize};
 
 use biped_core::{LimitExceeded, ParamError};

@@ -13,24 +13,26 @@
 //! centre of pressure on the plan's desired ZMP, the CoM (and with it the
 //! trunk, Eq. 32) moves back by `δ` against a forward push.
 //!
-//! Re-planned at `t_r` with a change `Δ = δ − δ_old`, the new driving ZMP
-//! on `[t_r, T]` (`T` the end of the plan) is
+//! Re-planned at `t_r` with a change `Δ = δ − δ_old`, the desired centre
+//! of pressure on `[t_r, T]` (`T` the end of the plan) is the old one plus
 //!
 //! ```text
-//! p_drive(t) = p_drive,old(t) − Δ ρ(t) + c η(t),
+//! Δ·a(t) + c·b(t),    p_drive = p_cop − δ,
 //! ```
 //!
-//! `ρ` a linear ramp from 0 at `t_r` to 1 at `t_r + τ` (`τ` the
-//! transition), `η` a hat on `[t_r, t_r + τ]` peaking at its middle, and the
-//! CoM a two-point boundary-value problem with `x(t_r)` the old plan's and
-//! `x(T) = x_old(T) − Δ`. The hat's height `c` is the one value that makes
-//! `ẋ(t_r)` the old plan's too (the solution is affine in `c`: two solves);
-//! `ẍ(t_r) = ω²(x − p_drive)` is continuous because `ρ(t_r) = η(t_r) = 0`.
-//! So the reference is C² at the re-planning instant. After the
-//! transition the desired centre of pressure is the plan's again; during
-//! it, it is `p_old + Δ (1 − ρ) + c η` (what [`GaitPlan::zmp`] returns):
-//! it starts `Δ` ahead (the push moved it there before it was known) and
-//! comes back, the hat steering the CoM so that it stays bounded.
+//! `a` falling linearly from 1 at `t_r` to 0 at `t_r + ε` (`ε` =
+//! [`RISE`], at most `τ/4`), `b` rising from 0 at `t_r` to 1 at `t_r + ε`,
+//! held to `t_r + τ/2` and back to 0 at `t_r + τ` (`τ` the transition): the
+//! CoP starts `Δ` off (the push moved it there before it was known), goes
+//! to a plateau `c` and returns to the plan's. The CoM is a two-point
+//! boundary-value problem with `x(t_r)` the old plan's and
+//! `x(T) = x_old(T) − Δ`; `c` is the one value that makes `ẋ(t_r)` the
+//! old plan's too (the solution is affine in `c`: two solves), and
+//! `ẍ(t_r) = ω²(x − p_drive)` is continuous because `p_drive(t_r)` is the
+//! old one. So the reference is C² at the re-planning instant, and the
+//! plateau is the smallest constant CoP excursion that captures the
+//! pendulum within the transition: against a forward push it is ahead of
+//! the plan, and with the transition long against `1/ω` it tends to `Δ`.
 
 use crate::lipm::{LipmSolution, ZmpProfile};
 use crate::{GaitError, GaitPlan};
@@ -45,7 +47,8 @@ pub struct ComReplan {
     pub(crate) force: f64,
     pub(crate) height: f64,
     pub(crate) shift: f64,
-    pub(crate) hat: f64,
+    pub(crate) plateau: f64,
+    pub(crate) margin: f64,
     /// The driving ZMP from `start` on.
     pub(crate) drive: ZmpProfile,
     /// The desired centre of pressure from `start` on (`drive + shift`).
@@ -84,16 +87,38 @@ impl ComReplan {
         self.shift
     }
 
-    /// The hat's height `c` [m] that keeps `ẋ` continuous.
+    /// The smallest distance of the planned motion's full-model centre of
+    /// pressure (its ZMP plus `δ`) inside the support over the transition
+    /// and [`MARGIN_AFTER`] beyond [m] (negative: outside; the LIPM is a
+    /// model of the robot, not the robot).
     #[must_use]
-    pub fn hat(&self) -> f64 {
-        self.hat
+    pub fn margin(&self) -> f64 {
+        self.margin
+    }
+
+    /// The plateau `c` of the centre-of-pressure change [m], the value
+    /// that keeps `ẋ` continuous.
+    #[must_use]
+    pub fn plateau(&self) -> f64 {
+        self.plateau
     }
 }
 
 /// Largest force [N] a re-plan accepts (beyond it every pendulum shift is
 /// metres).
 pub const MAX_REPLAN_FORCE: f64 = 1e4;
+
+/// How fast the centre of pressure moves from the push's `Δ` to the
+/// plateau [s] (at most a quarter of the transition).
+pub const RISE: f64 = 0.05;
+
+/// The transitions [`GaitPlan::replanned_in_support`] tries, as
+/// fractions of the longest.
+pub const TRANSITION_FRACTIONS: [f64; 4] = [0.4, 0.6, 0.8, 1.0];
+
+/// How long after the transition the support margin of a re-plan is
+/// still measured [s].
+pub const MARGIN_AFTER: f64 = 0.3;
 
 /// Shortest transition [s] a re-plan accepts.
 pub const MIN_TRANSITION: f64 = 1e-2;
@@ -129,7 +154,10 @@ impl GaitPlan {
     /// constant horizontal force `force` [N] at `height` [m], reached over
     /// `transition` seconds (module docs): the reference stays C² at `t`,
     /// the feet and the hip are kept, and the plan before `t` is unchanged.
-    /// Re-plans after `t` are dropped. Checked like a new plan (every
+    /// Re-plans after `t` are dropped. If the transition ends in the single
+    /// support it starts in, the plateau holds the centre of pressure still
+    /// (the plan's own forward drift of the ZMP is paused); otherwise it
+    /// is an offset on the plan's ZMP. Checked like a new plan (every
     /// sample of a 10 ms grid from `t` on must be reachable); it allocates
     /// (the profiles), so call it when the force estimate changes, not per
     /// sample.
@@ -159,16 +187,31 @@ impl GaitPlan {
         let delta = shift - old_shift;
         let x0 = old_com.eval(t);
         let x_end = old_com.eval(end)[0] - delta;
-        let mut times: Vec<f64> = vec![t, t + 0.5 * tau, t + tau, end];
+        // the CoP change: Δ at t (the push, before it was known), to the
+        // plateau c by t + ε, held to t + τ/2, back to 0 at t + τ
+        let eps = RISE.min(0.25 * tau);
+        let freeze = {
+            let (k0, p0) = self.phase_at(t);
+            let (k1, p1) = self.phase_at(t + tau);
+            k0 == k1 && p0 == biped_core::Phase::Ssp && p1 == p0
+        };
+        let mut times: Vec<f64> = vec![t, t + eps, t + 0.5 * tau, t + tau, end];
         times.extend(old_drive.knots().iter().map(|k| k.0).filter(|&s| s > t && s < end));
         times.sort_by(f64::total_cmp);
         times.dedup_by(|a, b| (*a - *b).abs() < 1e-9);
-        let ramp = |s: f64| ((s - t) / tau).clamp(0.0, 1.0);
-        let hat = |s: f64| 1.0 - (2.0 * (s - t) / tau - 1.0).abs().min(1.0);
+        let onset = |s: f64| (1.0 - (s - t) / eps).clamp(0.0, 1.0);
+        let plateau = |s: f64| {
+            if s <= t + eps {
+                ((s - t) / eps).clamp(0.0, 1.0)
+            } else {
+                (2.0 * (t + tau - s) / tau).clamp(0.0, 1.0)
+            }
+        };
+        let p_at = old_drive.eval(t).0;
+        let drift = |s: f64| if freeze { old_drive.eval(s).0 - p_at } else { 0.0 };
+        let change = |s: f64, c: f64| delta * onset(s) + (c - drift(s)) * plateau(s);
         let profile = |c: f64| {
-            ZmpProfile::new(
-                times.iter().map(|&s| (s, old_drive.eval(s).0 - delta * ramp(s) + c * hat(s))).collect(),
-            )
+            ZmpProfile::new(times.iter().map(|&s| (s, old_drive.eval(s).0 + change(s, c) - delta)).collect())
         };
         let lipm = self.pendulum()?;
         let solve = |c: f64| -> Result<(ZmpProfile, LipmSolution), GaitError> {
@@ -194,16 +237,65 @@ impl GaitPlan {
             force,
             height,
             shift,
-            hat: c,
+            plateau: c,
+            margin: f64::NAN,
             drive,
             zmp,
             com,
         });
         let n = ((end - t) / 0.01).floor() as usize;
+        let mut margin = f64::INFINITY;
+        let horizon = t + tau + MARGIN_AFTER;
         for i in 0..=n {
-            plan.reference(t + i as f64 * 0.01)?;
+            let s = t + i as f64 * 0.01;
+            let r = plan.reference(s)?;
+            if s <= horizon {
+                margin = margin.min(plan.support(&r).margin(plan.multibody_zmp(&r) + shift));
+            }
         }
         plan.reference(end)?;
+        if let Some(last) = plan.replans.last_mut() {
+            last.margin = margin;
+        }
         Ok(plan)
+    }
+
+    /// [`GaitPlan::replanned`] with the transition among
+    /// [`TRANSITION_FRACTIONS`] of `longest` that keeps the planned motion's
+    /// full-model centre of pressure (its ZMP plus the force's `δ`)
+    /// furthest inside the support over the transition and
+    /// [`MARGIN_AFTER`] beyond ([`ComReplan::margin`]); ties go to the
+    /// shorter transition.
+    ///
+    /// # Errors
+    /// As [`GaitPlan::replanned`], if no transition gives a plan.
+    pub fn replanned_in_support(
+        &self,
+        t: f64,
+        force: f64,
+        height: f64,
+        longest: f64,
+    ) -> Result<GaitPlan, GaitError> {
+        let mut best: Option<GaitPlan> = None;
+        let mut first_error = None;
+        for f in TRANSITION_FRACTIONS {
+            match self.replanned(t, force, height, (f * longest).max(MIN_TRANSITION)) {
+                Ok(p) => {
+                    let better =
+                        |b: &GaitPlan| p.replans.last().unwrap().margin > b.replans.last().unwrap().margin;
+                    if best.as_ref().is_none_or(better) {
+                        best = Some(p);
+                    }
+                }
+                Err(e) => {
+                    first_error.get_or_insert(e);
+                }
+            }
+        }
+        match (best, first_error) {
+            (Some(p), _) => Ok(p),
+            (None, Some(e)) => Err(e),
+            (None, None) => unreachable!("TRANSITION_FRACTIONS is not empty"),
+        }
     }
 }

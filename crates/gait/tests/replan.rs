@@ -129,25 +129,38 @@ fn bad_requests_are_refused_by_name() {
 }
 
 #[test]
-fn report_the_cop_excursion_of_a_20_n_replan() {
-    // not a bound: printed so that the docs can quote a measured value
+fn the_plateau_exceeds_the_shift_and_falls_toward_it_as_the_transition_grows() {
+    // capturing the pendulum needs the CoP ahead of the plan by about δ
+    // over a time ~1/ω: a short transition needs a higher plateau
     let plan = forward(2);
     let h = plan.params().hip_height;
-    for tau in [0.3, 0.45, 0.6, 0.9, 1.2] {
+    let mut last = f64::INFINITY;
+    for tau in [0.3, 0.45, 0.6, 0.9, 1.2, 2.0] {
         let new = plan.replanned(0.7, PUSH, h, tau).unwrap();
         let r = &new.replans()[0];
-        let peak = (0..=(tau / 0.005) as usize)
-            .map(|i| 0.7 + i as f64 * 0.005)
-            .map(|t| new.zmp(t) - plan.zmp(t))
-            .fold(0.0f64, |m, d| if d.abs() > m.abs() { d } else { m });
-        let lean = (0..200)
-            .map(|i| new.reference(0.7 + i as f64 * 0.01).unwrap().trunk[0])
-            .fold(f64::INFINITY, f64::min);
-        println!(
-            "τ = {tau}: δ = {:.4} m, hat c = {:+.4} m, peak CoP change {peak:+.4} m, lowest trunk angle {:.1}°",
-            r.shift(),
-            r.hat(),
-            lean.to_degrees()
+        assert!(
+            r.plateau() > r.shift() && r.plateau() < last,
+            "τ = {tau}: plateau {} after {last}",
+            r.plateau()
         );
+        last = r.plateau();
+        // the desired CoP starts Δ ahead of the plan's (the push, unknown before)
+        assert!((new.zmp(0.7) - plan.zmp(0.7) - r.shift()).abs() < 1e-12);
     }
+}
+
+#[test]
+fn the_support_aware_replan_picks_the_transition_with_the_largest_margin() {
+    let plan = forward(2);
+    let h = plan.params().hip_height;
+    let best = plan.replanned_in_support(0.7, PUSH, h, 2.0).unwrap();
+    let b = best.replans().last().unwrap();
+    for f in biped_gait::TRANSITION_FRACTIONS {
+        let p = plan.replanned(0.7, PUSH, h, 2.0 * f).unwrap();
+        assert!(b.margin() >= p.replans().last().unwrap().margin(), "fraction {f}");
+    }
+    // 20 N at the start of the single support fits the foot in the model; 30 N does not
+    assert!(b.margin() > 0.0, "margin {}", b.margin());
+    let big = plan.replanned_in_support(0.7, 1.5 * PUSH, h, 2.0).unwrap();
+    assert!(big.replans().last().unwrap().margin() < 0.0);
 }

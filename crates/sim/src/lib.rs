@@ -45,6 +45,7 @@
 
 mod events;
 mod integrate;
+mod layer;
 mod metrics;
 mod noise;
 mod outcome;
@@ -58,6 +59,7 @@ mod table;
 mod uncertainty;
 
 pub use biped_signal::{ChatterError, ChatterMeter, ChatterStats, SwitchCounter};
+pub use layer::{ReplanRecord, Replanning};
 pub use metrics::{
     BandPower, ChatterMetrics, ContactMetrics, EffortMetrics, JointStats, Metrics, PhaseChatter,
     SpectralChatter, TrackingMetrics, ZmpMetrics, band_power, spectrum_settings, torque_spectra,

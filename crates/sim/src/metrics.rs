@@ -367,6 +367,9 @@ pub struct Metrics {
     pub contact: ContactMetrics,
     /// Effort.
     pub effort: EffortMetrics,
+    /// On-line re-plans for an estimated push (`settings.replan`), in
+    /// time order.
+    pub replans: Vec<crate::ReplanRecord>,
 }
 
 /// Accumulates [`Metrics`] sample by sample.

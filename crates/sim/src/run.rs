@@ -6,6 +6,7 @@
 
 use crate::events::locate;
 use crate::integrate::Dopri;
+use crate::layer::{PushEstimator, ReplanRecord};
 use crate::metrics::{Metrics, Recorder};
 use crate::outcome::{Fall, FallReason, Outcome};
 use crate::plant::{Forces, Guard, Heights, Hold, Kinematics, MAX_FORCES, Plant, check_contact};
@@ -18,7 +19,8 @@ use biped_control::{Controller, DynamicsTerms, IntegralPolicy, Setpoint, State};
 use biped_core::{Phase, Validate, wrap_near};
 use biped_gait::{GaitPlan, Joints, Reference};
 use biped_model::{
-    INDEPENDENT, ImpactModel, Motor, PointForce, Robot, Vector5, Vector7, controlled, relabel_torque,
+    INDEPENDENT, ImpactModel, Landmark, Motor, PointForce, Robot, Vector5, Vector7, controlled,
+    relabel_torque,
 };
 use nalgebra::{Vector2, Vector6};
 
@@ -144,6 +146,8 @@ impl<'a> Simulation<'a> {
             recorder: self.recorder.clone(),
             k: 0,
             done: None,
+            plan: None,
+            push: s.replan.and_then(PushEstimator::new),
         };
         run.recorder.reserve_events(2 * self.plan.cycles() + 8);
         let initial = self.plan.reference(0.0).ok().and_then(|r0| match r0.joints {
@@ -218,6 +222,11 @@ pub struct Run<'s, S, D> {
     /// The next control sample.
     k: usize,
     done: Option<Outcome>,
+    /// The plan as re-planned on line (`settings.replan`); `None`: the
+    /// simulation's.
+    plan: Option<GaitPlan>,
+    /// The push estimator of `settings.replan`.
+    push: Option<PushEstimator>,
 }
 
 impl<S: Controller<6>, D: Controller<5>> Run<'_, S, D> {
@@ -283,6 +292,10 @@ impl<S: Controller<6>, D: Controller<5>> Run<'_, S, D> {
         let torque = self.actuator.apply(stance, command);
         self.forces_at(t);
         let u = Vector6::from(torque);
+        if let Some(push) = &mut self.push {
+            push.applied(&u);
+        }
+        self.replan(t);
         // the held contact's force, computed once for the release check and the reactions
         let mut held = None;
         if self.plant.holds() {
@@ -347,7 +360,7 @@ impl<S: Controller<6>, D: Controller<5>> Run<'_, S, D> {
         if k >= sim.samples {
             return Ok(None);
         }
-        let r = sim.reference(k).map_err(fall)?;
+        let r = self.plan_sample(k).map_err(fall)?;
         let (phase, stance) = (self.plant.phase(), self.plant.stance());
         if set.switching == Switching::Scheduled || matches(&r, phase, stance) {
             self.mismatch = None;
@@ -391,7 +404,7 @@ impl<S: Controller<6>, D: Controller<5>> Run<'_, S, D> {
                 let r0 = match self.last_planned {
                     Some((k, r0)) if k == k0 => r0,
                     _ => {
-                        let r0 = sim.reference(k0).map_err(fall)?;
+                        let r0 = self.plan_sample(k0).map_err(fall)?;
                         self.last_planned = Some((k0, r0));
                         r0
                     }
@@ -409,6 +422,35 @@ impl<S: Controller<6>, D: Controller<5>> Run<'_, S, D> {
         };
         let joints = joints.ok_or(fall(FallReason::Plan))?;
         Ok(Some((r, joints)))
+    }
+
+    /// Plan sample `j`: of the re-planned plan if there is one.
+    fn plan_sample(&self, j: usize) -> Result<Reference, FallReason> {
+        match &self.plan {
+            Some(p) => p.reference(j as f64 * self.sim.settings.control_dt).map_err(|_| FallReason::Plan),
+            None => self.sim.reference(j),
+        }
+    }
+
+    /// With `settings.replan`: re-plans the CoM at `t` if the estimated
+    /// push calls for it.
+    fn replan(&mut self, t: f64) {
+        let Some(push) = &mut self.push else { return };
+        let base = self.plan.as_ref().unwrap_or(self.sim.plan);
+        let Some(force) = push.due(t, base.planned_force(t)) else { return };
+        let height = base.params().hip_height;
+        let accepted = match base.replanned_in_support(t, force, height, push.transition()) {
+            Ok(p) => {
+                self.plan = Some(p);
+                self.last_planned = None;
+                true
+            }
+            Err(_) => {
+                push.refused(t);
+                false
+            }
+        };
+        self.recorder.metrics.replans.push(ReplanRecord { t, force, accepted });
     }
 
     /// Scheduled switching: the real robot switches when the plan does.
@@ -476,6 +518,9 @@ impl<S: Controller<6>, D: Controller<5>> Run<'_, S, D> {
         self.heights = None;
         self.recorder.phase_switch();
         self.blend = Blend::arm(self.sim.settings.blend);
+        if let Some(push) = &mut self.push {
+            push.restart();
+        }
         match self.plant.phase() {
             Phase::Ssp => self.ssp.on_phase_start(),
             Phase::Dsp => self.dsp.on_phase_start(),
@@ -533,8 +578,22 @@ impl<S: Controller<6>, D: Controller<5>> Run<'_, S, D> {
                     _ => sim.nominal.ssp(stance).terms(&mq, &mqd),
                 };
                 let x = State { q: mq, qd: mqd };
+                let hip = self
+                    .push
+                    .is_some()
+                    .then(|| sim.nominal.ssp(stance).at(&mq, &mqd).landmark_jacobian(Landmark::Hip));
+                if let (Some(push), Some(j)) = (&mut self.push, &hip) {
+                    if self.plant.holds() {
+                        push.restart();
+                    } else {
+                        push.update_ssp(t, &terms, &x, j, dt);
+                    }
+                }
                 let sp = self.blend.apply(t, len, Setpoint { q: *rq, qd: *rqd, qdd: *rqdd }, &x);
-                let tau = self.ssp.step(&terms, &x, &sp, dt);
+                let mut tau = self.ssp.step(&terms, &x, &sp, dt);
+                if let (Some(push), Some(j)) = (&self.push, &hip) {
+                    tau -= push.feedforward(j);
+                }
                 let d = self.ssp.diagnostics();
                 let signals = Signals {
                     desired: (*rq).into(),
@@ -560,8 +619,20 @@ impl<S: Controller<6>, D: Controller<5>> Run<'_, S, D> {
                 let error: [f64; 5] = std::array::from_fn(|i| wrap_near(q[INDEPENDENT[i]] - rb[i], 0.0));
                 let terms = DynamicsTerms { mass: red.mass, coriolis: red.coriolis, gravity: red.gravity };
                 let x = State { q: pick(&mq), qd: pick(&mqd) };
+                let hip =
+                    self.push.is_some().then(|| m.at(&mq, &mqd).landmark_jacobian(Landmark::Hip) * red.psi);
+                if let (Some(push), Some(j)) = (&mut self.push, &hip) {
+                    if self.plant.holds() {
+                        push.restart();
+                    } else {
+                        push.update_dsp(t, &terms, &x, j, &red.input, dt);
+                    }
+                }
                 let sp = self.blend.apply(t, len, Setpoint { q: rb, qd: pick(rqd), qdd: pick(rqdd) }, &x);
-                let tau_hat = self.dsp.step(&terms, &x, &sp, dt);
+                let mut tau_hat = self.dsp.step(&terms, &x, &sp, dt);
+                if let (Some(push), Some(j)) = (&self.push, &hip) {
+                    tau_hat -= push.feedforward(j);
+                }
                 let u = m.split_torque(&red, &tau_hat, &sim.settings.split).ok_or(FallReason::Singular)?;
                 let d = self.dsp.diagnostics();
                 let signals = Signals {

@@ -234,6 +234,9 @@ pub struct SimSettings {
     /// [N·m] (default 500, about 20× the plan's peak inverse-dynamics
     /// torque on the paper's robot).
     pub max_torque: f64,
+    /// On-line CoM re-planning for an estimated push (beyond the paper;
+    /// `None`, the default: the plan is followed as made).
+    pub replan: Option<crate::Replanning>,
 }
 
 impl Default for SimSettings {
@@ -256,6 +259,7 @@ impl Default for SimSettings {
             events: EventSettings::default(),
             friction: 0.6,
             max_torque: 500.0,
+            replan: None,
         }
     }
 }
@@ -304,6 +308,9 @@ impl Validate for SimSettings {
         self.events.validate().map_err(|e| e.within("events"))?;
         check_range("friction", self.friction, 0.0, 10.0)?;
         check_range("max_torque", self.max_torque, 1e-3, 1e7)?;
+        if let Some(r) = &self.replan {
+            r.validate_at(self.control_dt).map_err(|e| e.within("replan"))?;
+        }
         Ok(())
     }
 }

@@ -1,0 +1,233 @@
+//! The push-response layer of the simulator (beyond the paper): a
+//! generalized-momentum observer estimates the horizontal force at the hip
+//! from the measured state and the applied torque, and when the estimate
+//! differs from the force the plan accounts for, the CoM (and trunk) is
+//! re-planned on line for the new force ([`biped_gait::GaitPlan::replanned`]).
+//! The feet and the hip keep their plan; the controllers track the new
+//! reference whatever they are.
+//!
+//! The estimate uses the *nominal* model (what the robot's computer has),
+//! so a model error shows in it as a force too. It is only trusted while no
+//! contact the phase's model lacks is held (the rear toe early in the
+//! single support, the rear heel early in the double support: their forces
+//! would look like a push) and `settle` seconds after the observer
+//! restarted (at every phase switch, whose coordinates change, and while a
+//! contact is held); otherwise the last trusted value is kept.
+
+use biped_control::{MomentumObserver, State};
+use biped_core::{DynamicsTerms, ParamError, check_range};
+use nalgebra::{Matrix2, SMatrix, SVector, Vector2};
+use serde::{Deserialize, Serialize};
+
+/// On-line re-planning for an estimated push (docs/robust.md). Missing
+/// fields take their defaults when read from a file.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct Replanning {
+    /// Bandwidth `K_o` of the estimator's momentum observer [1/s]
+    /// (default 300; `K_o · control_dt ≤ 1`).
+    pub bandwidth: f64,
+    /// A re-plan is due when the estimated horizontal hip force differs
+    /// from the planned one by more than this [N] (default 3) ...
+    pub threshold: f64,
+    /// ... for this long without interruption [s] (default 0.02).
+    pub hold: f64,
+    /// The longest transition of a re-planned CoM [s] (default 2.0): the
+    /// desired centre of pressure returns to the plan's within this time;
+    /// of the fractions `biped_gait::TRANSITION_FRACTIONS` of it, the one
+    /// that keeps the planned centre of pressure furthest inside the
+    /// support is used (`GaitPlan::replanned_in_support`).
+    pub transition: f64,
+    /// After the observer restarts its estimate is not trusted for this
+    /// long [s] (default 0.02: six time constants at the default
+    /// bandwidth).
+    pub settle: f64,
+    /// Feed the estimated hip force forward, `τ −= Jᵀ F̂` with `J` the
+    /// hip's Jacobian in the phase's coordinates (default true). The
+    /// estimate is a force in the world, so it carries over phase switches
+    /// (where a per-phase observer such as `biped_control::Compensated`
+    /// restarts from zero); do not combine both. Cancelling a push the
+    /// plan has not yet leaned against demands the old motion, whose
+    /// centre of pressure the push has moved: the single support's foot
+    /// can take that for the few tens of ms until the re-plan, the 50 mm
+    /// double support cannot (docs/robust.md).
+    pub feedforward: bool,
+}
+
+impl Default for Replanning {
+    fn default() -> Self {
+        Replanning {
+            bandwidth: 300.0,
+            threshold: 3.0,
+            hold: 0.02,
+            transition: 2.0,
+            settle: 0.02,
+            feedforward: true,
+        }
+    }
+}
+
+impl Replanning {
+    /// Validates against the control period `dt` (field names relative to
+    /// the settings: `bandwidth`, ...).
+    pub(crate) fn validate_at(&self, dt: f64) -> Result<(), ParamError> {
+        check_range("bandwidth", self.bandwidth, 1e-3, 1.0 / dt)?;
+        check_range("threshold", self.threshold, 0.0, 1e4)?;
+        check_range("hold", self.hold, 0.0, 10.0)?;
+        check_range("transition", self.transition, biped_gait::MIN_TRANSITION, 100.0)?;
+        check_range("settle", self.settle, 0.0, 10.0)
+    }
+}
+
+/// A re-plan of a run.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct ReplanRecord {
+    /// When [s].
+    pub t: f64,
+    /// The estimated horizontal hip force planned for [N].
+    pub force: f64,
+    /// Whether the plan could be changed (`false`: the re-planned pose is
+    /// out of reach, e.g. the trunk cannot lean back far enough; the old
+    /// plan stays).
+    pub accepted: bool,
+}
+
+/// The estimator and the trigger of one run.
+#[derive(Debug, Clone)]
+pub(crate) struct PushEstimator {
+    settings: Replanning,
+    ssp: MomentumObserver<6>,
+    dsp: MomentumObserver<5>,
+    /// The generalized torque applied over the period that ends at the
+    /// next update, in the current phase's coordinates.
+    applied: [f64; 6],
+    /// `ΨᵀS` of the last double-support update (`None` in the SSP).
+    input: Option<SMatrix<f64, 5, 6>>,
+    /// When the observer last restarted (`None`: at the next update).
+    since: Option<f64>,
+    /// The last trusted hip force estimate.
+    estimate: Vector2<f64>,
+    /// Since when the estimate has differed from the plan's force.
+    pending: Option<f64>,
+    /// No re-plan before this time (after a refused one).
+    quiet_until: f64,
+}
+
+impl PushEstimator {
+    pub(crate) fn new(settings: Replanning) -> Option<Self> {
+        Some(PushEstimator {
+            settings,
+            ssp: MomentumObserver::new(settings.bandwidth).ok()?,
+            dsp: MomentumObserver::new(settings.bandwidth).ok()?,
+            applied: [0.0; 6],
+            input: None,
+            since: None,
+            estimate: Vector2::zeros(),
+            pending: None,
+            quiet_until: 0.0,
+        })
+    }
+
+    /// Restarts the observers (a phase switch, a held contact): the next
+    /// update starts a new estimate.
+    pub(crate) fn restart(&mut self) {
+        self.ssp.reset();
+        self.dsp.reset();
+        self.since = None;
+    }
+
+    /// The motor torques `u` applied from now on, mapped to the current
+    /// phase's coordinates (the six motors in the SSP, `ΨᵀS u` with the
+    /// last DSP update's `ΨᵀS` in the DSP).
+    pub(crate) fn applied(&mut self, u: &nalgebra::Vector6<f64>) {
+        match &self.input {
+            Some(b) => {
+                let t = b * u;
+                self.applied = [t[0], t[1], t[2], t[3], t[4], 0.0];
+            }
+            None => self.applied = (*u).into(),
+        }
+    }
+
+    /// Updates the single-support estimate at `t`; `jacobian` is the hip's
+    /// (2×6) at the measured state.
+    pub(crate) fn update_ssp(
+        &mut self,
+        t: f64,
+        terms: &DynamicsTerms<6>,
+        x: &State<6>,
+        jacobian: &SMatrix<f64, 2, 6>,
+        dt: f64,
+    ) {
+        self.input = None;
+        let tau = SVector::<f64, 6>::from_fn(|i, _| self.applied[i]);
+        if let Ok(r) = self.ssp.update(terms, x, &tau, dt) {
+            self.trust(t, jacobian, &r);
+        }
+    }
+
+    /// Updates the double-support estimate at `t` (reduced coordinates);
+    /// `jacobian` is the hip's in them (2×5, `J Ψ`).
+    pub(crate) fn update_dsp(
+        &mut self,
+        t: f64,
+        terms: &DynamicsTerms<5>,
+        x: &State<5>,
+        jacobian: &SMatrix<f64, 2, 5>,
+        input: &SMatrix<f64, 5, 6>,
+        dt: f64,
+    ) {
+        self.input = Some(*input);
+        let tau = SVector::<f64, 5>::from_fn(|i, _| self.applied[i]);
+        if let Ok(r) = self.dsp.update(terms, x, &tau, dt) {
+            self.trust(t, jacobian, &r);
+        }
+    }
+
+    /// The force `F` with `Jᵀ F` nearest to the residual `r` (least
+    /// squares), kept once the observer has settled.
+    fn trust<const N: usize>(&mut self, t: f64, j: &SMatrix<f64, 2, N>, r: &SVector<f64, N>) {
+        let since = *self.since.get_or_insert(t);
+        if t - since < self.settings.settle {
+            return;
+        }
+        let jjt: Matrix2<f64> = j * j.transpose();
+        if let Some(f) = jjt.try_inverse().map(|inv| inv * (j * r))
+            && f.iter().all(|v| v.is_finite())
+        {
+            self.estimate = f;
+        }
+    }
+
+    /// Whether a re-plan is due at `t` for a plan that accounts for
+    /// `planned` [N]: the force to plan for.
+    pub(crate) fn due(&mut self, t: f64, planned: f64) -> Option<f64> {
+        let fx = self.estimate.x;
+        if t < self.quiet_until || !((fx - planned).abs() > self.settings.threshold) {
+            self.pending = None;
+            return None;
+        }
+        let since = *self.pending.get_or_insert(t);
+        (t - since >= self.settings.hold - 1e-12).then(|| {
+            self.pending = None;
+            fx
+        })
+    }
+
+    /// A re-plan at `t` was refused: no new attempt for `hold` (at least
+    /// one transition's tenth).
+    pub(crate) fn refused(&mut self, t: f64) {
+        self.quiet_until = t + self.settings.hold.max(0.1 * self.settings.transition);
+    }
+
+    /// The feedforward `Jᵀ F̂` for the hip Jacobian `j` in the phase's
+    /// coordinates (zero if `feedforward` is off).
+    pub(crate) fn feedforward<const N: usize>(&self, j: &SMatrix<f64, 2, N>) -> SVector<f64, N> {
+        if self.settings.feedforward { j.transpose() * self.estimate } else { SVector::zeros() }
+    }
+
+    /// Transition of a re-plan [s].
+    pub(crate) fn transition(&self) -> f64 {
+        self.settings.transition
+    }
+}

@@ -1,0 +1,89 @@
+//! The push-response layer (`settings.replan`): a momentum observer
+//! estimates the hip force, the CoM is re-planned on line for it and the
+//! estimate is fed forward. It turns the paper's 20 N push at the start of
+//! the first single support into a walk, and it stops working where the
+//! in-place recovery does (late onsets, large forces): measured here.
+
+mod common;
+
+use biped_control::AnyController;
+use biped_model::Landmark;
+use biped_sim::{Disturbance, Metrics, Outcome, Replanning, SimSettings, Simulation};
+
+fn push(force: f64, start: f64) -> Vec<Disturbance> {
+    vec![Disturbance { at: Landmark::Hip, force: [force, 0.0], start, end: None }]
+}
+
+fn run(name: &str, replan: Option<Replanning>, pushes: Vec<Disturbance>) -> (Outcome, Metrics) {
+    let robot = common::robot();
+    let plan = common::plan(&robot, 2);
+    let settings = SimSettings { replan, ..SimSettings::default() };
+    let sim = Simulation::new(&plan, &robot, &robot, settings, pushes).unwrap();
+    let (ssp, dsp): (AnyController<6>, AnyController<5>) = common::controllers(name);
+    sim.run(ssp, dsp, |_| {})
+}
+
+fn honest(m: &Metrics) {
+    assert!(m.contact.max_penetration <= 1e-6, "penetration {}", m.contact.max_penetration);
+    assert!(m.contact.max_friction <= 0.6, "friction {}", m.contact.max_friction);
+}
+
+#[test]
+fn the_papers_20_n_push_is_walked_with_the_layer_and_tips_the_robot_without() {
+    let layer = Some(Replanning::default());
+    let (without, _) = run("fuzzy", None, push(20.0, 0.7));
+    assert!(matches!(without, Outcome::Fell { .. }), "{without}");
+    let (o, m) = run("fuzzy", layer, push(20.0, 0.7));
+    assert_eq!(o, Outcome::Completed, "{o}");
+    honest(&m);
+    assert!(m.tracking.max() < 0.02, "max error {} rad", m.tracking.max());
+    // the estimate the last re-plan used is the push within 1 %
+    let last = m.replans.last().expect("re-planned");
+    assert!(last.accepted);
+    assert!((last.force - 20.0).abs() < 0.2, "estimated {} N", last.force);
+    assert!(m.replans.iter().all(|r| r.t > 0.7 && r.t < 0.9), "{:?}", m.replans);
+}
+
+#[test]
+fn without_a_push_the_layer_never_replans() {
+    for name in ["ctm", "fuzzy"] {
+        let (o0, m0) = run(name, None, vec![]);
+        let (o, m) = run(name, Some(Replanning::default()), vec![]);
+        assert_eq!((o0, o), (Outcome::Completed, Outcome::Completed), "{name}");
+        assert!(m.replans.is_empty(), "{name}: {:?}", m.replans);
+        // the feedforward of a near-zero estimate leaves the walk as it was
+        let (e0, e) = (m0.tracking.max(), m.tracking.max());
+        assert!((e - e0).abs() < 0.1 * e0, "{name}: max error {e0} → {e}");
+        honest(&m);
+    }
+}
+
+#[test]
+fn ten_newtons_are_taken_early_in_the_single_support_and_not_late() {
+    // where in-place recovery works: the centre of pressure has room ahead
+    // of it early in the single support; near its end the plan's own ZMP is
+    // at the toe, and the push moves it out before any estimate exists (a
+    // step would be needed: not built)
+    for start in [0.7, 1.0, 1.5] {
+        let (o0, _) = run("fuzzy", None, push(10.0, start));
+        let (o, m) = run("fuzzy", Some(Replanning::default()), push(10.0, start));
+        assert!(matches!(o0, Outcome::Fell { .. }), "{start}: {o0}");
+        assert_eq!(o, Outcome::Completed, "onset {start}: {o}");
+        honest(&m);
+    }
+    let (late, _) = run("fuzzy", Some(Replanning::default()), push(10.0, 3.2));
+    assert!(matches!(late, Outcome::Fell { .. }), "{late}");
+}
+
+#[test]
+fn bad_settings_are_refused_by_name() {
+    let bad = |r: Replanning| {
+        let s = SimSettings { replan: Some(r), ..SimSettings::default() };
+        biped_core::Validate::validate(&s).unwrap_err().field
+    };
+    let d = Replanning::default();
+    assert_eq!(bad(Replanning { bandwidth: 2000.0, ..d }), "replan.bandwidth");
+    assert_eq!(bad(Replanning { threshold: f64::NAN, ..d }), "replan.threshold");
+    assert_eq!(bad(Replanning { transition: 0.0, ..d }), "replan.transition");
+    assert_eq!(bad(Replanning { hold: -1.0, ..d }), "replan.hold");
+}
