@@ -599,7 +599,8 @@ type RowTest<'a> = Box<dyn Fn(&Vec<String>) -> bool + 'a>;
 /// the sgn SMC: holds if every case of the map meets the claim's criterion,
 /// partly if some do, does not hold if none does; the evidence says where.
 pub fn judge_maps(claims: &mut Vec<Claim>, maps: &[crate::maps::MapRun]) {
-    for run in maps {
+    // a layered map is not the paper's system: "Beyond the paper"
+    for run in maps.iter().filter(|r| !r.layered()) {
         let kind = ControllerKind::of(&run.sweep.base.controller);
         let varies = |what: &str| run.sweep.spec.axes.iter().any(|a| a.path.starts_with(what));
         let t = &run.table;

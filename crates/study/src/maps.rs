@@ -23,6 +23,140 @@ pub struct MapRun {
     pub csv: PathBuf,
 }
 
+impl MapRun {
+    /// Whether the map's base runs a layer beyond the paper ([`layered`]).
+    #[must_use]
+    pub fn layered(&self) -> bool {
+        layered(&self.sweep.base)
+    }
+
+    /// The file stem of the results (the map's name, `-tuned` for a tuned
+    /// variant).
+    #[must_use]
+    pub fn stem(&self) -> String {
+        self.csv.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_default()
+    }
+
+    /// Each case's parameter values (as written in the results) and
+    /// whether it walked.
+    fn cases(&self) -> Vec<(Vec<String>, bool)> {
+        let t = &self.table;
+        let cols: Vec<Option<usize>> = self.sweep.spec.param_columns().iter().map(|n| t.column(n)).collect();
+        let status = t.column("status");
+        t.rows
+            .iter()
+            .map(|r| {
+                let key = cols.iter().map(|c| c.map_or(String::new(), |c| r[c].clone())).collect();
+                (key, status.is_some_and(|c| r[c] == biped_sweep::COMPLETED))
+            })
+            .collect()
+    }
+}
+
+/// Whether a scenario runs a layer beyond the paper (the push-response
+/// re-planning of `settings.replan`, or observer feedforward): a map of it
+/// is reported under "Beyond the paper", and never judges the paper's
+/// claims.
+#[must_use]
+pub fn layered(s: &crate::Scenario) -> bool {
+    s.settings.replan.is_some() || s.observer.is_some()
+}
+
+/// What layer a scenario runs, in words, with its parameters.
+#[must_use]
+pub fn layer_text(s: &crate::Scenario) -> String {
+    let mut parts = Vec::new();
+    if let Some(r) = &s.settings.replan {
+        parts.push(format!(
+            "the push-response layer (hip-force estimator K_o = {} 1/s; CoM re-planned when the estimate is more than {} N off the plan's force for {} s; transitions up to {} s; {})",
+            sig(r.bandwidth),
+            sig(r.threshold),
+            sig(r.hold),
+            sig(r.transition),
+            if r.feedforward { "estimate fed forward" } else { "no feedforward" }
+        ));
+    }
+    if let Some(o) = &s.observer {
+        parts.push(format!("momentum-observer feedforward (K_o = {} 1/s)", sig(o.bandwidth)));
+    }
+    if parts.is_empty() { "no layer".into() } else { parts.join(" and ") }
+}
+
+/// The report's "Beyond the paper" lines: each layered map, and where a
+/// map of the same controller and gains over the same parameters without
+/// the layer was run, the two compared case by case.
+#[must_use]
+pub fn beyond_text(runs: &[MapRun]) -> String {
+    let mut o = String::new();
+    let paths = |r: &MapRun| r.sweep.spec.axes.iter().map(|a| a.path.clone()).collect::<Vec<_>>();
+    for run in runs.iter().filter(|r| r.layered()) {
+        let base = &run.sweep.base;
+        let axes: Vec<String> =
+            run.sweep.spec.axes.iter().map(|a| format!("`{}` {}", a.path, a.values)).collect();
+        let _ = write!(
+            o,
+            "- **{}** — {}, {} gains, with {} (base `{}`) over {}: {}.",
+            run.stem(),
+            crate::claims::ControllerKind::of(&base.controller),
+            run.gains,
+            layer_text(base),
+            base.name,
+            axes.join(" × "),
+            map_text(run)
+        );
+        let plain = runs.iter().find(|r| {
+            !r.layered()
+                && r.gains == run.gains
+                && r.sweep.base.controller == base.controller
+                && paths(r) == paths(run)
+        });
+        if let Some(plain) = plain {
+            let without: Vec<(Vec<String>, bool)> = plain.cases();
+            let mut common = 0;
+            let (mut both, mut gained, mut lost) = (0, Vec::new(), Vec::new());
+            for (key, walked) in run.cases() {
+                let Some((_, w0)) = without.iter().find(|(k, _)| *k == key) else { continue };
+                common += 1;
+                match (walked, *w0) {
+                    (true, true) => both += 1,
+                    (true, false) => gained.push(key),
+                    (false, true) => lost.push(key),
+                    (false, false) => {}
+                }
+            }
+            let names = run.sweep.spec.param_columns();
+            let show = |keys: &[Vec<String>]| {
+                keys.iter()
+                    .map(|k| {
+                        let kv: Vec<String> =
+                            names.iter().zip(k).map(|(n, v)| format!("{n} = {v}")).collect();
+                        format!("({})", kv.join(", "))
+                    })
+                    .collect::<Vec<_>>()
+                    .join(", ")
+            };
+            let _ = write!(
+                o,
+                " Without the layer (`{}`), on the {common} cases both maps ran: {} walked without it, {} with it",
+                plain.stem(),
+                both + lost.len(),
+                both + gained.len(),
+            );
+            // when nothing walked without it, the gained cases are the map's own list above
+            if both + lost.len() > 0 && !gained.is_empty() {
+                let _ = write!(o, "; walked only with the layer: {}", show(&gained));
+            }
+            let _ = write!(
+                o,
+                "; walked only without it: {}.",
+                if lost.is_empty() { "none".into() } else { show(&lost) }
+            );
+        }
+        o.push('\n');
+    }
+    o
+}
+
 /// The map specs of a folder (`*.ron`), sorted by name.
 pub fn map_specs(dir: &Path) -> Result<Vec<PathBuf>, StudyError> {
     crate::reproduce::files_ending(dir, ".ron")
@@ -174,6 +308,15 @@ pub fn write_maps(
         }
         for (run, t) in std::iter::once((plain, None)).chain(variants) {
             written.push(run.csv.clone());
+            if run.layered() {
+                // reported under "Beyond the paper" (beyond_text)
+                if let Some(fig) = summary_figure(&run.sweep, &run.table) {
+                    let svg = out.join("figures").join(format!("map-{}.svg", run.stem()));
+                    crate::reproduce::write_file(&svg, &fig.to_svg(), written)?;
+                }
+                runs.push(run);
+                continue;
+            }
             let stem = run.csv.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_default();
             let mut figure = String::new();
             if let Some(fig) = summary_figure(&run.sweep, &run.table) {

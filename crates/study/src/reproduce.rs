@@ -629,6 +629,15 @@ pub fn report_markdown(
         );
         o.push_str(maps_text);
     }
+    let beyond = crate::maps::beyond_text(map_runs);
+    if !beyond.is_empty() {
+        o.push_str(
+            "\n## Beyond the paper\n\nNot the paper's system: the same controllers with a layer that the paper \
+             does not have (docs/robust.md), on the same robot, plan, contacts and friction as the comparison; \
+             these maps judge none of the paper's claims. Figures: `figures/map-<name>.svg`.\n\n",
+        );
+        o.push_str(&beyond);
+    }
     if !figures.is_empty() {
         o.push_str("\n## Figures\n\n");
         for (file, caption) in figures {

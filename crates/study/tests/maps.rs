@@ -22,3 +22,47 @@ fn a_maps_text_follows_its_results() {
         assert_eq!(named, any, "control_dt {v}: {text}");
     }
 }
+
+/// A layered map's "Beyond the paper" line compares it case by case with
+/// the same controller's map without the layer, and follows both tables.
+#[test]
+fn the_beyond_text_follows_both_maps_case_by_case() {
+    use biped_study::maps::{MapRun, beyond_text};
+    use biped_study::sweep::Sweep;
+    let maps = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../fixtures/maps");
+    let dir = tempfile::tempdir().unwrap();
+    // the layer's map, run for real (one cycle)
+    let layered = run_map(&maps.join("layer-push-fuzzy.ron"), dir.path(), Some(1), 2).unwrap();
+    assert!(layered.layered());
+    let walked = |t: &biped_sweep::Table| {
+        let s = t.column("status").unwrap();
+        t.rows.iter().filter(|r| r[s] == "completed").count()
+    };
+    let n = walked(&layered.table);
+    // the same cells without the layer: the layer's table with every status
+    // set to a fall but the first case's
+    let plain_sweep = Sweep::load(&maps.join("push-fuzzy.ron")).unwrap();
+    let mut table = layered.table.clone();
+    let s = table.column("status").unwrap();
+    for (i, r) in table.rows.iter_mut().enumerate() {
+        r[s] = if i == 0 { "completed".into() } else { "fell".into() };
+    }
+    let first_walked = layered.table.rows[0][s] == "completed";
+    let plain = MapRun { sweep: plain_sweep, gains: layered.gains, table, csv: dir.path().join("push-fuzzy.csv") };
+    assert!(!plain.layered());
+    // a layered map judges none of the paper's claims; the plain one does
+    let mut judged = Vec::new();
+    biped_study::claims::judge_maps(&mut judged, std::slice::from_ref(&layered));
+    assert!(judged.is_empty(), "{judged:?}");
+    biped_study::claims::judge_maps(&mut judged, std::slice::from_ref(&plain));
+    assert_eq!(judged.len(), 1);
+    let text = beyond_text(&[layered, plain]);
+    assert!(text.starts_with("- **layer-push-fuzzy**"), "{text}");
+    let cases = 30;
+    assert!(
+        text.contains(&format!("on the {cases} cases both maps ran: 1 walked without it, {n} with it")),
+        "{text}"
+    );
+    let lost = if first_walked { "none".to_string() } else { "(force_n = -10, onset_s = 0.2)".to_string() };
+    assert!(text.contains(&format!("walked only without it: {lost}.")), "{text}");
+}
