@@ -42,16 +42,9 @@ pub struct Replanning {
     /// long [s] (default 0.02: six time constants at the default
     /// bandwidth).
     pub settle: f64,
-    /// Feed the estimated hip force forward, `τ −= Jᵀ F̂` with `J` the
-    /// hip's Jacobian in the phase's coordinates (default true). The
-    /// estimate is a force in the world, so it carries over phase switches
-    /// (where a per-phase observer such as `biped_control::Compensated`
-    /// restarts from zero); do not combine both. Cancelling a push the
-    /// plan has not yet leaned against demands the old motion, whose
-    /// centre of pressure the push has moved: the single support's foot
-    /// can take that for the few tens of ms until the re-plan, the 50 mm
-    /// double support cannot (docs/robust.md).
-    pub feedforward: bool,
+    /// What hip force is fed forward, `τ −= Jᵀ F` with `J` the hip's
+    /// Jacobian in the phase's coordinates (default `estimate`).
+    pub feedforward: Feedforward,
 }
 
 impl Default for Replanning {
@@ -62,7 +55,7 @@ impl Default for Replanning {
             hold: 0.02,
             transition: 2.0,
             settle: 0.02,
-            feedforward: true,
+            feedforward: Feedforward::Estimate,
         }
     }
 }
@@ -77,6 +70,25 @@ impl Replanning {
         check_range("transition", self.transition, biped_gait::MIN_TRANSITION, 100.0)?;
         check_range("settle", self.settle, 0.0, 10.0)
     }
+}
+
+/// The hip force the layer feeds forward.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Feedforward {
+    /// None: the re-planned reference alone.
+    Off,
+    /// The estimate `F̂ = (F̂_x, F̂_z)`. It is a force in the world, so it
+    /// carries over phase switches (where a per-phase observer such as
+    /// `biped_control::Compensated` restarts from zero; do not combine
+    /// both). Before the re-plan it resists a push the plan has not leaned
+    /// against yet, which holds the CoP where the push moved it.
+    Estimate,
+    /// The horizontal force the plan accounts for, `(F_plan, 0)`, followed
+    /// through a first-order lag of the estimator's bandwidth (a re-plan
+    /// does not step the torque): consistent with the plan, and nothing
+    /// before the first re-plan.
+    Planned,
 }
 
 /// A re-plan of a run.
@@ -111,6 +123,8 @@ pub(crate) struct PushEstimator {
     pending: Option<f64>,
     /// No re-plan before this time (after a refused one).
     quiet_until: f64,
+    /// The lagged planned force ([`Feedforward::Planned`]) [N].
+    planned: f64,
 }
 
 impl PushEstimator {
@@ -125,6 +139,7 @@ impl PushEstimator {
             estimate: Vector2::zeros(),
             pending: None,
             quiet_until: 0.0,
+            planned: 0.0,
         })
     }
 
@@ -220,10 +235,19 @@ impl PushEstimator {
         self.quiet_until = t + self.settings.hold.max(0.1 * self.settings.transition);
     }
 
-    /// The feedforward `Jᵀ F̂` for the hip Jacobian `j` in the phase's
-    /// coordinates (zero if `feedforward` is off).
+    /// The feedforward `Jᵀ F` for the hip Jacobian `j` in the phase's
+    /// coordinates ([`Replanning::feedforward`]).
     pub(crate) fn feedforward<const N: usize>(&self, j: &SMatrix<f64, 2, N>) -> SVector<f64, N> {
-        if self.settings.feedforward { j.transpose() * self.estimate } else { SVector::zeros() }
+        match self.settings.feedforward {
+            Feedforward::Off => SVector::zeros(),
+            Feedforward::Estimate => j.transpose() * self.estimate,
+            Feedforward::Planned => j.transpose() * Vector2::new(self.planned, 0.0),
+        }
+    }
+
+    /// Follows the force the plan accounts for at this sample ([`Feedforward::Planned`]).
+    pub(crate) fn follow(&mut self, planned: f64, dt: f64) {
+        self.planned += (self.settings.bandwidth * dt).min(1.0) * (planned - self.planned);
     }
 
     /// Transition of a re-plan [s].

@@ -59,7 +59,7 @@ mod table;
 mod uncertainty;
 
 pub use biped_signal::{ChatterError, ChatterMeter, ChatterStats, SwitchCounter};
-pub use layer::{ReplanRecord, Replanning};
+pub use layer::{Feedforward, ReplanRecord, Replanning};
 pub use metrics::{
     BandPower, ChatterMetrics, ContactMetrics, EffortMetrics, JointStats, Metrics, PhaseChatter,
     SpectralChatter, TrackingMetrics, ZmpMetrics, band_power, spectrum_settings, torque_spectra,

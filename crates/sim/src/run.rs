@@ -566,6 +566,9 @@ impl<S: Controller<6>, D: Controller<5>> Run<'_, S, D> {
         let sim = self.sim;
         let dt = sim.settings.control_dt;
         let len = sim.settings.blend;
+        if let Some(push) = &mut self.push {
+            push.follow(self.plan.as_ref().unwrap_or(sim.plan).planned_force(t), dt);
+        }
         match (self.plant, joints) {
             (Plant::Ssp { stance, q, qd, .. }, Joints::Ssp { q: rq, qd: rqd, qdd: rqdd }) => {
                 let error: [f64; 6] = std::array::from_fn(|i| wrap_near(q[i] - rq[i], 0.0));

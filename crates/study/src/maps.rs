@@ -73,7 +73,11 @@ pub fn layer_text(s: &crate::Scenario) -> String {
             sig(r.threshold),
             sig(r.hold),
             sig(r.transition),
-            if r.feedforward { "estimate fed forward" } else { "no feedforward" }
+            match r.feedforward {
+                biped_sim::Feedforward::Off => "no feedforward",
+                biped_sim::Feedforward::Estimate => "the estimate fed forward",
+                biped_sim::Feedforward::Planned => "the planned force fed forward",
+            }
         ));
     }
     if let Some(o) = &s.observer {

@@ -48,7 +48,8 @@ fn the_beyond_text_follows_both_maps_case_by_case() {
         r[s] = if i == 0 { "completed".into() } else { "fell".into() };
     }
     let first_walked = layered.table.rows[0][s] == "completed";
-    let plain = MapRun { sweep: plain_sweep, gains: layered.gains, table, csv: dir.path().join("push-fuzzy.csv") };
+    let plain =
+        MapRun { sweep: plain_sweep, gains: layered.gains, table, csv: dir.path().join("push-fuzzy.csv") };
     assert!(!plain.layered());
     // a layered map judges none of the paper's claims; the plain one does
     let mut judged = Vec::new();
