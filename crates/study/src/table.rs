@@ -100,6 +100,16 @@ pub fn metrics_table(r: &RunReport) -> String {
         k.max_toe_off_ankle_height,
         k.toe_off_energy_lost
     );
+    if !m.replans.is_empty() {
+        let list: Vec<String> = m
+            .replans
+            .iter()
+            .map(|r| {
+                format!("{:.3} s for {:.2} N{}", r.t, r.force, if r.accepted { "" } else { " (refused: out of reach)" })
+            })
+            .collect();
+        let _ = writeln!(o, "re-plans  {}", list.join(", "));
+    }
     let _ = writeln!(o, "integration  max heel drift {:.2e} m", t.max_heel_drift);
     o
 }
