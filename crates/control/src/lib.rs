@@ -25,19 +25,21 @@
 //! # Ok::<(), biped_control::ControlError>(())
 //! ```
 
+mod adaptive;
 mod compensated;
 mod ctm;
 mod observer;
 mod params;
 mod smc;
 
+pub use adaptive::{Adaptive, SharedScale, SlotineLi};
 pub use biped_core::{Dynamics, DynamicsTerms};
 pub use compensated::Compensated;
 pub use ctm::ComputedTorque;
 pub use observer::MomentumObserver;
 pub use params::{
     ComputedTorqueParams, ControllerParams, EtaRule, FuzzyScope, IntegralPolicy, ModelBound, PerJoint, Range,
-    SlidingModeParams, Switching, bounds,
+    ScaleAdaptation, SlidingModeParams, SlotineLiParams, Switching, bounds,
 };
 pub use smc::SlidingMode;
 
@@ -129,6 +131,9 @@ pub enum AnyController<const N: usize> {
     ComputedTorque(ComputedTorque<N>),
     /// Sliding mode.
     SlidingMode(SlidingMode<N>),
+    /// Slotine–Li adaptive control (its own estimate, see
+    /// [`AnyController::share_scale`]).
+    SlotineLi(Adaptive<SlotineLi<N>, N>),
 }
 
 impl<const N: usize> AnyController<N> {
@@ -137,7 +142,26 @@ impl<const N: usize> AnyController<N> {
         Ok(match params {
             ControllerParams::ComputedTorque(p) => AnyController::ComputedTorque(ComputedTorque::new(p)?),
             ControllerParams::SlidingMode(p) => AnyController::SlidingMode(SlidingMode::new(p)?),
+            ControllerParams::SlotineLi(p) => AnyController::SlotineLi(SlotineLi::adaptive(p)?),
         })
+    }
+
+    /// The adapted model scale, if this controller adapts one.
+    #[must_use]
+    pub fn scale(&self) -> Option<&SharedScale> {
+        match self {
+            AnyController::SlotineLi(c) => Some(c.scale()),
+            _ => None,
+        }
+    }
+
+    /// Makes an adaptive controller use `from`'s estimate (e.g. the DSP
+    /// controller the SSP one's, so that both phases adapt one `â`); does
+    /// nothing unless both adapt a scale.
+    pub fn share_scale<const M: usize>(&mut self, from: &AnyController<M>) {
+        if let (AnyController::SlotineLi(c), Some(s)) = (self, from.scale()) {
+            c.share(s);
+        }
     }
 }
 
@@ -146,24 +170,43 @@ impl<const N: usize> Controller<N> for AnyController<N> {
         match self {
             AnyController::ComputedTorque(c) => c.step(terms, x, r, dt),
             AnyController::SlidingMode(c) => c.step(terms, x, r, dt),
+            AnyController::SlotineLi(c) => c.step(terms, x, r, dt),
         }
     }
     fn reset(&mut self) {
         match self {
             AnyController::ComputedTorque(c) => c.reset(),
             AnyController::SlidingMode(c) => c.reset(),
+            AnyController::SlotineLi(c) => c.reset(),
         }
     }
     fn on_phase_start(&mut self) {
         match self {
             AnyController::ComputedTorque(c) => c.on_phase_start(),
             AnyController::SlidingMode(c) => c.on_phase_start(),
+            AnyController::SlotineLi(c) => c.on_phase_start(),
         }
     }
     fn diagnostics(&self) -> Diagnostics<N> {
         match self {
             AnyController::ComputedTorque(c) => c.diagnostics(),
             AnyController::SlidingMode(c) => c.diagnostics(),
+            AnyController::SlotineLi(c) => c.diagnostics(),
+        }
+    }
+}
+
+impl ControlError {
+    /// The error with its field path under `parent` (`parent.field`).
+    pub(crate) fn within(self, parent: &str) -> Self {
+        match self {
+            ControlError::InvalidGain { field, value, allowed } => {
+                ControlError::InvalidGain { field: format!("{parent}.{field}"), value, allowed }
+            }
+            ControlError::WrongLength { field, len, expected } => {
+                ControlError::WrongLength { field: format!("{parent}.{field}"), len, expected }
+            }
+            other => other,
         }
     }
 }

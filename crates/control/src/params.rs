@@ -92,6 +92,10 @@ pub mod bounds {
     pub const RELATIVE: Range = Range { lo: 0.0, hi: 10.0, text: "a finite value in [0, 10]" };
     /// Boundary-layer or fuzzy-scale width `φ` [rad/s].
     pub const PHI: Range = Range { lo: 1e-6, hi: 1e3, text: "a finite value in [1e-6, 1e3] rad/s" };
+    /// Adaptation gain `γ` [1/(N m rad)] (0: the scale stays at its initial value).
+    pub const GAMMA: Range = Range { lo: 0.0, hi: 1e4, text: "a finite value in [0, 1e4] 1/(N m rad)" };
+    /// Model scale `a` and its bounds `a_min`, `a_max` (dimensionless, `> 0`).
+    pub const SCALE: Range = Range { lo: 1e-3, hi: 1e3, text: "a finite value in [1e-3, 1e3]" };
 }
 
 /// Computed torque: `τ = M(q̈_d − K_v ė − K_p e) + C q̇ + G`, `e = q − q_d`.
@@ -185,6 +189,87 @@ pub struct SlidingModeParams {
     pub eta_rule: EtaRule,
 }
 
+/// The adaptation of one model scale `a` (real dynamics `a·(M0, C0, G0)`):
+/// `â̇ = −γ Yᵀs` projected onto `[min, max]`, starting at `initial`
+/// (`crate::Adaptive`, docs/control.md).
+#[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(deny_unknown_fields))]
+pub struct ScaleAdaptation {
+    /// Adaptation gain `γ` [1/(N m rad)], in [`bounds::GAMMA`].
+    pub gain: f64,
+    /// `â` at the start of a run (1: the nominal model), in `[min, max]`.
+    pub initial: f64,
+    /// `a_min`, in [`bounds::SCALE`].
+    pub min: f64,
+    /// `a_max`, in [`bounds::SCALE`] and `≥ min`.
+    pub max: f64,
+}
+
+impl ScaleAdaptation {
+    /// The first field out of its range: `(field, value, allowed)`.
+    fn invalid(&self) -> Option<(&'static str, f64, &'static str)> {
+        if !bounds::GAMMA.contains(self.gain) {
+            return Some(("gain", self.gain, bounds::GAMMA.text));
+        }
+        if !bounds::SCALE.contains(self.min) {
+            return Some(("min", self.min, bounds::SCALE.text));
+        }
+        if !(bounds::SCALE.contains(self.max) && self.max >= self.min) {
+            return Some(("max", self.max, "a finite value in [1e-3, 1e3], at least `min`"));
+        }
+        if !(self.initial >= self.min && self.initial <= self.max) {
+            return Some(("initial", self.initial, "a value in [min, max]"));
+        }
+        None
+    }
+
+    /// Checks the gain and the bounds (field names as in the file).
+    ///
+    /// # Errors
+    /// [`ControlError::InvalidGain`] naming the first field out of range.
+    pub fn check(&self) -> Result<(), ControlError> {
+        match self.invalid() {
+            None => Ok(()),
+            Some((field, value, allowed)) => Err(ControlError::InvalidGain { field: field.into(), value, allowed }),
+        }
+    }
+
+    /// A new estimate at `initial`.
+    #[must_use]
+    pub fn scale(&self) -> crate::SharedScale {
+        crate::SharedScale::new(self.initial)
+    }
+}
+
+impl biped_core::Validate for ScaleAdaptation {
+    fn validate(&self) -> Result<(), biped_core::ParamError> {
+        match self.invalid() {
+            None => Ok(()),
+            Some((field, value, allowed)) => Err(biped_core::ParamError::new(field, value, allowed)),
+        }
+    }
+}
+
+/// The Slotine–Li adaptive controller (`crate::SlotineLi`):
+/// `τ = â(Y − k_D M0 s) − K ∘ sat(s/φ)`, `Y = M0 q̈_r + C0 q̇_r + G0`,
+/// `s = ė + Λe`, with `â` adapted by `adaptation` on the same `s`.
+#[derive(Debug, Clone, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(deny_unknown_fields))]
+pub struct SlotineLiParams {
+    /// `Λ` [1/s].
+    pub lambda: PerJoint,
+    /// Damping rate `k_D` [1/s] (`K_D = k_D M`), in [`bounds::KV`].
+    pub damping: f64,
+    /// Switching gain `K` [N·m] (0: none).
+    pub eta: PerJoint,
+    /// Boundary layer `φ` [rad/s] of the switching term.
+    pub phi: PerJoint,
+    /// The scale's adaptation.
+    pub adaptation: ScaleAdaptation,
+}
+
 /// Any controller of this crate, as read from a file.
 // Read once per run: the size difference between variants does not matter.
 #[allow(clippy::large_enum_variant)]
@@ -196,6 +281,8 @@ pub enum ControllerParams {
     ComputedTorque(ComputedTorqueParams),
     /// Sliding mode (ordinary, boundary layer or fuzzy, by its fields).
     SlidingMode(SlidingModeParams),
+    /// Slotine–Li adaptive control of one model scale.
+    SlotineLi(SlotineLiParams),
 }
 
 impl biped_core::Validate for ControllerParams {
@@ -236,6 +323,15 @@ impl biped_core::Validate for ControllerParams {
                     })?;
                 }
                 Ok(())
+            }
+            ControllerParams::SlotineLi(p) => {
+                check(&p.lambda, "lambda", bounds::LAMBDA)?;
+                if !bounds::KV.contains(p.damping) {
+                    return Err(biped_core::ParamError::new("damping", p.damping, bounds::KV.text));
+                }
+                check(&p.eta, "eta", bounds::ETA)?;
+                check(&p.phi, "phi", bounds::PHI)?;
+                p.adaptation.validate().map_err(|e| e.within("adaptation"))
             }
         }
     }
