@@ -57,14 +57,21 @@ fn simulate(
 
 #[test]
 fn the_estimate_converges_to_the_true_scale_and_the_error_to_zero() {
+    // The error left after 30 s is the sampling's (sample and hold): it
+    // shrinks with the period, tenfold from 1 ms to 0.1 ms.
     for a in [2.0, 0.5] {
-        let (late, a_hat) = simulate(a, &params(2.0, 0.0, 0.1, 10.0), 1e-3, 30.0, |_, _, _, _| {});
-        println!("a = {a}: â = {a_hat:.5}, late error {late:?}");
-        assert!((a_hat - a).abs() < 0.01 * a, "a = {a}: â = {a_hat}");
-        assert!(late.max() < 1e-4, "a = {a}: error over the last 2 s {late:?}");
+        let mut late = Vec::new();
+        for dt in [1e-3, 1e-4] {
+            let (e, a_hat) = simulate(a, &params(2.0, 0.0, 0.1, 10.0), dt, 30.0, |_, _, _, _| {});
+            println!("a = {a}, dt = {dt}: â = {a_hat:.6}, error over the last 2 s {e:?}");
+            assert!((a_hat - a).abs() < 1e-3 * a, "a = {a}, dt = {dt}: â = {a_hat}");
+            late.push(e.max());
+        }
+        assert!(late[0] < 2e-3 && late[1] < 2e-4, "a = {a}: {late:?}");
+        assert!(late[0] / late[1] > 8.0, "a = {a}: the error does not shrink with the period: {late:?}");
     }
     // without adaptation (γ = 0) the same law keeps an error: the test can fail
-    let (late, a_hat) = simulate(2.0, &params(0.0, 0.0, 0.1, 10.0), 1e-3, 30.0, |_, _, _, _| {});
+    let (late, a_hat) = simulate(2.0, &params(0.0, 0.0, 0.1, 10.0), 1e-4, 30.0, |_, _, _, _| {});
     assert_eq!(a_hat, 1.0);
     assert!(late.max() > 1e-2, "{late:?}");
 }
@@ -100,14 +107,21 @@ fn the_projection_keeps_the_estimate_in_its_bounds() {
     assert!(seen.iter().all(|a| (0.8..=1.2).contains(a)));
     assert_eq!(a_hat, 1.2);
     assert!(seen.iter().any(|a| *a < 1.0), "a transient toward min too (large γ): {:?}", &seen[..20]);
-    // a single step with an enormous Yᵀs lands exactly on a bound
+    // a single step with an enormous Yᵀs lands exactly on a bound: Yᵀs < 0
+    // (â grows) for a velocity error alone, where Yᵀs ≈ −Λ ėᵀ M ė; Yᵀs > 0
+    // (â shrinks) for a position error along gravity at rest
     let mut c = SlotineLi::<2>::adaptive(&params(1e4, 0.0, 0.5, 3.0)).unwrap();
     let arm = Arm::nominal();
     let r = reference(0.0);
     c.control(&arm, &State { q: r.q, qd: r.qd + Vector2::repeat(50.0) }, &r, 1.0);
-    assert_eq!(c.scale().get(), 0.5);
-    c.control(&arm, &State { q: r.q, qd: r.qd - Vector2::repeat(50.0) }, &r, 1.0);
     assert_eq!(c.scale().get(), 3.0);
+    let rest = biped_control::Setpoint { qd: Vector2::zeros(), qdd: Vector2::zeros(), ..r };
+    let e = arm.terms(&r.q, &Vector2::zeros()).gravity.map(|g| 0.01 * g.signum());
+    let (q, qd) = (r.q + e, Vector2::zeros());
+    let y = arm.terms(&q, &qd).gravity + arm.terms(&q, &qd).coriolis * (-e * 5.0);
+    assert!(y.dot(&(e * 5.0)) > 0.0);
+    c.control(&arm, &State { q, qd }, &rest, 1.0);
+    assert_eq!(c.scale().get(), 0.5);
 }
 
 #[test]

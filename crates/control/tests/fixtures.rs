@@ -18,7 +18,7 @@ fn load(name: &str) -> ControllerParams {
 
 #[test]
 fn fixtures_build_and_are_fair() {
-    for name in ["ctm.ron", "smc.ron", "smc-bl.ron", "fuzzy.ron"] {
+    for name in ["ctm.ron", "smc.ron", "smc-bl.ron", "fuzzy.ron", "slotine-li.ron"] {
         let p = load(name);
         AnyController::<6>::new(&p).unwrap();
         AnyController::<5>::new(&p).unwrap();
