@@ -2,7 +2,7 @@
 //! settings, each part inline or by file reference.
 
 use crate::StudyError;
-use biped_control::{AnyController, ControlError, ControllerParams};
+use biped_control::{AnyController, ControlError, Controller, ControllerParams};
 use biped_core::{ParamError, Validate};
 use biped_gait::{GaitParams, GaitPlan};
 use biped_model::{Robot, RobotParams};
@@ -71,6 +71,10 @@ pub struct ScenarioFile {
     /// the paper; default none).
     #[serde(default)]
     pub observer: Option<ObserverSettings>,
+    /// Adaptation of one model scale around both controllers, inside the
+    /// observer if both are set (beyond the paper; default none).
+    #[serde(default)]
+    pub adaptation: Option<AdaptationSettings>,
 }
 
 /// A generalized-momentum disturbance observer whose estimate is fed
@@ -80,6 +84,44 @@ pub struct ScenarioFile {
 pub struct ObserverSettings {
     /// Bandwidth `K_o` [1/s]: finite, `> 0`, at most `1 / settings.control_dt`.
     pub bandwidth: f64,
+}
+
+/// Adaptation of one model scale `â` (real dynamics `a·(M0, C0, G0)`),
+/// shared by both phase controllers and carried across phase switches:
+/// each is wrapped in `biped_control::Adaptive`, fed `â·terms`, with
+/// `â̇ = −γ Yᵀs` on `s = ė + Λe`, projected onto `[min, max]`
+/// (docs/control.md). With `observer` too the order is
+/// `Compensated(Adaptive(controller))`: the observer outside, on the
+/// nominal model.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct AdaptationSettings {
+    /// Adaptation gain `γ` [1/(N m rad)], in [0, 1e4].
+    pub gain: f64,
+    /// `Λ` of the adaptation's sliding variable [1/s], in [1e-3, 1e3].
+    pub lambda: f64,
+    /// `â` at the start of the run (1: the nominal model), in `[min, max]`.
+    pub initial: f64,
+    /// `a_min`, in [1e-3, 1e3].
+    pub min: f64,
+    /// `a_max`, in [1e-3, 1e3] and at least `min`.
+    pub max: f64,
+}
+
+impl AdaptationSettings {
+    fn law(&self) -> biped_control::ScaleAdaptation {
+        biped_control::ScaleAdaptation { gain: self.gain, initial: self.initial, min: self.min, max: self.max }
+    }
+}
+
+impl Validate for AdaptationSettings {
+    fn validate(&self) -> Result<(), ParamError> {
+        let l = biped_control::bounds::LAMBDA;
+        if !l.contains(self.lambda) {
+            return Err(ParamError::new("lambda", self.lambda, l.text));
+        }
+        self.law().validate()
+    }
 }
 
 fn one() -> usize {
@@ -115,6 +157,9 @@ pub struct Scenario {
     /// Disturbance-observer feedforward around both controllers.
     #[serde(default)]
     pub observer: Option<ObserverSettings>,
+    /// Adaptation of one model scale around both controllers.
+    #[serde(default)]
+    pub adaptation: Option<AdaptationSettings>,
 }
 
 /// What a run gives.
@@ -171,6 +216,9 @@ impl Validate for ScenarioFile {
         for (i, d) in self.disturbances.iter().enumerate() {
             d.validate().map_err(|e| e.within(&format!("disturbances[{i}]")))?;
         }
+        if let Some(a) = &self.adaptation {
+            a.validate().map_err(|e| e.within("adaptation"))?;
+        }
         self.settings.validate().map_err(|e| e.within("settings"))
     }
 }
@@ -206,6 +254,7 @@ impl ScenarioFile {
             disturbances: self.disturbances,
             settings: self.settings,
             observer: self.observer,
+            adaptation: self.adaptation,
         })
     }
 }
@@ -225,14 +274,28 @@ impl Scenario {
         Robot::new(self.uncertainty.apply(&self.robot)).map_err(|e| model_error(path, "uncertainty", e))
     }
 
-    /// The SSP and DSP controllers (fresh).
+    /// The SSP and DSP controllers (fresh; an adaptive one's estimate
+    /// shared by both).
     fn controllers(&self, path: &Path) -> Result<(AnyController<6>, AnyController<5>), StudyError> {
         let ssp = AnyController::new(&self.controller).map_err(|e| control_error(path, "controller", e))?;
         let (dsp, field) = match &self.dsp_controller {
             Some(c) => (c, "dsp_controller"),
             None => (&self.controller, "controller"),
         };
-        Ok((ssp, AnyController::new(dsp).map_err(|e| control_error(path, field, e))?))
+        let mut dsp = AnyController::new(dsp).map_err(|e| control_error(path, field, e))?;
+        dsp.share_scale(&ssp);
+        if self.adaptation.is_some() && (ssp.scale().is_some() || dsp.scale().is_some()) {
+            // two estimates of one scale would multiply
+            return Err(invalid(
+                path,
+                ParamError::new(
+                    "adaptation",
+                    "Some(..)",
+                    "none with a controller that adapts its own scale (slotine_li)",
+                ),
+            ));
+        }
+        Ok((ssp, dsp))
     }
 
     /// Checks what a resolved scenario (e.g. a sweep case) needs before it
@@ -242,6 +305,9 @@ impl Scenario {
         self.gait.validate().map_err(|e| invalid(path, e.within("gait")))?;
         check_cycles(self.cycles).map_err(|e| invalid(path, e))?;
         self.settings.validate().map_err(|e| invalid(path, e.within("settings")))?;
+        if let Some(a) = &self.adaptation {
+            a.validate().map_err(|e| invalid(path, e.within("adaptation")))?;
+        }
         if let Some(o) = &self.observer {
             // the sampled observer is stable for K_o dt ≤ 1
             biped_core::check_range("observer.bandwidth", o.bandwidth, 1e-6, 1.0 / self.settings.control_dt)
@@ -356,15 +422,38 @@ impl Prepared {
         let sim = Simulation::new(&self.plan, &self.real, &self.nominal, s.settings, s.disturbances.clone())
             .and_then(|sim| sim.with_references(&self.table))
             .map_err(|e| StudyError::Sim { path: path.clone(), source: e })?;
-        let (outcome, metrics) = match s.observer {
-            None => sim.run(ssp, dsp, observe),
-            Some(o) => {
-                let wrap = |e| control_error(path, "observer.bandwidth", e);
-                let ssp = biped_control::Compensated::new(ssp, o.bandwidth).map_err(wrap)?;
-                let dsp = biped_control::Compensated::new(dsp, o.bandwidth).map_err(wrap)?;
-                sim.run(ssp, dsp, observe)
+        let (outcome, metrics) = match s.adaptation {
+            None => observed(path, s.observer, ssp, dsp, sim, observe)?,
+            Some(a) => {
+                // one estimate per run, shared by both phases
+                let (law, scale) = (a.law(), a.law().scale());
+                let lambda = biped_control::PerJoint::All(a.lambda);
+                let wrap = |e| control_error(path, "adaptation", e);
+                let ssp = biped_control::Adaptive::new(ssp, &law, &lambda, scale.clone()).map_err(wrap)?;
+                let dsp = biped_control::Adaptive::new(dsp, &law, &lambda, scale).map_err(wrap)?;
+                observed(path, s.observer, ssp, dsp, sim, observe)?
             }
         };
         Ok(RunReport { scenario: s.name.clone(), outcome, metrics })
     }
+}
+
+/// Runs `ssp` and `dsp`, each in the disturbance observer if `observer` is set.
+fn observed<S: Controller<6>, D: Controller<5>>(
+    path: &Path,
+    observer: Option<ObserverSettings>,
+    ssp: S,
+    dsp: D,
+    sim: Simulation<'_>,
+    observe: impl FnMut(&Sample),
+) -> Result<(Outcome, Metrics), StudyError> {
+    Ok(match observer {
+        None => sim.run(ssp, dsp, observe),
+        Some(o) => {
+            let wrap = |e| control_error(path, "observer.bandwidth", e);
+            let ssp = biped_control::Compensated::new(ssp, o.bandwidth).map_err(wrap)?;
+            let dsp = biped_control::Compensated::new(dsp, o.bandwidth).map_err(wrap)?;
+            sim.run(ssp, dsp, observe)
+        }
+    })
 }

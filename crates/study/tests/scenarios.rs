@@ -46,12 +46,16 @@ fn write_scenario(dir: &Path, text: &str) -> PathBuf {
 }
 
 fn base(extra: &str) -> String {
+    let c = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../fixtures/control/fuzzy.ron");
+    with_controller(&format!("file(\"{}\")", c.display()), extra)
+}
+
+fn with_controller(controller: &str, extra: &str) -> String {
     let f = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../fixtures");
     format!(
-        "(name: \"bad\", robot: file(\"{r}\"), gait: file(\"{g}\"), controller: file(\"{c}\"), {extra})",
+        "(name: \"bad\", robot: file(\"{r}\"), gait: file(\"{g}\"), controller: {controller}, {extra})",
         r = f.join("robot/paper.ron").display(),
         g = f.join("gait/forward.ron").display(),
-        c = f.join("control/fuzzy.ron").display(),
     )
 }
 
@@ -79,6 +83,63 @@ fn bad_scenarios_are_reported_with_file_field_value_and_rule() {
     assert!(e.contains("missing.ron") && e.contains("cannot read"), "{e}");
     let e = error_of(&base("settings: (integrator: rk4(substeps: 0))"));
     assert!(e.contains("settings.integrator.substeps"), "{e}");
+}
+
+fn adaptation(fields: &str) -> String {
+    base(&format!("adaptation: Some(({fields}))"))
+}
+
+#[test]
+fn bad_adaptations_are_reported_with_field_value_and_rule() {
+    let ok = "gain: 10.0, lambda: 10.0, initial: 1.0, min: 0.1, max: 10.0";
+    let dir = tempfile::tempdir().unwrap();
+    let p = write_scenario(dir.path(), &adaptation(ok));
+    Scenario::load(&p).unwrap().prepare(&p).unwrap();
+    for (fields, field, value, rule) in [
+        ("gain: -1.0, lambda: 10.0, initial: 1.0, min: 0.1, max: 10.0", "adaptation.gain", "-1", "[0, 1e4]"),
+        ("gain: 1.0, lambda: 0.0, initial: 1.0, min: 0.1, max: 10.0", "adaptation.lambda", "0", "[1e-3, 1e3]"),
+        ("gain: 1.0, lambda: 10.0, initial: 1.0, min: 0.0, max: 10.0", "adaptation.min", "0", "[1e-3, 1e3]"),
+        ("gain: 1.0, lambda: 10.0, initial: 1.0, min: 2.0, max: 1.5", "adaptation.max", "1.5", "at least `min`"),
+        ("gain: 1.0, lambda: 10.0, initial: 20.0, min: 0.1, max: 10.0", "adaptation.initial", "20", "[min, max]"),
+    ] {
+        let e = error_of(&adaptation(fields));
+        assert!(e.contains("bad.ron") && e.contains(field) && e.contains(value) && e.contains(rule), "{e}");
+    }
+    let e = error_of(&adaptation("gain: 1.0, lambda: 10.0, initial: 1.0, min: 0.1"));
+    assert!(e.contains("max"), "missing field: {e}");
+    // Slotine–Li adapts its own scale: a second estimate would multiply it
+    let e = error_of(&adaptation(ok).replace("control/fuzzy.ron", "control/slotine-li.ron"));
+    assert!(e.contains("adaptation") && e.contains("slotine_li"), "{e}");
+    let sl = "inline(slotine_li((lambda: 10.0, damping: 10.0, eta: 0.5, phi: 0.5, \
+              adaptation: (gain: 1.0, initial: 1.0, min: 0.1, max: -1.0))))";
+    let e = error_of(&with_controller(sl, ""));
+    assert!(e.contains("controller") && e.contains("adaptation.max") && e.contains("-1"), "{e}");
+}
+
+/// The adaptive fixtures (fixtures/beyond) meet issue 12's target: two
+/// cycles with contacts from the robot, max tracking error below 20 mrad,
+/// no penetration beyond 1e-6 m, friction within 0.6; and the observer
+/// composes with the adaptation (a heavier trunk needs both).
+#[test]
+fn the_adaptive_scenarios_meet_the_target() {
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../fixtures/beyond");
+    let check = |s: &Scenario, p: &Path| {
+        let r = s.prepare(p).unwrap().run(|_| {}).unwrap();
+        let m = &r.metrics;
+        println!("{}: {}, max error {:.2} mrad", s.name, r.outcome, m.tracking.max() * 1e3);
+        assert_eq!(r.outcome, biped_sim::Outcome::Completed, "{}", s.name);
+        assert!(m.tracking.max() < 0.02, "{}: {}", s.name, m.tracking.max());
+        assert!(m.contact.max_penetration <= 1e-6 && m.contact.max_friction <= 0.6, "{}", s.name);
+    };
+    for name in ["adaptive-model-heavy", "adaptive-real-heavy", "slotine-li-model-heavy", "slotine-li-real-heavy"] {
+        let p = dir.join(format!("{name}.ron"));
+        check(&Scenario::load(&p).unwrap(), &p);
+    }
+    let p = dir.join("adaptive-real-heavy.ron");
+    let mut s = Scenario::load(&p).unwrap();
+    s.uncertainty = biped_sim::Uncertainty { trunk: 1.0, ..Default::default() };
+    s.observer = Some(biped_study::ObserverSettings { bandwidth: 300.0 });
+    check(&s, &p);
 }
 
 #[test]
