@@ -2,7 +2,10 @@
 //! biped: SSP (6 coordinates, terms from the model) and DSP (5 reduced
 //! coordinates, terms from the natural orthogonal complement). The model
 //! evaluation is timed separately from the control law.
-use biped_control::{AnyController, Controller, ControllerParams, DynamicsTerms, Setpoint, State};
+use biped_control::{
+    Adaptive, AnyController, Controller, ControllerParams, DynamicsTerms, PerJoint, ScaleAdaptation, Setpoint,
+    SharedScale, State,
+};
 use biped_core::Side;
 use biped_model::{Robot, Vector7};
 use criterion::{Criterion, criterion_group, criterion_main};
@@ -37,7 +40,7 @@ fn bench(c: &mut Criterion) {
     c.bench_function("model_terms_dsp_reduced", |bch| {
         bch.iter(|| dsp.reduced(black_box(&q7), black_box(&qd7)))
     });
-    for name in ["ctm", "smc", "smc-bl", "fuzzy"] {
+    for name in ["ctm", "smc", "smc-bl", "fuzzy", "slotine-li"] {
         let p = load(&format!("{name}.ron"));
         let mut c6 = AnyController::<6>::new(&p).unwrap();
         c.bench_function(&format!("step_{name}_ssp"), |bch| {
@@ -48,6 +51,20 @@ fn bench(c: &mut Criterion) {
             bch.iter(|| c5.step(black_box(&terms5), black_box(&x5), black_box(&r5), 1e-3))
         });
     }
+    // the scale-adaptation wrapper around the fuzzy SMC (one shared estimate);
+    // a small γ keeps â inside its bounds over criterion's iterations
+    let fuzzy = load("fuzzy.ron");
+    let law = ScaleAdaptation { gain: 1e-6, initial: 1.0, min: 0.1, max: 10.0 };
+    let scale = SharedScale::new(law.initial);
+    let lambda = PerJoint::All(10.0);
+    let mut a6 = Adaptive::new(AnyController::<6>::new(&fuzzy).unwrap(), &law, &lambda, scale.clone()).unwrap();
+    c.bench_function("step_fuzzy_adaptive_ssp", |bch| {
+        bch.iter(|| a6.step(black_box(&terms6), black_box(&x6), black_box(&r6), 1e-3))
+    });
+    let mut a5 = Adaptive::new(AnyController::<5>::new(&fuzzy).unwrap(), &law, &lambda, scale).unwrap();
+    c.bench_function("step_fuzzy_adaptive_dsp", |bch| {
+        bch.iter(|| a5.step(black_box(&terms5), black_box(&x5), black_box(&r5), 1e-3))
+    });
 }
 
 criterion_group!(benches, bench);

@@ -2,7 +2,10 @@
 //! `M(q) q̈ + C(q, q̇) q̇ + G(q) = τ` (Takhmar et al. 2013, §4–5):
 //! computed torque, sliding mode with `sgn` or with a boundary layer, and
 //! sliding mode whose switching gain is regulated by the paper's fuzzy
-//! system.
+//! system; beyond the paper, disturbance-observer feedforward for any of
+//! them ([`Compensated`]), adaptation of one model scale for any of them
+//! ([`Adaptive`], one [`SharedScale`] per run shared by the phase
+//! controllers) and the Slotine–Li adaptive controller ([`SlotineLi`]).
 //!
 //! Controllers see the model only through [`biped_core::Dynamics`] (or the
 //! [`DynamicsTerms`] a caller evaluated), never a robot type, so this crate
