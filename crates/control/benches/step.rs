@@ -3,8 +3,8 @@
 //! coordinates, terms from the natural orthogonal complement). The model
 //! evaluation is timed separately from the control law.
 use biped_control::{
-    Adaptive, AnyController, Controller, ControllerParams, DynamicsTerms, PerJoint, ScaleAdaptation, Setpoint,
-    SharedScale, State,
+    Adaptive, AnyController, Controller, ControllerParams, DynamicsTerms, PerJoint, ScaleAdaptation,
+    Setpoint, SharedScale, State,
 };
 use biped_core::Side;
 use biped_model::{Robot, Vector7};
@@ -57,7 +57,8 @@ fn bench(c: &mut Criterion) {
     let law = ScaleAdaptation { gain: 1e-6, initial: 1.0, min: 0.1, max: 10.0 };
     let scale = SharedScale::new(law.initial);
     let lambda = PerJoint::All(10.0);
-    let mut a6 = Adaptive::new(AnyController::<6>::new(&fuzzy).unwrap(), &law, &lambda, scale.clone()).unwrap();
+    let mut a6 =
+        Adaptive::new(AnyController::<6>::new(&fuzzy).unwrap(), &law, &lambda, scale.clone()).unwrap();
     c.bench_function("step_fuzzy_adaptive_ssp", |bch| {
         bch.iter(|| a6.step(black_box(&terms6), black_box(&x6), black_box(&r6), 1e-3))
     });

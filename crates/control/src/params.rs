@@ -231,7 +231,9 @@ impl ScaleAdaptation {
     pub fn check(&self) -> Result<(), ControlError> {
         match self.invalid() {
             None => Ok(()),
-            Some((field, value, allowed)) => Err(ControlError::InvalidGain { field: field.into(), value, allowed }),
+            Some((field, value, allowed)) => {
+                Err(ControlError::InvalidGain { field: field.into(), value, allowed })
+            }
         }
     }
 

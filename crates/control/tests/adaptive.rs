@@ -93,7 +93,11 @@ fn the_lyapunov_function_does_not_increase() {
     });
     let rise: f64 = v.windows(2).map(|w| (w[1] - w[0]).max(0.0)).sum();
     let worst = v.windows(2).map(|w| w[1] - w[0]).fold(f64::MIN, f64::max);
-    println!("V: {:.4e} → {:.4e}, summed increase {rise:.3e}, largest step {worst:.3e}", v[0], v[v.len() - 1]);
+    println!(
+        "V: {:.4e} → {:.4e}, summed increase {rise:.3e}, largest step {worst:.3e}",
+        v[0],
+        v[v.len() - 1]
+    );
     assert!(v[v.len() - 1] < 0.05 * v[0], "V {} → {}", v[0], v[v.len() - 1]);
     assert!(rise < 1e-3 * (v[0] - v[v.len() - 1]), "V rose by {rise:e} in total");
 }
@@ -129,10 +133,12 @@ fn one_estimate_is_shared_by_controllers_of_different_sizes_and_survives_a_reset
     let law = ScaleAdaptation { gain: 1.0, initial: 1.0, min: 0.1, max: 10.0 };
     let scale = SharedScale::new(law.initial);
     let ctm = ComputedTorqueParams { kp: PerJoint::All(25.0), kv: PerJoint::All(10.0) };
-    let mut two = Adaptive::new(ComputedTorque::<2>::new(&ctm).unwrap(), &law, &PerJoint::All(5.0), scale.clone())
-        .unwrap();
-    let mut one = Adaptive::new(ComputedTorque::<1>::new(&ctm).unwrap(), &law, &PerJoint::All(5.0), scale.clone())
-        .unwrap();
+    let mut two =
+        Adaptive::new(ComputedTorque::<2>::new(&ctm).unwrap(), &law, &PerJoint::All(5.0), scale.clone())
+            .unwrap();
+    let mut one =
+        Adaptive::new(ComputedTorque::<1>::new(&ctm).unwrap(), &law, &PerJoint::All(5.0), scale.clone())
+            .unwrap();
     assert!(two.scale().shares(one.scale()));
     let arm = Arm::nominal();
     let r = reference(0.3);
@@ -187,7 +193,12 @@ fn bad_adaptation_parameters_are_refused_by_name() {
     // a handle whose value is outside the law's bounds
     let law = ScaleAdaptation { gain: 1.0, initial: 1.0, min: 0.1, max: 10.0 };
     let ctm = ComputedTorqueParams { kp: PerJoint::All(25.0), kv: PerJoint::All(10.0) };
-    let e = Adaptive::new(ComputedTorque::<2>::new(&ctm).unwrap(), &law, &PerJoint::All(5.0), SharedScale::new(50.0))
-        .unwrap_err();
+    let e = Adaptive::new(
+        ComputedTorque::<2>::new(&ctm).unwrap(),
+        &law,
+        &PerJoint::All(5.0),
+        SharedScale::new(50.0),
+    )
+    .unwrap_err();
     assert!(matches!(e, ControlError::InvalidGain { ref field, .. } if field == "initial"), "{e}");
 }

@@ -3,7 +3,8 @@ mod common;
 
 use assert_no_alloc::assert_no_alloc;
 use biped_control::{
-    Adaptive, AnyController, Compensated, Controller, ControllerParams, PerJoint, ScaleAdaptation, SharedScale, State,
+    Adaptive, AnyController, Compensated, Controller, ControllerParams, PerJoint, ScaleAdaptation,
+    SharedScale, State,
 };
 
 // `assert_no_alloc` checks in debug builds only (no allocator to install in release).
@@ -14,14 +15,15 @@ static ALLOCATOR: assert_no_alloc::AllocDisabler = assert_no_alloc::AllocDisable
 #[test]
 fn control_steps_do_not_allocate() {
     let arm = common::Arm::nominal();
-    let mut controllers: Vec<AnyController<2>> = ["ctm.ron", "smc.ron", "smc-bl.ron", "fuzzy.ron", "slotine-li.ron"]
-        .iter()
-        .map(|n| {
-            let path = format!("{}/../../fixtures/control/{n}", env!("CARGO_MANIFEST_DIR"));
-            let p: ControllerParams = ron::from_str(&std::fs::read_to_string(path).unwrap()).unwrap();
-            AnyController::new(&p).unwrap()
-        })
-        .collect();
+    let mut controllers: Vec<AnyController<2>> =
+        ["ctm.ron", "smc.ron", "smc-bl.ron", "fuzzy.ron", "slotine-li.ron"]
+            .iter()
+            .map(|n| {
+                let path = format!("{}/../../fixtures/control/{n}", env!("CARGO_MANIFEST_DIR"));
+                let p: ControllerParams = ron::from_str(&std::fs::read_to_string(path).unwrap()).unwrap();
+                AnyController::new(&p).unwrap()
+            })
+            .collect();
     // the scale-adaptation wrapper, in the observer as scenarios compose them
     let law = ScaleAdaptation { gain: 10.0, initial: 1.0, min: 0.1, max: 10.0 };
     let inner = controllers[3].clone();

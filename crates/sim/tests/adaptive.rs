@@ -9,7 +9,9 @@
 
 mod common;
 
-use biped_control::{Adaptive, AnyController, Compensated, Controller, PerJoint, ScaleAdaptation, SharedScale};
+use biped_control::{
+    Adaptive, AnyController, Compensated, Controller, PerJoint, ScaleAdaptation, SharedScale,
+};
 use biped_model::Robot;
 use biped_sim::{Metrics, Outcome, SimSettings, Simulation, Uncertainty};
 

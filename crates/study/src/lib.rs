@@ -33,7 +33,9 @@ mod trace;
 pub mod tune;
 
 pub use output::{AtomicFile, write_atomic};
-pub use scenario::{AdaptationSettings, ObserverSettings, Prepared, RunReport, Scenario, ScenarioFile, Source, StudyTags};
+pub use scenario::{
+    AdaptationSettings, ObserverSettings, Prepared, RunReport, Scenario, ScenarioFile, Source, StudyTags,
+};
 pub use summary::Summary;
 pub use table::metrics_table;
 pub use trace::{TraceWriter, trace_header};

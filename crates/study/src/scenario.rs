@@ -110,7 +110,12 @@ pub struct AdaptationSettings {
 
 impl AdaptationSettings {
     fn law(&self) -> biped_control::ScaleAdaptation {
-        biped_control::ScaleAdaptation { gain: self.gain, initial: self.initial, min: self.min, max: self.max }
+        biped_control::ScaleAdaptation {
+            gain: self.gain,
+            initial: self.initial,
+            min: self.min,
+            max: self.max,
+        }
     }
 }
 

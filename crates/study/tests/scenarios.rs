@@ -97,10 +97,25 @@ fn bad_adaptations_are_reported_with_field_value_and_rule() {
     Scenario::load(&p).unwrap().prepare(&p).unwrap();
     for (fields, field, value, rule) in [
         ("gain: -1.0, lambda: 10.0, initial: 1.0, min: 0.1, max: 10.0", "adaptation.gain", "-1", "[0, 1e4]"),
-        ("gain: 1.0, lambda: 0.0, initial: 1.0, min: 0.1, max: 10.0", "adaptation.lambda", "0", "[1e-3, 1e3]"),
+        (
+            "gain: 1.0, lambda: 0.0, initial: 1.0, min: 0.1, max: 10.0",
+            "adaptation.lambda",
+            "0",
+            "[1e-3, 1e3]",
+        ),
         ("gain: 1.0, lambda: 10.0, initial: 1.0, min: 0.0, max: 10.0", "adaptation.min", "0", "[1e-3, 1e3]"),
-        ("gain: 1.0, lambda: 10.0, initial: 1.0, min: 2.0, max: 1.5", "adaptation.max", "1.5", "at least `min`"),
-        ("gain: 1.0, lambda: 10.0, initial: 20.0, min: 0.1, max: 10.0", "adaptation.initial", "20", "[min, max]"),
+        (
+            "gain: 1.0, lambda: 10.0, initial: 1.0, min: 2.0, max: 1.5",
+            "adaptation.max",
+            "1.5",
+            "at least `min`",
+        ),
+        (
+            "gain: 1.0, lambda: 10.0, initial: 20.0, min: 0.1, max: 10.0",
+            "adaptation.initial",
+            "20",
+            "[min, max]",
+        ),
     ] {
         let e = error_of(&adaptation(fields));
         assert!(e.contains("bad.ron") && e.contains(field) && e.contains(value) && e.contains(rule), "{e}");
@@ -131,7 +146,9 @@ fn the_adaptive_scenarios_meet_the_target() {
         assert!(m.tracking.max() < 0.02, "{}: {}", s.name, m.tracking.max());
         assert!(m.contact.max_penetration <= 1e-6 && m.contact.max_friction <= 0.6, "{}", s.name);
     };
-    for name in ["adaptive-model-heavy", "adaptive-real-heavy", "slotine-li-model-heavy", "slotine-li-real-heavy"] {
+    for name in
+        ["adaptive-model-heavy", "adaptive-real-heavy", "slotine-li-model-heavy", "slotine-li-real-heavy"]
+    {
         let p = dir.join(format!("{name}.ron"));
         check(&Scenario::load(&p).unwrap(), &p);
     }
