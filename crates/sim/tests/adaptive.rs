@@ -55,6 +55,15 @@ fn assert_walks(what: &str, o: &Outcome, m: &Metrics) {
     assert!(m.contact.max_friction <= 0.6, "{what}: friction {}", m.contact.max_friction);
 }
 
+/// [`assert_walks`] for `uncertainty: (all: error)`, and `â` within 1 % of
+/// the true scale `1 + error`.
+fn assert_walks_and_finds_the_scale(error: f64, o: &Outcome, m: &Metrics, a: f64) {
+    println!("all = {error}: {o}, max error {:.2} mrad, â = {a:.5}", m.tracking.max() * 1e3);
+    assert_walks(&format!("all = {error}"), o, m);
+    let truth = 1.0 + error;
+    assert!((a - truth).abs() < 0.01 * truth, "all = {error}: â = {a}, true {truth}");
+}
+
 #[test]
 fn with_a_uniform_model_error_the_adapted_fuzzy_smc_walks_and_finds_the_scale() {
     for error in [-0.5, 1.0] {
@@ -63,10 +72,7 @@ fn with_a_uniform_model_error_the_adapted_fuzzy_smc_walks_and_finds_the_scale() 
         let (plain, _) = walk(&r, ssp, dsp);
         assert!(matches!(plain, Outcome::Fell { .. }), "all = {error}: {plain}");
         let (o, m, a) = adapted("fuzzy", &r, None);
-        println!("all = {error}: {o}, max error {:.2} mrad, â = {a:.4}", m.tracking.max() * 1e3);
-        assert_walks(&format!("all = {error}"), &o, &m);
-        let truth = 1.0 + error;
-        assert!((a - truth).abs() < 0.01 * truth, "all = {error}: â = {a}, true {truth}");
+        assert_walks_and_finds_the_scale(error, &o, &m, a);
     }
 }
 
@@ -79,11 +85,7 @@ fn the_slotine_li_controller_walks_with_the_model_or_the_robot_twice_as_heavy() 
         let scale = ssp.scale().unwrap().clone();
         assert!(dsp.scale().unwrap().shares(&scale));
         let (o, m) = walk(&r, ssp, dsp);
-        let a = scale.get();
-        println!("all = {error}: {o}, max error {:.2} mrad, â = {a:.5}", m.tracking.max() * 1e3);
-        assert_walks(&format!("all = {error}"), &o, &m);
-        let truth = 1.0 + error;
-        assert!((a - truth).abs() < 0.01 * truth, "all = {error}: â = {a}, true {truth}");
+        assert_walks_and_finds_the_scale(error, &o, &m, scale.get());
     }
 }
 
