@@ -146,9 +146,9 @@ impl<C: Controller<N>, const N: usize> Adaptive<C, N> {
         &self.scale
     }
 
-    /// Uses `scale` from now on (e.g. the other phase controller's, so
-    /// that both adapt one estimate).
-    pub fn share(&mut self, scale: &SharedScale) {
+    /// Uses `scale` from now on (the other phase controller's, so that
+    /// both adapt one estimate: `AnyController::share_scale`).
+    pub(crate) fn share(&mut self, scale: &SharedScale) {
         self.scale = scale.clone();
     }
 
@@ -227,8 +227,9 @@ impl<const N: usize> SlotineLi<N> {
     }
 
     /// The Slotine–Li adaptive controller of `p`: this law in [`Adaptive`]
-    /// with the same `Λ` and an estimate of its own (share it with
-    /// [`Adaptive::share`]).
+    /// with the same `Λ` and an estimate of its own (in an
+    /// [`AnyController`](crate::AnyController), share it with
+    /// `AnyController::share_scale`).
     ///
     /// # Errors
     /// As [`SlotineLi::new`] and [`Adaptive::new`].
