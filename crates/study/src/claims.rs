@@ -56,6 +56,8 @@ pub enum ControllerKind {
     Fuzzy,
     /// The fuzzy-regulated sliding mode with `η̂(0) = 0`.
     FuzzyVanishing,
+    /// Slotine and Li's adaptive sliding mode (beyond the paper).
+    SlotineLi,
     /// Anything else.
     Other,
 }
@@ -77,6 +79,7 @@ impl ControllerKind {
                 #[allow(unreachable_patterns)]
                 _ => ControllerKind::Other,
             },
+            ControllerParams::SlotineLi(_) => ControllerKind::SlotineLi,
             #[allow(unreachable_patterns)]
             _ => ControllerKind::Other,
         }
@@ -92,6 +95,7 @@ impl fmt::Display for ControllerKind {
             ControllerKind::BoundaryLayer => "boundary-layer SMC",
             ControllerKind::Fuzzy => "fuzzy SMC with η̂(0) > 0 (the paper's sets)",
             ControllerKind::FuzzyVanishing => "fuzzy SMC with η̂(0) = 0",
+            ControllerKind::SlotineLi => "Slotine–Li adaptive SMC",
             ControllerKind::Other => "other controller",
         })
     }

@@ -93,6 +93,7 @@ pub fn controller_color(kind: ControllerKind) -> Option<Rgb> {
         ControllerKind::BoundaryLayer => Some(PALETTE[2]),
         ControllerKind::Fuzzy => Some(PALETTE[0]),
         ControllerKind::FuzzyVanishing => Some(PALETTE[5]),
+        ControllerKind::SlotineLi => Some(PALETTE[1]),
         ControllerKind::Other => None,
     }
 }

@@ -54,12 +54,16 @@ impl MapRun {
 }
 
 /// Whether a scenario runs a layer beyond the paper (the push-response
-/// re-planning of `settings.replan`, or observer feedforward): a map of it
-/// is reported under "Beyond the paper", and never judges the paper's
-/// claims.
+/// re-planning of `settings.replan`, observer feedforward, or model-scale
+/// adaptation), or a controller the paper does not have (Slotine–Li): a
+/// map of it is reported under "Beyond the paper", and never judges the
+/// paper's claims.
 #[must_use]
 pub fn layered(s: &crate::Scenario) -> bool {
-    s.settings.replan.is_some() || s.observer.is_some()
+    s.settings.replan.is_some()
+        || s.observer.is_some()
+        || s.adaptation.is_some()
+        || matches!(s.controller, biped_control::ControllerParams::SlotineLi(_))
 }
 
 /// What layer a scenario runs, in words, with its parameters.
@@ -80,10 +84,20 @@ pub fn layer_text(s: &crate::Scenario) -> String {
             }
         ));
     }
+    if let Some(a) = &s.adaptation {
+        parts.push(format!(
+            "adaptation of one model scale (γ = {}, Λ = {} 1/s, â from {} within [{}, {}])",
+            sig(a.gain),
+            sig(a.lambda),
+            sig(a.initial),
+            sig(a.min),
+            sig(a.max)
+        ));
+    }
     if let Some(o) = &s.observer {
         parts.push(format!("momentum-observer feedforward (K_o = {} 1/s)", sig(o.bandwidth)));
     }
-    if parts.is_empty() { "no layer".into() } else { parts.join(" and ") }
+    if parts.is_empty() { "no layer on top".into() } else { parts.join(" and ") }
 }
 
 /// The report's "Beyond the paper" lines: each layered map, and where a

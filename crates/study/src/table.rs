@@ -105,7 +105,12 @@ pub fn metrics_table(r: &RunReport) -> String {
             .replans
             .iter()
             .map(|r| {
-                format!("{:.3} s for {:.2} N{}", r.t, r.force, if r.accepted { "" } else { " (refused: out of reach)" })
+                format!(
+                    "{:.3} s for {:.2} N{}",
+                    r.t,
+                    r.force,
+                    if r.accepted { "" } else { " (refused: out of reach)" }
+                )
             })
             .collect();
         let _ = writeln!(o, "re-plans  {}", list.join(", "));

@@ -146,13 +146,12 @@ fn the_adaptive_scenarios_meet_the_target() {
         assert!(m.tracking.max() < 0.02, "{}: {}", s.name, m.tracking.max());
         assert!(m.contact.max_penetration <= 1e-6 && m.contact.max_friction <= 0.6, "{}", s.name);
     };
-    for name in
-        ["adaptive-model-heavy", "adaptive-real-heavy", "slotine-li-model-heavy", "slotine-li-real-heavy"]
+    for name in ["robust-model-heavy", "robust-real-heavy", "slotine-li-model-heavy", "slotine-li-real-heavy"]
     {
         let p = dir.join(format!("{name}.ron"));
         check(&Scenario::load(&p).unwrap(), &p);
     }
-    let p = dir.join("adaptive-real-heavy.ron");
+    let p = dir.join("robust-real-heavy.ron");
     let mut s = Scenario::load(&p).unwrap();
     s.uncertainty = biped_sim::Uncertainty { trunk: 1.0, ..Default::default() };
     s.observer = Some(biped_study::ObserverSettings { bandwidth: 300.0 });
