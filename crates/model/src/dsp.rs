@@ -89,6 +89,16 @@ pub enum TorqueSplit {
         /// Its torque [N·m].
         torque: f64,
     },
+    /// Friction-balanced (beyond the paper): the one free direction of the
+    /// split changes only the horizontal force the two point contacts
+    /// exert on each other (both lie on the floor, so their normal forces
+    /// are fixed by the motion), and this split chooses it so that the rear
+    /// toe and the front heel need the same friction coefficient — the
+    /// least the pair can need, `|F_x,toe + F_x,heel| / (F_z,toe +
+    /// F_z,heel)`. Predicted on the model at the state given
+    /// ([`crate::ChainState::split_torque_at`]), without external forces;
+    /// the minimum-norm split where a normal force is not positive.
+    FrictionBalanced,
 }
 
 impl Default for TorqueSplit {
@@ -118,6 +128,7 @@ impl biped_core::Validate for TorqueSplit {
                 }
                 Ok(())
             }
+            TorqueSplit::FrictionBalanced => Ok(()),
             TorqueSplit::Prescribed { motor, torque } => {
                 if motor >= 5 {
                     return Err(biped_core::ParamError::new(
@@ -166,6 +177,56 @@ impl crate::chain::ChainState<'_, 7> {
             gravity: psi_t_mul(&psi, &g),
             input,
         })
+    }
+
+    /// Motor torques `u` with `ΨᵀS u = τ̂` (`reduced` at this state), split
+    /// as `split` says; [`TorqueSplit::FrictionBalanced`] predicts the
+    /// contact forces on this model at this state, every other split is
+    /// [`DspModel::split_torque`]'s. `None` where that is, or where the
+    /// minimum-norm system is singular.
+    #[must_use]
+    pub fn split_torque_at(
+        &self,
+        reduced: &Reduced,
+        tau_hat: &Vector5,
+        split: &TorqueSplit,
+        origin: f64,
+    ) -> Option<SVector<f64, 6>> {
+        if *split != TorqueSplit::FrictionBalanced {
+            return split_torque(&reduced.input, tau_hat, split);
+        }
+        let b = &reduced.input;
+        let u0 = split_torque(b, tau_hat, &TorqueSplit::default())?;
+        // the split's free direction: the null space of ΨᵀS, the column of
+        // I − Bᵀ(BBᵀ)⁻¹B with the largest norm, normalised
+        let ch = SmallCholesky::new(&(b * b.transpose()))?;
+        let mut best = SVector::<f64, 6>::zeros();
+        for k in 0..6 {
+            let e = SVector::<f64, 6>::from_fn(|i, _| if i == k { 1.0 } else { 0.0 });
+            let n = e - b.transpose() * ch.solve(&b.column(k).into_owned());
+            if n.norm() > best.norm() {
+                best = n;
+            }
+        }
+        let norm = best.norm();
+        if !(norm > 1e-9) {
+            return Some(u0);
+        }
+        let n = best / norm;
+        let reactions = |u: &SVector<f64, 6>| {
+            let acc = self.constrained_dynamics(u, &[], None, origin);
+            self.ground_reactions(&acc, &[], origin)
+        };
+        let (r0, r1) = (reactions(&u0), reactions(&(u0 + n)));
+        let (toe_z, heel_z) = (r0.toe.y, r0.heel.y);
+        let slope = r1.heel.x - r0.heel.x;
+        if !(toe_z > 0.0 && heel_z > 0.0 && slope.abs() > 1e-12 && slope.is_finite()) {
+            return Some(u0);
+        }
+        // the pair's horizontal force is fixed; share it in proportion to the normal forces
+        let total = r0.toe.x + r0.heel.x;
+        let heel_x = total * heel_z / (toe_z + heel_z);
+        Some(u0 + n * ((heel_x - r0.heel.x) / slope))
     }
 
     /// Constrained dynamics at this state (see [`DspModel::constrained_dynamics`]).
@@ -312,7 +373,9 @@ impl DspModel {
     }
 
     /// Motor torques `u` with `ΨᵀS u = τ̂`, split as `split` says. `None`
-    /// if the split's system is singular or its parameters invalid.
+    /// if the split's system is singular or its parameters invalid, or for
+    /// [`TorqueSplit::FrictionBalanced`], which needs the state
+    /// ([`crate::ChainState::split_torque_at`]).
     #[must_use]
     pub fn split_torque(
         &self,
@@ -428,6 +491,7 @@ pub(crate) fn split_torque(
             let x = SmallCholesky::new(&s)?.solve(tau_hat);
             Some(bw.transpose() * x)
         }
+        TorqueSplit::FrictionBalanced => None,
         TorqueSplit::Prescribed { motor, torque } => {
             if motor >= 6 || !torque.is_finite() {
                 return None;

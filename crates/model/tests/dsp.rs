@@ -212,3 +212,38 @@ fn reduced_dsp_in_beta_alone_reproduces_the_closed_chain() {
         }
     }
 }
+
+#[test]
+fn the_friction_balanced_split_moves_nothing_and_only_squeezes_the_contacts() {
+    // the split's free direction changes only the force the two contacts
+    // exert on each other through the robot: the same motion, zero net
+    // force change, and the change along the line from the toe to the heel
+    // (horizontal when both are on the floor: crates/sim/tests/split.rs)
+    let robot = paper();
+    let dsp = robot.dsp(Side::Left);
+    let mut rng = Rng::new(31);
+    for _ in 0..40 {
+        let q = rng.dsp_q();
+        let qd = feasible_velocity(dsp, &q, &mut rng);
+        let red = dsp.reduced(&q, &qd).unwrap();
+        let tau_hat = rng.vec::<5>(-10.0, 10.0);
+        let st = dsp.at(&q, &qd);
+        let u0 = dsp.split_torque(&red, &tau_hat, &TorqueSplit::default()).unwrap();
+        let u = st.split_torque_at(&red, &tau_hat, &TorqueSplit::FrictionBalanced, 0.0).unwrap();
+        assert!((red.input * u - tau_hat).abs().max() < 1e-9 * (1.0 + tau_hat.abs().max()));
+        let (a0, a) =
+            (st.constrained_dynamics(&u0, &[], None, 0.0), st.constrained_dynamics(&u, &[], None, 0.0));
+        assert!((a0.qdd - a.qdd).abs().max() < 1e-8 * (1.0 + a0.qdd.abs().max()), "{} vs {}", a0.qdd, a.qdd);
+        let (r0, r) = (st.ground_reactions(&a0, &[], 0.0), st.ground_reactions(&a, &[], 0.0));
+        let (dt, dh) = (r.toe - r0.toe, r.heel - r0.heel);
+        assert!((dt + dh).norm() < 1e-8 * (1.0 + dh.norm()), "net {}", dt + dh);
+        let toe = Vector2::zeros(); // the chain's origin
+        let line = dsp.heel(&q, 0.0) - toe;
+        let cross = line.x * dh.y - line.y * dh.x;
+        assert!(cross.abs() < 1e-8 * (1.0 + dh.norm()) * line.norm(), "squeeze off the line: {dh} vs {line}");
+    }
+    // without the state the split is not defined
+    let q = rng.dsp_q();
+    let red = dsp.reduced(&q, &Vector7::zeros()).unwrap();
+    assert!(dsp.split_torque(&red, &Vector5::zeros(), &TorqueSplit::FrictionBalanced).is_none());
+}

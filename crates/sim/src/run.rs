@@ -19,7 +19,7 @@ use biped_control::{Controller, DynamicsTerms, IntegralPolicy, Setpoint, State};
 use biped_core::{Phase, Validate, wrap_near};
 use biped_gait::{GaitPlan, Joints, Reference};
 use biped_model::{
-    INDEPENDENT, ImpactModel, Landmark, Motor, PointForce, Robot, Vector5, Vector7, controlled,
+    INDEPENDENT, ImpactModel, Landmark, Motor, PointForce, Robot, TorqueSplit, Vector5, Vector7, controlled,
     relabel_torque,
 };
 use nalgebra::{Vector2, Vector6};
@@ -607,7 +607,7 @@ impl<S: Controller<6>, D: Controller<5>> Run<'_, S, D> {
                 };
                 Ok((ControlSignals::Ssp(signals), tau.into()))
             }
-            (Plant::Dsp { rear, q, qd, .. }, Joints::Dsp { q: rq, qd: rqd, qdd: rqdd }) => {
+            (Plant::Dsp { rear, origin, q, qd, .. }, Joints::Dsp { q: rq, qd: rqd, qdd: rqdd }) => {
                 let mq =
                     Vector7::from_fn(|i, _| rq[i] + self.sensor.measure(wrap_near(q[i] - rq[i], 0.0), true));
                 let mqd = Vector7::from_fn(|i, _| self.sensor.measure(qd[i], false));
@@ -636,7 +636,13 @@ impl<S: Controller<6>, D: Controller<5>> Run<'_, S, D> {
                 if let (Some(push), Some(j)) = (&self.push, &hip) {
                     tau_hat -= push.feedforward(j);
                 }
-                let u = m.split_torque(&red, &tau_hat, &sim.settings.split).ok_or(FallReason::Singular)?;
+                let u = match sim.settings.split {
+                    TorqueSplit::FrictionBalanced => {
+                        m.at(&mq, &mqd).split_torque_at(&red, &tau_hat, &sim.settings.split, origin)
+                    }
+                    split => m.split_torque(&red, &tau_hat, &split),
+                }
+                .ok_or(FallReason::Singular)?;
                 let d = self.dsp.diagnostics();
                 let signals = Signals {
                     desired: rb.into(),
