@@ -57,7 +57,11 @@ fn the_beyond_text_follows_both_maps_case_by_case() {
     assert!(judged.is_empty(), "{judged:?}");
     biped_study::claims::judge_maps(&mut judged, std::slice::from_ref(&plain));
     assert_eq!(judged.len(), 1);
+    // the layer's parameters come from the base scenario
+    let r = layered.sweep.base.settings.replan.expect("a push-response layer");
+    let k_o = format!("K_o = {} 1/s", biped_study::reproduce::sig(r.bandwidth));
     let text = beyond_text(&[layered, plain]);
+    assert!(text.contains(&k_o), "{text}");
     assert!(text.starts_with("- **layer-push-fuzzy**"), "{text}");
     let cases = 30;
     assert!(
