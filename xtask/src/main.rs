@@ -41,6 +41,11 @@ enum Task {
         /// report). `none`: no maps.
         #[arg(long, default_value = "fixtures/maps")]
         maps: PathBuf,
+        /// Folder of scenarios beyond the paper (untagged, e.g. the robust
+        /// walking layer's), run and reported under "Beyond the paper".
+        /// `none`: left out.
+        #[arg(long, default_value = "fixtures/beyond")]
+        beyond: PathBuf,
         /// Override every scenario's number of gait cycles.
         #[arg(long)]
         cycles: Option<usize>,
@@ -111,11 +116,15 @@ fn main() -> ExitCode {
     let cli = Cli::parse();
     let result = match cli.task {
         Task::Ci => ci::run(),
-        Task::Reproduce { out, scenarios, tuned, maps, cycles, format } => {
+        Task::Reproduce { out, scenarios, tuned, maps, beyond, cycles, format } => {
             fn given(p: &Path) -> Option<&Path> {
                 (p.as_os_str() != "none").then_some(p)
             }
-            let extras = biped_study::reproduce::Extras { tuned: given(&tuned), maps: given(&maps) };
+            let extras = biped_study::reproduce::Extras {
+                tuned: given(&tuned),
+                maps: given(&maps),
+                beyond: given(&beyond),
+            };
             reproduce::run(&out, &scenarios, extras, cycles, format.contains(&reproduce::Format::Png))
         }
         Task::Sweep(SweepArgs { merge: Some(SweepCommand::Merge { spec, out, inputs }), .. }) => {

@@ -80,6 +80,7 @@ pub(crate) struct ReproduceArgs {
     pub(crate) scenarios: Option<PathBuf>,
     pub(crate) tuned: Option<PathBuf>,
     pub(crate) maps: Option<PathBuf>,
+    pub(crate) beyond: Option<PathBuf>,
     pub(crate) cycles: Option<i64>,
     pub(crate) png: bool,
 }
@@ -109,7 +110,12 @@ pub(crate) fn reproduce(args: ReproduceArgs) -> Result<()> {
     let scenarios = study_folder(args.scenarios, "fixtures/scenarios", "--scenarios")?.unwrap_or_default();
     let tuned = study_folder(args.tuned, "fixtures/control/tuned", "--tuned")?;
     let maps = study_folder(args.maps, "fixtures/maps", "--maps")?;
-    let extras = biped_study::reproduce::Extras { tuned: tuned.as_deref(), maps: maps.as_deref() };
+    let beyond = study_folder(args.beyond, "fixtures/beyond", "--beyond")?;
+    let extras = biped_study::reproduce::Extras {
+        tuned: tuned.as_deref(),
+        maps: maps.as_deref(),
+        beyond: beyond.as_deref(),
+    };
     let written = biped_study::batch::reproduce(&args.out, &scenarios, extras, cycles, args.png)?;
     for f in &written {
         note(format_args!("wrote {}", f.display()));

@@ -122,6 +122,10 @@ enum Command {
         /// Folder of map specs; `none`: no maps [default: fixtures/maps, which must exist].
         #[arg(long)]
         maps: Option<PathBuf>,
+        /// Folder of scenarios beyond the paper (untagged), reported under "Beyond the paper";
+        /// `none`: left out [default: fixtures/beyond, which must exist].
+        #[arg(long)]
+        beyond: Option<PathBuf>,
         /// Override every scenario's number of gait cycles (1 to 1000).
         #[arg(long, allow_negative_numbers = true)]
         cycles: Option<i64>,
@@ -283,9 +287,9 @@ fn run(command: Command, out: &mut dyn Write) -> anyhow::Result<Status> {
             let spec = spec.context("sweep: give --spec FILE (or the `merge` subcommand)")?;
             batch_cmd::sweep(&spec, out, jobs, resume, shard).map(|()| Status::Ok)
         }
-        Command::Reproduce { out, scenarios, tuned, maps, cycles, format } => {
+        Command::Reproduce { out, scenarios, tuned, maps, beyond, cycles, format } => {
             let png = format.contains(&Format::Png);
-            let args = batch_cmd::ReproduceArgs { out, scenarios, tuned, maps, cycles, png };
+            let args = batch_cmd::ReproduceArgs { out, scenarios, tuned, maps, beyond, cycles, png };
             batch_cmd::reproduce(args).map(|()| Status::Ok)
         }
         Command::Tune { spec, out, jobs, resume } => {

@@ -249,13 +249,28 @@ fn reproduce_writes_what_the_library_writes() {
     let dir = tempfile::tempdir().unwrap();
     let f = root().join("fixtures").canonicalize().unwrap();
     let (scenarios, tuned, maps) = (f.join("scenarios"), f.join("control/tuned"), f.join("maps"));
-    let extras = biped_study::reproduce::Extras { tuned: Some(&tuned), maps: Some(&maps) };
+    let beyond = f.join("beyond");
+    let extras =
+        biped_study::reproduce::Extras { tuned: Some(&tuned), maps: Some(&maps), beyond: Some(&beyond) };
     let lib = dir.path().join("lib");
     biped_study::batch::reproduce(&lib, &scenarios, extras, Some(1), false).unwrap();
     let s = |p: &Path| p.to_str().unwrap().to_owned();
-    let (sc, tu, ma) = (s(&scenarios), s(&tuned), s(&maps));
-    let args =
-        ["reproduce", "--out", "bin", "--cycles", "1", "--scenarios", &sc, "--tuned", &tu, "--maps", &ma];
+    let (sc, tu, ma, be) = (s(&scenarios), s(&tuned), s(&maps), s(&beyond));
+    let args = [
+        "reproduce",
+        "--out",
+        "bin",
+        "--cycles",
+        "1",
+        "--scenarios",
+        &sc,
+        "--tuned",
+        &tu,
+        "--maps",
+        &ma,
+        "--beyond",
+        &be,
+    ];
     let out = biped(dir.path(), &args);
     ok(&out);
     assert!(stderr(&out).contains("open bin/report.md"), "{}", stderr(&out));

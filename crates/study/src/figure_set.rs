@@ -231,3 +231,51 @@ pub(crate) fn write_study_figures(
     }
     Ok(out)
 }
+
+/// The figures of the scenarios beyond the paper: each layered run beside
+/// the study run of the same controller, pushes and model error without the
+/// layer (if there is one), tracking and ZMP (`beyond-<name>.svg`).
+pub(crate) fn write_beyond_figures(
+    runs: &[Cell],
+    cells: &[Cell],
+    dir: &Path,
+    written: &mut Vec<PathBuf>,
+) -> Result<Vec<(String, String)>, StudyError> {
+    let mut out = Vec::new();
+    for r in runs {
+        let s = &r.scenario;
+        let color = controller_color(kind(r));
+        let mut with = RunTrace::new("with the layer", r.samples.clone())
+            .with_disturbances(s.disturbances.clone())
+            .with_color(color.unwrap_or(biped_plot::PALETTE[1]));
+        if let Outcome::Fell { t, reason } = &r.report.outcome {
+            with = with.with_fall(*t, reason.to_string());
+        }
+        let plain = cells.iter().find(|c| {
+            !crate::maps::layered(&c.scenario)
+                && c.scenario.controller == s.controller
+                && c.scenario.disturbances == s.disturbances
+                && c.scenario.uncertainty == s.uncertainty
+        });
+        let mut traces = vec![with];
+        let caption = match plain {
+            Some(c) => {
+                let mut t = trace(c, Label::Both).with_color(biped_plot::PALETTE[6]);
+                t.label = "without".into();
+                traces.push(t);
+                format!(
+                    "{}: with {} and without (`{}`)",
+                    s.description,
+                    crate::maps::layer_text(s),
+                    c.scenario.name
+                )
+            }
+            None => format!("{}: {}", s.description, crate::maps::layer_text(s)),
+        };
+        let refs: Vec<&RunTrace> = traces.iter().collect();
+        let name = format!("beyond-{}.svg", s.name);
+        write_file(&dir.join(&name), &tracking_figure(&s.description, &refs).to_svg(), written)?;
+        out.push((format!("figures/{name}"), caption));
+    }
+    Ok(out)
+}

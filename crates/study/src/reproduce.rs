@@ -526,6 +526,35 @@ pub fn tuning_markdown(tuned: &[TunedGains]) -> String {
     o
 }
 
+/// The scenarios beyond the paper: each with its layer, outcome, largest
+/// error and the re-plans it made, from its run.
+#[must_use]
+pub fn beyond_table(runs: &[Cell]) -> String {
+    let mut o = String::from(
+        "| scenario | controller | condition | layer | outcome | max err [mrad] | max friction | re-plans |\n\
+         |---|---|---|---|---|---:|---:|---|\n",
+    );
+    for c in runs {
+        let s = &c.scenario;
+        let m = &c.report.metrics;
+        let replans: Vec<String> =
+            m.replans.iter().map(|r| format!("{} s: {} N", sig(r.t), sig(r.force))).collect();
+        let _ = writeln!(
+            o,
+            "| `{}` | {} | {} | {} | {} | {} | {} | {} |",
+            s.name,
+            crate::claims::ControllerKind::of(&s.controller),
+            s.description,
+            crate::maps::layer_text(s),
+            c.report.outcome,
+            sig(m.tracking.max() * 1e3),
+            sig(m.contact.max_friction),
+            if replans.is_empty() { "none".into() } else { replans.join(", ") }
+        );
+    }
+    o
+}
+
 /// The whole report (Markdown); `glued` are the same runs with contact
 /// failures only counted, `tuned` the gains the tuned rows used.
 #[must_use]
@@ -534,6 +563,7 @@ pub fn report_markdown(
     glued: &[Cell],
     tuned: &[TunedGains],
     maps: &(String, Vec<crate::maps::MapRun>),
+    beyond: &[Cell],
     figures: &[(String, String)],
 ) -> String {
     let (maps_text, map_runs) = maps;
@@ -629,14 +659,21 @@ pub fn report_markdown(
         );
         o.push_str(maps_text);
     }
-    let beyond = crate::maps::beyond_text(map_runs);
-    if !beyond.is_empty() {
+    let beyond_maps = crate::maps::beyond_text(map_runs);
+    if !beyond_maps.is_empty() || !beyond.is_empty() {
         o.push_str(
             "\n## Beyond the paper\n\nNot the paper's system: the same controllers with a layer that the paper \
-             does not have (docs/robust.md), on the same robot, plan, contacts and friction as the comparison; \
-             these maps judge none of the paper's claims. Figures: `figures/map-<name>.svg`.\n\n",
+             does not have, or a controller it does not have (docs/robust.md), on the same robot, plan, contacts \
+             and friction as the comparison; none of this judges the paper's claims.\n\n",
         );
-        o.push_str(&beyond);
+    }
+    if !beyond.is_empty() {
+        o.push_str(&beyond_table(beyond));
+        o.push('\n');
+    }
+    if !beyond_maps.is_empty() {
+        o.push_str("Maps (figures: `figures/map-<name>.svg`):\n\n");
+        o.push_str(&beyond_maps);
     }
     if !figures.is_empty() {
         o.push_str("\n## Figures\n\n");
@@ -654,6 +691,9 @@ pub struct Extras<'a> {
     pub tuned: Option<&'a Path>,
     /// A folder of map specs (sweep specs, `*.ron`).
     pub maps: Option<&'a Path>,
+    /// A folder of scenarios beyond the paper (`*.ron`, untagged), run and
+    /// reported under "Beyond the paper".
+    pub beyond: Option<&'a Path>,
 }
 
 /// Runs the study of `scenarios` (a folder), with the tuned gains and the
@@ -684,9 +724,27 @@ pub fn write_reproduction(
         Some(dir) => crate::maps::write_maps(dir, out, cycles, &tuned, &mut written)?,
         None => (String::new(), Vec::new()),
     };
+    let mut figures = figures;
+    let beyond = match extras.beyond {
+        Some(dir) => {
+            let list: Vec<(PathBuf, Scenario, Gains)> = files_ending(dir, ".ron")?
+                .into_iter()
+                .map(|p| Scenario::load(&p).map(|s| (p, s, Gains::Default)))
+                .collect::<Result<_, _>>()?;
+            let runs = run_tagged(&list, Overrides { cycles, ..Overrides::default() }, true)?;
+            figures.extend(crate::figure_set::write_beyond_figures(
+                &runs,
+                &defaults,
+                &out.join("figures"),
+                &mut written,
+            )?);
+            runs
+        }
+        None => Vec::new(),
+    };
     write_file(
         &out.join("report.md"),
-        &report_markdown(&cells, &glued, &tuned, &maps, &figures),
+        &report_markdown(&cells, &glued, &tuned, &maps, &beyond, &figures),
         &mut written,
     )?;
     Ok(written)

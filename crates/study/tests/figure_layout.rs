@@ -13,6 +13,7 @@ fn every_study_figure_has_its_texts_inside_the_canvas_and_apart() {
         biped_study::reproduce::Extras {
             tuned: Some(&root.join("fixtures/control/tuned")),
             maps: Some(&root.join("fixtures/maps")),
+            beyond: Some(&root.join("fixtures/beyond")),
         },
         out.path(),
         Some(1),
