@@ -527,12 +527,13 @@ pub fn tuning_markdown(tuned: &[TunedGains]) -> String {
 }
 
 /// The scenarios beyond the paper: each with its layer, outcome, largest
-/// error and the re-plans it made, from its run.
+/// error, friction, the re-plans it made and its final adapted scale, from
+/// its run.
 #[must_use]
 pub fn beyond_table(runs: &[Cell]) -> String {
     let mut o = String::from(
-        "| scenario | controller | condition | layer | outcome | max err [mrad] | max friction | re-plans |\n\
-         |---|---|---|---|---|---:|---:|---|\n",
+        "| scenario | controller | condition | layer | outcome | max err [mrad] | max friction | re-plans | final â |\n\
+         |---|---|---|---|---|---:|---:|---|---:|\n",
     );
     for c in runs {
         let s = &c.scenario;
@@ -541,7 +542,7 @@ pub fn beyond_table(runs: &[Cell]) -> String {
             m.replans.iter().map(|r| format!("{} s: {} N", sig(r.t), sig(r.force))).collect();
         let _ = writeln!(
             o,
-            "| `{}` | {} | {} | {} | {} | {} | {} | {} |",
+            "| `{}` | {} | {} | {} | {} | {} | {} | {} | {} |",
             s.name,
             crate::claims::ControllerKind::of(&s.controller),
             s.description,
@@ -549,7 +550,8 @@ pub fn beyond_table(runs: &[Cell]) -> String {
             c.report.outcome,
             sig(m.tracking.max() * 1e3),
             sig(m.contact.max_friction),
-            if replans.is_empty() { "none".into() } else { replans.join(", ") }
+            if replans.is_empty() { "none".into() } else { replans.join(", ") },
+            c.report.model_scale.map_or("—".into(), sig)
         );
     }
     o

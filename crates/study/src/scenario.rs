@@ -176,6 +176,11 @@ pub struct RunReport {
     pub outcome: Outcome,
     /// What it measured.
     pub metrics: Metrics,
+    /// The adapted model scale `â` at the end of the run (`adaptation`, or
+    /// a Slotine–Li controller); `None` for a fixed model (left out of the
+    /// JSON).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub model_scale: Option<f64>,
 }
 
 fn control_error(path: &Path, field: &str, e: ControlError) -> StudyError {
@@ -427,19 +432,26 @@ impl Prepared {
         let sim = Simulation::new(&self.plan, &self.real, &self.nominal, s.settings, s.disturbances.clone())
             .and_then(|sim| sim.with_references(&self.table))
             .map_err(|e| StudyError::Sim { path: path.clone(), source: e })?;
-        let (outcome, metrics) = match s.adaptation {
-            None => observed(path, s.observer, ssp, dsp, sim, observe)?,
+        let (outcome, metrics, scale) = match s.adaptation {
+            None => {
+                // a Slotine–Li controller adapts its own estimate (shared by its phases)
+                let scale = ssp.scale().cloned();
+                let (o, m) = observed(path, s.observer, ssp, dsp, sim, observe)?;
+                (o, m, scale)
+            }
             Some(a) => {
                 // one estimate per run, shared by both phases
                 let (law, scale) = (a.law(), a.law().scale());
                 let lambda = biped_control::PerJoint::All(a.lambda);
                 let wrap = |e| control_error(path, "adaptation", e);
                 let ssp = biped_control::Adaptive::new(ssp, &law, &lambda, scale.clone()).map_err(wrap)?;
-                let dsp = biped_control::Adaptive::new(dsp, &law, &lambda, scale).map_err(wrap)?;
-                observed(path, s.observer, ssp, dsp, sim, observe)?
+                let dsp = biped_control::Adaptive::new(dsp, &law, &lambda, scale.clone()).map_err(wrap)?;
+                let (o, m) = observed(path, s.observer, ssp, dsp, sim, observe)?;
+                (o, m, Some(scale))
             }
         };
-        Ok(RunReport { scenario: s.name.clone(), outcome, metrics })
+        let model_scale = scale.map(|h| h.get());
+        Ok(RunReport { scenario: s.name.clone(), outcome, metrics, model_scale })
     }
 }
 

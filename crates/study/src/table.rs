@@ -115,6 +115,9 @@ pub fn metrics_table(r: &RunReport) -> String {
             .collect();
         let _ = writeln!(o, "re-plans  {}", list.join(", "));
     }
+    if let Some(a) = r.model_scale {
+        let _ = writeln!(o, "adapted model scale  â = {a:.4} at the end");
+    }
     let _ = writeln!(o, "integration  max heel drift {:.2e} m", t.max_heel_drift);
     o
 }

@@ -71,3 +71,35 @@ fn the_beyond_text_follows_both_maps_case_by_case() {
     let lost = if first_walked { "none".to_string() } else { "(force_n = -10, onset_s = 0.2)".to_string() };
     assert!(text.contains(&format!("walked only without it: {lost}.")), "{text}");
 }
+
+/// The table of the scenarios beyond the paper is computed from their runs
+/// and files: a changed adaptation gain changes its layer text, and the
+/// final â is the run's.
+#[test]
+fn the_beyond_table_follows_the_runs_and_the_files() {
+    use biped_study::Scenario;
+    use biped_study::claims::Gains;
+    use biped_study::reproduce::{Overrides, beyond_table, run_tagged, sig};
+    let beyond = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../fixtures/beyond");
+    let path = beyond.join("robust-real-heavy.ron");
+    let s = Scenario::load(&path).unwrap();
+    let mut changed = s.clone();
+    changed.adaptation.as_mut().unwrap().gain *= 2.0;
+    let runs = run_tagged(
+        &[(path.clone(), s.clone(), Gains::Default), (path, changed, Gains::Default)],
+        Overrides { cycles: Some(1), ..Overrides::default() },
+        false,
+    )
+    .unwrap();
+    let table = beyond_table(&runs);
+    let rows: Vec<&str> = table.lines().skip(2).collect();
+    assert_eq!(rows.len(), 2, "{table}");
+    for (row, run) in rows.iter().zip(&runs) {
+        let a = run.report.model_scale.expect("an adapted scale");
+        assert!(row.ends_with(&format!("| {} |", sig(a))), "{row}");
+        let gain = run.scenario.adaptation.unwrap().gain;
+        assert!(row.contains(&format!("γ = {}", sig(gain))), "{row}");
+        assert!(row.contains(&run.report.outcome.to_string()), "{row}");
+    }
+    assert_ne!(rows[0], rows[1]);
+}
