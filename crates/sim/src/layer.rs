@@ -214,6 +214,11 @@ impl PushEstimator {
         }
     }
 
+    /// The last trusted estimate of the hip force `[F_x, F_z]` [N].
+    pub(crate) fn estimate(&self) -> [f64; 2] {
+        [self.estimate.x, self.estimate.y]
+    }
+
     /// Whether a re-plan is due at `t` for a plan that accounts for
     /// `planned` [N]: the force to plan for.
     pub(crate) fn due(&mut self, t: f64, planned: f64) -> Option<f64> {

@@ -66,7 +66,9 @@ pub use metrics::{
 };
 pub use outcome::{FallReason, Outcome};
 pub use run::{Run, Simulation};
-pub use sample::{ContactState, ControlSignals, Coordinates, Event, EventKind, Sample, Signal, Signals};
+pub use sample::{
+    ContactState, ControlSignals, Coordinates, Event, EventKind, LayerSignals, Sample, Signal, Signals,
+};
 pub use settings::{
     ContactPolicy, Disturbance, EventSettings, Integrator, LateReference, MAX_DELAY, MetricSettings, Noise,
     SimSettings, Switching,

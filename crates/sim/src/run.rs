@@ -11,7 +11,7 @@ use crate::metrics::{Metrics, Recorder};
 use crate::outcome::{Fall, FallReason, Outcome};
 use crate::plant::{Forces, Guard, Heights, Hold, Kinematics, MAX_FORCES, Plant, check_contact};
 use crate::reference::{extended, mapped, matches};
-use crate::sample::{ControlSignals, Event, EventKind, Sample, Signals};
+use crate::sample::{ControlSignals, Event, EventKind, LayerSignals, Sample, Signals};
 use crate::sensing::{Actuator, Blend, Sensor};
 use crate::settings::{ContactPolicy, Integrator, LateReference, Switching};
 use crate::{Disturbance, ReferenceTable, SimError, SimSettings};
@@ -328,6 +328,10 @@ impl<S: Controller<6>, D: Controller<5>> Run<'_, S, D> {
             contact,
             event: None,
             penetration: 0.0,
+            layer: self.push.as_ref().map(|p| LayerSignals {
+                estimate: p.estimate(),
+                planned: self.plan.as_ref().unwrap_or(sim.plan).planned_force(t),
+            }),
         };
         self.recorder.sample(&sample, &self.plant.motor_rates(), dt, set.friction);
         let errors = sample.control.error();

@@ -275,6 +275,17 @@ pub struct Sample {
     /// Deepest foot point below the floor at the end of the period (0 if
     /// none) [m].
     pub penetration: f64,
+    /// The push-response layer at this sample (`settings.replan`), if on.
+    pub layer: Option<LayerSignals>,
+}
+
+/// What the push-response layer had at a sample.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct LayerSignals {
+    /// The last trusted estimate of the hip force `[F_x, F_z]` [N].
+    pub estimate: [f64; 2],
+    /// The horizontal force the plan accounts for [N].
+    pub planned: f64,
 }
 
 impl Sample {

@@ -48,8 +48,13 @@ pub fn trace_header() -> Vec<String> {
     h.extend(Motor::ALL.iter().map(|m| format!("tau_cmd{}", &m.name()[3..])));
     h.extend(Motor::ALL.iter().map(|m| m.name().to_string()));
     h.extend(CONTACT.map(String::from));
+    h.extend(LAYER.map(String::from));
     h
 }
+
+/// The push-response layer's columns (empty without `settings.replan`):
+/// the hip-force estimate and the force the plan accounts for [N].
+const LAYER: [&str; 3] = ["layer_fx_est", "layer_fz_est", "layer_fx_plan"];
 
 /// Writes samples as CSV rows (shortest round-trip floats, empty where a
 /// value does not exist in the phase), header first.
@@ -129,6 +134,10 @@ impl<W: Write> TraceWriter<W> {
         ];
         for v in s.command.iter().chain(&s.torque).chain(&scalars) {
             cell(Some(*v));
+        }
+        let layer = s.layer.map(|x| [x.estimate[0], x.estimate[1], x.planned]);
+        for i in 0..LAYER.len() {
+            cell(layer.map(|v| v[i]));
         }
         writeln!(self.out, "{l}")
     }

@@ -189,6 +189,29 @@ fn a_trace_has_the_documented_header_and_one_row_per_sample() {
     let ssp: Vec<&str> = ssp.split(',').collect();
     assert_eq!(ssp[col("phi1")], "");
     assert!(ssp[col("e_theta4")].parse::<f64>().is_ok());
+    // without the push-response layer its columns are empty
+    assert_eq!(row[col("layer_fx_est")], "");
+}
+
+#[test]
+fn the_layers_trace_columns_carry_its_estimate_and_plan() {
+    let p = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../fixtures/beyond/robust-push.ron");
+    let s = Scenario::load(&p).unwrap();
+    let mut w = TraceWriter::new(Vec::new()).unwrap();
+    let report = s.prepare(&p).unwrap().run(|x| w.push(x).unwrap()).unwrap();
+    let text = String::from_utf8(w.finish().unwrap()).unwrap();
+    let header = trace_header();
+    let col = |name: &str| header.iter().position(|h| h == name).unwrap();
+    let rows: Vec<Vec<&str>> = text.lines().skip(1).map(|l| l.split(',').collect()).collect();
+    let value = |r: &Vec<&str>, name: &str| r[col(name)].parse::<f64>().unwrap();
+    // the plan's force steps to each re-plan's at its instant, the estimate ends at the push
+    for r in &rows {
+        let t = value(r, "t");
+        let planned = report.metrics.replans.iter().rev().find(|x| x.t <= t).map_or(0.0, |x| x.force);
+        assert_eq!(value(r, "layer_fx_plan"), planned, "t = {t}");
+    }
+    let last = rows.last().unwrap();
+    assert!((value(last, "layer_fx_est") - 20.0).abs() < 0.2, "{}", value(last, "layer_fx_est"));
 }
 
 #[test]
