@@ -12,8 +12,23 @@
 //! # Ok(()) }
 //! ```
 //!
+//! Beyond the paper, [`GaitPlan::replanned`] re-solves the CoM (and so the
+//! trunk) on line for a constant horizontal push, keeping the reference C²
+//! at the re-planning instant and the feet and hip as planned, and
+//! [`GaitPlan::replanned_in_support`] picks the transition that keeps the
+//! planned centre of pressure furthest inside the support:
+//!
+//! ```no_run
+//! # fn demo(plan: &biped_gait::GaitPlan) -> Result<(), biped_gait::GaitError> {
+//! let h = plan.params().hip_height;
+//! let pushed = plan.replanned_in_support(0.75, 20.0, h, 2.0)?; // 20 N at the hip from 0.75 s
+//! let r = &pushed.replans()[0];
+//! assert!(r.shift() > 0.0 && pushed.planned_force(1.0) == 20.0);
+//! # Ok(()) }
+//! ```
+//!
 //! Decisions (interpolation, ZMP profile, CoM boundary conditions) are in
-//! the repository's `docs/gait.md`.
+//! the repository's `docs/gait.md`; the re-planning is in `docs/robust.md`.
 
 mod foot;
 pub mod lipm;

@@ -40,6 +40,31 @@
 //! assert!(metrics.contact.max_penetration <= 1e-6);
 //! ```
 //!
+//! Beyond the paper, `settings.replan` adds a push-response layer to any
+//! pair of controllers: a momentum observer estimates the hip force, the
+//! CoM is re-planned on line for it ([`biped_gait::GaitPlan::replanned`])
+//! and the estimate is fed forward (docs/robust.md). With it the paper's
+//! fuzzy SMC walks the paper's 20 N push:
+//!
+//! ```
+//! # use biped_control::{AnyController, ControllerParams};
+//! # use biped_gait::{GaitParams, GaitPlan};
+//! # use biped_model::{Landmark, Robot};
+//! use biped_sim::{Disturbance, Replanning, SimSettings, Simulation};
+//! # let robot = Robot::new(ron::from_str(include_str!("../../../fixtures/robot/paper.ron")).unwrap()).unwrap();
+//! # let gait: GaitParams = ron::from_str(include_str!("../../../fixtures/gait/forward.ron")).unwrap();
+//! # let fuzzy: ControllerParams = ron::from_str(include_str!("../../../fixtures/control/fuzzy.ron")).unwrap();
+//! let plan = GaitPlan::new(&robot, &gait, 1)?;
+//! let push = vec![Disturbance { at: Landmark::Hip, force: [20.0, 0.0], start: 0.7, end: None }];
+//! let settings = SimSettings { replan: Some(Replanning::default()), ..SimSettings::default() };
+//! let sim = Simulation::new(&plan, &robot, &robot, settings, push)?;
+//! let (ssp, dsp) = (AnyController::new(&fuzzy)?, AnyController::new(&fuzzy)?);
+//! let (outcome, metrics) = sim.run(ssp, dsp, |_| {});
+//! assert!(outcome.walked(), "{outcome}");
+//! assert!(metrics.replans.last().is_some_and(|r| (r.force - 20.0).abs() < 0.2));
+//! # Ok::<(), Box<dyn std::error::Error>>(())
+//! ```
+//!
 //! This crate does no I/O; `biped-study` reads scenario files and writes
 //! traces.
 

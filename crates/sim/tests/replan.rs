@@ -49,6 +49,15 @@ fn without_a_push_the_layer_never_replans() {
     for name in ["ctm", "fuzzy"] {
         let (o0, m0) = run(name, None, vec![]);
         let (o, m) = run(name, Some(Replanning::default()), vec![]);
+        // the estimate stays near zero on the exact model (≈ 1e-4 N measured)
+        let robot = common::robot();
+        let plan = common::plan(&robot, 2);
+        let settings = SimSettings { replan: Some(Replanning::default()), ..SimSettings::default() };
+        let sim = Simulation::new(&plan, &robot, &robot, settings, vec![]).unwrap();
+        let (ssp, dsp): (AnyController<6>, AnyController<5>) = common::controllers(name);
+        let mut largest = 0.0f64;
+        sim.run(ssp, dsp, |s| largest = largest.max(s.layer.unwrap().estimate[0].abs()));
+        assert!(largest < 1e-2, "{name}: largest |F̂x| {largest} N");
         assert_eq!((o0, o), (Outcome::Completed, Outcome::Completed), "{name}");
         assert!(m.replans.is_empty(), "{name}: {:?}", m.replans);
         // the feedforward of a near-zero estimate leaves the walk as it was
