@@ -15,7 +15,7 @@ use biped_control::{
 use biped_model::Robot;
 use biped_sim::{Metrics, Outcome, SimSettings, Simulation, Uncertainty};
 
-/// The adaptation of the fixtures `fixtures/beyond/adaptive-*.ron`.
+/// The adaptation of the fixtures `fixtures/beyond/robust-{model,real}-heavy.ron`.
 const LAW: ScaleAdaptation = ScaleAdaptation { gain: 10.0, initial: 1.0, min: 0.1, max: 10.0 };
 const LAMBDA: f64 = 10.0;
 
