@@ -276,6 +276,19 @@ pub(crate) fn write_beyond_figures(
         let name = format!("beyond-{}.svg", s.name);
         write_file(&dir.join(&name), &tracking_figure(&s.description, &refs).to_svg(), written)?;
         out.push((format!("figures/{name}"), caption));
+        if s.settings.replan.is_some() && !s.disturbances.is_empty() {
+            let name = format!("beyond-{}-push.svg", s.name);
+            let mut t = traces[0].clone();
+            t.label = s.description.clone();
+            write_file(&dir.join(&name), &push_figure(&t).to_svg(), written)?;
+            out.push((
+                format!("figures/{name}"),
+                format!(
+                    "{}: the push, the layer's estimate and planned force, errors, ZMP, reactions",
+                    s.description
+                ),
+            ));
+        }
     }
     Ok(out)
 }

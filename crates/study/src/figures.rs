@@ -812,9 +812,7 @@ pub fn push_figure(run: &RunTrace) -> Figure {
     Figure::new(format!("{}: disturbance rejection (Fig. 13)", run.label))
         .columns(2)
         .panel(shade(
-            Axes::new("(a) disturbance force", TIME, "force [N]")
-                .series(step("F_x", trace(s, None, push(0))))
-                .series(step("F_z", trace(s, None, push(1)))),
+            force_axes(run, step("F_x", trace(s, None, push(0))), step("F_z", trace(s, None, push(1)))),
             Some(run),
         ))
         .panel(errors("(b) tracking errors in the SSP", Phase::Ssp, &SSP_COORDS))
@@ -822,6 +820,21 @@ pub fn push_figure(run: &RunTrace) -> Figure {
         .panel(shade(reactions, Some(run)))
         .panel(shade(friction, Some(run)))
         .panel(errors("(f) tracking errors in the DSP", Phase::Dsp, &DSP_COORDS))
+}
+
+/// The disturbance panel: the applied force and, for a run with the
+/// push-response layer, its estimate and the force the plan accounts for.
+fn force_axes(run: &RunTrace, fx: Series, fz: Series) -> Axes {
+    let s = &run.samples;
+    let axes = Axes::new("(a) disturbance force", TIME, "force [N]").series(fx).series(fz);
+    if !s.iter().any(|x| x.layer.is_some()) {
+        return axes;
+    }
+    let layer =
+        |f: fn(&biped_sim::LayerSignals) -> f64| move |x: &Sample| x.layer.as_ref().map_or(f64::NAN, f);
+    axes.legend_place(LegendPlace::Right)
+        .series(Series::new("estimated F_x", trace(s, None, layer(|l| l.estimate[0]))).style(Style::Step))
+        .series(Series::new("planned F_x", trace(s, None, layer(|l| l.planned))).style(Style::Step))
 }
 
 fn curve_with<const N: usize>(p: &biped_control::SlidingModeParams) -> Option<Vec<(f64, f64)>> {
