@@ -250,9 +250,13 @@ impl PushEstimator {
         }
     }
 
-    /// Follows the force the plan accounts for at this sample ([`Feedforward::Planned`]).
-    pub(crate) fn follow(&mut self, planned: f64, dt: f64) {
-        self.planned += (self.settings.bandwidth * dt).min(1.0) * (planned - self.planned);
+    /// Follows the force the plan accounts for at this sample (`planned`,
+    /// asked only for [`Feedforward::Planned`], the one feedforward that
+    /// uses it).
+    pub(crate) fn follow(&mut self, planned: impl FnOnce() -> f64, dt: f64) {
+        if self.settings.feedforward == Feedforward::Planned {
+            self.planned += (self.settings.bandwidth * dt).min(1.0) * (planned() - self.planned);
+        }
     }
 
     /// Transition of a re-plan [s].

@@ -570,8 +570,9 @@ impl<S: Controller<6>, D: Controller<5>> Run<'_, S, D> {
         let sim = self.sim;
         let dt = sim.settings.control_dt;
         let len = sim.settings.blend;
+        let plan = self.plan.as_ref().unwrap_or(sim.plan);
         if let Some(push) = &mut self.push {
-            push.follow(self.plan.as_ref().unwrap_or(sim.plan).planned_force(t), dt);
+            push.follow(|| plan.planned_force(t), dt);
         }
         match (self.plant, joints) {
             (Plant::Ssp { stance, q, qd, .. }, Joints::Ssp { q: rq, qd: rqd, qdd: rqdd }) => {
@@ -626,8 +627,15 @@ impl<S: Controller<6>, D: Controller<5>> Run<'_, S, D> {
                 let error: [f64; 5] = std::array::from_fn(|i| wrap_near(q[INDEPENDENT[i]] - rb[i], 0.0));
                 let terms = DynamicsTerms { mass: red.mass, coriolis: red.coriolis, gravity: red.gravity };
                 let x = State { q: pick(&mq), qd: pick(&mqd) };
-                let hip =
-                    self.push.is_some().then(|| m.at(&mq, &mqd).landmark_jacobian(Landmark::Hip) * red.psi);
+                // the nominal model's kinematics at the measured state, once,
+                // for the layer's hip Jacobian and the friction-balanced split
+                let split = sim.settings.split;
+                let at =
+                    (self.push.is_some() || split == TorqueSplit::FrictionBalanced).then(|| m.at(&mq, &mqd));
+                let hip = at
+                    .as_ref()
+                    .filter(|_| self.push.is_some())
+                    .map(|st| st.landmark_jacobian(Landmark::Hip) * red.psi);
                 if let (Some(push), Some(j)) = (&mut self.push, &hip) {
                     if self.plant.holds() {
                         push.restart();
@@ -640,11 +648,11 @@ impl<S: Controller<6>, D: Controller<5>> Run<'_, S, D> {
                 if let (Some(push), Some(j)) = (&self.push, &hip) {
                     tau_hat -= push.feedforward(j);
                 }
-                let u = match sim.settings.split {
-                    TorqueSplit::FrictionBalanced => {
-                        m.at(&mq, &mqd).split_torque_at(&red, &tau_hat, &sim.settings.split, origin)
+                let u = match &at {
+                    Some(st) if split == TorqueSplit::FrictionBalanced => {
+                        st.split_torque_at(&red, &tau_hat, &split, origin)
                     }
-                    split => m.split_torque(&red, &tau_hat, &split),
+                    _ => m.split_torque(&red, &tau_hat, &split),
                 }
                 .ok_or(FallReason::Singular)?;
                 let d = self.dsp.diagnostics();

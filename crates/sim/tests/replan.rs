@@ -8,19 +8,29 @@ mod common;
 
 use biped_control::AnyController;
 use biped_model::Landmark;
-use biped_sim::{Disturbance, Metrics, Outcome, Replanning, SimSettings, Simulation};
+use biped_sim::{Disturbance, Metrics, Outcome, Replanning, Sample, SimSettings, Simulation};
 
 fn push(force: f64, start: f64) -> Vec<Disturbance> {
     vec![Disturbance { at: Landmark::Hip, force: [force, 0.0], start, end: None }]
 }
 
 fn run(name: &str, replan: Option<Replanning>, pushes: Vec<Disturbance>) -> (Outcome, Metrics) {
+    run_observed(name, replan, pushes, |_| {})
+}
+
+/// [`run`], `observe` seeing every sample.
+fn run_observed(
+    name: &str,
+    replan: Option<Replanning>,
+    pushes: Vec<Disturbance>,
+    observe: impl FnMut(&Sample),
+) -> (Outcome, Metrics) {
     let robot = common::robot();
     let plan = common::plan(&robot, 2);
     let settings = SimSettings { replan, ..SimSettings::default() };
     let sim = Simulation::new(&plan, &robot, &robot, settings, pushes).unwrap();
     let (ssp, dsp): (AnyController<6>, AnyController<5>) = common::controllers(name);
-    sim.run(ssp, dsp, |_| {})
+    sim.run(ssp, dsp, observe)
 }
 
 fn honest(m: &Metrics) {
@@ -48,15 +58,11 @@ fn the_papers_20_n_push_is_walked_with_the_layer_and_tips_the_robot_without() {
 fn without_a_push_the_layer_never_replans() {
     for name in ["ctm", "fuzzy"] {
         let (o0, m0) = run(name, None, vec![]);
-        let (o, m) = run(name, Some(Replanning::default()), vec![]);
-        // the estimate stays near zero on the exact model (≈ 1e-4 N measured)
-        let robot = common::robot();
-        let plan = common::plan(&robot, 2);
-        let settings = SimSettings { replan: Some(Replanning::default()), ..SimSettings::default() };
-        let sim = Simulation::new(&plan, &robot, &robot, settings, vec![]).unwrap();
-        let (ssp, dsp): (AnyController<6>, AnyController<5>) = common::controllers(name);
         let mut largest = 0.0f64;
-        sim.run(ssp, dsp, |s| largest = largest.max(s.layer.unwrap().estimate[0].abs()));
+        let (o, m) = run_observed(name, Some(Replanning::default()), vec![], |s| {
+            largest = largest.max(s.layer.unwrap().estimate[0].abs());
+        });
+        // the estimate stays near zero on the exact model (≈ 1e-4 N measured)
         assert!(largest < 1e-2, "{name}: largest |F̂x| {largest} N");
         assert_eq!((o0, o), (Outcome::Completed, Outcome::Completed), "{name}");
         assert!(m.replans.is_empty(), "{name}: {:?}", m.replans);

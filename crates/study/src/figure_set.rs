@@ -244,13 +244,9 @@ pub(crate) fn write_beyond_figures(
     let mut out = Vec::new();
     for r in runs {
         let s = &r.scenario;
-        let color = controller_color(kind(r));
-        let mut with = RunTrace::new("with the layer", r.samples.clone())
-            .with_disturbances(s.disturbances.clone())
-            .with_color(color.unwrap_or(biped_plot::PALETTE[1]));
-        if let Outcome::Fell { t, reason } = &r.report.outcome {
-            with = with.with_fall(*t, reason.to_string());
-        }
+        let mut with = trace(r, Label::Controller);
+        with.label = "with the layer".into();
+        with.color = with.color.or(Some(biped_plot::PALETTE[1]));
         let plain = cells.iter().find(|c| {
             !crate::maps::layered(&c.scenario)
                 && c.scenario.controller == s.controller
