@@ -382,6 +382,13 @@ impl Lipm {
         Ok(Self { omega })
     }
 
+    /// The pendulum's natural frequency `ω = sqrt(g / z_c)` [1/s] (the
+    /// capture point is `x + ẋ/ω`).
+    #[must_use]
+    pub fn omega(&self) -> f64 {
+        self.omega
+    }
+
     /// The validated `ω`.
     fn checked_omega(&self) -> Result<f64, LipmError> {
         positive("omega", self.omega)?;

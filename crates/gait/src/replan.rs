@@ -167,6 +167,29 @@ impl GaitPlan {
     /// little time left in the plan, or a re-planned pose the legs or the
     /// trunk cannot reach.
     pub fn replanned(&self, t: f64, force: f64, height: f64, transition: f64) -> Result<GaitPlan, GaitError> {
+        self.replanned_from(t, force, height, transition, [0.0, 0.0])
+    }
+
+    /// [`GaitPlan::replanned`] from a CoM that is `offset` = `[Δx, Δẋ]`
+    /// [m, m/s] off the plan's at `t` (the measured CoM minus the
+    /// reference's: the capture-point feedback of a push-response layer).
+    /// The re-planned CoM starts there, so the reference jumps by the
+    /// offset at `t` (and is C² there only for a zero offset); the plateau
+    /// is the CoP excursion that captures the offset pendulum too.
+    ///
+    /// # Errors
+    /// As [`GaitPlan::replanned`]; a non-finite offset is refused by name
+    /// (`offset`, within ±1 m and ±10 m/s).
+    pub fn replanned_from(
+        &self,
+        t: f64,
+        force: f64,
+        height: f64,
+        transition: f64,
+        offset: [f64; 2],
+    ) -> Result<GaitPlan, GaitError> {
+        biped_core::check_range("offset[0]", offset[0], -1.0, 1.0)?;
+        biped_core::check_range("offset[1]", offset[1], -10.0, 10.0)?;
         biped_core::check_range("force", force, -MAX_REPLAN_FORCE, MAX_REPLAN_FORCE)?;
         biped_core::check_range("height", height, 0.0, 10.0)?;
         biped_core::check_range("transition", transition, MIN_TRANSITION, 100.0)?;
@@ -186,6 +209,7 @@ impl GaitPlan {
         let shift = self.zmp_shift(force, height);
         let delta = shift - old_shift;
         let x0 = old_com.eval(t);
+        let x0 = [x0[0] + offset[0], x0[1] + offset[1]];
         let x_end = old_com.eval(end)[0] - delta;
         // the CoP change: Δ at t (the push, before it was known), to the
         // plateau c by t + ε, held to t + τ/2, back to 0 at t + τ
@@ -276,10 +300,26 @@ impl GaitPlan {
         height: f64,
         longest: f64,
     ) -> Result<GaitPlan, GaitError> {
+        self.replanned_in_support_from(t, force, height, longest, [0.0, 0.0])
+    }
+
+    /// [`GaitPlan::replanned_in_support`] from a CoM `offset` off the
+    /// plan's ([`GaitPlan::replanned_from`]).
+    ///
+    /// # Errors
+    /// As [`GaitPlan::replanned_from`], if no transition gives a plan.
+    pub fn replanned_in_support_from(
+        &self,
+        t: f64,
+        force: f64,
+        height: f64,
+        longest: f64,
+        offset: [f64; 2],
+    ) -> Result<GaitPlan, GaitError> {
         let mut best: Option<GaitPlan> = None;
         let mut first_error = None;
         for f in TRANSITION_FRACTIONS {
-            match self.replanned(t, force, height, (f * longest).max(MIN_TRANSITION)) {
+            match self.replanned_from(t, force, height, (f * longest).max(MIN_TRANSITION), offset) {
                 Ok(p) => {
                     let better =
                         |b: &GaitPlan| p.replans.last().unwrap().margin > b.replans.last().unwrap().margin;

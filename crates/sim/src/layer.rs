@@ -45,6 +45,43 @@ pub struct Replanning {
     /// What hip force is fed forward, `τ −= Jᵀ F` with `J` the hip's
     /// Jacobian in the phase's coordinates (default `estimate`).
     pub feedforward: Feedforward,
+    /// Capture-point feedback: re-plan the CoM from the measured one when
+    /// the measured capture point leaves the reference's (`None`, the
+    /// default: re-plans start from the plan's CoM).
+    pub capture: Option<Capture>,
+}
+
+/// Capture-point (DCM) feedback of the layer: the measured CoM state
+/// (nominal model at the measured joints) against the reference's; when
+/// the capture-point error `Δx + Δẋ/ω` is larger than `threshold` for
+/// `hold`, the CoM is re-planned from the measured state
+/// (`GaitPlan::replanned_in_support_from`) for the current force
+/// estimate. Every re-plan of the layer then starts from the measured
+/// state.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct Capture {
+    /// [m] (default 0.005).
+    pub threshold: f64,
+    /// [s] (default 0.02).
+    pub hold: f64,
+    /// At least this long between two capture re-plans [s] (default 0.05).
+    pub interval: f64,
+    /// A capture re-plan is only accepted if its planned CoP stays this
+    /// far inside the support ([`biped_gait::ComReplan::margin`]) [m]
+    /// (default 0: inside); otherwise the state cannot be captured in
+    /// place and the old plan stays.
+    pub min_margin: f64,
+    /// When a capture re-plan is refused in the single support with the
+    /// capture point ahead, the plan's clock runs this much faster until
+    /// the next contact (the swing foot lands sooner; default 1: off).
+    pub hurry: f64,
+}
+
+impl Default for Capture {
+    fn default() -> Self {
+        Capture { threshold: 0.005, hold: 0.02, interval: 0.05, min_margin: 0.0, hurry: 1.0 }
+    }
 }
 
 impl Default for Replanning {
@@ -56,6 +93,7 @@ impl Default for Replanning {
             transition: 2.0,
             settle: 0.02,
             feedforward: Feedforward::Estimate,
+            capture: None,
         }
     }
 }
@@ -68,7 +106,15 @@ impl Replanning {
         check_range("threshold", self.threshold, 0.0, 1e4)?;
         check_range("hold", self.hold, 0.0, 10.0)?;
         check_range("transition", self.transition, biped_gait::MIN_TRANSITION, 100.0)?;
-        check_range("settle", self.settle, 0.0, 10.0)
+        check_range("settle", self.settle, 0.0, 10.0)?;
+        if let Some(c) = &self.capture {
+            check_range("capture.threshold", c.threshold, 0.0, 1.0)?;
+            check_range("capture.hold", c.hold, 0.0, 10.0)?;
+            check_range("capture.interval", c.interval, 0.0, 10.0)?;
+            check_range("capture.min_margin", c.min_margin, -1.0, 1.0)?;
+            check_range("capture.hurry", c.hurry, 1.0, 10.0)?;
+        }
+        Ok(())
     }
 }
 
@@ -102,6 +148,24 @@ pub struct ReplanRecord {
     /// out of reach, e.g. the trunk cannot lean back far enough; the old
     /// plan stays).
     pub accepted: bool,
+    /// The capture-point error `Δx + Δẋ/ω` it started from [m] (0
+    /// without capture-point feedback).
+    pub capture: f64,
+    /// What called for it.
+    pub trigger: ReplanTrigger,
+}
+
+/// What called for a re-plan.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum ReplanTrigger {
+    /// The force estimate left the planned force (refused: a pose out of
+    /// reach).
+    Force,
+    /// The capture point left the reference's (refused: a pose out of
+    /// reach, or a planned CoP closer to the support's edge than
+    /// `capture.min_margin`: not capturable in place).
+    Capture,
 }
 
 /// The estimator and the trigger of one run.
@@ -125,6 +189,13 @@ pub(crate) struct PushEstimator {
     quiet_until: f64,
     /// The lagged planned force ([`Feedforward::Planned`]) [N].
     planned: f64,
+    /// The measured CoM minus the reference's, `[Δx, Δẋ]`, at the last
+    /// sample (capture-point feedback).
+    offset: [f64; 2],
+    /// Since when the capture-point error has been over its threshold.
+    capture_pending: Option<f64>,
+    /// No capture re-plan before this time.
+    capture_quiet: f64,
 }
 
 impl PushEstimator {
@@ -140,6 +211,9 @@ impl PushEstimator {
             pending: None,
             quiet_until: 0.0,
             planned: 0.0,
+            offset: [0.0; 2],
+            capture_pending: None,
+            capture_quiet: 0.0,
         })
     }
 
@@ -232,6 +306,61 @@ impl PushEstimator {
             self.pending = None;
             fx
         })
+    }
+
+    /// The least margin of an accepted capture re-plan [m].
+    pub(crate) fn capture_margin(&self) -> f64 {
+        self.settings.capture.map_or(f64::NEG_INFINITY, |c| c.min_margin)
+    }
+
+    /// The hurried clock's rate.
+    pub(crate) fn hurry(&self) -> f64 {
+        self.settings.capture.map_or(1.0, |c| c.hurry)
+    }
+
+    /// Whether capture-point feedback is on.
+    pub(crate) fn captures(&self) -> bool {
+        self.settings.capture.is_some()
+    }
+
+    /// The measured CoM minus the reference's, `[Δx, Δẋ]`, at this sample.
+    pub(crate) fn observe_com(&mut self, offset: [f64; 2]) {
+        self.offset = offset;
+    }
+
+    /// The offset a re-plan starts from (zero without capture-point
+    /// feedback).
+    pub(crate) fn offset(&self) -> [f64; 2] {
+        if self.captures() { self.offset } else { [0.0; 2] }
+    }
+
+    /// The capture-point error `Δx + Δẋ/ω` of the last sample [m].
+    pub(crate) fn capture_error(&self, omega: f64) -> f64 {
+        self.offset[0] + self.offset[1] / omega
+    }
+
+    /// Whether a capture re-plan is due at `t` (pendulum frequency
+    /// `omega`): the force to plan for (the estimate).
+    pub(crate) fn capture_due(&mut self, t: f64, omega: f64) -> Option<f64> {
+        let c = self.settings.capture?;
+        if t < self.capture_quiet || !(self.capture_error(omega).abs() > c.threshold) {
+            self.capture_pending = None;
+            return None;
+        }
+        let since = *self.capture_pending.get_or_insert(t);
+        (t - since >= c.hold - 1e-12).then(|| {
+            self.capture_pending = None;
+            self.estimate.x
+        })
+    }
+
+    /// A re-plan happened at `t`: the next capture re-plan waits
+    /// `capture.interval`.
+    pub(crate) fn replanned(&mut self, t: f64) {
+        if let Some(c) = self.settings.capture {
+            self.capture_quiet = t + c.interval;
+            self.capture_pending = None;
+        }
     }
 
     /// A re-plan at `t` was refused: no new attempt for `hold` (at least

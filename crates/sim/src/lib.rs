@@ -69,6 +69,7 @@
 //! traces.
 
 mod events;
+mod guard;
 mod integrate;
 mod layer;
 mod metrics;
@@ -84,10 +85,12 @@ mod table;
 mod uncertainty;
 
 pub use biped_signal::{ChatterError, ChatterMeter, ChatterStats, SwitchCounter};
-pub use layer::{Feedforward, ReplanRecord, Replanning};
+pub use guard::{ANKLE_RATIO, GuardMetric, SupportGuard};
+pub use layer::{Capture, Feedforward, ReplanRecord, ReplanTrigger, Replanning};
 pub use metrics::{
-    BandPower, ChatterMetrics, ContactMetrics, EffortMetrics, JointStats, Metrics, PhaseChatter,
-    SpectralChatter, TrackingMetrics, ZmpMetrics, band_power, spectrum_settings, torque_spectra,
+    BandPower, ChatterMetrics, ContactMetrics, EffortMetrics, GuardMetrics, JointStats, Metrics,
+    PhaseChatter, SpectralChatter, TrackingMetrics, ZmpMetrics, band_power, spectrum_settings,
+    torque_spectra,
 };
 pub use outcome::{FallReason, Outcome};
 pub use run::{Run, Simulation};

@@ -370,6 +370,18 @@ pub struct Metrics {
     /// On-line re-plans for an estimated push (`settings.replan`), in
     /// time order.
     pub replans: Vec<crate::ReplanRecord>,
+    /// What the support guard did (`settings.guard`; `None` without it).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub guard: Option<GuardMetrics>,
+}
+
+/// What the support guard did over a run.
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize)]
+pub struct GuardMetrics {
+    /// Time during which it changed the commanded torque [s].
+    pub time_active: f64,
+    /// Its largest change `|u − u_c|` [N·m].
+    pub max_change: f64,
 }
 
 /// Accumulates [`Metrics`] sample by sample.
@@ -447,7 +459,7 @@ impl Recorder {
         Ok(Recorder {
             dt: s.control_dt,
             spectrum_cutoff_hz: s.metrics.spectrum_cutoff_hz,
-            metrics: Metrics::default(),
+            metrics: Metrics { guard: s.guard.map(|_| GuardMetrics::default()), ..Metrics::default() },
             zmp_sq: 0.0,
             torque: std::array::from_fn(|_| std::array::from_fn(|_| meter.clone())),
             switches: [[counter; 6]; 2],
@@ -475,6 +487,12 @@ impl Recorder {
         m.zmp.min_margin = m.zmp.min_margin.min(margin);
         if !(margin >= 0.0) {
             m.zmp.time_outside += dt;
+        }
+        if let (Some(g), Some(change)) = (&mut m.guard, s.guard) {
+            if change > 0.0 {
+                g.time_active += dt;
+            }
+            g.max_change = g.max_change.max(change);
         }
         m.contact.min_normal = m.contact.min_normal.min(c.normal_min);
         m.contact.max_friction = m.contact.max_friction.max(c.friction);

@@ -6,12 +6,12 @@
 
 use crate::events::locate;
 use crate::integrate::Dopri;
-use crate::layer::{PushEstimator, ReplanRecord};
+use crate::layer::{PushEstimator, ReplanRecord, ReplanTrigger};
 use crate::metrics::{Metrics, Recorder};
 use crate::outcome::{Fall, FallReason, Outcome};
 use crate::plant::{Forces, Guard, Heights, Hold, Kinematics, MAX_FORCES, Plant, check_contact};
 use crate::reference::{extended, mapped, matches};
-use crate::sample::{ControlSignals, Event, EventKind, LayerSignals, Sample, Signals};
+use crate::sample::{ControlSignals, Coordinates, Event, EventKind, LayerSignals, Sample, Signals};
 use crate::sensing::{Actuator, Blend, Sensor};
 use crate::settings::{ContactPolicy, Integrator, LateReference, Switching};
 use crate::{Disturbance, ReferenceTable, SimError, SimSettings};
@@ -148,6 +148,11 @@ impl<'a> Simulation<'a> {
             done: None,
             plan: None,
             push: s.replan.and_then(PushEstimator::new),
+            guarded: 0.0,
+            omega: self.plan.pendulum().map_or(1.0, |l| l.omega()),
+            clock: 0,
+            rate: 1.0,
+            warp: 0.0,
         };
         run.recorder.reserve_events(2 * self.plan.cycles() + 8);
         let initial = self.plan.reference(0.0).ok().and_then(|r0| match r0.joints {
@@ -227,6 +232,18 @@ pub struct Run<'s, S, D> {
     plan: Option<GaitPlan>,
     /// The push estimator of `settings.replan`.
     push: Option<PushEstimator>,
+    /// How much the support guard changed the last command [N·m].
+    guarded: f64,
+    /// The plan's pendulum frequency `ω` [1/s] (capture-point feedback).
+    omega: f64,
+    /// The plan's clock minus the run's, in samples (`events.retime`):
+    /// sample `k` tracks the plan's sample `k + clock`.
+    clock: i64,
+    /// The plan's clock rate (`capture.hurry`; 1: the plan's pace).
+    rate: f64,
+    /// What a hurried clock has gained within the phase [s] (folded into
+    /// `clock` at the next switch).
+    warp: f64,
 }
 
 impl<S: Controller<6>, D: Controller<5>> Run<'_, S, D> {
@@ -274,6 +291,8 @@ impl<S: Controller<6>, D: Controller<5>> Run<'_, S, D> {
         let fall = |reason| Fall::at(t, reason);
         // the events of this period are the ones recorded from here on
         let events_before = self.recorder.events_recorded();
+        // the plan's time of this sample (`events.retime`)
+        let tp = self.plan_index(k) as f64 * dt + self.warp;
         // plan → reference
         let Some((r, joints)) = self.reference(k, t)? else { return Ok(None) };
         if set.switching == Switching::Scheduled {
@@ -286,7 +305,7 @@ impl<S: Controller<6>, D: Controller<5>> Run<'_, S, D> {
             None => self.plant.kinematics(sim.real),
         };
         // control
-        let (control, command) = self.control(&joints, t, &kin).map_err(fall)?;
+        let (control, command) = self.control(&joints, t, tp, &kin).map_err(fall)?;
         // actuation
         let stance = self.plant.stance();
         let torque = self.actuator.apply(stance, command);
@@ -295,7 +314,7 @@ impl<S: Controller<6>, D: Controller<5>> Run<'_, S, D> {
         if let Some(push) = &mut self.push {
             push.applied(&u);
         }
-        self.replan(t);
+        self.replan(tp);
         // the held contact's force, computed once for the release check and the reactions
         let mut held = None;
         if self.plant.holds() {
@@ -330,8 +349,9 @@ impl<S: Controller<6>, D: Controller<5>> Run<'_, S, D> {
             penetration: 0.0,
             layer: self.push.as_ref().map(|p| LayerSignals {
                 estimate: p.estimate(),
-                planned: self.plan.as_ref().unwrap_or(sim.plan).planned_force(t),
+                planned: self.plan.as_ref().unwrap_or(sim.plan).planned_force(tp),
             }),
+            guard: set.guard.map(|_| self.guarded),
         };
         self.recorder.sample(&sample, &self.plant.motor_rates(), dt, set.friction);
         let errors = sample.control.error();
@@ -351,6 +371,9 @@ impl<S: Controller<6>, D: Controller<5>> Run<'_, S, D> {
             Err(f) => self.done = Some(f.into()),
         }
         sample.event = self.recorder.event_kind(events_before);
+        if self.rate != 1.0 {
+            self.warp += (self.rate - 1.0) * dt;
+        }
         Ok(Some(sample))
     }
 
@@ -361,10 +384,13 @@ impl<S: Controller<6>, D: Controller<5>> Run<'_, S, D> {
         let sim = self.sim;
         let set = &sim.settings;
         let fall = |reason| Fall::at(t, reason);
-        if k >= sim.samples {
+        let j = self.plan_index(k);
+        if j >= sim.samples
+            || (self.warp != 0.0 && j as f64 * set.control_dt + self.warp > sim.plan.duration())
+        {
             return Ok(None);
         }
-        let r = self.plan_sample(k).map_err(fall)?;
+        let r = self.plan_sample(j).map_err(fall)?;
         let (phase, stance) = (self.plant.phase(), self.plant.stance());
         if set.switching == Switching::Scheduled || matches(&r, phase, stance) {
             self.mismatch = None;
@@ -403,7 +429,7 @@ impl<S: Controller<6>, D: Controller<5>> Run<'_, S, D> {
         // the plan's last sample of the robot's phase (the one before the mismatch began)
         let last = match (late, set.events.late) {
             (true, LateReference::Extend) => {
-                let k0 = ((since / set.control_dt).round() as usize).saturating_sub(1);
+                let k0 = self.plan_index(((since / set.control_dt).round() as usize).saturating_sub(1));
                 // evaluated once per mismatch (a live plan costs a reference evaluation)
                 let r0 = match self.last_planned {
                     Some((k, r0)) if k == k0 => r0,
@@ -428,10 +454,29 @@ impl<S: Controller<6>, D: Controller<5>> Run<'_, S, D> {
         Ok(Some((r, joints)))
     }
 
-    /// Plan sample `j`: of the re-planned plan if there is one.
+    /// The plan's sample tracked at run sample `k` (`events.retime`).
+    fn plan_index(&self, k: usize) -> usize {
+        (k as i64 + self.clock).max(0) as usize
+    }
+
+    /// Plan sample `j`: of the re-planned plan if there is one; with a
+    /// hurried clock (`capture.hurry`) the plan at `j dt + warp`, its rates
+    /// and accelerations scaled by the clock's rate.
     fn plan_sample(&self, j: usize) -> Result<Reference, FallReason> {
+        let dt = self.sim.settings.control_dt;
+        if self.warp != 0.0 || self.rate != 1.0 {
+            let plan = self.plan.as_ref().unwrap_or(self.sim.plan);
+            let s = (j as f64 * dt + self.warp).min(plan.duration());
+            let mut r = plan.reference(s).map_err(|_| FallReason::Plan)?;
+            let (a, b) = (self.rate, self.rate * self.rate);
+            r.joints = match r.joints {
+                Joints::Ssp { q, qd, qdd } => Joints::Ssp { q, qd: qd * a, qdd: qdd * b },
+                Joints::Dsp { q, qd, qdd } => Joints::Dsp { q, qd: qd * a, qdd: qdd * b },
+            };
+            return Ok(r);
+        }
         match &self.plan {
-            Some(p) => p.reference(j as f64 * self.sim.settings.control_dt).map_err(|_| FallReason::Plan),
+            Some(p) => p.reference(j as f64 * dt).map_err(|_| FallReason::Plan),
             None => self.sim.reference(j),
         }
     }
@@ -441,20 +486,40 @@ impl<S: Controller<6>, D: Controller<5>> Run<'_, S, D> {
     fn replan(&mut self, t: f64) {
         let Some(push) = &mut self.push else { return };
         let base = self.plan.as_ref().unwrap_or(self.sim.plan);
-        let Some(force) = push.due(t, base.planned_force(t)) else { return };
+        let omega = self.omega;
+        let (force, capture) = match push.due(t, base.planned_force(t)) {
+            Some(f) => (f, false),
+            None => match push.capture_due(t, omega) {
+                Some(f) => (f, true),
+                None => return,
+            },
+        };
         let height = base.params().hip_height;
-        let accepted = match base.replanned_in_support(t, force, height, push.transition()) {
-            Ok(p) => {
+        let offset = push.offset();
+        // a capture re-plan must keep the planned CoP inside the support
+        let plan = base
+            .replanned_in_support_from(t, force, height, push.transition(), offset)
+            .ok()
+            .filter(|p| !capture || p.replans().last().is_some_and(|r| r.margin() >= push.capture_margin()));
+        let accepted = match plan {
+            Some(p) => {
                 self.plan = Some(p);
                 self.last_planned = None;
+                push.replanned(t);
                 true
             }
-            Err(_) => {
+            None => {
                 push.refused(t);
+                // not capturable in place, ahead: hurry to the next step
+                if capture && self.plant.phase() == Phase::Ssp && push.capture_error(omega) > 0.0 {
+                    self.rate = push.hurry();
+                }
                 false
             }
         };
-        self.recorder.metrics.replans.push(ReplanRecord { t, force, accepted });
+        let trigger = if capture { ReplanTrigger::Capture } else { ReplanTrigger::Force };
+        let capture = if push.captures() { push.capture_error(omega) } else { 0.0 };
+        self.recorder.metrics.replans.push(ReplanRecord { t, force, accepted, capture, trigger });
     }
 
     /// Scheduled switching: the real robot switches when the plan does.
@@ -518,6 +583,11 @@ impl<S: Controller<6>, D: Controller<5>> Run<'_, S, D> {
 
     /// What every phase switch does to the controllers and the meters.
     fn phase_switched(&mut self) {
+        // a hurried clock returns to the plan's pace, its gain kept in whole samples
+        let dt = self.sim.settings.control_dt;
+        self.clock += (self.warp / dt).round() as i64;
+        self.warp = 0.0;
+        self.rate = 1.0;
         self.toe_cleared = false;
         self.heights = None;
         self.recorder.phase_switch();
@@ -548,6 +618,16 @@ impl<S: Controller<6>, D: Controller<5>> Run<'_, S, D> {
         }
     }
 
+    /// The push the layer estimates, as the guard's external force (none
+    /// without the layer).
+    fn estimated_push(&self) -> Forces {
+        let mut f = Forces::default();
+        if let Some(p) = &self.push {
+            f.push(PointForce { at: Landmark::Hip, force: Vector2::from(p.estimate()) });
+        }
+        f
+    }
+
     fn forces_at(&mut self, t: f64) {
         self.active.clear();
         for p in &self.sim.pushes {
@@ -565,6 +645,7 @@ impl<S: Controller<6>, D: Controller<5>> Run<'_, S, D> {
         &mut self,
         joints: &Joints,
         t: f64,
+        tp: f64,
         kin: &Kinematics<'_>,
     ) -> Result<(ControlSignals, [f64; 6]), FallReason> {
         let sim = self.sim;
@@ -572,10 +653,10 @@ impl<S: Controller<6>, D: Controller<5>> Run<'_, S, D> {
         let len = sim.settings.blend;
         let plan = self.plan.as_ref().unwrap_or(sim.plan);
         if let Some(push) = &mut self.push {
-            push.follow(|| plan.planned_force(t), dt);
+            push.follow(|| plan.planned_force(tp), dt);
         }
         match (self.plant, joints) {
-            (Plant::Ssp { stance, q, qd, .. }, Joints::Ssp { q: rq, qd: rqd, qdd: rqdd }) => {
+            (Plant::Ssp { stance, origin, q, qd, .. }, Joints::Ssp { q: rq, qd: rqd, qdd: rqdd }) => {
                 let error: [f64; 6] = std::array::from_fn(|i| wrap_near(q[i] - rq[i], 0.0));
                 // what the controller sees: measured angles (unwrapped near the
                 // reference) and rates
@@ -586,10 +667,13 @@ impl<S: Controller<6>, D: Controller<5>> Run<'_, S, D> {
                     _ => sim.nominal.ssp(stance).terms(&mq, &mqd),
                 };
                 let x = State { q: mq, qd: mqd };
-                let hip = self
-                    .push
-                    .is_some()
-                    .then(|| sim.nominal.ssp(stance).at(&mq, &mqd).landmark_jacobian(Landmark::Hip));
+                // the nominal model at the measured state, for the layer's hip
+                // Jacobian and the guard's prediction
+                let guard = sim.settings.guard;
+                let nominal = sim.nominal.ssp(stance);
+                let at = (self.push.is_some() || guard.is_some()).then(|| nominal.at(&mq, &mqd));
+                let hip =
+                    at.as_ref().filter(|_| self.push.is_some()).map(|st| st.landmark_jacobian(Landmark::Hip));
                 if let (Some(push), Some(j)) = (&mut self.push, &hip) {
                     if self.plant.holds() {
                         push.restart();
@@ -597,10 +681,27 @@ impl<S: Controller<6>, D: Controller<5>> Run<'_, S, D> {
                         push.update_ssp(t, &terms, &x, j, dt);
                     }
                 }
+                if let (Some(push), Some(st)) = (&mut self.push, &at)
+                    && push.captures()
+                {
+                    let r = nominal.at(rq, rqd);
+                    let (jm, jr) = (st.com_jacobian(), r.com_jacobian());
+                    let dx = st.com(0.0).x - r.com(0.0).x;
+                    let dv = (jm * mqd).x - (jr * rqd).x;
+                    push.observe_com([dx, dv]);
+                }
                 let sp = self.blend.apply(t, len, Setpoint { q: *rq, qd: *rqd, qdd: *rqdd }, &x);
                 let mut tau = self.ssp.step(&terms, &x, &sp, dt);
                 if let (Some(push), Some(j)) = (&self.push, &hip) {
                     tau -= push.feedforward(j);
+                }
+                self.guarded = 0.0;
+                if let (Some(g), Some(st)) = (&guard, &at) {
+                    let sp = nominal.support_polygon(origin);
+                    let ext = self.estimated_push();
+                    let r = g.ssp(st, &terms.mass, &tau, ext.as_slice(), origin, (sp.lo, sp.hi));
+                    tau = r.u;
+                    self.guarded = r.change;
                 }
                 let d = self.ssp.diagnostics();
                 let signals = Signals {
@@ -630,8 +731,9 @@ impl<S: Controller<6>, D: Controller<5>> Run<'_, S, D> {
                 // the nominal model's kinematics at the measured state, once,
                 // for the layer's hip Jacobian and the friction-balanced split
                 let split = sim.settings.split;
-                let at =
-                    (self.push.is_some() || split == TorqueSplit::FrictionBalanced).then(|| m.at(&mq, &mqd));
+                let guard = sim.settings.guard;
+                let at = (self.push.is_some() || split == TorqueSplit::FrictionBalanced || guard.is_some())
+                    .then(|| m.at(&mq, &mqd));
                 let hip = at
                     .as_ref()
                     .filter(|_| self.push.is_some())
@@ -642,6 +744,15 @@ impl<S: Controller<6>, D: Controller<5>> Run<'_, S, D> {
                     } else {
                         push.update_dsp(t, &terms, &x, j, &red.input, dt);
                     }
+                }
+                if let (Some(push), Some(st)) = (&mut self.push, &at)
+                    && push.captures()
+                {
+                    let r = m.at(rq, rqd);
+                    let (jm, jr) = (st.com_jacobian(), r.com_jacobian());
+                    let dx = st.com(0.0).x - r.com(0.0).x;
+                    let dv = (jm * mqd).x - (jr * rqd).x;
+                    push.observe_com([dx, dv]);
                 }
                 let sp = self.blend.apply(t, len, Setpoint { q: rb, qd: pick(rqd), qdd: pick(rqdd) }, &x);
                 let mut tau_hat = self.dsp.step(&terms, &x, &sp, dt);
@@ -655,6 +766,16 @@ impl<S: Controller<6>, D: Controller<5>> Run<'_, S, D> {
                     _ => m.split_torque(&red, &tau_hat, &split),
                 }
                 .ok_or(FallReason::Singular)?;
+                self.guarded = 0.0;
+                let u = match (&guard, &at) {
+                    (Some(g), Some(st)) => {
+                        let ext = self.estimated_push();
+                        let r = g.dsp(st, &red, &u, ext.as_slice(), origin);
+                        self.guarded = r.change;
+                        r.u
+                    }
+                    _ => u,
+                };
                 let d = self.dsp.diagnostics();
                 let signals = Signals {
                     desired: rb.into(),
@@ -830,11 +951,13 @@ impl<S: Controller<6>, D: Controller<5>> Run<'_, S, D> {
             Guard::SwingHeel => {
                 let planned = self.planned(Phase::Dsp, te);
                 self.heel_strike(te, planned)?;
+                self.retime(te, planned);
                 Ok(false)
             }
             Guard::FrontToe => {
                 let planned = self.planned(Phase::Ssp, te);
                 self.toe_touchdown(te, planned)?;
+                self.retime(te, planned);
                 Ok(true)
             }
             Guard::SwingToe | Guard::RearHeel => {
@@ -864,16 +987,73 @@ impl<S: Controller<6>, D: Controller<5>> Run<'_, S, D> {
     }
 
     /// When the plan switches into `phase` nearest to `t` (the planned
-    /// instant of an event that enters it).
+    /// instant of an event that enters it), in the run's time.
     fn planned(&self, phase: Phase, t: f64) -> Option<f64> {
         let sim = self.sim;
+        let shift = self.clock as f64 * sim.settings.control_dt + self.warp;
         let end = std::iter::once(sim.plan.duration()).filter(|_| phase == Phase::Dsp);
+        let tp = t + shift;
         sim.switches
             .iter()
             .filter(|(_, p)| *p == phase)
             .map(|(t, _)| *t)
             .chain(end)
-            .min_by(|a, b| (a - t).abs().total_cmp(&(b - t).abs()))
+            .min_by(|a, b| (a - tp).abs().total_cmp(&(b - tp).abs()))
+            .map(|s| s - shift)
+    }
+
+    /// With `events.retime`: after a contact at `te` that the plan has at
+    /// `planned`, the plan's clock moves to the instant between its own
+    /// time and `planned` at which the plan's hip is as far forward as the
+    /// robot's (bisection on the plan, the hip measured through the
+    /// nominal model), in whole samples: a robot pushed ahead goes on
+    /// from where the plan has its hip, one that is only early in its foot
+    /// does not jump.
+    fn retime(&mut self, te: f64, planned: Option<f64>) {
+        let sim = self.sim;
+        let set = &sim.settings;
+        if set.switching != Switching::Events || !set.events.retime {
+            return;
+        }
+        let Some(switch) = planned else { return };
+        let dt = set.control_dt;
+        let plan = self.plan.as_ref().unwrap_or(sim.plan);
+        let shift = self.clock as f64 * dt + self.warp;
+        let now = te + shift;
+        let hip = match self.plant.coordinates() {
+            Coordinates::Ssp { q, .. } => sim.nominal.ssp(self.plant.stance()).landmark(
+                Landmark::Hip,
+                &Vector6::from(q),
+                self.plant.origin(),
+            ),
+            Coordinates::Dsp { q, .. } => sim.nominal.dsp(self.plant.stance()).landmark(
+                Landmark::Hip,
+                &Vector7::from(q),
+                self.plant.origin(),
+            ),
+        }
+        .x;
+        let hip_at = |s: f64| plan.reference(s.clamp(0.0, plan.duration())).ok().map(|r| r.hip[0].x);
+        let (mut lo, mut hi) = (now.min(switch), now.max(switch));
+        let (Some(h_lo), Some(h_hi)) = (hip_at(lo), hip_at(hi)) else { return };
+        let target = if hip <= h_lo {
+            lo
+        } else if hip >= h_hi {
+            hi
+        } else {
+            for _ in 0..40 {
+                let mid = 0.5 * (lo + hi);
+                match hip_at(mid) {
+                    Some(h) if h < hip => lo = mid,
+                    Some(_) => hi = mid,
+                    None => break,
+                }
+            }
+            0.5 * (lo + hi)
+        };
+        self.clock += ((target - now) / dt).round() as i64;
+        self.mismatch = None;
+        self.last_planned = None;
     }
 }
 

@@ -277,6 +277,9 @@ pub struct Sample {
     pub penetration: f64,
     /// The push-response layer at this sample (`settings.replan`), if on.
     pub layer: Option<LayerSignals>,
+    /// How much the support guard changed the commanded motor torques,
+    /// `|u − u_c|` [N·m] (`settings.guard`; 0: nothing violated), if on.
+    pub guard: Option<f64>,
 }
 
 /// What the push-response layer had at a sample.

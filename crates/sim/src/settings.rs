@@ -94,6 +94,14 @@ pub struct EventSettings {
     /// projects the state onto the floor, so this also bounds what the
     /// projection moves.
     pub touch: f64,
+    /// An early or late contact moves the plan's clock so that the plan's
+    /// switch into the robot's new phase happens when the robot's did: the
+    /// reference goes on from the start of the plan's phase, and the walk
+    /// ends that much earlier or later (default `false`: the plan keeps
+    /// its clock, an early contact waits for it with the reference mapped
+    /// into the robot's configuration). Beyond the paper: the timing half
+    /// of a step adjustment (docs/robust.md).
+    pub retime: bool,
 }
 
 /// The reference while the robot waits for a late contact (the plan's
@@ -123,6 +131,7 @@ impl Default for EventSettings {
             max_wait: 0.1,
             late: LateReference::Extend,
             touch: 1e-6,
+            retime: false,
         }
     }
 }
@@ -237,6 +246,11 @@ pub struct SimSettings {
     /// On-line CoM re-planning for an estimated push (beyond the paper;
     /// `None`, the default: the plan is followed as made).
     pub replan: Option<crate::Replanning>,
+    /// The support guard: the commanded torque is corrected to the nearest
+    /// one whose predicted contact forces keep the CoP inside the support
+    /// and the friction in bounds (beyond the paper, docs/robust.md;
+    /// `None`, the default: torques as commanded).
+    pub guard: Option<crate::SupportGuard>,
 }
 
 impl Default for SimSettings {
@@ -260,6 +274,7 @@ impl Default for SimSettings {
             friction: 0.6,
             max_torque: 500.0,
             replan: None,
+            guard: None,
         }
     }
 }
@@ -310,6 +325,9 @@ impl Validate for SimSettings {
         check_range("max_torque", self.max_torque, 1e-3, 1e7)?;
         if let Some(r) = &self.replan {
             r.validate_at(self.control_dt).map_err(|e| e.within("replan"))?;
+        }
+        if let Some(g) = &self.guard {
+            g.validate().map_err(|e| e.within("guard"))?;
         }
         Ok(())
     }

@@ -61,6 +61,8 @@ impl MapRun {
 #[must_use]
 pub fn layered(s: &crate::Scenario) -> bool {
     s.settings.replan.is_some()
+        || s.settings.guard.is_some()
+        || s.settings.events.retime
         || s.observer.is_some()
         || s.adaptation.is_some()
         || matches!(s.controller, biped_control::ControllerParams::SlotineLi(_))
@@ -84,6 +86,40 @@ pub fn layer_text(s: &crate::Scenario) -> String {
             }
         ));
     }
+    if let Some(c) = s.settings.replan.as_ref().and_then(|r| r.capture) {
+        parts.push(format!(
+            "capture-point feedback (re-planned from the measured CoM when the capture point is more than {} mm off \
+             for {} s, at most every {} s, if the planned CoP keeps {} mm inside the support{})",
+            sig(c.threshold * 1e3),
+            sig(c.hold),
+            sig(c.interval),
+            sig(c.min_margin * 1e3),
+            if c.hurry > 1.0 {
+                format!("; otherwise, ahead in the single support, the plan's clock runs {}× until the next contact", sig(c.hurry))
+            } else {
+                String::new()
+            }
+        ));
+    }
+    if let Some(g) = &s.settings.guard {
+        parts.push(format!(
+            "the support guard (predicted CoP {} mm inside the support, friction ratio ≤ {}, normal force ≥ {} of the \
+             weight; {} metric)",
+            sig(g.margin * 1e3),
+            sig(g.friction),
+            sig(g.min_normal),
+            match g.metric {
+                biped_sim::GuardMetric::Gauss => "Gauss",
+                biped_sim::GuardMetric::Torque => "torque",
+                biped_sim::GuardMetric::Ankle => "ankle",
+            }
+        ));
+    }
+    if s.settings.events.retime {
+        parts.push(
+            "contact-timed plan clock (an early or late contact moves the plan to the robot's hip)".into(),
+        );
+    }
     if let Some(a) = &s.adaptation {
         parts.push(format!(
             "adaptation of one model scale (γ = {}, Λ = {} 1/s, â from {} within [{}, {}])",
@@ -97,7 +133,11 @@ pub fn layer_text(s: &crate::Scenario) -> String {
     if let Some(o) = &s.observer {
         parts.push(format!("momentum-observer feedforward (K_o = {} 1/s)", sig(o.bandwidth)));
     }
-    if parts.is_empty() { "no layer on top".into() } else { parts.join(" and ") }
+    match parts.split_last() {
+        None => "no layer on top".into(),
+        Some((last, [])) => last.clone(),
+        Some((last, rest)) => format!("{} and {last}", rest.join(", ")),
+    }
 }
 
 /// The report's "Beyond the paper" lines: each layered map, and where a
@@ -122,56 +162,105 @@ pub fn beyond_text(runs: &[MapRun]) -> String {
             axes.join(" × "),
             map_text(run)
         );
-        let plain = runs.iter().find(|r| {
-            !r.layered()
-                && r.gains == run.gains
-                && r.sweep.base.controller == base.controller
-                && paths(r) == paths(run)
-        });
-        if let Some(plain) = plain {
-            let without: Vec<(Vec<String>, bool)> = plain.cases();
-            let mut common = 0;
-            let (mut both, mut gained, mut lost) = (0, Vec::new(), Vec::new());
-            for (key, walked) in run.cases() {
-                let Some((_, w0)) = without.iter().find(|(k, _)| *k == key) else { continue };
-                common += 1;
-                match (walked, *w0) {
-                    (true, true) => both += 1,
-                    (true, false) => gained.push(key),
-                    (false, true) => lost.push(key),
-                    (false, false) => {}
-                }
-            }
-            let names = run.sweep.spec.param_columns();
-            let show = |keys: &[Vec<String>]| {
-                keys.iter()
-                    .map(|k| {
-                        let kv: Vec<String> =
-                            names.iter().zip(k).map(|(n, v)| format!("{n} = {v}")).collect();
-                        format!("({})", kv.join(", "))
-                    })
-                    .collect::<Vec<_>>()
-                    .join(", ")
-            };
-            let _ = write!(
-                o,
-                " Without the layer (`{}`), on the {common} cases both maps ran: {} walked without it, {} with it",
-                plain.stem(),
-                both + lost.len(),
-                both + gained.len(),
-            );
-            // when nothing walked without it, the gained cases are the map's own list above
-            if both + lost.len() > 0 && !gained.is_empty() {
-                let _ = write!(o, "; walked only with the layer: {}", show(&gained));
-            }
-            let _ = write!(
-                o,
-                "; walked only without it: {}.",
-                if lost.is_empty() { "none".into() } else { show(&lost) }
-            );
+        let same = |r: &MapRun| {
+            r.gains == run.gains && r.sweep.base.controller == base.controller && paths(r) == paths(run)
+        };
+        if let Some(plain) = runs.iter().find(|r| !r.layered() && same(r)) {
+            o.push_str(&compare(run, plain, "Without the layer", "without it", "with it"));
+        }
+        // the same layer with fewer of its pieces: the one with the most
+        let mine = pieces(base);
+        let fewer = runs
+            .iter()
+            .filter(|r| {
+                let p = pieces(&r.sweep.base);
+                r.layered() && same(r) && p != mine && p.iter().zip(&mine).all(|(a, b)| !a || *b)
+            })
+            .max_by_key(|r| pieces(&r.sweep.base).iter().filter(|p| **p).count());
+        if let Some(fewer) = fewer {
+            let missing: Vec<&str> = PIECES
+                .iter()
+                .zip(mine.iter().zip(pieces(&fewer.sweep.base)))
+                .filter(|(_, (a, b))| **a && !*b)
+                .map(|(n, _)| *n)
+                .collect();
+            let label = format!("Without {}", missing.join(" and "));
+            o.push_str(&compare(run, fewer, &label, "without them", "with them"));
         }
         o.push('\n');
     }
+    o
+}
+
+/// The pieces a layer can have, in the order of [`pieces`].
+const PIECES: [&str; 7] = [
+    "the re-planning",
+    "the capture-point feedback",
+    "the support guard",
+    "the contact-timed clock",
+    "the adaptation",
+    "the observer feedforward",
+    "Slotine–Li",
+];
+
+/// Which of [`PIECES`] a scenario runs.
+fn pieces(s: &crate::Scenario) -> [bool; 7] {
+    let r = s.settings.replan.as_ref();
+    [
+        r.is_some(),
+        r.is_some_and(|r| r.capture.is_some()),
+        s.settings.guard.is_some(),
+        s.settings.events.retime,
+        s.adaptation.is_some(),
+        s.observer.is_some(),
+        matches!(s.controller, biped_control::ControllerParams::SlotineLi(_)),
+    ]
+}
+
+/// `run` against `other` case by case, on the cases both ran: how many
+/// walked in each and which walked in one only (`label` opens the
+/// sentence; `only_other` and `only_run` name the two sides).
+fn compare(run: &MapRun, other: &MapRun, label: &str, only_other: &str, only_run: &str) -> String {
+    let mut o = String::new();
+    let without: Vec<(Vec<String>, bool)> = other.cases();
+    let mut common = 0;
+    let (mut both, mut gained, mut lost) = (0, Vec::new(), Vec::new());
+    for (key, walked) in run.cases() {
+        let Some((_, w0)) = without.iter().find(|(k, _)| *k == key) else { continue };
+        common += 1;
+        match (walked, *w0) {
+            (true, true) => both += 1,
+            (true, false) => gained.push(key),
+            (false, true) => lost.push(key),
+            (false, false) => {}
+        }
+    }
+    let names = run.sweep.spec.param_columns();
+    let show = |keys: &[Vec<String>]| {
+        keys.iter()
+            .map(|k| {
+                let kv: Vec<String> = names.iter().zip(k).map(|(n, v)| format!("{n} = {v}")).collect();
+                format!("({})", kv.join(", "))
+            })
+            .collect::<Vec<_>>()
+            .join(", ")
+    };
+    let _ = write!(
+        o,
+        " {label} (`{}`), on the {common} cases both maps ran: {} walked {only_other}, {} {only_run}",
+        other.stem(),
+        both + lost.len(),
+        both + gained.len(),
+    );
+    // when nothing walked on the other side, the gained cases are the map's own list
+    if both + lost.len() > 0 && !gained.is_empty() {
+        let _ = write!(o, "; walked only {only_run}: {}", show(&gained));
+    }
+    let _ = write!(
+        o,
+        "; walked only {only_other}: {}.",
+        if lost.is_empty() { "none".into() } else { show(&lost) }
+    );
     o
 }
 

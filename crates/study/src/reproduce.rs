@@ -538,8 +538,19 @@ pub fn beyond_table(runs: &[Cell]) -> String {
     for c in runs {
         let s = &c.scenario;
         let m = &c.report.metrics;
-        let replans: Vec<String> =
-            m.replans.iter().map(|r| format!("{} s: {} N", sig(r.t), sig(r.force))).collect();
+        let replans: Vec<String> = if m.replans.len() <= 4 {
+            m.replans.iter().map(|r| format!("{} s: {} N", sig(r.t), sig(r.force))).collect()
+        } else {
+            let refused = m.replans.iter().filter(|r| !r.accepted).count();
+            let (first, last) = (&m.replans[0], &m.replans[m.replans.len() - 1]);
+            vec![format!(
+                "{} ({refused} refused) from {} s to {} s, the first for {} N",
+                m.replans.len(),
+                sig(first.t),
+                sig(last.t),
+                sig(first.force)
+            )]
+        };
         let _ = writeln!(
             o,
             "| `{}` | {} | {} | {} | {} | {} | {} | {} | {} |",

@@ -105,15 +105,31 @@ pub fn metrics_table(r: &RunReport) -> String {
             .replans
             .iter()
             .map(|r| {
-                format!(
-                    "{:.3} s for {:.2} N{}",
-                    r.t,
-                    r.force,
-                    if r.accepted { "" } else { " (refused: out of reach)" }
-                )
+                let why = match r.trigger {
+                    biped_sim::ReplanTrigger::Force => "out of reach",
+                    biped_sim::ReplanTrigger::Capture => "out of reach or not capturable in place",
+                };
+                let from = match r.trigger {
+                    biped_sim::ReplanTrigger::Force => String::new(),
+                    biped_sim::ReplanTrigger::Capture => {
+                        format!(" from a capture-point error of {:.1} mm", r.capture * 1e3)
+                    }
+                };
+                if r.accepted {
+                    format!("{:.3} s for {:.2} N{from}", r.t, r.force)
+                } else {
+                    format!("{:.3} s for {:.2} N{from} (refused: {why})", r.t, r.force)
+                }
             })
             .collect();
         let _ = writeln!(o, "re-plans  {}", list.join(", "));
+    }
+    if let Some(g) = &m.guard {
+        let _ = writeln!(
+            o,
+            "support guard  active {:.3} s, largest torque change {:.3} N m",
+            g.time_active, g.max_change
+        );
     }
     if let Some(a) = r.model_scale {
         let _ = writeln!(o, "adapted model scale  â = {a:.4} at the end");

@@ -49,8 +49,13 @@ pub fn trace_header() -> Vec<String> {
     h.extend(Motor::ALL.iter().map(|m| m.name().to_string()));
     h.extend(CONTACT.map(String::from));
     h.extend(LAYER.map(String::from));
+    h.push(GUARD.into());
     h
 }
+
+/// The support guard's column (empty without `settings.guard`): its
+/// change of the commanded motor torques `|u − u_c|` [N·m].
+const GUARD: &str = "guard_dtau";
 
 /// The push-response layer's columns (empty without `settings.replan`):
 /// the hip-force estimate and the force the plan accounts for [N].
@@ -139,6 +144,7 @@ impl<W: Write> TraceWriter<W> {
         for i in 0..LAYER.len() {
             cell(layer.map(|v| v[i]));
         }
+        cell(s.guard);
         writeln!(self.out, "{l}")
     }
 

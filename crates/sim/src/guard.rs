@@ -1,0 +1,332 @@
+//! The support guard (beyond the paper): a ZMP-consistent saturation of
+//! the commanded motor torques. Whatever the controller asks for, the
+//! torque applied is the one nearest to it whose predicted contact forces
+//! keep the centre of pressure (CoP) `margin` inside the support and the
+//! friction ratio below `friction`, in both phases.
+//!
+//! The prediction is made on the *nominal* model at the measured state,
+//! with the push-response layer's hip-force estimate if the layer is on
+//! (`settings.replan`), else with no external force. Each condition is
+//! affine in the motor torques `u`:
+//!
+//! ```text
+//! single support:  M_a − (x_hi − x_a − m) F_z ≤ 0,   −M_a + (x_lo − x_a + m) F_z ≤ 0,
+//!                  ±F_x − f F_z ≤ 0,
+//! double support:  (x_lo + m) Z − P ≤ 0,   P − (x_hi − m) Z ≤ 0,   ±F_x,i − f F_z,i ≤ 0,
+//! ```
+//!
+//! (`M_a` the ground's moment about the stance ankle `x_a`, `F` the ground
+//! force; `P = Σ x_i F_z,i` and `Z = Σ F_z,i` over the rear toe and front
+//! heel, so `P/Z` is their CoP; in the double support the margin is at
+//! most 40 % of the support's length), so the guard solves
+//!
+//! ```text
+//! min ½ (u − u_c)ᵀ W (u − u_c)   subject to   y(u_c) + G (u − u_c) ≤ 0
+//! ```
+//!
+//! with `G` the conditions' gradient (exact: the conditions are affine),
+//! by Hildreth's dual coordinate ascent and an exact solve on its active
+//! set. The metric `W` ([`GuardMetric`]) says what gives way: `gauss`
+//! (Gauss's principle, the least change of the accelerations in the
+//! kinetic metric, `W = M⁻¹` in the single support) or `torque` (the least
+//! change of the torques). When nothing is violated the torque passes
+//! unchanged, and the cost is one forward-dynamics prediction.
+//!
+//! The guard does not know the real robot: under a model error, or a push
+//! the layer has not estimated yet, the real CoP differs from the
+//! predicted one, which is what `margin` is for.
+
+use biped_core::linalg::{SmallCholesky, SmallLu};
+use biped_core::{ParamError, check_range};
+use biped_model::{ChainState, PointForce, Reduced};
+use nalgebra::{SMatrix, SVector, Vector6};
+use serde::{Deserialize, Serialize};
+
+/// The support guard's settings (docs/robust.md). Missing fields take
+/// their defaults when read from a file.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct SupportGuard {
+    /// The predicted CoP is kept this far inside the support [m] (default
+    /// 0.01; in the double support at most 40 % of the support's length).
+    pub margin: f64,
+    /// The predicted friction ratio `|F_t| / F_n` of each contact is kept
+    /// below this (default 0.5, under the default floor's 0.6).
+    pub friction: f64,
+    /// The predicted total normal force is kept above this fraction of
+    /// the nominal weight `m g` (default 0.5: the CoM does not fall faster
+    /// than half of gravity, which would unload the feet).
+    pub min_normal: f64,
+    /// What gives way when a condition is active (default `gauss`).
+    pub metric: GuardMetric,
+}
+
+impl Default for SupportGuard {
+    fn default() -> Self {
+        SupportGuard { margin: 0.01, friction: 0.5, min_normal: 0.5, metric: GuardMetric::Gauss }
+    }
+}
+
+impl SupportGuard {
+    /// Validates (field names relative to the settings: `margin`, ...).
+    pub(crate) fn validate(&self) -> Result<(), ParamError> {
+        check_range("margin", self.margin, 0.0, 1.0)?;
+        check_range("friction", self.friction, 1e-3, 10.0)?;
+        check_range("min_normal", self.min_normal, 0.0, 1.0)
+    }
+}
+
+/// The metric of the guard's correction.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum GuardMetric {
+    /// The least change of the accelerations, `Δq̈ᵀ M Δq̈` (Gauss's
+    /// principle; in the double support in the reduced coordinates, the
+    /// torque split's free direction costing almost nothing).
+    Gauss,
+    /// The least change of the motor torques, `Δuᵀ Δu`.
+    Torque,
+    /// As `gauss`, with the accelerations of the coordinates other than
+    /// the stance ankle (single support: `θ1`; double support: `φ1`, `θ1`)
+    /// [`ANKLE_RATIO`] times dearer: the body turns about the ankle and
+    /// the rest keeps tracking (an ankle-torque saturation).
+    Ankle,
+}
+
+/// How much dearer the other coordinates' accelerations are than the
+/// stance ankle's with [`GuardMetric::Ankle`].
+pub const ANKLE_RATIO: f64 = 100.0;
+
+/// Conditions per phase: two CoP bounds and two friction bounds per contact.
+const K_SSP: usize = 5;
+const K_DSP: usize = 7;
+/// Sweeps of Hildreth's iteration before the active set is solved exactly.
+const SWEEPS: usize = 60;
+/// The finite step of the gradient [N·m] (the conditions are affine, so
+/// the step only sets the rounding).
+const STEP: f64 = 1.0;
+
+/// What the guard did at a sample.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub(crate) struct Guarded {
+    /// The applied motor torques.
+    pub u: Vector6<f64>,
+    /// `|u − u_c|` [N·m] (0: nothing was violated).
+    pub change: f64,
+}
+
+impl SupportGuard {
+    /// The single-support guard: `tau` commanded, `st` the nominal model at
+    /// the measured state with the stance ankle at `origin`, support
+    /// `[lo, hi]`, `mass` its mass matrix.
+    pub(crate) fn ssp(
+        &self,
+        st: &ChainState<'_, 6>,
+        mass: &SMatrix<f64, 6, 6>,
+        tau: &Vector6<f64>,
+        external: &[PointForce],
+        origin: f64,
+        (lo, hi): (f64, f64),
+    ) -> Guarded {
+        let (m, f) = (self.margin, self.friction);
+        let weight = self.min_normal * st.chain().total_mass() * st.chain().gravity_constant();
+        let conditions = |u: &Vector6<f64>| {
+            let qdd = st.forward_dynamics(u, external);
+            let r = st.ground_reaction(&qdd, external, origin);
+            let (fx, fz, ma) = (r.force.x, r.force.y, r.ankle_moment);
+            SVector::<f64, K_SSP>::from_column_slice(&[
+                ma - (hi - origin - m) * fz,
+                -ma + (lo - origin + m) * fz,
+                fx - f * fz,
+                -fx - f * fz,
+                weight - fz,
+            ])
+        };
+        // W⁻¹ = M A⁻¹ M with A the acceleration weights (Δτ = M Δq̈)
+        let w_inv = match self.metric {
+            GuardMetric::Gauss => *mass,
+            GuardMetric::Torque => SMatrix::identity(),
+            GuardMetric::Ankle => {
+                let a_inv = SMatrix::<f64, 6, 6>::from_diagonal(&SVector::from_fn(|i, _| {
+                    if i == 0 { 1.0 } else { 1.0 / ANKLE_RATIO }
+                }));
+                mass * a_inv * mass
+            }
+        };
+        project(tau, conditions, &w_inv)
+    }
+
+    /// The double-support guard: `u` commanded, `st` the nominal model at
+    /// the measured state with the rear toe at `origin` (the front heel
+    /// where `st` puts it), `reduced` its reduced model.
+    pub(crate) fn dsp(
+        &self,
+        st: &ChainState<'_, 7>,
+        reduced: &Reduced,
+        u: &Vector6<f64>,
+        external: &[PointForce],
+        origin: f64,
+    ) -> Guarded {
+        let heel_x = st.landmark(biped_model::Landmark::SwingHeel, origin).x;
+        let (lo, hi) = (origin.min(heel_x), origin.max(heel_x));
+        let m = self.margin.min(0.4 * (hi - lo));
+        let f = self.friction;
+        let weight = self.min_normal * st.chain().total_mass() * st.chain().gravity_constant();
+        let conditions = |u: &Vector6<f64>| {
+            let acc = st.constrained_dynamics(u, external, None, origin);
+            let r = st.ground_reactions(&acc, external, origin);
+            let z = r.toe.y + r.heel.y;
+            let p = r.cop * z;
+            SVector::<f64, K_DSP>::from_column_slice(&[
+                (lo + m) * z - p,
+                p - (hi - m) * z,
+                r.toe.x - f * r.toe.y,
+                -r.toe.x - f * r.toe.y,
+                r.heel.x - f * r.heel.y,
+                -r.heel.x - f * r.heel.y,
+                weight - z,
+            ])
+        };
+        let w_inv = match self.metric {
+            GuardMetric::Gauss | GuardMetric::Ankle => {
+                // W = Bᵀ M̂⁻¹ A M̂⁻¹ B + ε I (A the acceleration weights,
+                // Δβ̈ = M̂⁻¹ B Δu): the split's free direction (B n = 0)
+                // costs ε only
+                let b = &reduced.input;
+                let Some(ch) = SmallCholesky::new(&reduced.mass) else { return unchanged(u) };
+                let acc = ch.solve_matrix(b);
+                let a = SMatrix::<f64, 5, 5>::from_diagonal(&SVector::from_fn(|i, _| {
+                    if self.metric == GuardMetric::Ankle && i >= 2 { ANKLE_RATIO } else { 1.0 }
+                }));
+                let w = acc.transpose() * a * acc;
+                let eps = 1e-6 * w.trace().max(1e-12);
+                match SmallCholesky::new(&(w + SMatrix::<f64, 6, 6>::identity() * eps)) {
+                    Some(c) => c.inverse(),
+                    None => return unchanged(u),
+                }
+            }
+            GuardMetric::Torque => SMatrix::identity(),
+        };
+        project(u, conditions, &w_inv)
+    }
+}
+
+fn unchanged(u: &Vector6<f64>) -> Guarded {
+    Guarded { u: *u, change: 0.0 }
+}
+
+/// The torque nearest to `u` in the metric `W` (`w_inv` = `W⁻¹`) with the
+/// affine `conditions` non-positive; `u` itself if they already are, or if
+/// the prediction is not finite.
+fn project<const K: usize>(
+    u: &Vector6<f64>,
+    conditions: impl Fn(&Vector6<f64>) -> SVector<f64, K>,
+    w_inv: &SMatrix<f64, 6, 6>,
+) -> Guarded {
+    let y0 = conditions(u);
+    if !y0.iter().all(|v| v.is_finite()) || y0.max() <= 0.0 {
+        return unchanged(u);
+    }
+    let mut g = SMatrix::<f64, K, 6>::zeros();
+    for j in 0..6 {
+        let mut e = *u;
+        e[j] += STEP;
+        g.set_column(j, &((conditions(&e) - y0) / STEP));
+    }
+    if !g.iter().all(|v| v.is_finite()) {
+        return unchanged(u);
+    }
+    // dual: max −½ λᵀHλ − λᵀb, λ ≥ 0, H = G W⁻¹ Gᵀ, b = −y0; Δu = −W⁻¹Gᵀλ
+    let gw = g * w_inv;
+    let h: SMatrix<f64, K, K> = gw * g.transpose();
+    let b = -y0;
+    let mut lambda = SVector::<f64, K>::zeros();
+    for _ in 0..SWEEPS {
+        for i in 0..K {
+            if !(h[(i, i)] > 1e-12) {
+                continue;
+            }
+            let rest = (h.row(i) * lambda)[0] - h[(i, i)] * lambda[i];
+            lambda[i] = (-(b[i] + rest) / h[(i, i)]).max(0.0);
+        }
+    }
+    // finished by a primal-dual active set, started from Hildreth's: solve
+    // H_AA λ_A = y0_A exactly, drop a negative multiplier, add the most
+    // violated condition, until neither is left
+    let mut active: [bool; K] = std::array::from_fn(|i| lambda[i] > 0.0);
+    for _ in 0..4 * K {
+        let mut ha = SMatrix::<f64, K, K>::identity();
+        let mut ya = SVector::<f64, K>::zeros();
+        for i in (0..K).filter(|&i| active[i]) {
+            ya[i] = y0[i];
+            for j in (0..K).filter(|&j| active[j]) {
+                ha[(i, j)] = h[(i, j)];
+            }
+        }
+        let Some(exact) = SmallLu::new(&ha).map(|lu| lu.solve(&ya)) else { break };
+        if !exact.iter().all(|l| l.is_finite()) {
+            break;
+        }
+        if let Some((i, _)) = exact
+            .iter()
+            .enumerate()
+            .filter(|(i, l)| active[*i] && **l < 0.0)
+            .min_by(|a, b| a.1.total_cmp(b.1))
+        {
+            active[i] = false;
+            continue;
+        }
+        lambda = exact;
+        let after = y0 - h * lambda;
+        let scale = 1e-9 * (1.0 + y0.amax());
+        match (0..K)
+            .filter(|&i| !active[i] && after[i] > scale)
+            .max_by(|&a, &b| after[a].total_cmp(&after[b]))
+        {
+            Some(i) => active[i] = true,
+            None => break,
+        }
+    }
+    let du = -(gw.transpose() * lambda);
+    if !du.iter().all(|v| v.is_finite()) {
+        return unchanged(u);
+    }
+    let un = u + du;
+    Guarded { u: un, change: du.norm() }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The projection onto one half-space in the Euclidean metric is the
+    /// textbook one, and onto two the corner.
+    #[test]
+    fn projection_onto_half_spaces() {
+        let u = Vector6::new(1.0, 2.0, 0.0, 0.0, 0.0, 0.0);
+        let id = SMatrix::<f64, 6, 6>::identity();
+        // x0 ≤ 0.5
+        let one = project(&u, |v: &Vector6<f64>| SVector::<f64, 1>::new(v[0] - 0.5), &id);
+        assert!((one.u - Vector6::new(0.5, 2.0, 0.0, 0.0, 0.0, 0.0)).norm() < 1e-12);
+        assert!((one.change - 0.5).abs() < 1e-12);
+        // x0 + x1 ≤ 1 and x1 ≤ 0.2: the corner (0.8, 0.2)
+        let two = project(&u, |v: &Vector6<f64>| SVector::<f64, 2>::new(v[0] + v[1] - 1.0, v[1] - 0.2), &id);
+        assert!((two.u - Vector6::new(0.8, 0.2, 0.0, 0.0, 0.0, 0.0)).norm() < 1e-9, "{}", two.u);
+        // inside: unchanged
+        let none = project(&u, |v: &Vector6<f64>| SVector::<f64, 1>::new(v[0] - 5.0), &id);
+        assert_eq!(none.u, u);
+        assert_eq!(none.change, 0.0);
+    }
+
+    /// In a weighted metric the correction goes along `W⁻¹ g`.
+    #[test]
+    fn the_metric_sets_the_direction() {
+        let u = Vector6::new(1.0, 0.0, 0.0, 0.0, 0.0, 0.0);
+        let mut w_inv = SMatrix::<f64, 6, 6>::identity();
+        w_inv[(0, 1)] = 0.5;
+        w_inv[(1, 0)] = 0.5;
+        let r = project(&u, |v: &Vector6<f64>| SVector::<f64, 1>::new(v[0]), &w_inv);
+        // Δu ∥ W⁻¹ e0 = (1, 0.5, 0, ...), with Δu0 = −1
+        assert!((r.u - Vector6::new(0.0, -0.5, 0.0, 0.0, 0.0, 0.0)).norm() < 1e-12, "{}", r.u);
+    }
+}
