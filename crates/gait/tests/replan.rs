@@ -164,3 +164,35 @@ fn the_support_aware_replan_picks_the_transition_with_the_largest_margin() {
     let big = plan.replanned_in_support(0.7, 1.5 * PUSH, h, 2.0).unwrap();
     assert!(big.replans().last().unwrap().margin() < 0.0);
 }
+
+/// From a CoM `offset` off the plan's (capture-point feedback): the
+/// re-planned CoM starts at the plan's plus the offset, position and
+/// velocity, and obeys the pendulum with the force from there; the feet and
+/// hip are kept; a zero offset is [`GaitPlan::replanned`] bit for bit; a
+/// non-finite offset is refused by name.
+#[test]
+fn a_replan_from_an_offset_starts_at_the_offset_state() {
+    let plan = forward(2);
+    let h = plan.params().hip_height;
+    let w = plan.pendulum().unwrap().omega();
+    for (t, offset) in [(0.8, [0.01, 0.02]), (1.6, [-0.005, 0.03]), (3.7, [0.004, -0.01])] {
+        let new = plan.replanned_from(t, PUSH, h, 1.0, offset).unwrap();
+        let (a, b) = (plan.com(t), new.com(t));
+        assert!((b[0] - a[0] - offset[0]).abs() < 1e-9, "t = {t}: x {} vs {}", b[0], a[0]);
+        assert!((b[1] - a[1] - offset[1]).abs() < 1e-9, "t = {t}: ẋ {} vs {}", b[1], a[1]);
+        let delta = plan.zmp_shift(PUSH, h);
+        for k in 1..50 {
+            let s = t + 0.02 * k as f64;
+            let [x, _, xdd] = new.com(s);
+            let drive = new.zmp(s) - delta;
+            assert!((xdd - w * w * (x - drive)).abs() < 1e-7, "t = {t}, s = {s}");
+        }
+        let late = t + 0.3;
+        let (ra, rb) = (plan.reference(late).unwrap(), new.reference(late).unwrap());
+        assert_eq!((ra.hip, ra.swing_foot, ra.stance_foot), (rb.hip, rb.swing_foot, rb.stance_foot));
+        let zero = plan.replanned_from(t, PUSH, h, 1.0, [0.0, 0.0]).unwrap();
+        assert_eq!(zero.com(late), plan.replanned(t, PUSH, h, 1.0).unwrap().com(late));
+    }
+    let err = plan.replanned_from(0.8, PUSH, h, 1.0, [f64::NAN, 0.0]).unwrap_err();
+    assert!(matches!(err, GaitError::InvalidParameter(ref p) if p.field == "offset[0]"), "{err:?}");
+}

@@ -25,8 +25,9 @@
 //! ```
 //!
 //! with `G` the conditions' gradient (exact: the conditions are affine),
-//! by Hildreth's dual coordinate ascent and an exact solve on its active
-//! set. The metric `W` ([`GuardMetric`]) says what gives way: `gauss`
+//! by Hildreth's dual coordinate ascent, and where its iterate misses a
+//! condition by more than [`TOLERANCE`], exactly (the least-cost KKT point
+//! among the active sets). The metric `W` ([`GuardMetric`]) says what gives way: `gauss`
 //! (Gauss's principle, the least change of the accelerations in the
 //! kinetic metric, `W = M⁻¹` in the single support) or `torque` (the least
 //! change of the torques). When nothing is violated the torque passes
@@ -38,7 +39,7 @@
 
 use biped_core::linalg::{SmallCholesky, SmallLu};
 use biped_core::{ParamError, check_range};
-use biped_model::{ChainState, PointForce, Reduced};
+use biped_model::{ChainState, PointForce, Reduced, SupportPolygon};
 use nalgebra::{SMatrix, SVector, Vector6};
 use serde::{Deserialize, Serialize};
 
@@ -100,34 +101,42 @@ pub const ANKLE_RATIO: f64 = 100.0;
 /// Conditions per phase: two CoP bounds and two friction bounds per contact.
 const K_SSP: usize = 5;
 const K_DSP: usize = 7;
-/// Sweeps of Hildreth's iteration before the active set is solved exactly.
+/// Sweeps of Hildreth's iteration.
 const SWEEPS: usize = 60;
+/// A condition is met when it is at most this times `1 + max |y(u_c)|`
+/// (the largest violation of the commanded torque): Hildreth's iterate is
+/// kept if it meets every condition so, otherwise the exact optimum is
+/// found among the active sets.
+pub const TOLERANCE: f64 = 1e-9;
 /// The finite step of the gradient [N·m] (the conditions are affine, so
 /// the step only sets the rounding).
 const STEP: f64 = 1.0;
 
 /// What the guard did at a sample.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
-pub(crate) struct Guarded {
-    /// The applied motor torques.
+pub struct Guarded {
+    /// The motor torques to apply.
     pub u: Vector6<f64>,
     /// `|u − u_c|` [N·m] (0: nothing was violated).
     pub change: f64,
 }
 
 impl SupportGuard {
-    /// The single-support guard: `tau` commanded, `st` the nominal model at
-    /// the measured state with the stance ankle at `origin`, support
-    /// `[lo, hi]`, `mass` its mass matrix.
-    pub(crate) fn ssp(
+    /// The single-support guard: `tau` commanded (`[τ1..τ5, τ0]`), `st`
+    /// the model at the measured state with the stance ankle at `origin`,
+    /// `mass` its mass matrix, `external` the forces it should expect,
+    /// `support` the stance foot's sole.
+    #[must_use]
+    pub fn ssp(
         &self,
         st: &ChainState<'_, 6>,
         mass: &SMatrix<f64, 6, 6>,
         tau: &Vector6<f64>,
         external: &[PointForce],
         origin: f64,
-        (lo, hi): (f64, f64),
+        support: SupportPolygon,
     ) -> Guarded {
+        let (lo, hi) = (support.lo, support.hi);
         let (m, f) = (self.margin, self.friction);
         let weight = self.min_normal * st.chain().total_mass() * st.chain().gravity_constant();
         let conditions = |u: &Vector6<f64>| {
@@ -156,10 +165,12 @@ impl SupportGuard {
         project(tau, conditions, &w_inv)
     }
 
-    /// The double-support guard: `u` commanded, `st` the nominal model at
-    /// the measured state with the rear toe at `origin` (the front heel
-    /// where `st` puts it), `reduced` its reduced model.
-    pub(crate) fn dsp(
+    /// The double-support guard: `u` commanded (the six motor torques
+    /// after the split), `st` the model at the measured state with the rear
+    /// toe at `origin` (the front heel where `st` puts it), `reduced` its
+    /// reduced model, `external` the forces it should expect.
+    #[must_use]
+    pub fn dsp(
         &self,
         st: &ChainState<'_, 7>,
         reduced: &Reduced,
@@ -250,41 +261,34 @@ fn project<const K: usize>(
             lambda[i] = (-(b[i] + rest) / h[(i, i)]).max(0.0);
         }
     }
-    // finished by a primal-dual active set, started from Hildreth's: solve
-    // H_AA λ_A = y0_A exactly, drop a negative multiplier, add the most
-    // violated condition, until neither is left
-    let mut active: [bool; K] = std::array::from_fn(|i| lambda[i] > 0.0);
-    for _ in 0..4 * K {
-        let mut ha = SMatrix::<f64, K, K>::identity();
-        let mut ya = SVector::<f64, K>::zeros();
-        for i in (0..K).filter(|&i| active[i]) {
-            ya[i] = y0[i];
-            for j in (0..K).filter(|&j| active[j]) {
-                ha[(i, j)] = h[(i, j)];
+    // Hildreth's iterate, if it meets every condition within the
+    // tolerance; otherwise the exact optimum among the active sets (the
+    // KKT point of least cost: multipliers ≥ 0, every condition met)
+    let tol = TOLERANCE * (1.0 + y0.amax());
+    let met = |l: &SVector<f64, K>| (y0 - h * l).iter().all(|v| *v <= tol);
+    if !met(&lambda) {
+        let mut best: Option<(f64, SVector<f64, K>)> = None;
+        for mask in 1u32..(1 << K) {
+            let on = |i: usize| mask & (1 << i) != 0;
+            let mut ha = SMatrix::<f64, K, K>::identity();
+            let mut ya = SVector::<f64, K>::zeros();
+            for i in (0..K).filter(|&i| on(i)) {
+                ya[i] = y0[i];
+                for j in (0..K).filter(|&j| on(j)) {
+                    ha[(i, j)] = h[(i, j)];
+                }
+            }
+            let Some(l) = SmallLu::new(&ha).map(|lu| lu.solve(&ya)) else { continue };
+            if !l.iter().all(|v| v.is_finite() && *v >= 0.0) || !met(&l) {
+                continue;
+            }
+            let cost = 0.5 * (l.transpose() * h * l)[0];
+            if best.as_ref().is_none_or(|(c, _)| cost < *c) {
+                best = Some((cost, l));
             }
         }
-        let Some(exact) = SmallLu::new(&ha).map(|lu| lu.solve(&ya)) else { break };
-        if !exact.iter().all(|l| l.is_finite()) {
-            break;
-        }
-        if let Some((i, _)) = exact
-            .iter()
-            .enumerate()
-            .filter(|(i, l)| active[*i] && **l < 0.0)
-            .min_by(|a, b| a.1.total_cmp(b.1))
-        {
-            active[i] = false;
-            continue;
-        }
-        lambda = exact;
-        let after = y0 - h * lambda;
-        let scale = 1e-9 * (1.0 + y0.amax());
-        match (0..K)
-            .filter(|&i| !active[i] && after[i] > scale)
-            .max_by(|&a, &b| after[a].total_cmp(&after[b]))
-        {
-            Some(i) => active[i] = true,
-            None => break,
+        if let Some((_, l)) = best {
+            lambda = l;
         }
     }
     let du = -(gw.transpose() * lambda);

@@ -85,7 +85,7 @@ mod table;
 mod uncertainty;
 
 pub use biped_signal::{ChatterError, ChatterMeter, ChatterStats, SwitchCounter};
-pub use guard::{ANKLE_RATIO, GuardMetric, SupportGuard};
+pub use guard::{ANKLE_RATIO, GuardMetric, Guarded, SupportGuard, TOLERANCE as GUARD_TOLERANCE};
 pub use layer::{Capture, Feedforward, ReplanRecord, ReplanTrigger, Replanning};
 pub use metrics::{
     BandPower, ChatterMetrics, ContactMetrics, EffortMetrics, GuardMetrics, JointStats, Metrics,

@@ -699,7 +699,7 @@ impl<S: Controller<6>, D: Controller<5>> Run<'_, S, D> {
                 if let (Some(g), Some(st)) = (&guard, &at) {
                     let sp = nominal.support_polygon(origin);
                     let ext = self.estimated_push();
-                    let r = g.ssp(st, &terms.mass, &tau, ext.as_slice(), origin, (sp.lo, sp.hi));
+                    let r = g.ssp(st, &terms.mass, &tau, ext.as_slice(), origin, sp);
                     tau = r.u;
                     self.guarded = r.change;
                 }

@@ -102,3 +102,58 @@ fn bad_settings_are_refused_by_name() {
     assert_eq!(bad(Replanning { transition: 0.0, ..d }), "replan.transition");
     assert_eq!(bad(Replanning { hold: -1.0, ..d }), "replan.hold");
 }
+
+fn full_layer(capture: Option<biped_sim::Capture>) -> SimSettings {
+    let mut s = SimSettings {
+        replan: Some(Replanning { capture, ..Replanning::default() }),
+        guard: Some(biped_sim::SupportGuard::default()),
+        ..SimSettings::default()
+    };
+    s.events.retime = true;
+    s
+}
+
+/// Capture-point feedback: without a push the measured capture point stays
+/// within its threshold of the reference's on the exact model (no
+/// re-plan); under a push every capture re-plan starts from an error beyond
+/// the threshold.
+#[test]
+fn capture_point_feedback_replans_from_the_measured_com_only_when_it_is_off() {
+    let capture = biped_sim::Capture::default();
+    for name in ["fuzzy", "ctm"] {
+        let (o, m) = common::simulate_with(name, 2, full_layer(Some(capture)), vec![], |_| {});
+        assert_eq!(o, Outcome::Completed, "{name}");
+        assert!(m.replans.is_empty(), "{name}: {:?}", m.replans);
+    }
+    let (o, m) = common::simulate_with("fuzzy", 2, full_layer(Some(capture)), push(10.0, 0.2), |_| {});
+    let captures: Vec<_> =
+        m.replans.iter().filter(|r| r.trigger == biped_sim::ReplanTrigger::Capture).collect();
+    assert!(!captures.is_empty(), "{o}: {:?}", m.replans);
+    for r in &captures {
+        assert!(r.capture.abs() > capture.threshold, "{r:?}");
+    }
+}
+
+/// `capture.hurry`: a push the stance foot cannot capture in place
+/// (20 N from 1.3 s) makes the plan's clock run faster, so the swing heel
+/// lands long before the plan's heel strike at 3.5 s; without it, it does
+/// not land before the robot falls.
+#[test]
+fn a_hurried_clock_lands_the_swing_foot_early() {
+    let first_strike = |m: &Metrics| {
+        m.contact.events.iter().find(|e| e.kind == biped_sim::EventKind::HeelStrike).map(|e| e.t)
+    };
+    let hurry = biped_sim::Capture { hurry: 3.0, ..biped_sim::Capture::default() };
+    let (_, m) = common::simulate_with("fuzzy", 2, full_layer(Some(hurry)), push(20.0, 1.3), |_| {});
+    let t = first_strike(&m).expect("a heel strike");
+    assert!(t < 3.0, "heel strike at {t} s");
+    let (o, m) = common::simulate_with(
+        "fuzzy",
+        2,
+        full_layer(Some(biped_sim::Capture::default())),
+        push(20.0, 1.3),
+        |_| {},
+    );
+    assert!(matches!(o, Outcome::Fell { .. }), "{o}");
+    assert!(first_strike(&m).is_none_or(|t| t > 3.0), "{:?}", first_strike(&m));
+}
