@@ -4,11 +4,18 @@
 //! `iter_custom`: runs are started outside the timing and stepped to the
 //! phase first. `+layer`: the same with the push-response layer on
 //! (`settings.replan`, no push, so no re-plan: the per-step cost of the
-//! estimator, the hip Jacobian and the feedforward).
+//! estimator, the hip Jacobian and the feedforward); `+guard`: the layer
+//! with the support guard and the contact-timed clock (`settings.guard`,
+//! `events.retime`; no push, so the guard only predicts and passes the
+//! torque). `support_guard/*`: the guard alone on a planned state, with a
+//! torque it passes (`pass`) and one whose CoP it must move (`act`).
 mod common;
 
-use biped_sim::{ReferenceTable, Replanning, SimSettings, Simulation};
+use biped_core::Side;
+use biped_gait::Joints;
+use biped_sim::{ReferenceTable, Replanning, SimSettings, Simulation, SupportGuard};
 use criterion::{Criterion, criterion_group, criterion_main};
+use nalgebra::Vector6;
 use std::hint::black_box;
 use std::time::{Duration, Instant};
 
@@ -20,11 +27,20 @@ fn bench(c: &mut Criterion) {
     let layer = SimSettings { replan: Some(Replanning::default()), ..SimSettings::default() };
     let layered =
         Simulation::new(&plan, &robot, &robot, layer, vec![]).unwrap().with_references(&table).unwrap();
+    let mut full = SimSettings {
+        replan: Some(Replanning::default()),
+        guard: Some(SupportGuard::default()),
+        ..SimSettings::default()
+    };
+    full.events.retime = true;
+    let guarded =
+        Simulation::new(&plan, &robot, &robot, full, vec![]).unwrap().with_references(&table).unwrap();
     let mut group = c.benchmark_group("closed_loop_step");
     // (phase, samples to skip first, steps available in the phase)
     let cases = [("dsp", 5usize, 690u64), ("ssp", 800, 2600)];
-    for ((name, skip, room), (sim, suffix)) in
-        cases.iter().flat_map(|c| [(c, (&plain, "")), (c, (&layered, "+layer"))])
+    for ((name, skip, room), (sim, suffix)) in cases
+        .iter()
+        .flat_map(|c| [(c, (&plain, "")), (c, (&layered, "+layer")), (c, (&guarded, "+layer+guard"))])
     {
         let (skip, room) = (*skip, *room);
         group.bench_function(format!("{name}{suffix}"), |b| {
@@ -48,6 +64,41 @@ fn bench(c: &mut Criterion) {
                 total
             })
         });
+    }
+    group.finish();
+    guard(c);
+}
+
+/// The support guard alone on planned states: a torque it passes (one
+/// prediction) and one it must correct (gradient and projection).
+fn guard(c: &mut Criterion) {
+    let (robot, plan) = common::robot_and_plan();
+    let g = SupportGuard::default();
+    let mut group = c.benchmark_group("support_guard");
+    let r = plan.reference(1.5).unwrap();
+    let Joints::Ssp { q, qd, qdd } = r.joints else { panic!("1.5 s is in the single support") };
+    let m = robot.ssp(Side::Left);
+    let (st, mass, sole) = (m.at(&q, &qd), m.mass_matrix(&q), m.support_polygon(0.0));
+    let tau = m.inverse_dynamics(&q, &qd, &qdd);
+    let mut push = tau;
+    push[0] += 40.0;
+    for (name, u) in [("ssp_pass", tau), ("ssp_act", push)] {
+        let acts = g.ssp(&st, &mass, &u, &[], 0.0, sole).change > 0.0;
+        assert_eq!(acts, name.ends_with("act"), "{name}");
+        group
+            .bench_function(name, |b| b.iter(|| black_box(g.ssp(&st, &mass, black_box(&u), &[], 0.0, sole))));
+    }
+    let r = plan.reference(0.35).unwrap();
+    let Joints::Dsp { q, qd, .. } = r.joints else { panic!("0.35 s is in the double support") };
+    let m = robot.dsp(r.stance);
+    let st = m.at(&q, &qd);
+    let red = st.reduced().unwrap();
+    let pass = Vector6::new(10.0, -5.0, 2.0, 5.0, 1.0, 5.0);
+    let act = Vector6::new(40.0, -5.0, 2.0, 5.0, 1.0, 5.0);
+    for (name, u) in [("dsp_pass", pass), ("dsp_act", act)] {
+        let acts = g.dsp(&st, &red, &u, &[], r.origin).change > 0.0;
+        assert_eq!(acts, name.ends_with("act"), "{name}");
+        group.bench_function(name, |b| b.iter(|| black_box(g.dsp(&st, &red, black_box(&u), &[], r.origin))));
     }
     group.finish();
 }

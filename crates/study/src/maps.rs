@@ -185,7 +185,9 @@ pub fn beyond_text(runs: &[MapRun]) -> String {
                 .map(|(n, _)| *n)
                 .collect();
             let label = format!("Without {}", missing.join(" and "));
-            o.push_str(&compare(run, fewer, &label, "without them", "with them"));
+            let (without, with) =
+                if missing.len() == 1 { ("without it", "with it") } else { ("without them", "with them") };
+            o.push_str(&compare(run, fewer, &label, without, with));
         }
         o.push('\n');
     }
