@@ -60,8 +60,18 @@ fn the_beyond_text_follows_both_maps_case_by_case() {
     // the layer's parameters come from the base scenario
     let r = layered.sweep.base.settings.replan.expect("a push-response layer");
     let k_o = format!("K_o = {} 1/s", biped_study::reproduce::sig(r.bandwidth));
-    let text = beyond_text(&[layered, plain]);
+    // a copy of a map run: its spec loaded again, its table and file
+    let copy = |r: &MapRun| MapRun {
+        sweep: Sweep::load(&r.sweep.path).unwrap(),
+        gains: r.gains,
+        table: r.table.clone(),
+        csv: r.csv.clone(),
+    };
+    let text = beyond_text(&[copy(&layered), copy(&plain)]);
     assert!(text.contains(&k_o), "{text}");
+    let g = layered.sweep.base.settings.guard.expect("a support guard");
+    let margin = format!("predicted CoP {} mm inside", biped_study::reproduce::sig(g.margin * 1e3));
+    assert!(text.contains(&margin), "{text}");
     assert!(text.starts_with("- **layer-push-fuzzy**"), "{text}");
     let cases = 30;
     assert!(
@@ -70,6 +80,32 @@ fn the_beyond_text_follows_both_maps_case_by_case() {
     );
     let lost = if first_walked { "none".to_string() } else { "(force_n = -10, onset_s = 0.2)".to_string() };
     assert!(text.contains(&format!("walked only without it: {lost}.")), "{text}");
+    // the same layer with fewer pieces (re-planning alone: no guard, no
+    // clock), doctored to walk every case but the last: the layered map is
+    // compared with it too, the missing pieces named
+    let fewer_sweep = Sweep::load(&maps.join("replan-push-fuzzy.ron")).unwrap();
+    assert!(fewer_sweep.base.settings.guard.is_none() && !fewer_sweep.base.settings.events.retime);
+    let mut table = layered.table.clone();
+    let last = table.rows.len() - 1;
+    for (i, r) in table.rows.iter_mut().enumerate() {
+        r[s] = if i == last { "fell".into() } else { "completed".into() };
+    }
+    let fewer = MapRun {
+        sweep: fewer_sweep,
+        gains: layered.gains,
+        table,
+        csv: dir.path().join("replan-push-fuzzy.csv"),
+    };
+    let text = beyond_text(&[layered, plain, fewer]);
+    let line = text.lines().find(|l| l.starts_with("- **layer-push-fuzzy**")).unwrap();
+    assert!(
+        line.contains(&format!(
+            "Without the support guard and the contact-timed clock (`replan-push-fuzzy`), on the {cases} cases \
+             both maps ran: {} walked without them, {n} with them",
+            cases - 1
+        )),
+        "{line}"
+    );
 }
 
 /// The table of the scenarios beyond the paper is computed from their runs
