@@ -27,6 +27,11 @@
 //! # Ok(()) }
 //! ```
 //!
+//! [`GaitPlan::replanned_from`] starts the re-planned CoM from a measured
+//! one (`[Δx, Δẋ]` off the plan's: capture-point feedback), and
+//! [`lipm::Lipm::omega`] gives the pendulum's `ω` for the capture point
+//! `x + ẋ/ω`.
+//!
 //! Decisions (interpolation, ZMP profile, CoM boundary conditions) are in
 //! the repository's `docs/gait.md`; the re-planning is in `docs/robust.md`.
 

@@ -65,6 +65,32 @@
 //! # Ok::<(), Box<dyn std::error::Error>>(())
 //! ```
 //!
+//! [`SupportGuard`] (`settings.guard`) is a ZMP-consistent saturation of
+//! any controller's torque: the nearest torque whose predicted contact
+//! keeps the centre of pressure inside the support. It can be used on its
+//! own, on a model state:
+//!
+//! ```
+//! # use biped_core::Side;
+//! # use biped_gait::{GaitParams, GaitPlan, Joints};
+//! # use biped_model::Robot;
+//! use biped_sim::SupportGuard;
+//! # let robot = Robot::new(ron::from_str(include_str!("../../../fixtures/robot/paper.ron")).unwrap()).unwrap();
+//! # let gait: GaitParams = ron::from_str(include_str!("../../../fixtures/gait/forward.ron")).unwrap();
+//! # let plan = GaitPlan::new(&robot, &gait, 1)?;
+//! let Joints::Ssp { q, qd, qdd } = plan.reference(1.5)?.joints else { unreachable!() };
+//! let m = robot.ssp(Side::Left);
+//! let (st, sole) = (m.at(&q, &qd), m.support_polygon(0.0));
+//! // the planned torque, with 40 N·m more at the stance ankle: the CoP past the toe
+//! let mut tau = m.inverse_dynamics(&q, &qd, &qdd);
+//! tau[0] += 40.0;
+//! let g = SupportGuard::default();
+//! let out = g.ssp(&st, &m.mass_matrix(&q), &tau, &[], 0.0, sole);
+//! let cop = st.ground_reaction(&st.forward_dynamics(&out.u, &[]), &[], 0.0).cop;
+//! assert!(out.change > 0.0 && cop <= sole.hi - g.margin + 1e-9);
+//! # Ok::<(), Box<dyn std::error::Error>>(())
+//! ```
+//!
 //! This crate does no I/O; `biped-study` reads scenario files and writes
 //! traces.
 
