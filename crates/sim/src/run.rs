@@ -684,11 +684,7 @@ impl<S: Controller<6>, D: Controller<5>> Run<'_, S, D> {
                 if let (Some(push), Some(st)) = (&mut self.push, &at)
                     && push.captures()
                 {
-                    let r = nominal.at(rq, rqd);
-                    let (jm, jr) = (st.com_jacobian(), r.com_jacobian());
-                    let dx = st.com(0.0).x - r.com(0.0).x;
-                    let dv = (jm * mqd).x - (jr * rqd).x;
-                    push.observe_com([dx, dv]);
+                    push.observe_com(com_offset(st, &nominal.at(rq, rqd), &mqd, rqd));
                 }
                 let sp = self.blend.apply(t, len, Setpoint { q: *rq, qd: *rqd, qdd: *rqdd }, &x);
                 let mut tau = self.ssp.step(&terms, &x, &sp, dt);
@@ -748,11 +744,7 @@ impl<S: Controller<6>, D: Controller<5>> Run<'_, S, D> {
                 if let (Some(push), Some(st)) = (&mut self.push, &at)
                     && push.captures()
                 {
-                    let r = m.at(rq, rqd);
-                    let (jm, jr) = (st.com_jacobian(), r.com_jacobian());
-                    let dx = st.com(0.0).x - r.com(0.0).x;
-                    let dv = (jm * mqd).x - (jr * rqd).x;
-                    push.observe_com([dx, dv]);
+                    push.observe_com(com_offset(st, &m.at(rq, rqd), &mqd, rqd));
                 }
                 let sp = self.blend.apply(t, len, Setpoint { q: rb, qd: pick(rqd), qdd: pick(rqdd) }, &x);
                 let mut tau_hat = self.dsp.step(&terms, &x, &sp, dt);
@@ -1055,6 +1047,19 @@ impl<S: Controller<6>, D: Controller<5>> Run<'_, S, D> {
         self.mismatch = None;
         self.last_planned = None;
     }
+}
+
+/// The CoM of `measured` minus that of `reference` (the same chain at two
+/// states, rates `qd` and `rqd`): `[Δx, Δẋ]` (capture-point feedback).
+fn com_offset<const N: usize>(
+    measured: &biped_model::ChainState<'_, N>,
+    reference: &biped_model::ChainState<'_, N>,
+    qd: &nalgebra::SVector<f64, N>,
+    rqd: &nalgebra::SVector<f64, N>,
+) -> [f64; 2] {
+    let dx = measured.com(0.0).x - reference.com(0.0).x;
+    let dv = (measured.com_jacobian() * qd).x - (reference.com_jacobian() * rqd).x;
+    [dx, dv]
 }
 
 /// Whether two vectors are equal bit for bit.
