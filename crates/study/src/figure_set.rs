@@ -274,9 +274,9 @@ pub(crate) fn write_beyond_figures(
         out.push((format!("figures/{name}"), caption));
         if s.settings.replan.is_some() && !s.disturbances.is_empty() {
             let name = format!("beyond-{}-push.svg", s.name);
-            let mut t = traces[0].clone();
-            t.label = s.description.clone();
-            write_file(&dir.join(&name), &push_figure(&t).to_svg(), written)?;
+            // the legends keep the short label; the title has the description
+            let figure = crate::figures::push_figure_titled(&traces[0], &s.description);
+            write_file(&dir.join(&name), &figure.to_svg(), written)?;
             out.push((
                 format!("figures/{name}"),
                 format!(

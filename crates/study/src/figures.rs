@@ -779,6 +779,13 @@ pub fn torque_figure(title: &str, runs: &[&RunTrace]) -> Figure {
 /// errors [mrad]. Double support shaded.
 #[must_use]
 pub fn push_figure(run: &RunTrace) -> Figure {
+    push_figure_titled(run, &run.label)
+}
+
+/// [`push_figure`] with its own title (`<title>: disturbance rejection
+/// (Fig. 13)`), the legends keeping the run's label.
+#[must_use]
+pub fn push_figure_titled(run: &RunTrace, title: &str) -> Figure {
     let s = &run.samples;
     let push = |k: usize| {
         move |x: &Sample| run.disturbances.iter().filter(|d| d.active(x.t)).map(|d| d.force[k]).sum::<f64>()
@@ -809,7 +816,7 @@ pub fn push_figure(run: &RunTrace) -> Figure {
     let friction = Axes::new("(e) required friction coefficient", TIME, "|F_t|/F_n [-]")
         .series(step("|F_t|/F_n", trace(s, None, |x| x.contact.friction)))
         .legend(false);
-    Figure::new(format!("{}: disturbance rejection (Fig. 13)", run.label))
+    Figure::new(format!("{title}: disturbance rejection (Fig. 13)"))
         .columns(2)
         .panel(shade(
             force_axes(run, step("F_x", trace(s, None, push(0))), step("F_z", trace(s, None, push(1)))),
