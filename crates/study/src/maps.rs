@@ -392,7 +392,46 @@ pub fn map_text(run: &MapRun) -> String {
         }
         _ => {}
     }
+    let falls = falls(run);
+    if !falls.is_empty() {
+        let list: Vec<String> = falls.iter().map(|(kind, n)| format!("{n} {kind}")).collect();
+        let _ = write!(o, "; the falls: {}", list.join(", "));
+    }
     o
+}
+
+/// The map's falls by kind (the fall reason of each case's status, without
+/// its numbers), most frequent first, ties by name.
+#[must_use]
+pub fn falls(run: &MapRun) -> Vec<(String, usize)> {
+    let t = &run.table;
+    let Some(status) = t.column("status") else { return Vec::new() };
+    let mut kinds: Vec<(String, usize)> = Vec::new();
+    for r in &t.rows {
+        let Some(kind) = fall_kind(&r[status]) else { continue };
+        match kinds.iter_mut().find(|(k, _)| *k == kind) {
+            Some((_, n)) => *n += 1,
+            None => kinds.push((kind, 1)),
+        }
+    }
+    kinds.sort_by(|a, b| b.1.cmp(&a.1).then_with(|| a.0.cmp(&b.0)));
+    kinds
+}
+
+/// The kind of fall a case's status names (`fell at 0.801 s: missed
+/// contact: no toe touchdown 0.101 s after …` → `missed contact: no toe
+/// touchdown`): the reason up to its first parenthesis, `=` or number.
+/// `None` for a case that walked.
+fn fall_kind(status: &str) -> Option<String> {
+    let reason = status.strip_prefix("fell at ")?.split_once(": ")?.1;
+    let mut words = Vec::new();
+    for w in reason.split_whitespace() {
+        if w.starts_with('(') || w == "=" || w.trim_end_matches(',').parse::<f64>().is_ok() {
+            break;
+        }
+        words.push(w);
+    }
+    Some(words.join(" ").trim_end_matches([':', ',']).to_string())
 }
 
 /// Runs every map of `dir` (and, for a map whose base controller is the
@@ -456,7 +495,7 @@ pub fn write_maps(
 
 #[cfg(test)]
 mod tests {
-    use super::ranges;
+    use super::{fall_kind, ranges};
 
     #[test]
     fn walked_values_become_ranges() {
@@ -464,5 +503,28 @@ mod tests {
         assert_eq!(ranges(&v, &[true, true, false, true, false]), "1.00…2.00, 4.00");
         assert_eq!(ranges(&v, &[false; 5]), "none");
         assert_eq!(ranges(&v, &[true; 5]), "1.00…5.00");
+    }
+
+    #[test]
+    fn fall_kinds_drop_the_numbers() {
+        let kind = |s: &str| fall_kind(s).unwrap();
+        assert_eq!(
+            kind("fell at 0.801 s: missed contact: no toe touchdown 0.101 s after the plan's instant"),
+            "missed contact: no toe touchdown"
+        );
+        assert_eq!(kind("fell at 2.174 s: runaway of theta1 (error 1.001 rad)"), "runaway of theta1");
+        assert_eq!(
+            kind("fell at 0.704 s: tipping (centre of pressure -0.0527 m outside [-0.05, 0.15] m)"),
+            "tipping"
+        );
+        assert_eq!(
+            kind("fell at 0.21 s: torque blow-up: tau2 = -5.218e2 N m commanded"),
+            "torque blow-up: tau2"
+        );
+        assert_eq!(
+            kind("fell at 3.5 s: the swing toe touched the floor (scuff)"),
+            "the swing toe touched the floor"
+        );
+        assert_eq!(fall_kind("completed"), None);
     }
 }

@@ -39,6 +39,12 @@ fn the_beyond_text_follows_both_maps_case_by_case() {
         t.rows.iter().filter(|r| r[s] == "completed").count()
     };
     let n = walked(&layered.table);
+    // the falls by kind count every case that did not walk, and the text names them
+    let falls = biped_study::maps::falls(&layered);
+    assert_eq!(falls.iter().map(|(_, k)| k).sum::<usize>(), layered.table.rows.len() - n);
+    if let Some((kind, k)) = falls.first() {
+        assert!(biped_study::maps::map_text(&layered).contains(&format!("the falls: {k} {kind}")));
+    }
     // the same cells without the layer: the layer's table with every status
     // set to a fall but the first case's
     let plain_sweep = Sweep::load(&maps.join("push-fuzzy.ron")).unwrap();
