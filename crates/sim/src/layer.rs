@@ -13,6 +13,11 @@
 //! would look like a push) and `settle` seconds after the observer
 //! restarted (at every phase switch, whose coordinates change, and while a
 //! contact is held); otherwise the last trusted value is kept.
+//!
+//! With [`Capture`] the layer also compares the measured CoM (nominal
+//! model at the measured joints) with the reference's and re-plans from
+//! the measured state when the capture point is off
+//! ([`biped_gait::GaitPlan::replanned_in_support_from`]).
 
 use biped_control::{MomentumObserver, State};
 use biped_core::{DynamicsTerms, ParamError, check_range};
