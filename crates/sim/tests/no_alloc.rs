@@ -15,6 +15,17 @@ use biped_sim::{Outcome, ReferenceTable, Replanning, SimSettings, Simulation};
 #[global_allocator]
 static ALLOCATOR: assert_no_alloc::AllocDisabler = assert_no_alloc::AllocDisabler;
 
+/// Which samples of a first run of `sim` (fuzzy SMC) have a contact event.
+fn event_samples(sim: &Simulation<'_>) -> Vec<bool> {
+    let (ssp, dsp) = common::controllers("fuzzy");
+    let mut events = Vec::new();
+    let mut run = sim.start(ssp, dsp);
+    while let Some(s) = run.step() {
+        events.push(s.event.is_some());
+    }
+    events
+}
+
 #[test]
 fn a_step_without_an_event_does_not_allocate() {
     let robot = common::robot();
@@ -30,12 +41,7 @@ fn a_step_without_an_event_does_not_allocate() {
             .unwrap()
             .with_references(&table)
             .unwrap();
-        let (ssp, dsp) = common::controllers("fuzzy");
-        let mut events = Vec::new();
-        let mut run = sim.start(ssp, dsp);
-        while let Some(s) = run.step() {
-            events.push(s.event.is_some());
-        }
+        let events = event_samples(&sim);
         let (ssp, dsp) = common::controllers("fuzzy");
         let mut run = sim.start(ssp, dsp);
         let mut quiet = 0;
@@ -69,12 +75,7 @@ fn the_guard_does_not_allocate() {
     let push = vec![Disturbance { at: Landmark::Hip, force: [5.0, 0.0], start: 0.2, end: None }];
     let sim =
         Simulation::new(&plan, &robot, &robot, settings, push).unwrap().with_references(&table).unwrap();
-    let (ssp, dsp) = common::controllers("fuzzy");
-    let mut events = Vec::new();
-    let mut run = sim.start(ssp, dsp);
-    while let Some(s) = run.step() {
-        events.push(s.event.is_some());
-    }
+    let events = event_samples(&sim);
     let (ssp, dsp) = common::controllers("fuzzy");
     let mut run = sim.start(ssp, dsp);
     let (mut quiet, mut acted) = (0, 0);
