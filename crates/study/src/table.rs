@@ -122,7 +122,20 @@ pub fn metrics_table(r: &RunReport) -> String {
                 }
             })
             .collect();
-        let _ = writeln!(o, "re-plans  {}", list.join(", "));
+        // a long list (capture-point feedback re-plans often) is cut; the JSON has every one
+        const SHOWN: usize = 8;
+        if list.len() > SHOWN {
+            let refused = m.replans[SHOWN..].iter().filter(|r| !r.accepted).count();
+            let _ = writeln!(
+                o,
+                "re-plans  {}, and {} more ({refused} of them refused) to {:.3} s",
+                list[..SHOWN].join(", "),
+                list.len() - SHOWN,
+                m.replans[m.replans.len() - 1].t
+            );
+        } else {
+            let _ = writeln!(o, "re-plans  {}", list.join(", "));
+        }
     }
     if let Some(g) = &m.guard {
         let _ = writeln!(
