@@ -152,17 +152,19 @@ impl SupportGuard {
             ])
         };
         // W⁻¹ = M A⁻¹ M with A the acceleration weights (Δτ = M Δq̈)
-        let w_inv = match self.metric {
-            GuardMetric::Gauss => *mass,
-            GuardMetric::Torque => SMatrix::identity(),
-            GuardMetric::Ankle => {
-                let a_inv = SMatrix::<f64, 6, 6>::from_diagonal(&SVector::from_fn(|i, _| {
-                    if i == 0 { 1.0 } else { 1.0 / ANKLE_RATIO }
-                }));
-                mass * a_inv * mass
-            }
+        let w_inv = || {
+            Some(match self.metric {
+                GuardMetric::Gauss => *mass,
+                GuardMetric::Torque => SMatrix::identity(),
+                GuardMetric::Ankle => {
+                    let a_inv = SMatrix::<f64, 6, 6>::from_diagonal(&SVector::from_fn(|i, _| {
+                        if i == 0 { 1.0 } else { 1.0 / ANKLE_RATIO }
+                    }));
+                    mass * a_inv * mass
+                }
+            })
         };
-        project(tau, conditions, &w_inv)
+        project(tau, conditions, w_inv)
     }
 
     /// The double-support guard: `u` commanded (the six motor torques
@@ -198,27 +200,23 @@ impl SupportGuard {
                 weight - z,
             ])
         };
-        let w_inv = match self.metric {
+        let w_inv = || match self.metric {
             GuardMetric::Gauss | GuardMetric::Ankle => {
                 // W = Bᵀ M̂⁻¹ A M̂⁻¹ B + ε I (A the acceleration weights,
                 // Δβ̈ = M̂⁻¹ B Δu): the split's free direction (B n = 0)
                 // costs ε only
                 let b = &reduced.input;
-                let Some(ch) = SmallCholesky::new(&reduced.mass) else { return unchanged(u) };
-                let acc = ch.solve_matrix(b);
+                let acc = SmallCholesky::new(&reduced.mass)?.solve_matrix(b);
                 let a = SMatrix::<f64, 5, 5>::from_diagonal(&SVector::from_fn(|i, _| {
                     if self.metric == GuardMetric::Ankle && i >= 2 { ANKLE_RATIO } else { 1.0 }
                 }));
                 let w = acc.transpose() * a * acc;
                 let eps = 1e-6 * w.trace().max(1e-12);
-                match SmallCholesky::new(&(w + SMatrix::<f64, 6, 6>::identity() * eps)) {
-                    Some(c) => c.inverse(),
-                    None => return unchanged(u),
-                }
+                Some(SmallCholesky::new(&(w + SMatrix::<f64, 6, 6>::identity() * eps))?.inverse())
             }
-            GuardMetric::Torque => SMatrix::identity(),
+            GuardMetric::Torque => Some(SMatrix::identity()),
         };
-        project(u, conditions, &w_inv)
+        project(u, conditions, w_inv)
     }
 }
 
@@ -226,18 +224,20 @@ fn unchanged(u: &Vector6<f64>) -> Guarded {
     Guarded { u: *u, change: 0.0 }
 }
 
-/// The torque nearest to `u` in the metric `W` (`w_inv` = `W⁻¹`) with the
-/// affine `conditions` non-positive; `u` itself if they already are, or if
-/// the prediction is not finite.
+/// The torque nearest to `u` in the metric `W` (`w_inv` gives `W⁻¹`, asked
+/// for only when a condition is violated) with the affine `conditions`
+/// non-positive; `u` itself if they already are, or if the prediction or
+/// the metric is not available.
 fn project<const K: usize>(
     u: &Vector6<f64>,
     conditions: impl Fn(&Vector6<f64>) -> SVector<f64, K>,
-    w_inv: &SMatrix<f64, 6, 6>,
+    w_inv: impl FnOnce() -> Option<SMatrix<f64, 6, 6>>,
 ) -> Guarded {
     let y0 = conditions(u);
     if !y0.iter().all(|v| v.is_finite()) || y0.max() <= 0.0 {
         return unchanged(u);
     }
+    let Some(w_inv) = w_inv() else { return unchanged(u) };
     let mut g = SMatrix::<f64, K, 6>::zeros();
     for j in 0..6 {
         let mut e = *u;
@@ -310,14 +310,14 @@ mod tests {
         let u = Vector6::new(1.0, 2.0, 0.0, 0.0, 0.0, 0.0);
         let id = SMatrix::<f64, 6, 6>::identity();
         // x0 ≤ 0.5
-        let one = project(&u, |v: &Vector6<f64>| SVector::<f64, 1>::new(v[0] - 0.5), &id);
+        let one = project(&u, |v: &Vector6<f64>| SVector::<f64, 1>::new(v[0] - 0.5), || Some(id));
         assert!((one.u - Vector6::new(0.5, 2.0, 0.0, 0.0, 0.0, 0.0)).norm() < 1e-12);
         assert!((one.change - 0.5).abs() < 1e-12);
         // x0 + x1 ≤ 1 and x1 ≤ 0.2: the corner (0.8, 0.2)
-        let two = project(&u, |v: &Vector6<f64>| SVector::<f64, 2>::new(v[0] + v[1] - 1.0, v[1] - 0.2), &id);
+        let two = project(&u, |v: &Vector6<f64>| SVector::<f64, 2>::new(v[0] + v[1] - 1.0, v[1] - 0.2), || Some(id));
         assert!((two.u - Vector6::new(0.8, 0.2, 0.0, 0.0, 0.0, 0.0)).norm() < 1e-9, "{}", two.u);
         // inside: unchanged
-        let none = project(&u, |v: &Vector6<f64>| SVector::<f64, 1>::new(v[0] - 5.0), &id);
+        let none = project(&u, |v: &Vector6<f64>| SVector::<f64, 1>::new(v[0] - 5.0), || Some(id));
         assert_eq!(none.u, u);
         assert_eq!(none.change, 0.0);
     }
@@ -329,7 +329,7 @@ mod tests {
         let mut w_inv = SMatrix::<f64, 6, 6>::identity();
         w_inv[(0, 1)] = 0.5;
         w_inv[(1, 0)] = 0.5;
-        let r = project(&u, |v: &Vector6<f64>| SVector::<f64, 1>::new(v[0]), &w_inv);
+        let r = project(&u, |v: &Vector6<f64>| SVector::<f64, 1>::new(v[0]), || Some(w_inv));
         // Δu ∥ W⁻¹ e0 = (1, 0.5, 0, ...), with Δu0 = −1
         assert!((r.u - Vector6::new(0.0, -0.5, 0.0, 0.0, 0.0, 0.0)).norm() < 1e-12, "{}", r.u);
     }
