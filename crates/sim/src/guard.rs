@@ -314,7 +314,11 @@ mod tests {
         assert!((one.u - Vector6::new(0.5, 2.0, 0.0, 0.0, 0.0, 0.0)).norm() < 1e-12);
         assert!((one.change - 0.5).abs() < 1e-12);
         // x0 + x1 ≤ 1 and x1 ≤ 0.2: the corner (0.8, 0.2)
-        let two = project(&u, |v: &Vector6<f64>| SVector::<f64, 2>::new(v[0] + v[1] - 1.0, v[1] - 0.2), || Some(id));
+        let two = project(
+            &u,
+            |v: &Vector6<f64>| SVector::<f64, 2>::new(v[0] + v[1] - 1.0, v[1] - 0.2),
+            || Some(id),
+        );
         assert!((two.u - Vector6::new(0.8, 0.2, 0.0, 0.0, 0.0, 0.0)).norm() < 1e-9, "{}", two.u);
         // inside: unchanged
         let none = project(&u, |v: &Vector6<f64>| SVector::<f64, 1>::new(v[0] - 5.0), || Some(id));
