@@ -321,6 +321,14 @@ impl Validate for SimSettings {
         )?;
         self.split.validate().map_err(|e| e.within("split"))?;
         self.events.validate().map_err(|e| e.within("events"))?;
+        if self.events.retime && self.switching == Switching::Scheduled {
+            return Err(ParamError::new(
+                "events.retime",
+                true,
+                "false with `switching: scheduled` (the robot then switches at the plan's instants, there is no \
+                 contact to time the plan by)",
+            ));
+        }
         check_range("friction", self.friction, 0.0, 10.0)?;
         check_range("max_torque", self.max_torque, 1e-3, 1e7)?;
         if let Some(r) = &self.replan {

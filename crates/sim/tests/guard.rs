@@ -289,4 +289,8 @@ fn bad_guard_settings_are_refused_by_name() {
     let c = biped_sim::Capture::default();
     assert_eq!(capture(biped_sim::Capture { hurry: 0.5, ..c }), "replan.capture.hurry");
     assert_eq!(capture(biped_sim::Capture { threshold: -1.0, ..c }), "replan.capture.threshold");
+    // the contact-timed clock needs contacts from the robot
+    let mut s = SimSettings { switching: biped_sim::Switching::Scheduled, ..SimSettings::default() };
+    s.events.retime = true;
+    assert_eq!(biped_core::Validate::validate(&s).unwrap_err().field, "events.retime");
 }
