@@ -295,8 +295,7 @@ fn project<const K: usize>(
     if !du.iter().all(|v| v.is_finite()) {
         return unchanged(u);
     }
-    let un = u + du;
-    Guarded { u: un, change: du.norm() }
+    Guarded { u: u + du, change: du.norm() }
 }
 
 #[cfg(test)]

@@ -201,10 +201,29 @@ pub(crate) struct PushEstimator {
     capture_pending: Option<f64>,
     /// No capture re-plan before this time.
     capture_quiet: f64,
+    /// The plan's pendulum frequency `ω` [1/s] (the capture point).
+    omega: f64,
+}
+
+/// Whether a condition (`over`) has held for `hold` seconds at `t`, with
+/// `pending` when it started (cleared when it stops, and when it is due).
+fn held(pending: &mut Option<f64>, t: f64, over: bool, hold: f64) -> bool {
+    if !over {
+        *pending = None;
+        return false;
+    }
+    let since = *pending.get_or_insert(t);
+    let due = t - since >= hold - 1e-12;
+    if due {
+        *pending = None;
+    }
+    due
 }
 
 impl PushEstimator {
-    pub(crate) fn new(settings: Replanning) -> Option<Self> {
+    /// The estimator of `settings` for a plan whose pendulum has frequency
+    /// `omega` [1/s].
+    pub(crate) fn new(settings: Replanning, omega: f64) -> Option<Self> {
         Some(PushEstimator {
             settings,
             ssp: MomentumObserver::new(settings.bandwidth).ok()?,
@@ -219,6 +238,7 @@ impl PushEstimator {
             offset: [0.0; 2],
             capture_pending: None,
             capture_quiet: 0.0,
+            omega,
         })
     }
 
@@ -302,15 +322,8 @@ impl PushEstimator {
     /// `planned` [N]: the force to plan for.
     pub(crate) fn due(&mut self, t: f64, planned: f64) -> Option<f64> {
         let fx = self.estimate.x;
-        if t < self.quiet_until || !((fx - planned).abs() > self.settings.threshold) {
-            self.pending = None;
-            return None;
-        }
-        let since = *self.pending.get_or_insert(t);
-        (t - since >= self.settings.hold - 1e-12).then(|| {
-            self.pending = None;
-            fx
-        })
+        let over = t >= self.quiet_until && (fx - planned).abs() > self.settings.threshold;
+        held(&mut self.pending, t, over, self.settings.hold).then_some(fx)
     }
 
     /// The least margin of an accepted capture re-plan [m].
@@ -339,24 +352,18 @@ impl PushEstimator {
         if self.captures() { self.offset } else { [0.0; 2] }
     }
 
-    /// The capture-point error `Δx + Δẋ/ω` of the last sample [m].
-    pub(crate) fn capture_error(&self, omega: f64) -> f64 {
-        self.offset[0] + self.offset[1] / omega
+    /// The capture-point error `Δx + Δẋ/ω` of the last sample [m] (`ω` the
+    /// plan's pendulum's).
+    pub(crate) fn capture_error(&self) -> f64 {
+        self.offset[0] + self.offset[1] / self.omega
     }
 
-    /// Whether a capture re-plan is due at `t` (pendulum frequency
-    /// `omega`): the force to plan for (the estimate).
-    pub(crate) fn capture_due(&mut self, t: f64, omega: f64) -> Option<f64> {
+    /// Whether a capture re-plan is due at `t`: the force to plan for (the
+    /// estimate).
+    pub(crate) fn capture_due(&mut self, t: f64) -> Option<f64> {
         let c = self.settings.capture?;
-        if t < self.capture_quiet || !(self.capture_error(omega).abs() > c.threshold) {
-            self.capture_pending = None;
-            return None;
-        }
-        let since = *self.capture_pending.get_or_insert(t);
-        (t - since >= c.hold - 1e-12).then(|| {
-            self.capture_pending = None;
-            self.estimate.x
-        })
+        let over = t >= self.capture_quiet && self.capture_error().abs() > c.threshold;
+        held(&mut self.capture_pending, t, over, c.hold).then_some(self.estimate.x)
     }
 
     /// A re-plan happened at `t`: the next capture re-plan waits

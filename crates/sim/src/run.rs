@@ -147,9 +147,9 @@ impl<'a> Simulation<'a> {
             k: 0,
             done: None,
             plan: None,
-            push: s.replan.and_then(PushEstimator::new),
-            guarded: 0.0,
-            omega: self.plan.pendulum().map_or(1.0, |l| l.omega()),
+            push: s
+                .replan
+                .and_then(|r| PushEstimator::new(r, self.plan.pendulum().map_or(1.0, |l| l.omega()))),
             clock: 0,
             rate: 1.0,
             warp: 0.0,
@@ -232,10 +232,6 @@ pub struct Run<'s, S, D> {
     plan: Option<GaitPlan>,
     /// The push estimator of `settings.replan`.
     push: Option<PushEstimator>,
-    /// How much the support guard changed the last command [N·m].
-    guarded: f64,
-    /// The plan's pendulum frequency `ω` [1/s] (capture-point feedback).
-    omega: f64,
     /// The plan's clock minus the run's, in samples (`events.retime`):
     /// sample `k` tracks the plan's sample `k + clock`.
     clock: i64,
@@ -305,7 +301,7 @@ impl<S: Controller<6>, D: Controller<5>> Run<'_, S, D> {
             None => self.plant.kinematics(sim.real),
         };
         // control
-        let (control, command) = self.control(&joints, t, tp, &kin).map_err(fall)?;
+        let (control, command, guarded) = self.control(&joints, t, tp, &kin).map_err(fall)?;
         // actuation
         let stance = self.plant.stance();
         let torque = self.actuator.apply(stance, command);
@@ -351,7 +347,7 @@ impl<S: Controller<6>, D: Controller<5>> Run<'_, S, D> {
                 estimate: p.estimate(),
                 planned: self.plan.as_ref().unwrap_or(sim.plan).planned_force(tp),
             }),
-            guard: set.guard.map(|_| self.guarded),
+            guard: guarded,
         };
         self.recorder.sample(&sample, &self.plant.motor_rates(), dt, set.friction);
         let errors = sample.control.error();
@@ -486,10 +482,9 @@ impl<S: Controller<6>, D: Controller<5>> Run<'_, S, D> {
     fn replan(&mut self, t: f64) {
         let Some(push) = &mut self.push else { return };
         let base = self.plan.as_ref().unwrap_or(self.sim.plan);
-        let omega = self.omega;
         let (force, capture) = match push.due(t, base.planned_force(t)) {
             Some(f) => (f, false),
-            None => match push.capture_due(t, omega) {
+            None => match push.capture_due(t) {
                 Some(f) => (f, true),
                 None => return,
             },
@@ -511,14 +506,14 @@ impl<S: Controller<6>, D: Controller<5>> Run<'_, S, D> {
             None => {
                 push.refused(t);
                 // not capturable in place, ahead: hurry to the next step
-                if capture && self.plant.phase() == Phase::Ssp && push.capture_error(omega) > 0.0 {
+                if capture && self.plant.phase() == Phase::Ssp && push.capture_error() > 0.0 {
                     self.rate = push.hurry();
                 }
                 false
             }
         };
         let trigger = if capture { ReplanTrigger::Capture } else { ReplanTrigger::Force };
-        let capture = if push.captures() { push.capture_error(omega) } else { 0.0 };
+        let capture = if push.captures() { push.capture_error() } else { 0.0 };
         self.recorder.metrics.replans.push(ReplanRecord { t, force, accepted, capture, trigger });
     }
 
@@ -637,8 +632,9 @@ impl<S: Controller<6>, D: Controller<5>> Run<'_, S, D> {
         }
     }
 
-    /// The controller of the plant's phase: its signals and the commanded
-    /// motor torques `[τ1..τ5, τ0]`.
+    /// The controller of the plant's phase: its signals, the commanded
+    /// motor torques `[τ1..τ5, τ0]` and, with `settings.guard`, how much the
+    /// guard changed them (`|u − u_c|`).
     /// `kin`: the plant's kinematics (the model's, if the model is exact
     /// and the measurement too).
     fn control(
@@ -647,7 +643,7 @@ impl<S: Controller<6>, D: Controller<5>> Run<'_, S, D> {
         t: f64,
         tp: f64,
         kin: &Kinematics<'_>,
-    ) -> Result<(ControlSignals, [f64; 6]), FallReason> {
+    ) -> Result<(ControlSignals, [f64; 6], Option<f64>), FallReason> {
         let sim = self.sim;
         let dt = sim.settings.control_dt;
         let len = sim.settings.blend;
@@ -691,14 +687,16 @@ impl<S: Controller<6>, D: Controller<5>> Run<'_, S, D> {
                 if let (Some(push), Some(j)) = (&self.push, &hip) {
                     tau -= push.feedforward(j);
                 }
-                self.guarded = 0.0;
-                if let (Some(g), Some(st)) = (&guard, &at) {
-                    let sp = nominal.support_polygon(origin);
-                    let ext = self.estimated_push();
-                    let r = g.ssp(st, &terms.mass, &tau, ext.as_slice(), origin, sp);
-                    tau = r.u;
-                    self.guarded = r.change;
-                }
+                let guarded = match (&guard, &at) {
+                    (Some(g), Some(st)) => {
+                        let sp = nominal.support_polygon(origin);
+                        let ext = self.estimated_push();
+                        let r = g.ssp(st, &terms.mass, &tau, ext.as_slice(), origin, sp);
+                        tau = r.u;
+                        Some(r.change)
+                    }
+                    _ => None,
+                };
                 let d = self.ssp.diagnostics();
                 let signals = Signals {
                     desired: (*rq).into(),
@@ -707,7 +705,7 @@ impl<S: Controller<6>, D: Controller<5>> Run<'_, S, D> {
                     eta: d.eta.into(),
                     gain: d.gain.into(),
                 };
-                Ok((ControlSignals::Ssp(signals), tau.into()))
+                Ok((ControlSignals::Ssp(signals), tau.into(), guarded))
             }
             (Plant::Dsp { rear, origin, q, qd, .. }, Joints::Dsp { q: rq, qd: rqd, qdd: rqdd }) => {
                 let mq =
@@ -758,15 +756,13 @@ impl<S: Controller<6>, D: Controller<5>> Run<'_, S, D> {
                     _ => m.split_torque(&red, &tau_hat, &split),
                 }
                 .ok_or(FallReason::Singular)?;
-                self.guarded = 0.0;
-                let u = match (&guard, &at) {
+                let (u, guarded) = match (&guard, &at) {
                     (Some(g), Some(st)) => {
                         let ext = self.estimated_push();
                         let r = g.dsp(st, &red, &u, ext.as_slice(), origin);
-                        self.guarded = r.change;
-                        r.u
+                        (r.u, Some(r.change))
                     }
-                    _ => u,
+                    _ => (u, None),
                 };
                 let d = self.dsp.diagnostics();
                 let signals = Signals {
@@ -776,7 +772,7 @@ impl<S: Controller<6>, D: Controller<5>> Run<'_, S, D> {
                     eta: d.eta.into(),
                     gain: d.gain.into(),
                 };
-                Ok((ControlSignals::Dsp(signals), u.into()))
+                Ok((ControlSignals::Dsp(signals), u.into(), guarded))
             }
             _ => Err(FallReason::Plan),
         }

@@ -205,13 +205,7 @@ fn the_double_support_guard_keeps_both_contacts() {
 }
 
 fn settings(guard: bool, retime: bool, replan: bool) -> SimSettings {
-    let mut s = SimSettings {
-        guard: guard.then(SupportGuard::default),
-        replan: replan.then(Replanning::default),
-        ..SimSettings::default()
-    };
-    s.events.retime = retime;
-    s
+    common::layer(replan.then(Replanning::default), guard, retime)
 }
 
 /// Without a push, on the exact model, the guard never acts for the

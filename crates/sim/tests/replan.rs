@@ -104,13 +104,7 @@ fn bad_settings_are_refused_by_name() {
 }
 
 fn full_layer(capture: Option<biped_sim::Capture>) -> SimSettings {
-    let mut s = SimSettings {
-        replan: Some(Replanning { capture, ..Replanning::default() }),
-        guard: Some(biped_sim::SupportGuard::default()),
-        ..SimSettings::default()
-    };
-    s.events.retime = true;
-    s
+    common::layer(Some(Replanning { capture, ..Replanning::default() }), true, true)
 }
 
 /// Capture-point feedback: without a push the measured capture point stays

@@ -53,19 +53,15 @@ impl MapRun {
     }
 }
 
-/// Whether a scenario runs a layer beyond the paper (the push-response
-/// re-planning of `settings.replan`, observer feedforward, or model-scale
-/// adaptation), or a controller the paper does not have (Slotine–Li): a
+/// Whether a scenario runs a layer beyond the paper (any of [`PIECES`]: the
+/// push-response re-planning, the support guard, the contact-timed clock,
+/// observer feedforward, model-scale adaptation), or a controller the paper
+/// does not have (Slotine–Li): a
 /// map of it is reported under "Beyond the paper", and never judges the
 /// paper's claims.
 #[must_use]
 pub fn layered(s: &crate::Scenario) -> bool {
-    s.settings.replan.is_some()
-        || s.settings.guard.is_some()
-        || s.settings.events.retime
-        || s.observer.is_some()
-        || s.adaptation.is_some()
-        || matches!(s.controller, biped_control::ControllerParams::SlotineLi(_))
+    pieces(s).contains(&true)
 }
 
 /// What layer a scenario runs, in words, with its parameters.

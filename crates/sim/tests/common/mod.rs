@@ -30,6 +30,15 @@ pub(crate) fn scheduled() -> SimSettings {
     SimSettings { switching: Switching::Scheduled, ..SimSettings::default() }
 }
 
+/// The default settings with the layer's pieces chosen: `replan`, the
+/// support guard (defaults) and the contact-timed clock.
+pub(crate) fn layer(replan: Option<biped_sim::Replanning>, guard: bool, retime: bool) -> SimSettings {
+    let mut s =
+        SimSettings { replan, guard: guard.then(biped_sim::SupportGuard::default), ..SimSettings::default() };
+    s.events.retime = retime;
+    s
+}
+
 /// A run of the forward gait on the exact model with controller fixture `name`.
 pub(crate) fn simulate_with(
     name: &str,
