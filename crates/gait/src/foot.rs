@@ -49,6 +49,8 @@ pub(crate) struct Swing {
     angle: QuinticSpline,
     x: QuinticSpline,
     z: QuinticSpline,
+    /// Shifts of the air path along x (step changes, base time).
+    pub(crate) shifts: Vec<crate::step::Ramp>,
 }
 
 fn pivot(contact: Vector2<f64>, arm: f64, th: [f64; 3]) -> [Vector2<f64>; 3] {
@@ -138,7 +140,7 @@ impl Swing {
             ],
             "ankle z",
         )?;
-        Ok(Swing { side, x_start, x_end, t0, lift, strike, t1, heel, toe, angle, x, z })
+        Ok(Swing { side, x_start, x_end, t0, lift, strike, t1, heel, toe, angle, x, z, shifts: Vec::new() })
     }
 
     /// The foot at time `t` (flat before and after its motion).
@@ -160,7 +162,8 @@ impl Swing {
                 contact: Contact::Toe,
             }
         } else if t < self.strike {
-            let (x, z) = (self.x.eval(t), self.z.eval(t));
+            let (x, z, d) = (self.x.eval(t), self.z.eval(t), crate::step::shifted(&self.shifts, t));
+            let x = [x[0] + d[0], x[1] + d[1], x[2] + d[2]];
             FootState {
                 ankle: [Vector2::new(x[0], z[0]), Vector2::new(x[1], z[1]), Vector2::new(x[2], z[2])],
                 angle: th,

@@ -41,12 +41,16 @@ mod params;
 mod plan;
 mod replan;
 pub mod spline;
+mod step;
 mod summary;
 
 pub use foot::{Contact, FootState};
 pub use params::{ComBoundary, ComPlan, GaitParams, Landing, ZmpCorrection, ZmpPlan, bounds};
 pub use plan::{GaitPlan, Joints, Reference};
-pub use replan::{ComReplan, MARGIN_AFTER, MAX_REPLAN_FORCE, MIN_TRANSITION, RISE, TRANSITION_FRACTIONS};
+pub use replan::{
+    ComReplan, MARGIN_AFTER, MAX_COP_RATE, MAX_REPLAN_FORCE, MIN_TRANSITION, RISE, TRANSITION_FRACTIONS,
+};
+pub use step::{MAX_STEP_SHIFT, MIN_STEP_TIME, StepChange, StepRecord};
 pub use summary::{BreakPoint, PhaseStats, PlanSummary, break_points, summarize};
 
 use biped_core::{LimitExceeded, ParamError};

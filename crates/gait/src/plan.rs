@@ -3,7 +3,9 @@
 
 use crate::foot::{FootState, Swing, hip_spline};
 use crate::lipm::{Lipm, LipmSolution, ZmpProfile};
+use crate::spline::Knot;
 use crate::spline::QuinticSpline;
+use crate::step::{HipFollow, StepRecord, Warp};
 use crate::{ComBoundary, GaitError, GaitParams};
 use biped_core::linalg::SmallLu;
 use biped_core::{LimitExceeded, Phase, Side, Validate};
@@ -86,7 +88,7 @@ pub struct GaitPlan {
     hip: QuinticSpline,
     /// `swings[k + 1]` is the motion of the foot that swings in cycle `k`,
     /// for `k = −1 ..= cycles − 1` (cycle −1's heel pivot is cycle 0's front foot).
-    swings: Vec<Swing>,
+    pub(crate) swings: Vec<Swing>,
     /// The desired ZMP.
     zmp: ZmpProfile,
     /// The ZMP that drives the pendulum: the desired one, or its corrected version.
@@ -95,6 +97,25 @@ pub struct GaitPlan {
     com_height: f64,
     /// CoM re-plans for a push, in time order ([`GaitPlan::replanned`]).
     pub(crate) replans: Vec<crate::replan::ComReplan>,
+    /// Clock changes of step changes, in time order ([`GaitPlan::stepped_from`]):
+    /// the plan's time `s` reads the base plan's at `σ(s)`.
+    pub(crate) warps: Vec<Warp>,
+    /// The step changes made.
+    pub(crate) steps: Vec<StepRecord>,
+    /// The hip following the CoM of step changes, in time order.
+    pub(crate) hip_follows: Vec<HipFollow>,
+}
+
+/// `[x, ẋ, ẍ]` in the plan's time of a motion given in the base plan's
+/// time, `w = [σ, σ', σ'']` the clock map: `ẋ = x'σ'`, `ẍ = x''σ'² + x'σ''`.
+fn retimed(x: [f64; 3], w: &[f64; 3]) -> [f64; 3] {
+    [x[0], x[1] * w[1], x[2] * w[1] * w[1] + x[1] * w[2]]
+}
+
+/// A foot state of the base plan's time in the plan's time.
+fn retimed_foot(f: FootState, w: &[f64; 3]) -> FootState {
+    let v = |a: [Vector2<f64>; 3]| [a[0], a[1] * w[1], a[2] * (w[1] * w[1]) + a[1] * w[2]];
+    FootState { ankle: v(f.ankle), angle: retimed(f.angle, w), contact: f.contact }
 }
 
 /// Pendulum height used when none is given: the whole-body CoM height of
@@ -227,6 +248,9 @@ impl GaitPlan {
             com,
             com_height,
             replans: Vec::new(),
+            warps: Vec::new(),
+            steps: Vec::new(),
+            hip_follows: Vec::new(),
         };
         for _ in 0..p.zmp_correction.iterations {
             plan.correct_zmp(&lipm, &bcs)?;
@@ -293,10 +317,11 @@ impl GaitPlan {
         self.cycles
     }
 
-    /// Total duration `cycles · Tc` [s].
+    /// Total duration [s]: `cycles · Tc`, less what step changes gained
+    /// ([`GaitPlan::stepped_from`]).
     #[must_use]
     pub fn duration(&self) -> f64 {
-        self.cycles as f64 * self.params.cycle
+        self.cycles as f64 * self.params.cycle - self.warps.iter().map(|w| w.gain).sum::<f64>()
     }
 
     /// Height of the inverted pendulum [m].
@@ -334,35 +359,52 @@ impl GaitPlan {
         }
     }
 
+    /// The rate of the desired ZMP at `t` [m/s].
+    #[must_use]
+    pub fn zmp_rate(&self, t: f64) -> f64 {
+        match self.replan_at(t) {
+            Some(r) => r.zmp.eval(t).1,
+            None => self.zmp.eval(t).1,
+        }
+    }
+
     /// Cycle index and phase at `t` (clamped to the plan).
     #[must_use]
     pub fn phase_at(&self, t: f64) -> (usize, Phase) {
+        let t = self.base_time(t.clamp(0.0, self.duration()))[0];
+        self.base_phase(t)
+    }
+
+    /// Cycle index and phase at the base plan's time `t`.
+    fn base_phase(&self, t: f64) -> (usize, Phase) {
         let tc = self.params.cycle;
-        let t = t.clamp(0.0, self.duration());
+        let t = t.clamp(0.0, self.cycles as f64 * tc);
         let k = ((t / tc).floor() as usize).min(self.cycles - 1);
         let local = t - k as f64 * tc;
         (k, if local < self.params.double_support { Phase::Dsp } else { Phase::Ssp })
     }
 
     /// The cycle, and the motions of the swinging (rear in the DSP) foot and
-    /// of the other foot.
-    fn feet_at(&self, t: f64) -> (usize, &Swing, &Swing) {
-        let (k, _) = self.phase_at(t);
+    /// of the other foot, at the base plan's time `u`.
+    fn feet_at(&self, u: f64) -> (usize, &Swing, &Swing) {
+        let (k, _) = self.base_phase(u);
         (k, &self.swings[k + 1], &self.swings[k])
     }
 
     /// Times of phase switches: `(t, phase after)`.
     #[must_use]
     pub fn switches(&self) -> Vec<(f64, Phase)> {
-        let mut v = Vec::with_capacity(2 * self.cycles);
-        for k in 0..self.cycles {
-            let t0 = k as f64 * self.params.cycle;
-            if k > 0 {
-                v.push((t0, Phase::Dsp));
-            }
-            v.push((t0 + self.params.double_support, Phase::Ssp));
-        }
-        v
+        self.switch_times().collect()
+    }
+
+    /// [`GaitPlan::switches`] without allocating.
+    pub fn switch_times(&self) -> impl Iterator<Item = (f64, Phase)> + '_ {
+        let (tc, td) = (self.params.cycle, self.params.double_support);
+        (0..self.cycles).flat_map(move |k| {
+            let t0 = k as f64 * tc;
+            let strike = (k > 0).then(|| (self.plan_time(t0), Phase::Dsp));
+            strike.into_iter().chain(std::iter::once((self.plan_time(t0 + td), Phase::Ssp)))
+        })
     }
 
     /// The support polygon at `t` for the reference `r`.
@@ -386,9 +428,11 @@ impl GaitPlan {
     /// The reference at time `t` (clamped to `[0, duration]`). Allocation-free.
     pub fn reference(&self, t: f64) -> Result<Reference, GaitError> {
         let t = t.clamp(0.0, self.duration());
-        let (k, phase) = self.phase_at(t);
-        let (_, moving, other) = self.feet_at(t);
-        let h = self.hip.eval(t);
+        let w = self.base_time(t);
+        let u = w[0].min(self.cycles as f64 * self.params.cycle);
+        let (k, phase) = self.base_phase(u);
+        let (_, moving, other) = self.feet_at(u);
+        let h = self.hip_at(t, u, &w);
         let hip =
             [Vector2::new(h[0], self.params.hip_height), Vector2::new(h[1], 0.0), Vector2::new(h[2], 0.0)];
         let (com, zmp) = (self.com(t), self.zmp(t));
@@ -397,8 +441,8 @@ impl GaitPlan {
         match phase {
             Phase::Ssp => {
                 let chain = self.robot.ssp(other.side);
-                let swing = moving.state(t);
-                let stance = other.state(t);
+                let swing = retimed_foot(moving.state(u), &w);
+                let stance = retimed_foot(other.state(u), &w);
                 let origin = stance.ankle[0].x;
                 let target = SspTarget {
                     hip: hip[0],
@@ -425,8 +469,8 @@ impl GaitPlan {
             }
             Phase::Dsp => {
                 let chain = self.robot.dsp(moving.side);
-                let rear = moving.state(t);
-                let front = other.state(t);
+                let rear = retimed_foot(moving.state(u), &w);
+                let front = retimed_foot(other.state(u), &w);
                 let origin = moving.x_start + chain.stance_leg().foot.toe;
                 let target = DspTarget {
                     rear_foot_angle: rear.angle[0],
@@ -551,7 +595,50 @@ impl GaitPlan {
     /// Foot states of both legs at `t`, by physical side.
     #[must_use]
     pub fn foot(&self, side: Side, t: f64) -> FootState {
-        let (_, moving, other) = self.feet_at(t);
-        if moving.side == side { moving.state(t) } else { other.state(t) }
+        let w = self.base_time(t.clamp(0.0, self.duration()));
+        let u = w[0].min(self.cycles as f64 * self.params.cycle);
+        let (_, moving, other) = self.feet_at(u);
+        retimed_foot(if moving.side == side { moving.state(u) } else { other.state(u) }, &w)
+    }
+
+    /// The hip's x `[x, ẋ, ẍ]` at the plan's time `s`, base time `u` (`w`
+    /// the clock map there): the hip spline, or after a step change its
+    /// bridge and then the base plan's offset from the step's CoM
+    /// ([`HipFollow`]).
+    fn hip_at(&self, s: f64, u: f64, w: &[f64; 3]) -> [f64; 3] {
+        let h = self.hip.eval(u);
+        match self.hip_follows.iter().rev().find(|f| f.a <= s) {
+            None => retimed(h, w),
+            Some(f) => match &f.bridge {
+                Some(bridge) if s < f.b => bridge.eval(s),
+                _ => {
+                    let (c, m) = (self.com.eval(u), f.com.eval(s));
+                    let off = retimed([h[0] - c[0], h[1] - c[1], h[2] - c[2]], w);
+                    [off[0] + m[0], off[1] + m[1], off[2] + m[2]]
+                }
+            },
+        }
+    }
+
+    /// The hip follows `com` from `b` on, bridged from `start` at `a`.
+    pub(crate) fn follow_hip(
+        &mut self,
+        a: f64,
+        b: f64,
+        start: [f64; 3],
+        com: LipmSolution,
+    ) -> Result<(), GaitError> {
+        self.hip_follows.push(HipFollow { a, b, com, bridge: None });
+        let w = self.base_time(b);
+        let end = self.hip_at(b, w[0], &w);
+        let bridge = QuinticSpline::new(&[
+            Knot::clamped(a, start[0], start[1], start[2]),
+            Knot::clamped(b, end[0], end[1], end[2]),
+        ])
+        .map_err(|source| GaitError::Spline { what: "hip bridge", source })?;
+        if let Some(f) = self.hip_follows.last_mut() {
+            f.bridge = Some(bridge);
+        }
+        Ok(())
     }
 }

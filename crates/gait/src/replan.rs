@@ -49,6 +49,7 @@ pub struct ComReplan {
     pub(crate) shift: f64,
     pub(crate) plateau: f64,
     pub(crate) margin: f64,
+    pub(crate) cop_margin: f64,
     /// The driving ZMP from `start` on.
     pub(crate) drive: ZmpProfile,
     /// The desired centre of pressure from `start` on (`drive + shift`).
@@ -96,12 +97,58 @@ impl ComReplan {
         self.margin
     }
 
+    /// The smallest distance of the planned (desired) centre of pressure
+    /// inside the support from the end of its rise ([`RISE`]) to
+    /// [`MARGIN_AFTER`] beyond the transition [m]: whether the pendulum's
+    /// plan is feasible, the robot's own dynamics aside (negative: outside).
+    #[must_use]
+    pub fn cop_margin(&self) -> f64 {
+        self.cop_margin
+    }
+
     /// The plateau `c` of the centre-of-pressure change [m], the value
     /// that keeps `ẋ` continuous.
     #[must_use]
     pub fn plateau(&self) -> f64 {
         self.plateau
     }
+}
+
+/// The ranges of a re-plan's force, height and transition.
+pub(crate) fn check_replan(force: f64, height: f64, transition: f64) -> Result<(), GaitError> {
+    biped_core::check_range("force", force, -MAX_REPLAN_FORCE, MAX_REPLAN_FORCE)?;
+    biped_core::check_range("height", height, 0.0, 10.0)?;
+    biped_core::check_range("transition", transition, MIN_TRANSITION, 100.0)?;
+    Ok(())
+}
+
+/// A solved CoM re-plan ([`GaitPlan::adopt`]).
+pub(crate) struct Solved {
+    pub(crate) t: f64,
+    pub(crate) transition: f64,
+    /// How long the centre of pressure takes to leave the old plan's [s].
+    pub(crate) rise: f64,
+    pub(crate) force: f64,
+    pub(crate) height: f64,
+    pub(crate) shift: f64,
+    pub(crate) plateau: f64,
+    pub(crate) drive: ZmpProfile,
+    pub(crate) com: LipmSolution,
+}
+
+/// What a CoM re-plan starts from and ends at: the driving ZMP it
+/// changes (on the new plan's clock), the ZMP shift that drive was for,
+/// the CoM state at the start and the CoM position at the end before the
+/// new force's shift.
+pub(crate) struct Transfer<'a> {
+    pub(crate) drive: &'a ZmpProfile,
+    pub(crate) old_shift: f64,
+    pub(crate) x0: [f64; 2],
+    pub(crate) x_end: f64,
+    /// The hip follows the new CoM from this time on, bridged from its
+    /// state `[x, ẋ, ẍ]` at the start (a step change; `None`: the hip is
+    /// kept).
+    pub(crate) follow: Option<(f64, [f64; 3])>,
 }
 
 /// Largest force [N] a re-plan accepts (beyond it every pendulum shift is
@@ -119,6 +166,11 @@ pub const TRANSITION_FRACTIONS: [f64; 4] = [0.4, 0.6, 0.8, 1.0];
 /// How long after the transition the support margin of a re-plan is
 /// still measured [s].
 pub const MARGIN_AFTER: f64 = 0.3;
+
+/// Fastest desired centre of pressure [m/s] whose support margin a
+/// re-plan measures ([`ComReplan::cop_margin`]): faster ones, and the 2 ms
+/// around them, are the jumps of a step change at a contact switch.
+pub const MAX_COP_RATE: f64 = 10.0;
 
 /// Shortest transition [s] a re-plan accepts.
 pub const MIN_TRANSITION: f64 = 1e-2;
@@ -190,10 +242,39 @@ impl GaitPlan {
     ) -> Result<GaitPlan, GaitError> {
         biped_core::check_range("offset[0]", offset[0], -1.0, 1.0)?;
         biped_core::check_range("offset[1]", offset[1], -10.0, 10.0)?;
-        biped_core::check_range("force", force, -MAX_REPLAN_FORCE, MAX_REPLAN_FORCE)?;
-        biped_core::check_range("height", height, 0.0, 10.0)?;
-        biped_core::check_range("transition", transition, MIN_TRANSITION, 100.0)?;
         biped_core::check_range("t", t, 0.0, self.duration())?;
+        let (drive, old_shift, com) = self.pendulum_at(t);
+        let x0 = com.eval(t);
+        let transfer = Transfer {
+            drive,
+            old_shift,
+            x0: [x0[0] + offset[0], x0[1] + offset[1]],
+            x_end: com.eval(self.duration())[0],
+            follow: None,
+        };
+        self.clone().replan_core(t, force, height, transition, transfer)
+    }
+
+    /// The pendulum in force at `t`: its driving ZMP, its ZMP shift and
+    /// its CoM.
+    pub(crate) fn pendulum_at(&self, t: f64) -> (&ZmpProfile, f64, &LipmSolution) {
+        match self.replan_at(t) {
+            Some(r) => (&r.drive, r.shift, &r.com),
+            None => (self.drive_profile(), 0.0, &self.com),
+        }
+    }
+
+    /// Re-plans the CoM of `self` (feet and hip as they are) from `t` on
+    /// ([module docs](self)).
+    pub(crate) fn replan_core(
+        self,
+        t: f64,
+        force: f64,
+        height: f64,
+        transition: f64,
+        transfer: Transfer<'_>,
+    ) -> Result<GaitPlan, GaitError> {
+        check_replan(force, height, transition)?;
         let end = self.duration();
         let tau = transition.min(end - t);
         if tau < MIN_TRANSITION {
@@ -202,15 +283,10 @@ impl GaitPlan {
                 what: format!("{:.3} s left in the plan: too little to re-plan the CoM", end - t),
             });
         }
-        let (old_drive, old_shift, old_com) = match self.replan_at(t) {
-            Some(r) => (&r.drive, r.shift, &r.com),
-            None => (self.drive_profile(), 0.0, &self.com),
-        };
+        let Transfer { drive: old_drive, old_shift, x0, x_end, follow } = transfer;
         let shift = self.zmp_shift(force, height);
         let delta = shift - old_shift;
-        let x0 = old_com.eval(t);
-        let x0 = [x0[0] + offset[0], x0[1] + offset[1]];
-        let x_end = old_com.eval(end)[0] - delta;
+        let x_end = x_end - delta;
         // the CoP change: Δ at t (the push, before it was known), to the
         // plateau c by t + ε, held to t + τ/2, back to 0 at t + τ
         let eps = RISE.min(0.25 * tau);
@@ -252,8 +328,25 @@ impl GaitPlan {
         }
         let c = (x0[1] - v0) / (v1 - v0);
         let (drive, com) = solve(c)?;
+        let solved = Solved { t, transition: tau, rise: eps, force, height, shift, plateau: c, drive, com };
+        self.adopt(solved, follow)
+    }
+
+    /// `self` with the solved re-plan `solved` in force from its start (the
+    /// hip following it from `follow` on, for a step change), its support
+    /// margins measured and every reference from its start on checked.
+    pub(crate) fn adopt(
+        self,
+        solved: Solved,
+        follow: Option<(f64, [f64; 3])>,
+    ) -> Result<GaitPlan, GaitError> {
+        let Solved { t, transition: tau, rise: eps, force, height, shift, plateau: c, drive, com } = solved;
+        let end = self.duration();
         let zmp = ZmpProfile::new(drive.knots().iter().map(|&(s, p)| (s, p + shift)).collect())?;
-        let mut plan = self.clone();
+        let mut plan = self;
+        if let Some((b, start)) = follow {
+            plan.follow_hip(t, b, start, com.clone())?;
+        }
         plan.replans.retain(|r| r.start < t);
         plan.replans.push(ComReplan {
             start: t,
@@ -263,23 +356,31 @@ impl GaitPlan {
             shift,
             plateau: c,
             margin: f64::NAN,
+            cop_margin: f64::NAN,
             drive,
             zmp,
             com,
         });
         let n = ((end - t) / 0.01).floor() as usize;
-        let mut margin = f64::INFINITY;
+        let (mut margin, mut cop_margin) = (f64::INFINITY, f64::INFINITY);
         let horizon = t + tau + MARGIN_AFTER;
         for i in 0..=n {
             let s = t + i as f64 * 0.01;
             let r = plan.reference(s)?;
             if s <= horizon {
-                margin = margin.min(plan.support(&r).margin(plan.multibody_zmp(&r) + shift));
+                let support = plan.support(&r);
+                margin = margin.min(support.margin(plan.multibody_zmp(&r) + shift));
+                // (a step change's jumps of the CoP at a contact switch are not measured)
+                let jumping = (-4..=4).any(|k| plan.zmp_rate(s + f64::from(k) * 5e-4).abs() > MAX_COP_RATE);
+                if s >= t + eps && !jumping {
+                    cop_margin = cop_margin.min(support.margin(r.zmp));
+                }
             }
         }
         plan.reference(end)?;
         if let Some(last) = plan.replans.last_mut() {
             last.margin = margin;
+            last.cop_margin = cop_margin;
         }
         Ok(plan)
     }

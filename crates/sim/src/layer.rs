@@ -81,11 +81,100 @@ pub struct Capture {
     /// capture point ahead, the plan's clock runs this much faster until
     /// the next contact (the swing foot lands sooner; default 1: off).
     pub hurry: f64,
+    /// Step adjustment: when a capture re-plan is refused in a single
+    /// support, the swing lands earlier and elsewhere
+    /// (`GaitPlan::stepped_from`; `None`, the default: off). Tried before
+    /// `hurry`.
+    pub step: Option<Stepping>,
 }
 
 impl Default for Capture {
     fn default() -> Self {
-        Capture { threshold: 0.005, hold: 0.02, interval: 0.05, min_margin: 0.0, hurry: 1.0 }
+        Capture { threshold: 0.005, hold: 0.02, interval: 0.05, min_margin: 0.0, hurry: 1.0, step: None }
+    }
+}
+
+/// The step adjustment of the capture-point feedback ([`Capture::step`],
+/// docs/robust.md): when a capture re-plan is refused in a single support
+/// and the capture-point error is over `threshold`, the swing lands
+/// earlier and elsewhere. At most one change per single support is made
+/// (a refused search is tried again at the next refused capture re-plan).
+///
+/// The candidates are every landing time of `landings` spread evenly from
+/// `earliest` after the decision to the planned heel strike, with every
+/// landing point of `shifts` spread evenly from `−max_shift` to
+/// `max_shift` about the planned one. Each is a re-planned walk
+/// (`GaitPlan::stepped_from`); of those whose planned centre of pressure
+/// keeps `min_margin` inside the support (`ComReplan::cop_margin`) the
+/// least change is taken: the smallest `|shift|/max_shift` plus
+/// `(planned − landing)/(planned − now)`, ties to the earlier candidate.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct Stepping {
+    /// Only when the capture-point error is larger than this [m] (default
+    /// 0.01: twice the capture feedback's own threshold).
+    pub threshold: f64,
+    /// Earliest landing after the decision [s] (default 0.15).
+    pub earliest: f64,
+    /// Fastest clock of a changed swing: candidates whose plan's clock
+    /// would peak above this rate (`1 + 15/8 · (planned − landing) /
+    /// (landing − now)`, `biped_gait` step docs) are not tried (default 25:
+    /// a whole 2.8 s swing of the paper's gait then takes at least 0.2 s).
+    pub max_rate: f64,
+    /// Number of landing times (default 6; 1: the earliest only).
+    pub landings: usize,
+    /// Largest change of the landing point [m] (default 0.25).
+    pub max_shift: f64,
+    /// Number of landing points, spread evenly from `−max_shift` to
+    /// `max_shift` (default 11; 1: `−max_shift` only, so keep it odd to
+    /// include the planned point).
+    pub shifts: usize,
+    /// A step change is only taken if its planned centre of pressure
+    /// stays this far inside the support (`ComReplan::cop_margin`) [m]
+    /// (default 0.01: the support guard's margin).
+    pub min_margin: f64,
+}
+
+impl Default for Stepping {
+    fn default() -> Self {
+        Stepping {
+            threshold: 0.01,
+            earliest: 0.15,
+            max_rate: 25.0,
+            landings: 6,
+            max_shift: 0.25,
+            shifts: 11,
+            min_margin: 0.01,
+        }
+    }
+}
+
+/// Most candidates of a step adjustment (`landings × shifts`).
+pub const MAX_STEP_CANDIDATES: usize = 128;
+
+impl Stepping {
+    /// How much a candidate changes the step: `|shift| / max_shift` plus
+    /// how much earlier it lands, as a fraction of the time to the planned
+    /// heel strike.
+    pub(crate) fn cost(&self, t: f64, planned: f64, landing: f64, shift: f64) -> f64 {
+        let lead = if planned > t { (planned - landing) / (planned - t) } else { 0.0 };
+        let reach = if self.max_shift > 0.0 { shift.abs() / self.max_shift } else { 0.0 };
+        reach + lead
+    }
+
+    /// The candidate `(landing, shift)` of a decision at `t` with the
+    /// planned heel strike at `planned`, in the grid's order.
+    pub(crate) fn candidates(&self, t: f64, planned: f64) -> impl Iterator<Item = (f64, f64)> + '_ {
+        let first = (t + self.earliest).min(planned);
+        let span = planned - first;
+        let (nl, ns) = (self.landings, self.shifts);
+        let frac = |i: usize, n: usize| if n > 1 { i as f64 / (n - 1) as f64 } else { 0.0 };
+        (0..nl)
+            .map(move |i| first + span * frac(i, nl))
+            .filter(move |&landing| 1.0 + 1.875 * (planned - landing) / (landing - t) <= self.max_rate)
+            .flat_map(move |landing| {
+                (0..ns).map(move |j| (landing, self.max_shift * (2.0 * frac(j, ns) - 1.0)))
+            })
     }
 }
 
@@ -118,6 +207,22 @@ impl Replanning {
             check_range("capture.interval", c.interval, 0.0, 10.0)?;
             check_range("capture.min_margin", c.min_margin, -1.0, 1.0)?;
             check_range("capture.hurry", c.hurry, 1.0, 10.0)?;
+            if let Some(st) = &c.step {
+                check_range("capture.step.threshold", st.threshold, 0.0, 1.0)?;
+                check_range("capture.step.earliest", st.earliest, biped_gait::MIN_STEP_TIME, 10.0)?;
+                check_range("capture.step.max_rate", st.max_rate, 1.0, 1e3)?;
+                check_range("capture.step.landings", st.landings as f64, 1.0, MAX_STEP_CANDIDATES as f64)?;
+                check_range("capture.step.max_shift", st.max_shift, 0.0, biped_gait::MAX_STEP_SHIFT)?;
+                check_range("capture.step.shifts", st.shifts as f64, 1.0, MAX_STEP_CANDIDATES as f64)?;
+                check_range("capture.step.min_margin", st.min_margin, -1.0, 1.0)?;
+                if st.landings * st.shifts > MAX_STEP_CANDIDATES {
+                    return Err(ParamError::new(
+                        "capture.step.shifts",
+                        st.shifts,
+                        format!("at most {MAX_STEP_CANDIDATES} candidates (landings × shifts)"),
+                    ));
+                }
+            }
         }
         Ok(())
     }
@@ -158,6 +263,22 @@ pub struct ReplanRecord {
     pub capture: f64,
     /// What called for it.
     pub trigger: ReplanTrigger,
+    /// The step change it made (an accepted [`ReplanTrigger::Step`]).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub step: Option<StepTaken>,
+}
+
+/// A step change of the layer ([`Stepping`]).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct StepTaken {
+    /// The new heel strike [s].
+    pub landing: f64,
+    /// The heel strike the plan had [s].
+    pub planned: f64,
+    /// How much further the heel lands [m].
+    pub shift: f64,
+    /// The re-plan's support margin [m] (`ComReplan::margin`).
+    pub margin: f64,
 }
 
 /// What called for a re-plan.
@@ -171,6 +292,9 @@ pub enum ReplanTrigger {
     /// reach, or a planned CoP closer to the support's edge than
     /// `capture.min_margin`: not capturable in place).
     Capture,
+    /// A refused capture re-plan in a single support called for a step
+    /// change ([`Capture::step`]; refused: no candidate keeps the margin).
+    Step,
 }
 
 /// The estimator and the trigger of one run.
@@ -329,6 +453,11 @@ impl PushEstimator {
     /// The least margin of an accepted capture re-plan [m].
     pub(crate) fn capture_margin(&self) -> f64 {
         self.settings.capture.map_or(f64::NEG_INFINITY, |c| c.min_margin)
+    }
+
+    /// The step adjustment's settings.
+    pub(crate) fn stepping(&self) -> Option<Stepping> {
+        self.settings.capture.and_then(|c| c.step)
     }
 
     /// The hurried clock's rate.

@@ -6,7 +6,7 @@
 
 use crate::events::locate;
 use crate::integrate::Dopri;
-use crate::layer::{PushEstimator, ReplanRecord, ReplanTrigger};
+use crate::layer::{PushEstimator, ReplanRecord, ReplanTrigger, StepTaken, Stepping};
 use crate::metrics::{Metrics, Recorder};
 use crate::outcome::{Fall, FallReason, Outcome};
 use crate::plant::{Forces, Guard, Heights, Hold, Kinematics, MAX_FORCES, Plant, check_contact};
@@ -17,7 +17,7 @@ use crate::settings::{ContactPolicy, Integrator, LateReference, Switching};
 use crate::{Disturbance, ReferenceTable, SimError, SimSettings};
 use biped_control::{Controller, DynamicsTerms, IntegralPolicy, Setpoint, State};
 use biped_core::{Phase, Validate, wrap_near};
-use biped_gait::{GaitPlan, Joints, Reference};
+use biped_gait::{GaitPlan, Joints, Reference, StepChange};
 use biped_model::{
     INDEPENDENT, ImpactModel, Landmark, Motor, PointForce, Robot, TorqueSplit, Vector5, Vector7, controlled,
     relabel_torque,
@@ -40,8 +40,6 @@ pub struct Simulation<'a> {
     nominal: &'a Robot,
     settings: SimSettings,
     pushes: Vec<Disturbance>,
-    /// The plan's phase switches `(t, phase after)`.
-    switches: Vec<(f64, Phase)>,
     /// Plan samples.
     samples: usize,
     /// A fresh recorder (its low-pass kernels are built once).
@@ -80,7 +78,6 @@ impl<'a> Simulation<'a> {
             table: None,
             real,
             nominal,
-            switches: plan.switches(),
             samples: (plan.duration() / settings.control_dt).round() as usize,
             settings,
             pushes,
@@ -153,6 +150,7 @@ impl<'a> Simulation<'a> {
             clock: 0,
             rate: 1.0,
             warp: 0.0,
+            stepped: false,
         };
         run.recorder.reserve_events(2 * self.plan.cycles() + 8);
         let initial = self.plan.reference(0.0).ok().and_then(|r0| match r0.joints {
@@ -240,6 +238,8 @@ pub struct Run<'s, S, D> {
     /// What a hurried clock has gained within the phase [s] (folded into
     /// `clock` at the next switch).
     warp: f64,
+    /// Whether this phase has tried a step change (`capture.step`).
+    stepped: bool,
 }
 
 impl<S: Controller<6>, D: Controller<5>> Run<'_, S, D> {
@@ -381,9 +381,14 @@ impl<S: Controller<6>, D: Controller<5>> Run<'_, S, D> {
         let set = &sim.settings;
         let fall = |reason| Fall::at(t, reason);
         let j = self.plan_index(k);
-        if j >= sim.samples
-            || (self.warp != 0.0 && j as f64 * set.control_dt + self.warp > sim.plan.duration())
-        {
+        let plan = self.plan.as_ref().unwrap_or(sim.plan);
+        // a step change shortens the plan (`capture.step`)
+        let samples = if plan.step_changes().is_empty() {
+            sim.samples
+        } else {
+            (plan.duration() / set.control_dt).round() as usize
+        };
+        if j >= samples || (self.warp != 0.0 && j as f64 * set.control_dt + self.warp > plan.duration()) {
             return Ok(None);
         }
         let r = self.plan_sample(j).map_err(fall)?;
@@ -496,25 +501,44 @@ impl<S: Controller<6>, D: Controller<5>> Run<'_, S, D> {
             .replanned_in_support_from(t, force, height, push.transition(), offset)
             .ok()
             .filter(|p| !capture || p.replans().last().is_some_and(|r| r.margin() >= push.capture_margin()));
-        let accepted = match plan {
-            Some(p) => {
+        let trigger = if capture { ReplanTrigger::Capture } else { ReplanTrigger::Force };
+        let error = if push.captures() { push.capture_error() } else { 0.0 };
+        let record = |accepted| ReplanRecord { t, force, accepted, capture: error, trigger, step: None };
+        if let Some(p) = plan {
+            self.plan = Some(p);
+            self.last_planned = None;
+            push.replanned(t);
+            self.recorder.metrics.replans.push(record(true));
+            return;
+        }
+        push.refused(t);
+        self.recorder.metrics.replans.push(record(false));
+        if !capture || self.plant.phase() != Phase::Ssp {
+            return;
+        }
+        // not capturable in place: a step change, or hurry to the next step
+        if let Some(stepping) = push.stepping().filter(|s| !self.stepped && error.abs() > s.threshold) {
+            let step = best_step(base, &stepping, t, force, height, offset);
+            let accepted = step.is_some();
+            let taken = step.map(|(p, s)| {
+                self.stepped = true;
                 self.plan = Some(p);
                 self.last_planned = None;
+                s
+            });
+            if accepted {
                 push.replanned(t);
-                true
             }
-            None => {
-                push.refused(t);
-                // not capturable in place, ahead: hurry to the next step
-                if capture && self.plant.phase() == Phase::Ssp && push.capture_error() > 0.0 {
-                    self.rate = push.hurry();
-                }
-                false
+            let trigger = ReplanTrigger::Step;
+            let record = ReplanRecord { t, force, accepted, capture: error, trigger, step: taken };
+            self.recorder.metrics.replans.push(record);
+            if accepted {
+                return;
             }
-        };
-        let trigger = if capture { ReplanTrigger::Capture } else { ReplanTrigger::Force };
-        let capture = if push.captures() { push.capture_error() } else { 0.0 };
-        self.recorder.metrics.replans.push(ReplanRecord { t, force, accepted, capture, trigger });
+        }
+        if error > 0.0 {
+            self.rate = self.push.as_ref().map_or(1.0, PushEstimator::hurry);
+        }
     }
 
     /// Scheduled switching: the real robot switches when the plan does.
@@ -583,6 +607,7 @@ impl<S: Controller<6>, D: Controller<5>> Run<'_, S, D> {
         self.clock += (self.warp / dt).round() as i64;
         self.warp = 0.0;
         self.rate = 1.0;
+        self.stepped = false;
         self.toe_cleared = false;
         self.heights = None;
         self.recorder.phase_switch();
@@ -979,12 +1004,12 @@ impl<S: Controller<6>, D: Controller<5>> Run<'_, S, D> {
     fn planned(&self, phase: Phase, t: f64) -> Option<f64> {
         let sim = self.sim;
         let shift = self.clock as f64 * sim.settings.control_dt + self.warp;
-        let end = std::iter::once(sim.plan.duration()).filter(|_| phase == Phase::Dsp);
+        let plan = self.plan.as_ref().unwrap_or(sim.plan);
+        let end = std::iter::once(plan.duration()).filter(|_| phase == Phase::Dsp);
         let tp = t + shift;
-        sim.switches
-            .iter()
+        plan.switch_times()
             .filter(|(_, p)| *p == phase)
-            .map(|(t, _)| *t)
+            .map(|(t, _)| t)
             .chain(end)
             .min_by(|a, b| (a - tp).abs().total_cmp(&(b - tp).abs()))
             .map(|s| s - shift)
@@ -1043,6 +1068,37 @@ impl<S: Controller<6>, D: Controller<5>> Run<'_, S, D> {
         self.mismatch = None;
         self.last_planned = None;
     }
+}
+
+/// The step change of `stepping`'s grid for a capture re-plan at `t`
+/// (`GaitPlan::stepped_from`) and its record: of the candidates whose
+/// planned centre of pressure keeps `stepping.min_margin`, the least change
+/// ([`Stepping::cost`]; ties to the earlier candidate). `None`: no
+/// candidate keeps it.
+#[allow(clippy::too_many_arguments)]
+fn best_step(
+    plan: &GaitPlan,
+    stepping: &Stepping,
+    t: f64,
+    force: f64,
+    height: f64,
+    offset: [f64; 2],
+) -> Option<(GaitPlan, StepTaken)> {
+    let planned = plan.landing_after(t)?;
+    let mut best: Option<(GaitPlan, StepTaken, f64)> = None;
+    for (landing, shift) in stepping.candidates(t, planned) {
+        let cost = stepping.cost(t, planned, landing, shift);
+        if best.as_ref().is_some_and(|(_, _, c)| cost >= *c) {
+            continue;
+        }
+        let change = StepChange { landing, shift };
+        let Ok(p) = plan.stepped_from(t, change, force, height, offset) else { continue };
+        let margin = p.replans().last().map_or(f64::NEG_INFINITY, |r| r.cop_margin());
+        if margin >= stepping.min_margin {
+            best = Some((p, StepTaken { landing, planned, shift, margin }, cost));
+        }
+    }
+    best.map(|(p, s, _)| (p, s))
 }
 
 /// The CoM of `measured` minus that of `reference` (the same chain at two

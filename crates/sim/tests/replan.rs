@@ -151,3 +151,56 @@ fn a_hurried_clock_lands_the_swing_foot_early() {
     assert!(matches!(o, Outcome::Fell { .. }), "{o}");
     assert!(first_strike(&m).is_none_or(|t| t > 3.0), "{:?}", first_strike(&m));
 }
+
+/// `capture.step`: the 20 N push from 1.3 s, which neither in-place
+/// capture nor a hurried clock recovers (above), is walked with a step
+/// change: the swing heel lands long before the plan's 3.5 s and further
+/// ahead, the rest of the walk follows, and the contacts stay honest.
+#[test]
+fn a_step_change_walks_the_push_in_place_capture_cannot_take() {
+    let step =
+        biped_sim::Capture { step: Some(biped_sim::Stepping::default()), ..biped_sim::Capture::default() };
+    let (o, m) = common::simulate_with("fuzzy", 2, full_layer(Some(step)), push(20.0, 1.3), |_| {});
+    assert_eq!(o, Outcome::Completed, "{o}");
+    honest(&m);
+    let steps: Vec<_> = m.replans.iter().filter(|r| r.trigger == biped_sim::ReplanTrigger::Step).collect();
+    let taken: Vec<_> = steps.iter().filter_map(|r| r.step).collect();
+    assert_eq!(taken.len(), 1, "{steps:?}");
+    let s = taken[0];
+    assert!(s.landing < s.planned - 1.0 && s.shift > 0.05, "{s:?}");
+    assert!(s.margin >= biped_sim::Stepping::default().min_margin, "{s:?}");
+    // the robot's heel strike comes near the changed plan's, long before the old one
+    let strike = m.contact.events.iter().find(|e| e.kind == biped_sim::EventKind::HeelStrike).unwrap();
+    assert!((strike.t - s.landing).abs() < 0.1 && strike.t < 3.0, "{strike:?} vs {s:?}");
+    // the walk ends earlier by what the change gained
+    assert!((m.duration - (7.0 - (s.planned - s.landing))).abs() < 0.05, "{} s", m.duration);
+}
+
+/// With step adjustment on but no push the walk is the one without it,
+/// bit for bit: no capture error reaches the step's threshold.
+#[test]
+fn without_a_push_step_adjustment_changes_nothing() {
+    let step =
+        biped_sim::Capture { step: Some(biped_sim::Stepping::default()), ..biped_sim::Capture::default() };
+    let capture = biped_sim::Capture::default();
+    let (o0, m0) = common::simulate_with("fuzzy", 2, full_layer(Some(capture)), vec![], |_| {});
+    let (o, m) = common::simulate_with("fuzzy", 2, full_layer(Some(step)), vec![], |_| {});
+    assert_eq!((o0, o), (Outcome::Completed, Outcome::Completed));
+    assert!(m.replans.is_empty(), "{:?}", m.replans);
+    assert_eq!(m0.tracking.max().to_bits(), m.tracking.max().to_bits());
+}
+
+#[test]
+fn bad_step_settings_are_refused_by_name() {
+    let bad = |st: biped_sim::Stepping| {
+        let c = biped_sim::Capture { step: Some(st), ..biped_sim::Capture::default() };
+        let s = full_layer(Some(c));
+        biped_core::Validate::validate(&s).unwrap_err().field
+    };
+    let d = biped_sim::Stepping::default();
+    assert_eq!(bad(biped_sim::Stepping { shifts: 0, ..d }), "replan.capture.step.shifts");
+    assert_eq!(bad(biped_sim::Stepping { landings: 20, shifts: 11, ..d }), "replan.capture.step.shifts");
+    assert_eq!(bad(biped_sim::Stepping { max_shift: 2.0, ..d }), "replan.capture.step.max_shift");
+    assert_eq!(bad(biped_sim::Stepping { earliest: 0.0, ..d }), "replan.capture.step.earliest");
+    assert_eq!(bad(biped_sim::Stepping { threshold: f64::NAN, ..d }), "replan.capture.step.threshold");
+}

@@ -54,7 +54,8 @@ impl MapRun {
 }
 
 /// Whether a scenario runs a layer beyond the paper (any of [`PIECES`]: the
-/// push-response re-planning, the support guard, the contact-timed clock,
+/// push-response re-planning, its capture-point feedback and step
+/// adjustment, the support guard, the contact-timed clock,
 /// observer feedforward, model-scale adaptation), or a controller the paper
 /// does not have (Slotine–Li): a
 /// map of it is reported under "Beyond the paper", and never judges the
@@ -96,6 +97,19 @@ pub fn layer_text(s: &crate::Scenario) -> String {
                 String::new()
             }
         ));
+        if let Some(st) = &c.step {
+            parts.push(format!(
+                "step adjustment (when a capture re-plan is refused in a single support with the capture point more \
+                 than {} mm off: the least change of {} landing times from {} s on × {} landing points within ±{} mm \
+                 whose planned CoP keeps {} mm inside the support)",
+                sig(st.threshold * 1e3),
+                st.landings,
+                sig(st.earliest),
+                st.shifts,
+                sig(st.max_shift * 1e3),
+                sig(st.min_margin * 1e3)
+            ));
+        }
     }
     if let Some(g) = &s.settings.guard {
         parts.push(format!(
@@ -191,9 +205,10 @@ pub fn beyond_text(runs: &[MapRun]) -> String {
 }
 
 /// The pieces a layer can have, in the order of [`pieces`].
-const PIECES: [&str; 7] = [
+const PIECES: [&str; 8] = [
     "the re-planning",
     "the capture-point feedback",
+    "the step adjustment",
     "the support guard",
     "the contact-timed clock",
     "the adaptation",
@@ -202,11 +217,12 @@ const PIECES: [&str; 7] = [
 ];
 
 /// Which of [`PIECES`] a scenario runs.
-fn pieces(s: &crate::Scenario) -> [bool; 7] {
+fn pieces(s: &crate::Scenario) -> [bool; 8] {
     let r = s.settings.replan.as_ref();
     [
         r.is_some(),
         r.is_some_and(|r| r.capture.is_some()),
+        r.is_some_and(|r| r.capture.is_some_and(|c| c.step.is_some())),
         s.settings.guard.is_some(),
         s.settings.events.retime,
         s.adaptation.is_some(),

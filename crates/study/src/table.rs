@@ -108,11 +108,15 @@ pub fn metrics_table(r: &RunReport) -> String {
                 let why = match r.trigger {
                     biped_sim::ReplanTrigger::Force => "out of reach",
                     biped_sim::ReplanTrigger::Capture => "out of reach or not capturable in place",
+                    biped_sim::ReplanTrigger::Step => "no step change keeps the margin",
                 };
                 let from = match r.trigger {
                     biped_sim::ReplanTrigger::Force => String::new(),
                     biped_sim::ReplanTrigger::Capture => {
                         format!(" from a capture-point error of {:.1} mm", r.capture * 1e3)
+                    }
+                    biped_sim::ReplanTrigger::Step => {
+                        format!(" with a step change from a capture-point error of {:.1} mm", r.capture * 1e3)
                     }
                 };
                 if r.accepted {
@@ -136,6 +140,25 @@ pub fn metrics_table(r: &RunReport) -> String {
         } else {
             let _ = writeln!(o, "re-plans  {}", list.join(", "));
         }
+    }
+    let steps: Vec<String> = m
+        .replans
+        .iter()
+        .filter_map(|r| {
+            r.step.map(|s| {
+                format!(
+                    "at {:.3} s: heel strike at {:.3} s (plan {:.3} s), {:+.1} mm along x, support margin {:.1} mm",
+                    r.t,
+                    s.landing,
+                    s.planned,
+                    s.shift * 1e3,
+                    s.margin * 1e3
+                )
+            })
+        })
+        .collect();
+    if !steps.is_empty() {
+        let _ = writeln!(o, "step changes  {}", steps.join("; "));
     }
     if let Some(g) = &m.guard {
         let _ = writeln!(

@@ -1,0 +1,392 @@
+//! Step adjustment (beyond the paper): the current swing lands earlier and
+//! elsewhere than planned, and the rest of the walk follows.
+//!
+//! A step change made at `t` in a single support has two parts, both smooth
+//! (the reference stays C² at `t` and everywhere after):
+//!
+//! - **timing**: the plan's clock runs faster from `t` to the new landing
+//!   `t_l`, so that the heel strike the plan had at `t_s` comes at `t_l`,
+//!   and everything after it comes `t_s − t_l` earlier. The clock map
+//!   `σ(s)` from the new plan's time `s` to the old one's is the identity
+//!   before `t`, `s + (t_s − t_l)` after `t_l`, and between them the
+//!   quintic with `σ' = 1`, `σ'' = 0` at both ends (its rate peaks at
+//!   `1 + 15/8 · (t_s − t_l)/(t_l − t)` halfway). The feet and the hip keep
+//!   their paths: they travel them faster.
+//! - **location**: the swing foot lands `Δ` further along x. Its ankle path
+//!   gets `Δ·r(σ)` added, `r` the rest-to-rest quintic ramp from 0 at `t` to
+//!   1 at the (old) heel strike; the hip gets the same ramp, ending with the
+//!   next double support; the next swing of the current stance foot lands
+//!   `Δ` further too (ramped over its air phase), and every later step is
+//!   translated by `Δ`. The joint references of a translated step are the
+//!   old ones: only the two steps that change length are new.
+//!
+//! The CoM is then re-planned from `t` as in [`GaitPlan::replanned_from`],
+//! on the old desired ZMP carried over to the new clock and moved by `Δ`
+//! from the next double support on (linearly over it, as the plan's own
+//! ZMP moves from foot to foot).
+
+use crate::lipm::LipmSolution;
+use crate::spline::QuinticSpline;
+use crate::{GaitError, GaitPlan};
+use biped_core::{Phase, check_range};
+
+/// The quintic rest-to-rest step `10u³ − 15u⁴ + 6u⁵` and its first two
+/// derivatives in `u`.
+fn smoothstep(u: f64) -> [f64; 3] {
+    let u = u.clamp(0.0, 1.0);
+    let (u2, u3) = (u * u, u * u * u);
+    [
+        u3 * (10.0 - 15.0 * u + 6.0 * u2),
+        30.0 * u2 * (1.0 - 2.0 * u + u2),
+        60.0 * u * (1.0 - 3.0 * u + 2.0 * u2),
+    ]
+}
+
+/// A smooth change of the plan's clock ([module docs](self)): old time
+/// `σ(s)` of the new plan's time `s`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) struct Warp {
+    /// Where it starts (`σ = s` before) [s].
+    pub(crate) a: f64,
+    /// Where it ends (`σ = s + gain` after) [s].
+    pub(crate) b: f64,
+    /// How much the old clock gains [s].
+    pub(crate) gain: f64,
+}
+
+impl Warp {
+    /// `[σ, σ', σ'']` at `s`.
+    pub(crate) fn eval(&self, s: f64) -> [f64; 3] {
+        if s <= self.a {
+            return [s, 1.0, 0.0];
+        }
+        if s >= self.b {
+            return [s + self.gain, 1.0, 0.0];
+        }
+        let h = self.b - self.a;
+        let [r, rd, rdd] = smoothstep((s - self.a) / h);
+        [s + self.gain * r, 1.0 + self.gain * rd / h, self.gain * rdd / (h * h)]
+    }
+
+    /// The new time `s` at which the old clock reads `u` (the map is
+    /// strictly increasing: bisection to a few ulps).
+    pub(crate) fn inverse(&self, u: f64) -> f64 {
+        if u <= self.a {
+            return u;
+        }
+        if u >= self.b + self.gain {
+            return u - self.gain;
+        }
+        let (mut lo, mut hi) = (self.a, self.b);
+        for _ in 0..80 {
+            let mid = 0.5 * (lo + hi);
+            if self.eval(mid)[0] < u {
+                lo = mid;
+            } else {
+                hi = mid;
+            }
+        }
+        0.5 * (lo + hi)
+    }
+}
+
+/// A smooth shift of a path along x by `delta` [m], in the base plan's
+/// time: 0 before `a`, `delta` after `b`, the rest-to-rest quintic between.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) struct Ramp {
+    pub(crate) a: f64,
+    pub(crate) b: f64,
+    pub(crate) delta: f64,
+}
+
+impl Ramp {
+    /// A constant shift.
+    pub(crate) fn constant(delta: f64) -> Self {
+        Ramp { a: f64::NEG_INFINITY, b: f64::NEG_INFINITY, delta }
+    }
+
+    /// `[x, ẋ, ẍ]` of the shift at base time `u`.
+    pub(crate) fn eval(&self, u: f64) -> [f64; 3] {
+        if u >= self.b {
+            return [self.delta, 0.0, 0.0];
+        }
+        if u <= self.a {
+            return [0.0; 3];
+        }
+        let h = self.b - self.a;
+        let [r, rd, rdd] = smoothstep((u - self.a) / h);
+        [self.delta * r, self.delta * rd / h, self.delta * rdd / (h * h)]
+    }
+}
+
+/// The hip after a step change: from the landing `b` on (the plan's time)
+/// it keeps the base plan's offset from the CoM, at the step's re-planned
+/// CoM, so that the body moves with its CoM instead of the trunk leaning
+/// alone; from the change `a` to `b` it is the quintic `bridge` from the old
+/// hip's state to that one.
+#[derive(Debug, Clone, PartialEq)]
+pub(crate) struct HipFollow {
+    pub(crate) a: f64,
+    pub(crate) b: f64,
+    pub(crate) com: LipmSolution,
+    pub(crate) bridge: Option<QuinticSpline>,
+}
+
+/// The sum of the shifts at base time `u`.
+pub(crate) fn shifted(ramps: &[Ramp], u: f64) -> [f64; 3] {
+    ramps.iter().fold([0.0; 3], |acc, r| {
+        let v = r.eval(u);
+        [acc[0] + v[0], acc[1] + v[1], acc[2] + v[2]]
+    })
+}
+
+/// A step change ([`GaitPlan::stepped_from`]).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct StepChange {
+    /// When the swing heel lands (the plan's new heel strike) [s].
+    pub landing: f64,
+    /// How much further along x it lands than planned [m] (negative:
+    /// shorter).
+    pub shift: f64,
+}
+
+/// A step change made ([`GaitPlan::step_changes`]).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct StepRecord {
+    /// When it was made [s].
+    pub at: f64,
+    /// The heel strike the plan had then [s].
+    pub planned_landing: f64,
+    /// The change.
+    pub change: StepChange,
+    /// The heel strike and the end of the following double support, in the
+    /// plan's time before any step change [s].
+    pub(crate) strike: f64,
+    pub(crate) next_dsp: f64,
+}
+
+/// How long after a changed heel strike (and the end of its double
+/// support) the desired ZMP takes to jump to the new support [s].
+const JUMP: f64 = 1e-3;
+
+/// Shortest time [s] from a step change to its landing.
+pub const MIN_STEP_TIME: f64 = 0.05;
+
+/// Largest change of a landing point [m].
+pub const MAX_STEP_SHIFT: f64 = 1.0;
+
+impl GaitPlan {
+    /// The step changes made, in time order.
+    #[must_use]
+    pub fn step_changes(&self) -> &[StepRecord] {
+        &self.steps
+    }
+
+    /// When the heel strike that ends the single support running at `t`
+    /// comes (`None` if `t` is not in a single support).
+    #[must_use]
+    pub fn landing_after(&self, t: f64) -> Option<f64> {
+        let (k, phase) = self.phase_at(t);
+        (phase == Phase::Ssp).then(|| self.plan_time((k + 1) as f64 * self.params().cycle))
+    }
+
+    /// This plan with the swing of the single support running at `t`
+    /// landing at `change.landing` and `change.shift` further along x, the
+    /// rest of the walk following ([module docs](self)), and the CoM
+    /// re-planned from `t` for a constant horizontal force `force` [N] at
+    /// `height` [m], from a CoM `offset` = `[Δx, Δẋ]` off the plan's (as
+    /// [`GaitPlan::replanned_from`]; the record's transition is the time to
+    /// the end of the new double support). The plan before `t` is unchanged
+    /// and the reference is C² at `t` for a zero offset and an unchanged
+    /// force; the walk ends `planned landing − change.landing` earlier.
+    ///
+    /// # Errors
+    /// `t` not in a single support, a landing not in
+    /// `[t + MIN_STEP_TIME, planned landing]`, a shift beyond
+    /// ±[`MAX_STEP_SHIFT`], a force, height or offset out of range (the
+    /// field named), or a pose the legs or the trunk cannot reach on the
+    /// 10 ms grid from `t` on (a step too long or too fast).
+    pub fn stepped_from(
+        &self,
+        t: f64,
+        change: StepChange,
+        force: f64,
+        height: f64,
+        offset: [f64; 2],
+    ) -> Result<GaitPlan, GaitError> {
+        check_range("t", t, 0.0, self.duration())?;
+        check_range("offset[0]", offset[0], -1.0, 1.0)?;
+        check_range("offset[1]", offset[1], -10.0, 10.0)?;
+        let Some(planned) = self.landing_after(t) else {
+            return Err(GaitError::Infeasible {
+                t,
+                what: "a step can only be changed in a single support".into(),
+            });
+        };
+        check_range("landing", change.landing, t + MIN_STEP_TIME, planned)?;
+        check_range("shift", change.shift, -MAX_STEP_SHIFT, MAX_STEP_SHIFT)?;
+        let p = *self.params();
+        let (k, _) = self.phase_at(t);
+        let tc = p.cycle;
+        // base-plan times: now, the heel strike, the end of the next double
+        // support, the next swing's lift-off and strike
+        let now = self.base_time(t)[0];
+        let strike = (k + 1) as f64 * tc;
+        let next_dsp = strike + p.double_support;
+        let delta = change.shift;
+        let mut plan = self.clone();
+        plan.warps.push(Warp { a: t, b: change.landing, gain: planned - change.landing });
+        for (i, swing) in plan.swings.iter_mut().enumerate() {
+            // swings[i] moves in cycle i − 1
+            let ramp = match i {
+                i if i == k + 1 => Ramp { a: now, b: strike, delta },
+                i if i == k + 2 => Ramp { a: next_dsp, b: strike + tc, delta },
+                i if i > k + 2 => {
+                    swing.x_start += delta;
+                    Ramp::constant(delta)
+                }
+                _ => continue,
+            };
+            swing.x_end += delta;
+            swing.shifts.push(ramp);
+        }
+        plan.steps.push(StepRecord { at: t, planned_landing: planned, change, strike, next_dsp });
+        // The desired centre of pressure: from the old plan's at `t` (plus
+        // the new force's shift, which the push moved it by before it was
+        // known) to a constant `c` by `t + ε`, held to the landing; from the landing on the plan's own,
+        // moved with the support (by Δ/2 from the heel strike: the double-
+        // support polygon's middle; by Δ from its end: the new stance foot).
+        // `c` is the one value that keeps ẋ continuous at `t`. So the
+        // excursions of earlier re-plans are not carried over, and the new
+        // footholds, not the stance foot, take the capture.
+        crate::replan::check_replan(force, height, 1.0)?;
+        let (old_drive, _, old_com) = self.pendulum_at(t);
+        let shift = self.zmp_shift(force, height);
+        let landing = change.landing;
+        let eps = crate::replan::RISE.min(0.5 * (landing - t));
+        let start = old_drive.eval(t).0 + shift;
+        // knots: (time, base time to evaluate at, whether `c` applies)
+        let mut at: Vec<(f64, f64, bool)> = vec![(t + eps, plan.base_time(t + eps)[0], true)];
+        let mut jumps = Vec::new();
+        for st in &plan.steps {
+            for j in [st.strike, st.next_dsp] {
+                let s = plan.plan_time(j);
+                if s > t + eps + 1e-9 && s + JUMP < plan.duration() {
+                    // the jump, over a millisecond after the switch
+                    jumps.push(s);
+                    at.push((s, j - 1e-9, (s - landing).abs() < 1e-9));
+                    at.push((s + JUMP, plan.base_time(s + JUMP)[0], false));
+                }
+            }
+        }
+        for &(u, _) in self.drive_profile().knots() {
+            let s = plan.plan_time(u);
+            if s > t + eps + 1e-9 && !jumps.iter().any(|j| (j - s).abs() < 1e-9) {
+                at.push((s, u, s < landing - 1e-9));
+            }
+        }
+        at.sort_by(|a, b| a.0.total_cmp(&b.0));
+        at.dedup_by(|a, b| (a.0 - b.0).abs() < 1e-9);
+        let base = self.drive_profile();
+        let profile = |c: f64| {
+            let mut knots = vec![(t, start - shift)];
+            knots.extend(
+                at.iter()
+                    .map(|&(s, u, held)| (s, if held { c } else { base.eval(u).0 + plan.moved(u) } - shift)),
+            );
+            crate::lipm::ZmpProfile::new(knots)
+        };
+        let end = plan.duration();
+        let u_end = p.cycle * self.cycles() as f64;
+        let x_end = self.com.eval(u_end)[0] + plan.moved(u_end) - shift;
+        let x0 = old_com.eval(t);
+        let x0 = [x0[0] + offset[0], x0[1] + offset[1]];
+        let lipm = self.pendulum()?;
+        let solve = |c: f64| -> Result<_, GaitError> {
+            let drive = profile(c)?;
+            let com = lipm.solve_exact(&drive, &[(t, x0[0]), (end, x_end)])?;
+            Ok((drive, com))
+        };
+        let (v0, v1) = (solve(0.0)?.1.eval(t)[1], solve(1.0)?.1.eval(t)[1]);
+        if !((v1 - v0).abs() > 1e-12) {
+            return Err(GaitError::Infeasible {
+                t,
+                what: "the CoM velocity cannot be kept continuous".into(),
+            });
+        }
+        let c = (x0[1] - v0) / (v1 - v0);
+        let (drive, com) = solve(c)?;
+        let follow = Some((landing, self.reference(t)?.hip.map(|h| h.x)));
+        let solved = crate::replan::Solved {
+            t,
+            transition: landing - t + p.double_support,
+            rise: eps,
+            force,
+            height,
+            shift,
+            plateau: c,
+            drive,
+            com,
+        };
+        plan.adopt(solved, follow)
+    }
+
+    /// How far the step changes moved the desired ZMP at the base plan's
+    /// time `u` [m].
+    pub(crate) fn moved(&self, u: f64) -> f64 {
+        self.steps
+            .iter()
+            .map(|st| 0.5 * st.change.shift * (f64::from(u >= st.strike) + f64::from(u >= st.next_dsp)))
+            .sum()
+    }
+
+    /// The old plan's time and its first two derivatives at the new
+    /// plan's time `s` (every warp, the latest first).
+    pub(crate) fn base_time(&self, s: f64) -> [f64; 3] {
+        self.warps.iter().rev().fold([s, 1.0, 0.0], |[u, ud, udd], w| {
+            let [v, vd, vdd] = w.eval(u);
+            [v, vd * ud, vdd * ud * ud + vd * udd]
+        })
+    }
+
+    /// The plan's time at which the base plan's clock reads `u`.
+    pub(crate) fn plan_time(&self, u: f64) -> f64 {
+        self.warps.iter().fold(u, |v, w| w.inverse(v))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_warp_is_smooth_monotone_and_inverted() {
+        let w = Warp { a: 1.0, b: 1.5, gain: 0.8 };
+        assert_eq!(w.eval(0.9), [0.9, 1.0, 0.0]);
+        assert_eq!(w.eval(1.6), [1.6 + 0.8, 1.0, 0.0]);
+        let h = 1e-6;
+        let mut last = f64::NEG_INFINITY;
+        for i in 0..=100 {
+            let s = 0.95 + 0.006 * i as f64;
+            let [v, vd, vdd] = w.eval(s);
+            assert!(v > last && vd >= 1.0, "increasing at {s}");
+            last = v;
+            let num_d = (w.eval(s + h)[0] - w.eval(s - h)[0]) / (2.0 * h);
+            let num_dd = (w.eval(s + h)[1] - w.eval(s - h)[1]) / (2.0 * h);
+            assert!((num_d - vd).abs() < 1e-6 && (num_dd - vdd).abs() < 1e-4, "derivatives at {s}");
+            assert!((w.inverse(v) - s).abs() < 1e-12, "inverse at {s}");
+        }
+        // the rate peaks at 1 + 15/8 gain/(b − a) halfway
+        assert!((w.eval(1.25)[1] - (1.0 + 15.0 / 8.0 * 0.8 / 0.5)).abs() < 1e-12);
+    }
+
+    #[test]
+    fn a_ramp_is_rest_to_rest() {
+        let r = Ramp { a: 2.0, b: 3.0, delta: 0.1 };
+        assert_eq!(r.eval(2.0), [0.0; 3]);
+        assert_eq!(r.eval(3.0), [0.1, 0.0, 0.0]);
+        let m = r.eval(2.5);
+        assert!((m[0] - 0.05).abs() < 1e-15 && (m[1] - 0.1 * 15.0 / 8.0).abs() < 1e-12 && m[2].abs() < 1e-12);
+        assert_eq!(Ramp::constant(0.2).eval(-1e300), [0.2, 0.0, 0.0]);
+    }
+}

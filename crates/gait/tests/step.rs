@@ -1,0 +1,150 @@
+//! Step changes (`GaitPlan::stepped_from`): the swing lands earlier and
+//! further, the reference stays C² at the change, the landing comes when
+//! and where the change says, the later steps are the old ones translated,
+//! and the re-planned CoM obeys the pendulum on its own driving ZMP.
+
+mod common;
+
+use biped_core::Phase;
+use biped_gait::{Contact, GaitError, GaitPlan, Joints, Reference, StepChange};
+
+fn forward(cycles: usize) -> GaitPlan {
+    common::plan(&common::forward_gait(), cycles)
+}
+
+fn joints(r: &Reference) -> [Vec<f64>; 3] {
+    match r.joints {
+        Joints::Ssp { q, qd, qdd } => {
+            [q.as_slice().to_vec(), qd.as_slice().to_vec(), qdd.as_slice().to_vec()]
+        }
+        Joints::Dsp { q, qd, qdd } => {
+            [q.as_slice().to_vec(), qd.as_slice().to_vec(), qdd.as_slice().to_vec()]
+        }
+    }
+}
+
+const T: f64 = 1.466;
+const CHANGE: StepChange = StepChange { landing: 2.2, shift: 0.1 };
+
+#[test]
+fn the_reference_is_c2_at_the_change_and_unchanged_before() {
+    let plan = forward(2);
+    let h = plan.params().hip_height;
+    let new = plan.stepped_from(T, CHANGE, 0.0, h, [0.0, 0.0]).unwrap();
+    for t in [0.3, 1.0, T - 0.01, T] {
+        let (a, b) = (joints(&plan.reference(t).unwrap()), joints(&new.reference(t).unwrap()));
+        for d in 0..3 {
+            for (x, y) in a[d].iter().zip(&b[d]) {
+                assert!((x - y).abs() < 1e-8 * (1.0 + x.abs()), "t = {t}, derivative {d}: {x} vs {y}");
+            }
+        }
+    }
+    // and it moves on smoothly: the rates are the derivatives of the positions
+    for t in [T + 0.01, 1.8, 2.1, 2.3, 3.0] {
+        let e = 1e-5;
+        let (m, c, p) =
+            (new.reference(t - e).unwrap(), new.reference(t).unwrap(), new.reference(t + e).unwrap());
+        let (jm, jc, jp) = (joints(&m), joints(&c), joints(&p));
+        for i in 0..jc[0].len() {
+            let v = (jp[0][i] - jm[0][i]) / (2.0 * e);
+            let a = (jp[1][i] - jm[1][i]) / (2.0 * e);
+            assert!((v - jc[1][i]).abs() < 1e-4 * (1.0 + v.abs()), "t = {t}, q̇[{i}]: {v} vs {}", jc[1][i]);
+            assert!((a - jc[2][i]).abs() < 1e-2 * (1.0 + a.abs()), "t = {t}, q̈[{i}]: {a} vs {}", jc[2][i]);
+        }
+    }
+}
+
+#[test]
+fn the_swing_lands_when_and_where_the_change_says() {
+    let plan = forward(2);
+    let h = plan.params().hip_height;
+    let planned = plan.landing_after(T).unwrap();
+    assert_eq!(planned, 3.5);
+    let new = plan.stepped_from(T, CHANGE, 0.0, h, [0.0, 0.0]).unwrap();
+    assert!((new.duration() - (plan.duration() - (planned - CHANGE.landing))).abs() < 1e-12);
+    assert!(
+        new.switches().iter().any(|&(t, p)| p == Phase::Dsp && (t - CHANGE.landing).abs() < 1e-9),
+        "{:?}",
+        new.switches()
+    );
+    let (before, after) =
+        (new.reference(CHANGE.landing - 1e-6).unwrap(), new.reference(CHANGE.landing).unwrap());
+    assert_eq!((before.phase, after.phase), (Phase::Ssp, Phase::Dsp));
+    // the heel lands `shift` further than the old plan's, which has it at its heel strike
+    let old = plan.reference(planned).unwrap();
+    assert_eq!(after.swing_foot.contact, Contact::Heel);
+    let (x_new, x_old) = (after.swing_foot.ankle[0].x, old.swing_foot.ankle[0].x);
+    assert!((x_new - x_old - CHANGE.shift).abs() < 1e-9, "{x_new} vs {x_old}");
+    assert!((after.swing_foot.ankle[0].y - old.swing_foot.ankle[0].y).abs() < 1e-9);
+    let rec = new.step_changes();
+    assert_eq!(rec.len(), 1);
+    assert_eq!((rec[0].at, rec[0].planned_landing, rec[0].change), (T, planned, CHANGE));
+}
+
+#[test]
+fn the_later_steps_are_the_old_ones_translated() {
+    let plan = forward(3);
+    let h = plan.params().hip_height;
+    let new = plan.stepped_from(T, CHANGE, 0.0, h, [0.0, 0.0]).unwrap();
+    let gain = 3.5 - CHANGE.landing;
+    // from the end of the next swing (old 7.0 s) on: feet exactly, the hip
+    // (which follows the re-planned CoM) within a millimetre
+    for s_old in [7.2, 8.0, 9.0, 10.0] {
+        let (a, b) = (plan.reference(s_old).unwrap(), new.reference(s_old - gain).unwrap());
+        assert_eq!((a.phase, a.stance), (b.phase, b.stance), "{s_old}");
+        for (fa, fb) in [(a.swing_foot, b.swing_foot), (a.stance_foot, b.stance_foot)] {
+            assert!((fb.ankle[0].x - fa.ankle[0].x - CHANGE.shift).abs() < 1e-12, "{s_old}");
+            assert!((fb.ankle[0].y - fa.ankle[0].y).abs() < 1e-12, "{s_old}");
+            assert_eq!(fa.angle, fb.angle, "{s_old}");
+        }
+        let dh = b.hip[0].x - a.hip[0].x - CHANGE.shift;
+        assert!(dh.abs() < 1e-3, "{s_old}: hip off by {dh} m");
+    }
+}
+
+#[test]
+fn the_replanned_com_obeys_the_pendulum_on_its_drive() {
+    let plan = forward(2);
+    let h = plan.params().hip_height;
+    let lipm = plan.pendulum().unwrap();
+    let w2 = lipm.omega() * lipm.omega();
+    for force in [0.0, 20.0] {
+        let new = plan.stepped_from(T, CHANGE, force, h, [0.002, 0.01]).unwrap();
+        let shift = new.replans().last().unwrap().shift();
+        assert!((shift - plan.zmp_shift(force, h)).abs() < 1e-15);
+        for i in 1..400 {
+            let t = T + 0.0137 * i as f64;
+            if t >= new.duration() {
+                break;
+            }
+            let [x, _, xdd] = new.com(t);
+            let drive = new.zmp(t) - shift;
+            assert!((xdd - w2 * (x - drive)).abs() < 1e-8, "force {force}, t = {t}");
+        }
+        // it starts from the offset state
+        let (c0, c1) = (plan.com(T), new.com(T));
+        assert!((c1[0] - c0[0] - 0.002).abs() < 1e-12 && (c1[1] - c0[1] - 0.01).abs() < 1e-9);
+    }
+}
+
+#[test]
+fn bad_changes_are_typed_errors() {
+    let plan = forward(2);
+    let h = plan.params().hip_height;
+    let field = |e: GaitError| match e {
+        GaitError::InvalidParameter(p) => p.field,
+        e => panic!("{e}"),
+    };
+    // in a double support: no swing to change
+    assert!(matches!(plan.stepped_from(0.3, CHANGE, 0.0, h, [0.0; 2]), Err(GaitError::Infeasible { .. })));
+    let late = StepChange { landing: 3.6, ..CHANGE };
+    assert_eq!(field(plan.stepped_from(T, late, 0.0, h, [0.0; 2]).unwrap_err()), "landing");
+    let soon = StepChange { landing: T + 0.01, ..CHANGE };
+    assert_eq!(field(plan.stepped_from(T, soon, 0.0, h, [0.0; 2]).unwrap_err()), "landing");
+    let far = StepChange { shift: 5.0, ..CHANGE };
+    assert_eq!(field(plan.stepped_from(T, far, 0.0, h, [0.0; 2]).unwrap_err()), "shift");
+    assert_eq!(field(plan.stepped_from(T, CHANGE, 0.0, h, [f64::NAN, 0.0]).unwrap_err()), "offset[0]");
+    // a step the legs cannot reach is refused, not planned
+    let reach = StepChange { shift: 0.9, ..CHANGE };
+    assert!(plan.stepped_from(T, reach, 0.0, h, [0.0; 2]).is_err());
+}
