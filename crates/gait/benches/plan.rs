@@ -1,7 +1,8 @@
 //! Planning cost: building a one-cycle plan (splines, pendulum, feasibility
-//! check on a 10 ms grid) and evaluating the reference at a time (what a
-//! controller does every control step).
-use biped_gait::{GaitParams, GaitPlan};
+//! check on a 10 ms grid), evaluating the reference at a time (what a
+//! controller does every control step), on a plain plan and on one with a
+//! step change, and making a step change.
+use biped_gait::{GaitParams, GaitPlan, StepChange};
 use biped_model::Robot;
 use criterion::{Criterion, criterion_group, criterion_main};
 use std::hint::black_box;
@@ -14,6 +15,16 @@ fn bench(c: &mut Criterion) {
     let plan = GaitPlan::new(&robot, &p, 3).unwrap();
     c.bench_function("reference_ssp", |b| b.iter(|| plan.reference(black_box(5.3)).unwrap()));
     c.bench_function("reference_dsp", |b| b.iter(|| plan.reference(black_box(3.8)).unwrap()));
+    // a step change in the first single support: landing at 2.2 s instead
+    // of 3.5 s, 0.1 m further, under 20 N (the plan is 1.3 s shorter)
+    let h = p.hip_height;
+    let change = StepChange { landing: 2.2, shift: 0.1 };
+    c.bench_function("stepped_from", |b| {
+        b.iter(|| plan.stepped_from(black_box(1.466), change, 20.0, h, [0.0, 0.0]).unwrap())
+    });
+    let stepped = plan.stepped_from(1.466, change, 20.0, h, [0.0, 0.0]).unwrap();
+    c.bench_function("reference_stepped_swing", |b| b.iter(|| stepped.reference(black_box(1.9)).unwrap()));
+    c.bench_function("reference_stepped_ssp", |b| b.iter(|| stepped.reference(black_box(5.3 - 1.3)).unwrap()));
 }
 
 criterion_group!(benches, bench);

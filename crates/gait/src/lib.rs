@@ -30,7 +30,21 @@
 //! [`GaitPlan::replanned_from`] starts the re-planned CoM from a measured
 //! one (`[Δx, Δẋ]` off the plan's: capture-point feedback), and
 //! [`lipm::Lipm::omega`] gives the pendulum's `ω` for the capture point
-//! `x + ẋ/ω`.
+//! `x + ẋ/ω`. [`GaitPlan::stepped_from`] changes the step under way: the
+//! swing lands earlier (a smooth change of the plan's clock) and further
+//! (the later steps translated), with the CoM re-planned on the new
+//! footholds and the hip following it:
+//!
+//! ```no_run
+//! # fn demo(plan: &biped_gait::GaitPlan) -> Result<(), biped_gait::GaitError> {
+//! use biped_gait::StepChange;
+//! let h = plan.params().hip_height;
+//! // at 1.466 s: land at 2.2 s instead of 3.5 s, 0.1 m further, under 20 N
+//! let stepped = plan.stepped_from(1.466, StepChange { landing: 2.2, shift: 0.1 }, 20.0, h, [0.0, 0.0])?;
+//! assert!(stepped.duration() < plan.duration() && stepped.step_changes().len() == 1);
+//! assert!(stepped.replans().last().unwrap().cop_margin() > 0.0);
+//! # Ok(()) }
+//! ```
 //!
 //! Decisions (interpolation, ZMP profile, CoM boundary conditions) are in
 //! the repository's `docs/gait.md`; the re-planning is in `docs/robust.md`.

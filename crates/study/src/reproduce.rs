@@ -538,7 +538,7 @@ pub fn beyond_table(runs: &[Cell]) -> String {
     for c in runs {
         let s = &c.scenario;
         let m = &c.report.metrics;
-        let replans: Vec<String> = if m.replans.len() <= 4 {
+        let mut replans: Vec<String> = if m.replans.len() <= 4 {
             m.replans.iter().map(|r| format!("{} s: {} N", sig(r.t), sig(r.force))).collect()
         } else {
             let refused = m.replans.iter().filter(|r| !r.accepted).count();
@@ -551,6 +551,18 @@ pub fn beyond_table(runs: &[Cell]) -> String {
                 sig(first.force)
             )]
         };
+        // the step changes made, each in full
+        replans.extend(m.replans.iter().filter_map(|r| {
+            r.step.map(|st| {
+                format!(
+                    "a step change at {} s: the heel lands at {} s (plan {} s), {} mm further",
+                    sig(r.t),
+                    sig(st.landing),
+                    sig(st.planned),
+                    sig(st.shift * 1e3)
+                )
+            })
+        }));
         let _ = writeln!(
             o,
             "| `{}` | {} | {} | {} | {} | {} | {} | {} | {} |",
