@@ -111,8 +111,10 @@ impl Default for Capture {
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct Stepping {
-    /// Only when the capture-point error is larger than this [m] (default
-    /// 0.01: twice the capture feedback's own threshold).
+    /// Only when the capture-point error, grown as the pendulum's
+    /// (`e^{ω (t_s − t)}`) to the planned heel strike `t_s`, is larger than
+    /// this [m] (default 0.05): late in a swing a small error is left to the
+    /// planned landing.
     pub threshold: f64,
     /// Earliest landing after the decision [s] (default 0.15).
     pub earliest: f64,
@@ -138,7 +140,7 @@ pub struct Stepping {
 impl Default for Stepping {
     fn default() -> Self {
         Stepping {
-            threshold: 0.01,
+            threshold: 0.05,
             earliest: 0.15,
             max_rate: 25.0,
             landings: 6,
@@ -458,6 +460,11 @@ impl PushEstimator {
     /// The step adjustment's settings.
     pub(crate) fn stepping(&self) -> Option<Stepping> {
         self.settings.capture.and_then(|c| c.step)
+    }
+
+    /// The plan's pendulum frequency `ω` [1/s].
+    pub(crate) fn omega(&self) -> f64 {
+        self.omega
     }
 
     /// The hurried clock's rate.

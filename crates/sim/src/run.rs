@@ -517,7 +517,9 @@ impl<S: Controller<6>, D: Controller<5>> Run<'_, S, D> {
             return;
         }
         // not capturable in place: a step change, or hurry to the next step
-        if let Some(stepping) = push.stepping().filter(|s| !self.stepped && error.abs() > s.threshold) {
+        // the capture-point error grows like e^{ω t} until the planned landing
+        let ahead = base.landing_after(t).map_or(0.0, |l| error.abs() * (push.omega() * (l - t)).exp());
+        if let Some(stepping) = push.stepping().filter(|s| !self.stepped && ahead > s.threshold) {
             let step = best_step(base, &stepping, t, force, height, offset);
             let accepted = step.is_some();
             let taken = step.map(|(p, s)| {
