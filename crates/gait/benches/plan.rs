@@ -24,7 +24,9 @@ fn bench(c: &mut Criterion) {
     });
     let stepped = plan.stepped_from(1.466, change, 20.0, h, [0.0, 0.0]).unwrap();
     c.bench_function("reference_stepped_swing", |b| b.iter(|| stepped.reference(black_box(1.9)).unwrap()));
-    c.bench_function("reference_stepped_ssp", |b| b.iter(|| stepped.reference(black_box(5.3 - 1.3)).unwrap()));
+    c.bench_function("reference_stepped_ssp", |b| {
+        b.iter(|| stepped.reference(black_box(5.3 - 1.3)).unwrap())
+    });
 }
 
 criterion_group!(benches, bench);

@@ -99,8 +99,8 @@ pub fn layer_text(s: &crate::Scenario) -> String {
         ));
         if let Some(st) = &c.step {
             parts.push(format!(
-                "step adjustment (when a capture re-plan is refused in a single support with the capture point more \
-                 than {} mm off: the least change of {} landing times from {} s on × {} landing points within ±{} mm \
+                "step adjustment (when a capture re-plan is refused in a single support with the capture-point error, \
+                 grown as the pendulum's to the planned landing, over {} mm: the least change of {} landing times from {} s on × {} landing points within ±{} mm \
                  whose planned CoP keeps {} mm inside the support)",
                 sig(st.threshold * 1e3),
                 st.landings,

@@ -145,3 +145,47 @@ fn the_beyond_table_follows_the_runs_and_the_files() {
     }
     assert_ne!(rows[0], rows[1]);
 }
+
+/// The step adjustment's beyond row is computed from its run and file: a
+/// changed step setting changes its layer text, and the step change the
+/// row lists is the run's.
+#[test]
+fn the_step_adjustments_row_follows_its_run_and_file() {
+    use biped_study::Scenario;
+    use biped_study::claims::Gains;
+    use biped_study::reproduce::{Overrides, beyond_table, run_tagged, sig};
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../fixtures/beyond/robust-push-step.ron");
+    let s = Scenario::load(&path).unwrap();
+    let mut changed = s.clone();
+    if let Some(st) =
+        changed.settings.replan.as_mut().and_then(|r| r.capture.as_mut()).and_then(|c| c.step.as_mut())
+    {
+        st.max_shift = 0.2;
+    }
+    let runs = run_tagged(
+        &[(path.clone(), s, Gains::Default), (path, changed, Gains::Default)],
+        Overrides::default(),
+        false,
+    )
+    .unwrap();
+    let table = beyond_table(&runs);
+    let rows: Vec<&str> = table.lines().skip(2).collect();
+    assert_eq!(rows.len(), 2, "{table}");
+    for (row, run) in rows.iter().zip(&runs) {
+        let st = run.scenario.settings.replan.and_then(|r| r.capture).and_then(|c| c.step).unwrap();
+        assert!(row.contains(&format!("within ±{} mm", sig(st.max_shift * 1e3))), "{row}");
+        let taken: Vec<_> = run.report.metrics.replans.iter().filter_map(|r| r.step).collect();
+        assert_eq!(taken.len(), 1, "{row}");
+        assert!(
+            row.contains(&format!(
+                "the heel lands at {} s (plan {} s)",
+                sig(taken[0].landing),
+                sig(taken[0].planned)
+            )),
+            "{row}"
+        );
+        assert!(row.contains(&format!("{} mm further", sig(taken[0].shift * 1e3))), "{row}");
+        assert!(row.contains("| completed |"), "{row}");
+    }
+    assert_ne!(rows[0], rows[1]);
+}
