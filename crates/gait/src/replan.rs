@@ -313,7 +313,22 @@ impl GaitPlan {
         let profile = |c: f64| {
             ZmpProfile::new(times.iter().map(|&s| (s, old_drive.eval(s).0 + change(s, c) - delta)).collect())
         };
-        let lipm = self.pendulum()?;
+        let (c, drive, com) = self.continuous(t, x0, x_end, |c| Ok(profile(c)?))?;
+        let solved = Solved { t, transition: tau, rise: eps, force, height, shift, plateau: c, drive, com };
+        self.adopt(solved, follow)
+    }
+
+    /// The CoM from `x0` at `t` to `x_end` at the plan's end on the driving
+    /// ZMP `profile(c)`, affine in `c`, with `c` the one value that makes
+    /// `ẋ(t) = x0[1]` (two solves): `(c, drive, CoM)`.
+    pub(crate) fn continuous(
+        &self,
+        t: f64,
+        x0: [f64; 2],
+        x_end: f64,
+        profile: impl Fn(f64) -> Result<ZmpProfile, GaitError>,
+    ) -> Result<(f64, ZmpProfile, LipmSolution), GaitError> {
+        let (lipm, end) = (self.pendulum()?, self.duration());
         let solve = |c: f64| -> Result<(ZmpProfile, LipmSolution), GaitError> {
             let p = profile(c)?;
             let com = lipm.solve_exact(&p, &[(t, x0[0]), (end, x_end)])?;
@@ -328,8 +343,7 @@ impl GaitPlan {
         }
         let c = (x0[1] - v0) / (v1 - v0);
         let (drive, com) = solve(c)?;
-        let solved = Solved { t, transition: tau, rise: eps, force, height, shift, plateau: c, drive, com };
-        self.adopt(solved, follow)
+        Ok((c, drive, com))
     }
 
     /// `self` with the solved re-plan `solved` in force from its start (the

@@ -296,26 +296,11 @@ impl GaitPlan {
             );
             crate::lipm::ZmpProfile::new(knots)
         };
-        let end = plan.duration();
         let u_end = p.cycle * self.cycles() as f64;
         let x_end = self.com.eval(u_end)[0] + plan.moved(u_end) - shift;
         let x0 = old_com.eval(t);
         let x0 = [x0[0] + offset[0], x0[1] + offset[1]];
-        let lipm = self.pendulum()?;
-        let solve = |c: f64| -> Result<_, GaitError> {
-            let drive = profile(c)?;
-            let com = lipm.solve_exact(&drive, &[(t, x0[0]), (end, x_end)])?;
-            Ok((drive, com))
-        };
-        let (v0, v1) = (solve(0.0)?.1.eval(t)[1], solve(1.0)?.1.eval(t)[1]);
-        if !((v1 - v0).abs() > 1e-12) {
-            return Err(GaitError::Infeasible {
-                t,
-                what: "the CoM velocity cannot be kept continuous".into(),
-            });
-        }
-        let c = (x0[1] - v0) / (v1 - v0);
-        let (drive, com) = solve(c)?;
+        let (c, drive, com) = plan.continuous(t, x0, x_end, |c| Ok(profile(c)?))?;
         let follow = Some((landing, self.reference(t)?.hip.map(|h| h.x)));
         let solved = crate::replan::Solved {
             t,
