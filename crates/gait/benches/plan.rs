@@ -18,7 +18,7 @@ fn bench(c: &mut Criterion) {
     // a step change in the first single support: landing at 2.2 s instead
     // of 3.5 s, 0.1 m further, under 20 N (the plan is 1.3 s shorter)
     let h = p.hip_height;
-    let change = StepChange { landing: 2.2, shift: 0.1 };
+    let change = StepChange { landing: 2.2, shift: 0.1, clearance: 0.0 };
     c.bench_function("stepped_from", |b| {
         b.iter(|| plan.stepped_from(black_box(1.466), change, 20.0, h, [0.0, 0.0]).unwrap())
     });

@@ -51,6 +51,8 @@ pub(crate) struct Swing {
     z: QuinticSpline,
     /// Shifts of the air path along x (step changes, base time).
     pub(crate) shifts: Vec<crate::step::Ramp>,
+    /// Raises of the air path along z (step changes, base time).
+    pub(crate) raises: Vec<crate::step::Bump>,
 }
 
 fn pivot(contact: Vector2<f64>, arm: f64, th: [f64; 3]) -> [Vector2<f64>; 3] {
@@ -140,7 +142,28 @@ impl Swing {
             ],
             "ankle z",
         )?;
-        Ok(Swing { side, x_start, x_end, t0, lift, strike, t1, heel, toe, angle, x, z, shifts: Vec::new() })
+        Ok(Swing {
+            side,
+            x_start,
+            x_end,
+            t0,
+            lift,
+            strike,
+            t1,
+            heel,
+            toe,
+            angle,
+            x,
+            z,
+            shifts: Vec::new(),
+            raises: Vec::new(),
+        })
+    }
+
+    /// The height of the ankle's air path at base time `t` (any earlier
+    /// raises included).
+    pub(crate) fn air_height(&self, t: f64) -> f64 {
+        self.z.eval(t)[0] + crate::step::raised(&self.raises, t)[0]
     }
 
     /// The foot at time `t` (flat before and after its motion).
@@ -164,6 +187,8 @@ impl Swing {
         } else if t < self.strike {
             let (x, z, d) = (self.x.eval(t), self.z.eval(t), crate::step::shifted(&self.shifts, t));
             let x = [x[0] + d[0], x[1] + d[1], x[2] + d[2]];
+            let r = crate::step::raised(&self.raises, t);
+            let z = [z[0] + r[0], z[1] + r[1], z[2] + r[2]];
             FootState {
                 ankle: [Vector2::new(x[0], z[0]), Vector2::new(x[1], z[1]), Vector2::new(x[2], z[2])],
                 angle: th,

@@ -40,7 +40,7 @@
 //! use biped_gait::StepChange;
 //! let h = plan.params().hip_height;
 //! // at 1.466 s: land at 2.2 s instead of 3.5 s, 0.1 m further, under 20 N
-//! let stepped = plan.stepped_from(1.466, StepChange { landing: 2.2, shift: 0.1 }, 20.0, h, [0.0, 0.0])?;
+//! let stepped = plan.stepped_from(1.466, StepChange { landing: 2.2, shift: 0.1, clearance: 0.0 }, 20.0, h, [0.0, 0.0])?;
 //! assert!(stepped.duration() < plan.duration() && stepped.step_changes().len() == 1);
 //! assert!(stepped.replans().last().unwrap().cop_margin() > 0.0);
 //! # Ok(()) }
@@ -64,7 +64,9 @@ pub use plan::{GaitPlan, Joints, Reference};
 pub use replan::{
     ComReplan, MARGIN_AFTER, MAX_COP_RATE, MAX_REPLAN_FORCE, MIN_TRANSITION, RISE, TRANSITION_FRACTIONS,
 };
-pub use step::{MAX_STEP_SHIFT, MIN_STEP_TIME, StepChange, StepRecord};
+pub use step::{
+    MAX_STEP_CLEARANCE, MAX_STEP_SHIFT, MIN_STEP_RATE, MIN_STEP_TIME, StepChange, StepRecord, latest_landing,
+};
 pub use summary::{BreakPoint, PhaseStats, PlanSummary, break_points, summarize};
 
 use biped_core::{LimitExceeded, ParamError};

@@ -4,16 +4,18 @@
 //! A step change made at `t` in a single support has two parts, both smooth
 //! (the reference stays C² at `t` and everywhere after):
 //!
-//! - **timing**: the plan's clock runs faster from `t` to the new landing
-//!   `t_l`, so that the heel strike the plan had at `t_s` comes at `t_l`,
-//!   and everything after it comes `t_s − t_l` earlier. The clock map
-//!   `σ(s)` from the new plan's time `s` to the old one's is the identity
-//!   before `t`, `s + (t_s − t_l)` after `t_l`, and between them the
-//!   quintic with `σ' = 1`, `σ'' = 0` at both ends (its rate peaks at
-//!   `1 + 15/8 · (t_s − t_l)/(t_l − t)` halfway). The feet and the hip keep
-//!   their paths: they travel them faster.
+//! - **timing**: the plan's clock runs faster (or slower) from `t` to the
+//!   new landing `t_l`, so that the heel strike the plan had at `t_s` comes
+//!   at `t_l`, and everything after it comes `t_s − t_l` earlier (later,
+//!   if negative). The clock map `σ(s)` from the new plan's time `s` to the
+//!   old one's is the identity before `t`, `s + (t_s − t_l)` after `t_l`,
+//!   and between them the quintic with `σ' = 1`, `σ'' = 0` at both ends
+//!   (its rate is extreme halfway: `1 + 15/8 · (t_s − t_l)/(t_l − t)`; a
+//!   later landing is refused if that falls below [`MIN_STEP_RATE`]). The
+//!   feet and the hip keep their paths: they travel them faster (slower).
 //! - **location**: the swing foot lands `Δ` further along x. Its ankle path
-//!   gets `Δ·r(σ)` added, `r` the rest-to-rest quintic ramp from 0 at `t` to
+//!   gets `Δ·r(σ)` added (and, where it is low, a raise that keeps it
+//!   clear of the floor: [`StepChange::clearance`]), `r` the rest-to-rest quintic ramp from 0 at `t` to
 //!   1 at the (old) heel strike; the hip gets the same ramp, ending with the
 //!   next double support; the next swing of the current stance foot lands
 //!   `Δ` further too (ramped over its air phase), and every later step is
@@ -119,6 +121,41 @@ impl Ramp {
     }
 }
 
+/// A smooth raise of the swing's air path by up to `height` [m], in the
+/// base plan's time: `height · 64 u³ (1 − u)³` of `u = (t − a)/(b − a)`,
+/// so the path, its velocity and acceleration are unchanged at both ends
+/// (the landing's heel speed is the plan's) and it peaks halfway.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) struct Bump {
+    pub(crate) a: f64,
+    pub(crate) b: f64,
+    pub(crate) height: f64,
+}
+
+impl Bump {
+    /// `[z, ż, z̈]` of the raise at base time `u`.
+    pub(crate) fn eval(&self, u: f64) -> [f64; 3] {
+        if u <= self.a || u >= self.b || self.height == 0.0 {
+            return [0.0; 3];
+        }
+        let h = self.b - self.a;
+        let v = (u - self.a) / h;
+        let w = 1.0 - v;
+        let f = 64.0 * v * v * v * w * w * w;
+        let fd = 192.0 * v * v * w * w * (1.0 - 2.0 * v);
+        let fdd = 384.0 * v * w * ((1.0 - 2.0 * v) * (1.0 - 2.0 * v) - v * w);
+        [self.height * f, self.height * fd / h, self.height * fdd / (h * h)]
+    }
+}
+
+/// The sum of the raises at base time `u`.
+pub(crate) fn raised(bumps: &[Bump], u: f64) -> [f64; 3] {
+    bumps.iter().fold([0.0; 3], |acc, b| {
+        let r = b.eval(u);
+        [acc[0] + r[0], acc[1] + r[1], acc[2] + r[2]]
+    })
+}
+
 /// The hip after a step change: from the landing `b` on (the plan's time)
 /// it keeps the base plan's offset from the CoM, at the step's re-planned
 /// CoM, so that the body moves with its CoM instead of the trunk leaning
@@ -148,6 +185,16 @@ pub struct StepChange {
     /// How much further along x it lands than planned [m] (negative:
     /// shorter).
     pub shift: f64,
+    /// Least height [m] of the swing ankle halfway (in the plan's time)
+    /// from the change to the landing, above its height at the landing: a
+    /// swing that is already low when its step is lengthened would travel
+    /// the extra length just above the floor, where a robot lagging behind
+    /// the faster clock strikes early and short. If the path is lower there
+    /// it is raised by a bump `H · 64 u³ (1 − u)³` over the rest of the
+    /// swing (`u` from 0 at the change to 1 at the landing), which keeps
+    /// the path, its velocity and acceleration at both ends (0: the path's
+    /// own height).
+    pub clearance: f64,
 }
 
 /// A step change made ([`GaitPlan::step_changes`]).
@@ -175,6 +222,23 @@ pub const MIN_STEP_TIME: f64 = 0.05;
 /// Largest change of a landing point [m].
 pub const MAX_STEP_SHIFT: f64 = 1.0;
 
+/// Largest clearance of a changed swing [m] ([`StepChange::clearance`]).
+pub const MAX_STEP_CLEARANCE: f64 = 0.5;
+
+/// Slowest rate of the plan's clock in a step change that lands later than
+/// planned (the clock map's rate halfway, relative to the plan's): the
+/// latest landing of a decision `D` before the planned heel strike is then
+/// `D · k / (1 − k)` after it, `k = 8/15 · (1 − MIN_STEP_RATE)` (`2/3 D`).
+pub const MIN_STEP_RATE: f64 = 0.25;
+
+/// The latest landing [`GaitPlan::stepped_from`] takes for a decision at
+/// `t` with the heel strike planned at `planned` ([`MIN_STEP_RATE`]).
+#[must_use]
+pub fn latest_landing(t: f64, planned: f64) -> f64 {
+    let k = 8.0 / 15.0 * (1.0 - MIN_STEP_RATE);
+    planned + (planned - t).max(0.0) * k / (1.0 - k)
+}
+
 impl GaitPlan {
     /// The step changes made, in time order.
     #[must_use]
@@ -198,11 +262,12 @@ impl GaitPlan {
     /// [`GaitPlan::replanned_from`]; the record's transition is the time to
     /// the end of the new double support). The plan before `t` is unchanged
     /// and the reference is C² at `t` for a zero offset and an unchanged
-    /// force; the walk ends `planned landing − change.landing` earlier.
+    /// force; the walk ends `planned landing − change.landing` earlier
+    /// (later, for a later landing).
     ///
     /// # Errors
     /// `t` not in a single support, a landing not in
-    /// `[t + MIN_STEP_TIME, planned landing]`, a shift beyond
+    /// `[t + MIN_STEP_TIME, latest_landing(t, planned landing)]`, a shift beyond
     /// ±[`MAX_STEP_SHIFT`], a force, height or offset out of range (the
     /// field named), or a pose the legs or the trunk cannot reach on the
     /// 10 ms grid from `t` on (a step too long or too fast).
@@ -223,8 +288,9 @@ impl GaitPlan {
                 what: "a step can only be changed in a single support".into(),
             });
         };
-        check_range("landing", change.landing, t + MIN_STEP_TIME, planned)?;
+        check_range("landing", change.landing, t + MIN_STEP_TIME, latest_landing(t, planned))?;
         check_range("shift", change.shift, -MAX_STEP_SHIFT, MAX_STEP_SHIFT)?;
+        check_range("clearance", change.clearance, 0.0, MAX_STEP_CLEARANCE)?;
         let p = *self.params();
         let (k, _) = self.phase_at(t);
         let tc = p.cycle;
@@ -249,6 +315,13 @@ impl GaitPlan {
             };
             swing.x_end += delta;
             swing.shifts.push(ramp);
+            if i == k + 1 && change.clearance > 0.0 {
+                // halfway to the strike the ankle is `clearance` above its
+                // landing height, raised if it is lower
+                let above = swing.air_height(0.5 * (now + strike)) - swing.air_height(strike);
+                let height = (change.clearance - above).max(0.0);
+                swing.raises.push(Bump { a: now, b: strike, height });
+            }
         }
         plan.steps.push(StepRecord { at: t, planned_landing: planned, change, strike, next_dsp });
         // The desired centre of pressure: from the old plan's at `t` (plus
@@ -363,6 +436,25 @@ mod tests {
         }
         // the rate peaks at 1 + 15/8 gain/(b − a) halfway
         assert!((w.eval(1.25)[1] - (1.0 + 15.0 / 8.0 * 0.8 / 0.5)).abs() < 1e-12);
+    }
+
+    #[test]
+    fn a_bump_is_c2_rest_to_rest_and_peaks_halfway() {
+        let b = Bump { a: 1.0, b: 1.4, height: 0.03 };
+        assert_eq!(b.eval(1.0), [0.0; 3]);
+        assert_eq!(b.eval(1.4), [0.0; 3]);
+        assert!((b.eval(1.2)[0] - 0.03).abs() < 1e-15 && b.eval(1.2)[1].abs() < 1e-12);
+        // the end derivatives vanish, approached continuously
+        for u in [1.0 + 1e-6, 1.4 - 1e-6] {
+            let [z, zd, zdd] = b.eval(u);
+            assert!(z.abs() < 1e-15 && zd.abs() < 1e-9 && zdd.abs() < 1e-3, "{u}: {z} {zd} {zdd}");
+        }
+        let e = 1e-6;
+        for u in [1.05, 1.13, 1.2, 1.31, 1.38] {
+            let (m, c, p) = (b.eval(u - e), b.eval(u), b.eval(u + e));
+            assert!(((p[0] - m[0]) / (2.0 * e) - c[1]).abs() < 1e-7, "{u}");
+            assert!(((p[1] - m[1]) / (2.0 * e) - c[2]).abs() < 1e-5, "{u}");
+        }
     }
 
     #[test]

@@ -27,7 +27,7 @@ fn a_replanned_and_stepped_plan_allocates_nothing_either() {
     let plan = common::plan(&common::forward_gait(), 2);
     let h = plan.params().hip_height;
     let pushed = plan.replanned(0.8, 20.0, h, 1.0).unwrap();
-    let change = biped_gait::StepChange { landing: 2.2, shift: 0.1 };
+    let change = biped_gait::StepChange { landing: 2.2, shift: 0.1, clearance: 0.0 };
     let stepped = pushed.stepped_from(1.466, change, 20.0, h, [0.0, 0.0]).unwrap();
     let mut sum = 0.0;
     assert_no_alloc(|| {

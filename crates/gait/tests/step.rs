@@ -1,5 +1,5 @@
 //! Step changes (`GaitPlan::stepped_from`): the swing lands earlier and
-//! further, the reference stays C² at the change, the landing comes when
+//! further (or later and shorter), the reference stays C² at the change, the landing comes when
 //! and where the change says, the later steps are the old ones translated,
 //! and the re-planned CoM obeys the pendulum on its own driving ZMP.
 
@@ -24,7 +24,8 @@ fn joints(r: &Reference) -> [Vec<f64>; 3] {
 }
 
 const T: f64 = 1.466;
-const CHANGE: StepChange = StepChange { landing: 2.2, shift: 0.1 };
+const CHANGE: StepChange = StepChange { landing: 2.2, shift: 0.1, clearance: 0.0 };
+const LATER: StepChange = StepChange { landing: 3.9, shift: -0.05, clearance: 0.0 };
 
 #[test]
 fn the_reference_is_c2_at_the_change_and_unchanged_before() {
@@ -60,25 +61,62 @@ fn the_swing_lands_when_and_where_the_change_says() {
     let h = plan.params().hip_height;
     let planned = plan.landing_after(T).unwrap();
     assert_eq!(planned, 3.5);
-    let new = plan.stepped_from(T, CHANGE, 0.0, h, [0.0, 0.0]).unwrap();
-    assert!((new.duration() - (plan.duration() - (planned - CHANGE.landing))).abs() < 1e-12);
-    assert!(
-        new.switches().iter().any(|&(t, p)| p == Phase::Dsp && (t - CHANGE.landing).abs() < 1e-9),
-        "{:?}",
-        new.switches()
-    );
-    let (before, after) =
-        (new.reference(CHANGE.landing - 1e-6).unwrap(), new.reference(CHANGE.landing).unwrap());
-    assert_eq!((before.phase, after.phase), (Phase::Ssp, Phase::Dsp));
-    // the heel lands `shift` further than the old plan's, which has it at its heel strike
-    let old = plan.reference(planned).unwrap();
-    assert_eq!(after.swing_foot.contact, Contact::Heel);
-    let (x_new, x_old) = (after.swing_foot.ankle[0].x, old.swing_foot.ankle[0].x);
-    assert!((x_new - x_old - CHANGE.shift).abs() < 1e-9, "{x_new} vs {x_old}");
-    assert!((after.swing_foot.ankle[0].y - old.swing_foot.ankle[0].y).abs() < 1e-9);
-    let rec = new.step_changes();
-    assert_eq!(rec.len(), 1);
-    assert_eq!((rec[0].at, rec[0].planned_landing, rec[0].change), (T, planned, CHANGE));
+    // earlier and further, and later and shorter
+    for change in [CHANGE, LATER] {
+        let new = plan.stepped_from(T, change, 0.0, h, [0.0, 0.0]).unwrap();
+        assert!((new.duration() - (plan.duration() - (planned - change.landing))).abs() < 1e-12);
+        assert!(
+            new.switches().iter().any(|&(t, p)| p == Phase::Dsp && (t - change.landing).abs() < 1e-9),
+            "{:?}",
+            new.switches()
+        );
+        let (before, after) =
+            (new.reference(change.landing - 1e-6).unwrap(), new.reference(change.landing).unwrap());
+        assert_eq!((before.phase, after.phase), (Phase::Ssp, Phase::Dsp));
+        // the heel lands `shift` further than the old plan's, which has it at its heel strike
+        let old = plan.reference(planned).unwrap();
+        assert_eq!(after.swing_foot.contact, Contact::Heel);
+        let (x_new, x_old) = (after.swing_foot.ankle[0].x, old.swing_foot.ankle[0].x);
+        assert!((x_new - x_old - change.shift).abs() < 1e-9, "{x_new} vs {x_old}");
+        assert!((after.swing_foot.ankle[0].y - old.swing_foot.ankle[0].y).abs() < 1e-9);
+        // and with the same heel speed: the clock's rate is the plan's at the landing
+        let (vn, vo) = (after.swing_foot.ankle[1], old.swing_foot.ankle[1]);
+        assert!((vn - vo).norm() < 1e-6, "{vn} vs {vo}");
+        let rec = new.step_changes();
+        assert_eq!(rec.len(), 1);
+        assert_eq!((rec[0].at, rec[0].planned_landing, rec[0].change), (T, planned, change));
+    }
+}
+
+#[test]
+fn a_later_landing_slows_the_swing_and_keeps_it_monotone() {
+    let plan = forward(2);
+    let h = plan.params().hip_height;
+    let planned = plan.landing_after(T).unwrap();
+    let latest = biped_gait::latest_landing(T, planned);
+    // the slowest clock the limit allows: the swing's ankle still moves
+    // forward all the way, only slower than planned
+    let new = plan
+        .stepped_from(T, StepChange { landing: latest, shift: 0.0, clearance: 0.0 }, 0.0, h, [0.0; 2])
+        .unwrap();
+    let mut last = new.reference(T).unwrap().swing_foot.ankle[0].x;
+    let n = 200;
+    for i in 1..=n {
+        let t = T + (latest - T) * i as f64 / n as f64;
+        let x = new.reference(t).unwrap().swing_foot.ankle[0].x;
+        assert!(x >= last - 1e-12, "t = {t}: the ankle went back from {last} to {x}");
+        last = x;
+    }
+    // halfway the clock runs at MIN_STEP_RATE of the plan's: the swing's
+    // speed there is that fraction of the old plan's at the same place
+    let mid = 0.5 * (T + latest);
+    let (a, b) = (new.reference(mid - 1e-6).unwrap(), new.reference(mid + 1e-6).unwrap());
+    let v_new = (b.swing_foot.ankle[0].x - a.swing_foot.ankle[0].x) / 2e-6;
+    let u = 0.5 * (T + latest) + (planned - latest) * 0.5;
+    let (oa, ob) = (plan.reference(u - 1e-6).unwrap(), plan.reference(u + 1e-6).unwrap());
+    let v_old = (ob.swing_foot.ankle[0].x - oa.swing_foot.ankle[0].x) / 2e-6;
+    let rate = v_new / v_old;
+    assert!((rate - biped_gait::MIN_STEP_RATE).abs() < 1e-4, "rate {rate}");
 }
 
 #[test]
@@ -137,14 +175,65 @@ fn bad_changes_are_typed_errors() {
     };
     // in a double support: no swing to change
     assert!(matches!(plan.stepped_from(0.3, CHANGE, 0.0, h, [0.0; 2]), Err(GaitError::Infeasible { .. })));
-    let late = StepChange { landing: 3.6, ..CHANGE };
+    let late = StepChange { landing: biped_gait::latest_landing(T, 3.5) + 1e-3, ..CHANGE };
     assert_eq!(field(plan.stepped_from(T, late, 0.0, h, [0.0; 2]).unwrap_err()), "landing");
     let soon = StepChange { landing: T + 0.01, ..CHANGE };
     assert_eq!(field(plan.stepped_from(T, soon, 0.0, h, [0.0; 2]).unwrap_err()), "landing");
+    let high = StepChange { clearance: 0.6, ..CHANGE };
+    assert_eq!(field(plan.stepped_from(T, high, 0.0, h, [0.0; 2]).unwrap_err()), "clearance");
     let far = StepChange { shift: 5.0, ..CHANGE };
     assert_eq!(field(plan.stepped_from(T, far, 0.0, h, [0.0; 2]).unwrap_err()), "shift");
     assert_eq!(field(plan.stepped_from(T, CHANGE, 0.0, h, [f64::NAN, 0.0]).unwrap_err()), "offset[0]");
     // a step the legs cannot reach is refused, not planned
     let reach = StepChange { shift: 0.9, ..CHANGE };
     assert!(plan.stepped_from(T, reach, 0.0, h, [0.0; 2]).is_err());
+}
+
+/// `StepChange::clearance`: a step lengthened late in the swing, when the
+/// ankle is low, is raised so that halfway to the landing it is the
+/// clearance above its landing height; the landing itself (place, speed)
+/// and the plan before the change are the unraised one's. A swing already
+/// that high is not changed at all.
+#[test]
+fn a_low_swing_is_raised_to_its_clearance_and_lands_as_before() {
+    let plan = forward(2);
+    let h = plan.params().hip_height;
+    let (t, landing) = (2.985, 3.5);
+    let flat = StepChange { landing, shift: 0.2, clearance: 0.0 };
+    let raised = StepChange { clearance: 0.05, ..flat };
+    let (a, b) = (
+        plan.stepped_from(t, flat, 0.0, h, [0.0; 2]).unwrap(),
+        plan.stepped_from(t, raised, 0.0, h, [0.0; 2]).unwrap(),
+    );
+    let z = |p: &GaitPlan, s: f64| p.reference(s).unwrap().swing_foot.ankle[0].y;
+    // (the landing is the planned time: the plan's clock is unchanged)
+    let mid = 0.5 * (t + landing);
+    assert!(z(&a, mid) - z(&a, landing) < 0.05, "the test needs a low swing");
+    assert!((z(&b, mid) - z(&b, landing) - 0.05).abs() < 1e-12, "{} vs {}", z(&b, mid), z(&b, landing));
+    for s in [t - 0.1, t, landing, landing + 0.3] {
+        let (ra, rb) = (a.reference(s).unwrap(), b.reference(s).unwrap());
+        for d in 0..3 {
+            let (fa, fb) = (ra.swing_foot.ankle[d], rb.swing_foot.ankle[d]);
+            assert!((fa - fb).norm() < 1e-9, "t = {s}, derivative {d}: {fa} vs {fb}");
+        }
+    }
+    // in between, the raise is C²: the rates are the derivatives of the path
+    for s in [t + 0.05, mid, landing - 0.05] {
+        let e = 1e-5;
+        let (m, c, p) = (b.reference(s - e).unwrap(), b.reference(s).unwrap(), b.reference(s + e).unwrap());
+        let v = (p.swing_foot.ankle[0].y - m.swing_foot.ankle[0].y) / (2.0 * e);
+        let acc = (p.swing_foot.ankle[1].y - m.swing_foot.ankle[1].y) / (2.0 * e);
+        assert!((v - c.swing_foot.ankle[1].y).abs() < 1e-6, "t = {s}: {v} vs {}", c.swing_foot.ankle[1].y);
+        assert!(
+            (acc - c.swing_foot.ankle[2].y).abs() < 1e-4,
+            "t = {s}: {acc} vs {}",
+            c.swing_foot.ankle[2].y
+        );
+    }
+    // early in the swing the ankle is higher than that: nothing changes
+    let high = plan.stepped_from(T, StepChange { clearance: 0.01, ..CHANGE }, 0.0, h, [0.0; 2]).unwrap();
+    let same = plan.stepped_from(T, CHANGE, 0.0, h, [0.0; 2]).unwrap();
+    for s in [T + 0.2, 2.0, CHANGE.landing - 0.01] {
+        assert_eq!(z(&high, s).to_bits(), z(&same, s).to_bits(), "t = {s}");
+    }
 }

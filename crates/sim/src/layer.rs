@@ -101,13 +101,15 @@ impl Default for Capture {
 /// (a refused search is tried again at the next refused capture re-plan).
 ///
 /// The candidates are every landing time of `landings` spread evenly from
-/// `earliest` after the decision to the planned heel strike, with every
+/// `earliest` after the decision to the planned heel strike, and of
+/// `late_landings` spread evenly after it up to `late` later (those the
+/// plan's clock allows: `biped_gait::latest_landing`), with every
 /// landing point of `shifts` spread evenly from `−max_shift` to
 /// `max_shift` about the planned one. Each is a re-planned walk
 /// (`GaitPlan::stepped_from`); of those whose planned centre of pressure
 /// keeps `min_margin` inside the support (`ComReplan::cop_margin`) the
 /// least change is taken: the smallest `|shift|/max_shift` plus
-/// `(planned − landing)/(planned − now)`, ties to the earlier candidate.
+/// `|planned − landing|/(planned − now)`, ties to the earlier candidate.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct Stepping {
@@ -123,14 +125,26 @@ pub struct Stepping {
     /// (landing − now)`, `biped_gait` step docs) are not tried (default 25:
     /// a whole 2.8 s swing of the paper's gait then takes at least 0.2 s).
     pub max_rate: f64,
-    /// Number of landing times (default 6; 1: the earliest only).
+    /// Number of landing times up to the planned heel strike (default 6;
+    /// 1: the earliest only).
     pub landings: usize,
+    /// Latest landing after the planned heel strike [s] (default 0: none
+    /// later than planned).
+    pub late: f64,
+    /// Number of landing times after the planned heel strike, spread
+    /// evenly up to `late` after it (default 0).
+    pub late_landings: usize,
     /// Largest change of the landing point [m] (default 0.25).
     pub max_shift: f64,
     /// Number of landing points, spread evenly from `−max_shift` to
     /// `max_shift` (default 11; 1: `−max_shift` only, so keep it odd to
     /// include the planned point).
     pub shifts: usize,
+    /// Clearance of the changed swing per metre of shift: halfway to the
+    /// landing the swing ankle is at least `lift · |shift|` above its
+    /// landing height (`biped_gait::StepChange::clearance`; default 0.15,
+    /// 0: the plan's own path).
+    pub lift: f64,
     /// A step change is only taken if its planned centre of pressure
     /// stays this far inside the support (`ComReplan::cop_margin`) [m]
     /// (default 0.01: the support guard's margin).
@@ -144,22 +158,25 @@ impl Default for Stepping {
             earliest: 0.15,
             max_rate: 25.0,
             landings: 6,
+            late: 0.0,
+            late_landings: 0,
             max_shift: 0.25,
             shifts: 11,
+            lift: 0.15,
             min_margin: 0.01,
         }
     }
 }
 
-/// Most candidates of a step adjustment (`landings × shifts`).
+/// Most candidates of a step adjustment (`(landings + late_landings) × shifts`).
 pub const MAX_STEP_CANDIDATES: usize = 128;
 
 impl Stepping {
     /// How much a candidate changes the step: `|shift| / max_shift` plus
-    /// how much earlier it lands, as a fraction of the time to the planned
-    /// heel strike.
+    /// how much earlier or later it lands, as a fraction of the time to the
+    /// planned heel strike.
     pub(crate) fn cost(&self, t: f64, planned: f64, landing: f64, shift: f64) -> f64 {
-        let lead = if planned > t { (planned - landing) / (planned - t) } else { 0.0 };
+        let lead = if planned > t { (planned - landing).abs() / (planned - t) } else { 0.0 };
         let reach = if self.max_shift > 0.0 { shift.abs() / self.max_shift } else { 0.0 };
         reach + lead
     }
@@ -171,9 +188,13 @@ impl Stepping {
         let span = planned - first;
         let (nl, ns) = (self.landings, self.shifts);
         let frac = |i: usize, n: usize| if n > 1 { i as f64 / (n - 1) as f64 } else { 0.0 };
+        let latest = biped_gait::latest_landing(t, planned);
+        let late =
+            (1..=self.late_landings).map(move |i| planned + self.late * i as f64 / self.late_landings as f64);
         (0..nl)
             .map(move |i| first + span * frac(i, nl))
             .filter(move |&landing| 1.0 + 1.875 * (planned - landing) / (landing - t) <= self.max_rate)
+            .chain(late.filter(move |&landing| landing <= latest))
             .flat_map(move |landing| {
                 (0..ns).map(move |j| (landing, self.max_shift * (2.0 * frac(j, ns) - 1.0)))
             })
@@ -214,14 +235,25 @@ impl Replanning {
                 check_range("capture.step.earliest", st.earliest, biped_gait::MIN_STEP_TIME, 10.0)?;
                 check_range("capture.step.max_rate", st.max_rate, 1.0, 1e3)?;
                 check_range("capture.step.landings", st.landings as f64, 1.0, MAX_STEP_CANDIDATES as f64)?;
+                check_range("capture.step.late", st.late, 0.0, 10.0)?;
+                check_range(
+                    "capture.step.late_landings",
+                    st.late_landings as f64,
+                    0.0,
+                    MAX_STEP_CANDIDATES as f64,
+                )?;
                 check_range("capture.step.max_shift", st.max_shift, 0.0, biped_gait::MAX_STEP_SHIFT)?;
                 check_range("capture.step.shifts", st.shifts as f64, 1.0, MAX_STEP_CANDIDATES as f64)?;
+                let most_lift = biped_gait::MAX_STEP_CLEARANCE / st.max_shift.max(f64::MIN_POSITIVE);
+                check_range("capture.step.lift", st.lift, 0.0, most_lift.min(10.0))?;
                 check_range("capture.step.min_margin", st.min_margin, -1.0, 1.0)?;
-                if st.landings * st.shifts > MAX_STEP_CANDIDATES {
+                if (st.landings + st.late_landings) * st.shifts > MAX_STEP_CANDIDATES {
                     return Err(ParamError::new(
                         "capture.step.shifts",
                         st.shifts,
-                        format!("at most {MAX_STEP_CANDIDATES} candidates (landings × shifts)"),
+                        format!(
+                            "at most {MAX_STEP_CANDIDATES} candidates ((landings + late_landings) × shifts)"
+                        ),
                     ));
                 }
             }
@@ -539,5 +571,30 @@ impl PushEstimator {
     /// Transition of a re-plan [s].
     pub(crate) fn transition(&self) -> f64 {
         self.settings.transition
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The step grid: `landings` from `earliest` to the planned strike (those
+    /// within `max_rate`), then `late_landings` up to `late` after it (those
+    /// the plan's clock allows), each with every shift; the cost is
+    /// symmetric in earlier and later.
+    #[test]
+    fn the_step_grid_spans_earlier_and_later_landings() {
+        let st = Stepping { landings: 3, late: 0.4, late_landings: 2, shifts: 3, ..Stepping::default() };
+        let (t, planned) = (2.0, 3.5);
+        let c: Vec<_> = st.candidates(t, planned).collect();
+        let landings: Vec<f64> = c.iter().step_by(3).map(|x| x.0).collect();
+        assert_eq!(landings, vec![2.15, 2.825, 3.5, 3.7, 3.9]);
+        assert!(c.chunks(3).all(|w| w.iter().map(|x| x.1).eq([-0.25, 0.0, 0.25])), "{c:?}");
+        let (early, late) = (st.cost(t, planned, 3.2, 0.0), st.cost(t, planned, 3.8, 0.0));
+        assert!((early - late).abs() < 1e-12 && early > 0.0, "{early} vs {late}");
+        // too late for the plan's clock: 0.1 s before the strike the latest is 2/3 · 0.1 s after
+        let close: Vec<_> = st.candidates(3.4, planned).map(|x| x.0).filter(|&l| l > planned).collect();
+        assert!(close.is_empty(), "{close:?}");
+        assert!(biped_gait::latest_landing(3.4, planned) < 3.7);
     }
 }

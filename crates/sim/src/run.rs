@@ -1093,7 +1093,7 @@ fn best_step(
         if best.as_ref().is_some_and(|(_, _, c)| cost >= *c) {
             continue;
         }
-        let change = StepChange { landing, shift };
+        let change = StepChange { landing, shift, clearance: stepping.lift * shift.abs() };
         let Ok(p) = plan.stepped_from(t, change, force, height, offset) else { continue };
         let margin = p.replans().last().map_or(f64::NEG_INFINITY, |r| r.cop_margin());
         if margin >= stepping.min_margin {

@@ -203,4 +203,41 @@ fn bad_step_settings_are_refused_by_name() {
     assert_eq!(bad(biped_sim::Stepping { max_shift: 2.0, ..d }), "replan.capture.step.max_shift");
     assert_eq!(bad(biped_sim::Stepping { earliest: 0.0, ..d }), "replan.capture.step.earliest");
     assert_eq!(bad(biped_sim::Stepping { threshold: f64::NAN, ..d }), "replan.capture.step.threshold");
+    assert_eq!(bad(biped_sim::Stepping { late: -0.1, ..d }), "replan.capture.step.late");
+    assert_eq!(bad(biped_sim::Stepping { late_landings: 6, ..d }), "replan.capture.step.shifts");
+    assert_eq!(bad(biped_sim::Stepping { lift: -0.1, ..d }), "replan.capture.step.lift");
+    // a clearance beyond the gait's limit at the largest shift
+    assert_eq!(bad(biped_sim::Stepping { lift: 2.5, ..d }), "replan.capture.step.lift");
+}
+
+/// `capture.step.lift`: 10 N from 2.8 s, late in the single support, is
+/// taken by a step 0.2 m longer decided when the swing ankle is already
+/// low. Along the plan's own path the robot, lagging the faster clock,
+/// strikes its heel 95 ms early and 60 mm short of the changed plan's
+/// landing, and the front toe then never comes down (the plan's double
+/// support is for the planned heel); with the swing raised on its way it
+/// lands where the plan does and walks.
+#[test]
+fn a_lengthened_step_is_raised_clear_of_the_floor() {
+    let settings = |lift| {
+        let step = biped_sim::Stepping { lift, ..biped_sim::Stepping::default() };
+        full_layer(Some(biped_sim::Capture { step: Some(step), ..biped_sim::Capture::default() }))
+    };
+    let (o, m) = common::simulate_with(
+        "fuzzy",
+        2,
+        settings(biped_sim::Stepping::default().lift),
+        push(10.0, 2.8),
+        |_| {},
+    );
+    assert_eq!(o, Outcome::Completed, "{o}");
+    honest(&m);
+    let taken: Vec<_> = m.replans.iter().filter_map(|r| r.step).collect();
+    assert_eq!(taken.len(), 1, "{:?}", m.replans);
+    assert!(taken[0].shift > 0.15, "{:?}", taken[0]);
+    let (o, m) = common::simulate_with("fuzzy", 2, settings(0.0), push(10.0, 2.8), |_| {});
+    assert!(matches!(o, Outcome::Fell { .. }), "{o}");
+    let strike = m.contact.events.iter().find(|e| e.kind == biped_sim::EventKind::HeelStrike).unwrap();
+    let planned = strike.planned_t.unwrap();
+    assert!(strike.t < planned - 0.05, "{strike:?}");
 }
