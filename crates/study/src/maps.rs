@@ -98,16 +98,31 @@ pub fn layer_text(s: &crate::Scenario) -> String {
             }
         ));
         if let Some(st) = &c.step {
+            let late = if st.late_landings > 0 && st.late > 0.0 {
+                format!(" and {} up to {} s after the planned one", st.late_landings, sig(st.late))
+            } else {
+                String::new()
+            };
+            let lift = if st.lift > 0.0 {
+                format!(
+                    "; the swing ankle halfway to the landing at least {} × |shift| above its landing height",
+                    sig(st.lift)
+                )
+            } else {
+                String::new()
+            };
             parts.push(format!(
                 "step adjustment (when a capture re-plan is refused in a single support with the capture-point error, \
-                 grown as the pendulum's to the planned landing, over {} mm: the least change of {} landing times from {} s on × {} landing points within ±{} mm \
-                 whose planned CoP keeps {} mm inside the support)",
+                 grown as the pendulum's to the planned landing, over {} mm: the least change of {} landing times from {} s on{} × {} landing points within ±{} mm \
+                 whose planned CoP keeps {} mm inside the support{})",
                 sig(st.threshold * 1e3),
                 st.landings,
                 sig(st.earliest),
+                late,
                 st.shifts,
                 sig(st.max_shift * 1e3),
-                sig(st.min_margin * 1e3)
+                sig(st.min_margin * 1e3),
+                lift
             ));
         }
     }

@@ -161,6 +161,7 @@ fn the_step_adjustments_row_follows_its_run_and_file() {
         changed.settings.replan.as_mut().and_then(|r| r.capture.as_mut()).and_then(|c| c.step.as_mut())
     {
         st.max_shift = 0.2;
+        st.lift = 0.1;
     }
     let runs = run_tagged(
         &[(path.clone(), s, Gains::Default), (path, changed, Gains::Default)],
@@ -174,6 +175,7 @@ fn the_step_adjustments_row_follows_its_run_and_file() {
     for (row, run) in rows.iter().zip(&runs) {
         let st = run.scenario.settings.replan.and_then(|r| r.capture).and_then(|c| c.step).unwrap();
         assert!(row.contains(&format!("within ±{} mm", sig(st.max_shift * 1e3))), "{row}");
+        assert!(row.contains(&format!("at least {} × |shift|", sig(st.lift))), "{row}");
         let taken: Vec<_> = run.report.metrics.replans.iter().filter_map(|r| r.step).collect();
         assert_eq!(taken.len(), 1, "{row}");
         assert!(
