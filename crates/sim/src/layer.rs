@@ -105,7 +105,9 @@ impl Default for Capture {
 /// `late_landings` spread evenly after it up to `late` later (those the
 /// plan's clock allows: `biped_gait::latest_landing`), with every
 /// landing point of `shifts` spread evenly from `−max_shift` to
-/// `max_shift` about the planned one. Each is a re-planned walk
+/// `max_shift` about the planned one, but for the planned landing at the
+/// planned point (no change of the step: that CoP, held on the stance foot
+/// to the planned heel strike, is not a step). Each is a re-planned walk
 /// (`GaitPlan::stepped_from`); of those whose planned centre of pressure
 /// keeps `min_margin` inside the support (`ComReplan::cop_margin`) the
 /// least change is taken: the smallest `|shift|/max_shift` plus
@@ -198,6 +200,8 @@ impl Stepping {
             .flat_map(move |landing| {
                 (0..ns).map(move |j| (landing, self.max_shift * (2.0 * frac(j, ns) - 1.0)))
             })
+            // (the planned landing at the planned point is no change)
+            .filter(move |&(landing, shift)| landing != planned || shift != 0.0)
     }
 }
 
@@ -580,16 +584,23 @@ mod tests {
 
     /// The step grid: `landings` from `earliest` to the planned strike (those
     /// within `max_rate`), then `late_landings` up to `late` after it (those
-    /// the plan's clock allows), each with every shift; the cost is
-    /// symmetric in earlier and later.
+    /// the plan's clock allows), each with every shift but the unchanged
+    /// step; the cost is symmetric in earlier and later.
     #[test]
     fn the_step_grid_spans_earlier_and_later_landings() {
         let st = Stepping { landings: 3, late: 0.4, late_landings: 2, shifts: 3, ..Stepping::default() };
         let (t, planned) = (2.0, 3.5);
         let c: Vec<_> = st.candidates(t, planned).collect();
-        let landings: Vec<f64> = c.iter().step_by(3).map(|x| x.0).collect();
-        assert_eq!(landings, vec![2.15, 2.825, 3.5, 3.7, 3.9]);
-        assert!(c.chunks(3).all(|w| w.iter().map(|x| x.1).eq([-0.25, 0.0, 0.25])), "{c:?}");
+        let mut grid = Vec::new();
+        for l in [2.15, 2.825, 3.5, 3.7, 3.9] {
+            for d in [-0.25, 0.0, 0.25] {
+                // the planned landing at the planned point is not a change
+                if (l, d) != (planned, 0.0) {
+                    grid.push((l, d));
+                }
+            }
+        }
+        assert_eq!(c, grid);
         let (early, late) = (st.cost(t, planned, 3.2, 0.0), st.cost(t, planned, 3.8, 0.0));
         assert!((early - late).abs() < 1e-12 && early > 0.0, "{early} vs {late}");
         // too late for the plan's clock: 0.1 s before the strike the latest is 2/3 · 0.1 s after
