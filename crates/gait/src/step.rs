@@ -150,10 +150,7 @@ impl Bump {
 
 /// The sum of the raises at base time `u`.
 pub(crate) fn raised(bumps: &[Bump], u: f64) -> [f64; 3] {
-    bumps.iter().fold([0.0; 3], |acc, b| {
-        let r = b.eval(u);
-        [acc[0] + r[0], acc[1] + r[1], acc[2] + r[2]]
-    })
+    summed(bumps.iter().map(|b| b.eval(u)))
 }
 
 /// The hip after a step change: from the landing `b` on (the plan's time)
@@ -171,10 +168,12 @@ pub(crate) struct HipFollow {
 
 /// The sum of the shifts at base time `u`.
 pub(crate) fn shifted(ramps: &[Ramp], u: f64) -> [f64; 3] {
-    ramps.iter().fold([0.0; 3], |acc, r| {
-        let v = r.eval(u);
-        [acc[0] + v[0], acc[1] + v[1], acc[2] + v[2]]
-    })
+    summed(ramps.iter().map(|r| r.eval(u)))
+}
+
+/// The sum of `[x, ẋ, ẍ]` terms, in order.
+fn summed(terms: impl Iterator<Item = [f64; 3]>) -> [f64; 3] {
+    terms.fold([0.0; 3], |acc, v| [acc[0] + v[0], acc[1] + v[1], acc[2] + v[2]])
 }
 
 /// A step change ([`GaitPlan::stepped_from`]).

@@ -196,7 +196,7 @@ impl Stepping {
         (0..nl)
             .map(move |i| first + span * frac(i, nl))
             .filter(move |&landing| 1.0 + 1.875 * (planned - landing) / (landing - t) <= self.max_rate)
-            .chain(late.filter(move |&landing| landing <= latest))
+            .chain(late.filter(move |&landing| landing > planned && landing <= latest))
             .flat_map(move |landing| {
                 (0..ns).map(move |j| (landing, self.max_shift * (2.0 * frac(j, ns) - 1.0)))
             })
@@ -607,5 +607,8 @@ mod tests {
         let close: Vec<_> = st.candidates(3.4, planned).map(|x| x.0).filter(|&l| l > planned).collect();
         assert!(close.is_empty(), "{close:?}");
         assert!(biped_gait::latest_landing(3.4, planned) < 3.7);
+        // with `late` 0 there are no later landings (not the planned one again)
+        let none = Stepping { late: 0.0, ..st };
+        assert_eq!(none.candidates(t, planned).count(), 3 * 3 - 1);
     }
 }
