@@ -101,7 +101,8 @@ impl Default for Capture {
 /// (a refused search is tried again at the next refused capture re-plan).
 ///
 /// The candidates are every landing time of `landings` spread evenly from
-/// `earliest` after the decision to the planned heel strike, and of
+/// `earliest` after the decision (or, if later, the earliest landing
+/// within `max_rate`) to the planned heel strike, and of
 /// `late_landings` spread evenly after it up to `late` later (those the
 /// plan's clock allows: `biped_gait::latest_landing`), with every
 /// landing point of `shifts` spread evenly from `−max_shift` to
@@ -186,7 +187,9 @@ impl Stepping {
     /// The candidate `(landing, shift)` of a decision at `t` with the
     /// planned heel strike at `planned`, in the grid's order.
     pub(crate) fn candidates(&self, t: f64, planned: f64) -> impl Iterator<Item = (f64, f64)> + '_ {
-        let first = (t + self.earliest).min(planned);
+        // the earliest landing the clock's rate allows (`max_rate`, below)
+        let k = (self.max_rate - 1.0) / 1.875;
+        let first = (t + self.earliest).max((planned + k * t) / (1.0 + k)).min(planned);
         let span = planned - first;
         let (nl, ns) = (self.landings, self.shifts);
         let frac = |i: usize, n: usize| if n > 1 { i as f64 / (n - 1) as f64 } else { 0.0 };
@@ -195,7 +198,7 @@ impl Stepping {
             (1..=self.late_landings).map(move |i| planned + self.late * i as f64 / self.late_landings as f64);
         (0..nl)
             .map(move |i| first + span * frac(i, nl))
-            .filter(move |&landing| 1.0 + 1.875 * (planned - landing) / (landing - t) <= self.max_rate)
+            .filter(move |&landing| 1.0 + 1.875 * (planned - landing) / (landing - t) <= self.max_rate + 1e-9)
             .chain(late.filter(move |&landing| landing > planned && landing <= latest))
             .flat_map(move |landing| {
                 (0..ns).map(move |j| (landing, self.max_shift * (2.0 * frac(j, ns) - 1.0)))
@@ -304,6 +307,26 @@ pub struct ReplanRecord {
     /// The step change it made (an accepted [`ReplanTrigger::Step`]).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub step: Option<StepTaken>,
+    /// What the step search found (a [`ReplanTrigger::Step`], accepted or
+    /// refused).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub search: Option<StepSearch>,
+}
+
+/// What one step search of the layer found ([`Stepping`]): why a refused
+/// search found no step.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct StepSearch {
+    /// Candidates of the grid re-planned (those that could not beat the
+    /// cheapest change already found are skipped once one is found).
+    pub tried: usize,
+    /// Of those, how many the plan refused: a pose out of the legs' reach
+    /// or the trunk's (`GaitPlan::stepped_from` failed).
+    pub out_of_reach: usize,
+    /// The re-planned candidate with the largest planned support margin
+    /// (`ComReplan::cop_margin`; `None` if none could be re-planned): in a
+    /// refused search its margin is below `min_margin`.
+    pub best: Option<StepTaken>,
 }
 
 /// A step change of the layer ([`Stepping`]).
@@ -610,5 +633,28 @@ mod tests {
         // with `late` 0 there are no later landings (not the planned one again)
         let none = Stepping { late: 0.0, ..st };
         assert_eq!(none.candidates(t, planned).count(), 3 * 3 - 1);
+    }
+
+    /// Early in a long swing `earliest` is sooner than the clock's rate
+    /// allows: the grid then starts at the earliest landing within
+    /// `max_rate` (the clock's peak rate there is `max_rate`), and no
+    /// landing of the grid is lost to the rate.
+    #[test]
+    fn the_step_grid_starts_at_the_earliest_landing_the_clock_allows() {
+        let st = Stepping::default();
+        let (t, planned) = (0.791, 3.5);
+        let rate = |l: f64| 1.0 + 1.875 * (planned - l) / (l - t);
+        let landings: Vec<f64> = st.candidates(t, planned).map(|c| c.0).collect();
+        let mut distinct = landings.clone();
+        distinct.dedup();
+        assert_eq!(distinct.len(), st.landings, "{distinct:?}");
+        assert_eq!(landings.len(), st.landings * st.shifts - 1);
+        assert!(distinct[0] > t + st.earliest, "{distinct:?}");
+        assert!((rate(distinct[0]) - st.max_rate).abs() < 1e-9, "{}", rate(distinct[0]));
+        assert_eq!(*distinct.last().unwrap(), planned);
+        // late in the swing `earliest` binds: the grid starts there
+        let late: Vec<f64> = st.candidates(3.0, planned).map(|c| c.0).collect();
+        assert_eq!(late[0], 3.0 + st.earliest);
+        assert!(rate(late[0]) < st.max_rate);
     }
 }

@@ -6,7 +6,7 @@
 
 use crate::events::locate;
 use crate::integrate::Dopri;
-use crate::layer::{PushEstimator, ReplanRecord, ReplanTrigger, StepTaken, Stepping};
+use crate::layer::{PushEstimator, ReplanRecord, ReplanTrigger, StepSearch, StepTaken, Stepping};
 use crate::metrics::{Metrics, Recorder};
 use crate::outcome::{Fall, FallReason, Outcome};
 use crate::plant::{Forces, Guard, Heights, Hold, Kinematics, MAX_FORCES, Plant, check_contact};
@@ -503,7 +503,8 @@ impl<S: Controller<6>, D: Controller<5>> Run<'_, S, D> {
             .filter(|p| !capture || p.replans().last().is_some_and(|r| r.margin() >= push.capture_margin()));
         let trigger = if capture { ReplanTrigger::Capture } else { ReplanTrigger::Force };
         let error = if push.captures() { push.capture_error() } else { 0.0 };
-        let record = |accepted| ReplanRecord { t, force, accepted, capture: error, trigger, step: None };
+        let record =
+            |accepted| ReplanRecord { t, force, accepted, capture: error, trigger, step: None, search: None };
         if let Some(p) = plan {
             self.plan = Some(p);
             self.last_planned = None;
@@ -520,7 +521,7 @@ impl<S: Controller<6>, D: Controller<5>> Run<'_, S, D> {
         // the capture-point error grows like e^{ω t} until the planned landing
         let ahead = base.landing_after(t).map_or(0.0, |l| error.abs() * (push.omega() * (l - t)).exp());
         if let Some(stepping) = push.stepping().filter(|s| !self.stepped && ahead > s.threshold) {
-            let step = best_step(base, &stepping, t, force, height, offset);
+            let (step, search) = best_step(base, &stepping, t, force, height, offset);
             let accepted = step.is_some();
             let taken = step.map(|(p, s)| {
                 self.stepped = true;
@@ -532,7 +533,15 @@ impl<S: Controller<6>, D: Controller<5>> Run<'_, S, D> {
                 push.replanned(t);
             }
             let trigger = ReplanTrigger::Step;
-            let record = ReplanRecord { t, force, accepted, capture: error, trigger, step: taken };
+            let record = ReplanRecord {
+                t,
+                force,
+                accepted,
+                capture: error,
+                trigger,
+                step: taken,
+                search: Some(search),
+            };
             self.recorder.metrics.replans.push(record);
             if accepted {
                 return;
@@ -1075,8 +1084,8 @@ impl<S: Controller<6>, D: Controller<5>> Run<'_, S, D> {
 /// The step change of `stepping`'s grid for a capture re-plan at `t`
 /// (`GaitPlan::stepped_from`) and its record: of the candidates whose
 /// planned centre of pressure keeps `stepping.min_margin`, the least change
-/// ([`Stepping::cost`]; ties to the earlier candidate). `None`: no
-/// candidate keeps it.
+/// ([`Stepping::cost`]; ties to the earlier candidate), `None` if no
+/// candidate keeps it; and what the search found.
 #[allow(clippy::too_many_arguments)]
 fn best_step(
     plan: &GaitPlan,
@@ -1085,22 +1094,31 @@ fn best_step(
     force: f64,
     height: f64,
     offset: [f64; 2],
-) -> Option<(GaitPlan, StepTaken)> {
-    let planned = plan.landing_after(t)?;
+) -> (Option<(GaitPlan, StepTaken)>, StepSearch) {
+    let mut search = StepSearch { tried: 0, out_of_reach: 0, best: None };
+    let Some(planned) = plan.landing_after(t) else { return (None, search) };
     let mut best: Option<(GaitPlan, StepTaken, f64)> = None;
     for (landing, shift) in stepping.candidates(t, planned) {
         let cost = stepping.cost(t, planned, landing, shift);
         if best.as_ref().is_some_and(|(_, _, c)| cost >= *c) {
             continue;
         }
+        search.tried += 1;
         let change = StepChange { landing, shift, clearance: stepping.lift * shift.abs() };
-        let Ok(p) = plan.stepped_from(t, change, force, height, offset) else { continue };
+        let Ok(p) = plan.stepped_from(t, change, force, height, offset) else {
+            search.out_of_reach += 1;
+            continue;
+        };
         let margin = p.replans().last().map_or(f64::NEG_INFINITY, |r| r.cop_margin());
+        let candidate = StepTaken { landing, planned, shift, margin };
+        if search.best.is_none_or(|b| margin > b.margin) {
+            search.best = Some(candidate);
+        }
         if margin >= stepping.min_margin {
-            best = Some((p, StepTaken { landing, planned, shift, margin }, cost));
+            best = Some((p, candidate, cost));
         }
     }
-    best.map(|(p, s, _)| (p, s))
+    (best.map(|(p, s, _)| (p, s)), search)
 }
 
 /// The CoM of `measured` minus that of `reference` (the same chain at two

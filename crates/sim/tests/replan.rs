@@ -176,6 +176,41 @@ fn a_step_change_walks_the_push_in_place_capture_cannot_take() {
     assert!((m.duration - (7.0 - (s.planned - s.landing))).abs() < 0.05, "{} s", m.duration);
 }
 
+/// Every step search says what it found: an accepted one's step is its
+/// best candidate and keeps the margin; a refused one's best candidate
+/// falls short of it. 30 N from 0.7 s, beyond what a step of the grid
+/// takes: the first search's best is the longest step within the legs'
+/// reach at the earliest landing the clock allows, and the next longer one
+/// is out of reach.
+#[test]
+fn a_step_search_records_its_best_candidate_and_the_candidates_out_of_reach() {
+    let d = biped_sim::Stepping::default();
+    let step = biped_sim::Capture { step: Some(d), ..biped_sim::Capture::default() };
+    let (o, m) = common::simulate_with("fuzzy", 2, full_layer(Some(step)), push(30.0, 0.7), |_| {});
+    assert!(matches!(o, Outcome::Fell { .. }), "{o}");
+    let searches: Vec<_> = m.replans.iter().filter(|r| r.trigger == biped_sim::ReplanTrigger::Step).collect();
+    assert!(!searches.is_empty());
+    for r in &searches {
+        let s = r.search.expect("a step search records what it found");
+        assert!(s.out_of_reach <= s.tried && s.tried < 6 * 11, "{s:?}");
+        match (r.accepted, s.best) {
+            (true, Some(b)) => assert!(r.step == Some(b) && b.margin >= d.min_margin, "{r:?}"),
+            (false, Some(b)) => assert!(b.margin < d.min_margin && r.step.is_none(), "{r:?}"),
+            (false, None) => assert_eq!(s.out_of_reach, s.tried, "{r:?}"),
+            (true, None) => panic!("an accepted search without a candidate: {r:?}"),
+        }
+    }
+    let first = searches[0];
+    let s = first.search.unwrap();
+    let b = s.best.unwrap();
+    assert!(!first.accepted && s.tried == 6 * 11 - 1 && s.out_of_reach >= 1, "{first:?}");
+    let longer = d.max_shift;
+    assert!(b.shift > 0.0 && b.shift < longer, "{b:?}");
+    // the earliest landing the clock allows: its rate is `max_rate`
+    let rate = 1.0 + 1.875 * (b.planned - b.landing) / (b.landing - first.t);
+    assert!((rate - d.max_rate).abs() < 1e-6, "{rate} at {b:?}");
+}
+
 /// With step adjustment on but no push the walk is the one without it,
 /// bit for bit: no capture error reaches the step's threshold.
 #[test]

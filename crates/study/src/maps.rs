@@ -424,7 +424,57 @@ pub fn map_text(run: &MapRun) -> String {
         let list: Vec<String> = falls.iter().map(|(kind, n)| format!("{n} {kind}")).collect();
         let _ = write!(o, "; the falls: {}", list.join(", "));
     }
+    if let Some(steps) = steps_text(run) {
+        let _ = write!(o, "; {steps}");
+    }
     o
+}
+
+/// Why a step-adjustment map's falls were not saved by a step, from the
+/// results' [`crate::StepSummary`] columns: how many fell without a step
+/// search, after refused searches only (and how close their best
+/// candidate came to the search's margin, how many had candidates out of
+/// reach), and after a step taken. `None` for a map without step
+/// adjustment or without falls.
+fn steps_text(run: &MapRun) -> Option<String> {
+    let step = run.sweep.base.settings.replan.as_ref()?.capture.as_ref()?.step.as_ref()?;
+    let t = &run.table;
+    let (searches, taken, best, reach) = (
+        t.column("step_searches")?,
+        t.column("steps_taken")?,
+        t.column("step_best_margin_mm")?,
+        t.column("step_out_of_reach")?,
+    );
+    let status = t.column("status")?;
+    let num = |r: &Vec<String>, c: usize| r[c].parse::<f64>().unwrap_or(f64::NAN);
+    let fell: Vec<&Vec<String>> = t.rows.iter().filter(|r| r[status].starts_with("fell")).collect();
+    if fell.is_empty() {
+        return None;
+    }
+    let unsearched = fell.iter().filter(|r| !(num(r, searches) > 0.0)).count();
+    let after_step = fell.iter().filter(|r| num(r, taken) > 0.0).count();
+    let refused: Vec<&&Vec<String>> =
+        fell.iter().filter(|r| num(r, searches) > 0.0 && !(num(r, taken) > 0.0)).collect();
+    let mut o = format!(
+        "of the {} falls, {unsearched} without a step search, {} after refused step searches only",
+        fell.len(),
+        refused.len()
+    );
+    let margins: Vec<f64> = refused.iter().map(|r| num(r, best)).filter(|m| m.is_finite()).collect();
+    if let (Some(lo), Some(hi)) =
+        (margins.iter().copied().reduce(f64::min), margins.iter().copied().reduce(f64::max))
+    {
+        let range = if lo == hi { sig(lo) } else { format!("from {} to {}", sig(lo), sig(hi)) };
+        let _ = write!(
+            o,
+            " (their best candidate's planned CoP {range} mm inside the support, short of the {} mm asked",
+            sig(step.min_margin * 1e3)
+        );
+        let far = refused.iter().filter(|r| num(r, reach) > 0.0).count();
+        let _ = write!(o, "; {far} of them with candidates out of the legs' reach)");
+    }
+    let _ = write!(o, ", {after_step} after a step taken");
+    Some(o)
 }
 
 /// The map's falls by kind (the fall reason of each case's status, without

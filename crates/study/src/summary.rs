@@ -121,3 +121,53 @@ impl Summary {
         ]
     }
 }
+
+/// The step searches of a run's push-response layer
+/// (`settings.replan.capture.step`; docs/robust.md): the sweep CSVs'
+/// columns after [`Summary`]'s, so a map says why its steps were lost.
+/// All 0 (and the margin NaN) for a run without step searches.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct StepSummary {
+    /// Step searches made (accepted or refused).
+    pub step_searches: f64,
+    /// Step changes taken.
+    pub steps_taken: f64,
+    /// Of the refused searches, the largest planned support margin any
+    /// candidate reached [mm] (below the search's `min_margin`; NaN: no
+    /// refused search re-planned a candidate).
+    pub step_best_margin_mm: f64,
+    /// In the refused search with that margin, the candidates out of the
+    /// legs' (or the trunk's) reach (0: no such search).
+    pub step_out_of_reach: f64,
+}
+
+impl StepSummary {
+    /// Column names, in the order of [`StepSummary::values`].
+    pub const COLUMNS: [&'static str; 4] =
+        ["step_searches", "steps_taken", "step_best_margin_mm", "step_out_of_reach"];
+
+    /// The step searches of a run.
+    #[must_use]
+    pub fn of(r: &RunReport) -> Self {
+        let searches: Vec<_> =
+            r.metrics.replans.iter().filter_map(|p| p.search.map(|s| (p.accepted, s))).collect();
+        // the refused search whose best candidate came closest (the first on ties)
+        let closest = searches
+            .iter()
+            .filter(|(accepted, _)| !accepted)
+            .filter_map(|(_, s)| s.best.map(|b| (b.margin, s.out_of_reach)))
+            .fold(None::<(f64, usize)>, |c, m| if c.is_some_and(|c| c.0 >= m.0) { c } else { Some(m) });
+        StepSummary {
+            step_searches: searches.len() as f64,
+            steps_taken: searches.iter().filter(|(a, _)| *a).count() as f64,
+            step_best_margin_mm: closest.map_or(f64::NAN, |c| c.0 * 1e3),
+            step_out_of_reach: closest.map_or(0.0, |c| c.1 as f64),
+        }
+    }
+
+    /// The values, in the order of [`StepSummary::COLUMNS`].
+    #[must_use]
+    pub fn values(&self) -> [f64; 4] {
+        [self.step_searches, self.steps_taken, self.step_best_margin_mm, self.step_out_of_reach]
+    }
+}

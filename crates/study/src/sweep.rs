@@ -2,7 +2,7 @@
 //! [`biped_sweep::SweepSpec`] whose `base` is a scenario file, every case
 //! a modified scenario run to its [`Summary`].
 
-use crate::{Prepared, Scenario, StudyError, Summary};
+use crate::{Prepared, Scenario, StepSummary, StudyError, Summary};
 use biped_plot::{Axes, Figure, Heatmap, Series, Style};
 use biped_sweep::{Case, CaseResult, SweepSpec, Table};
 use std::path::{Path, PathBuf};
@@ -126,17 +126,18 @@ impl Sweep {
         Ok(fresh)
     }
 
-    /// The metric columns of the results.
+    /// The metric columns of the results: [`Summary`]'s, then
+    /// [`StepSummary`]'s.
     #[must_use]
     pub fn columns() -> Vec<String> {
-        Summary::COLUMNS.iter().map(|c| (*c).to_owned()).collect()
+        Summary::COLUMNS.iter().chain(&StepSummary::COLUMNS).map(|c| (*c).to_owned()).collect()
     }
 
     /// Runs one case: its status (`completed`, `fell: …` or `error: …`)
     /// and summary values.
     #[must_use]
     pub fn run_case(&self, case: &Case) -> CaseResult {
-        let n = Summary::COLUMNS.len();
+        let n = Summary::COLUMNS.len() + StepSummary::COLUMNS.len();
         let scenario: Scenario = match biped_sweep::apply(&self.base, case) {
             Ok(s) => s,
             Err(e) => return CaseResult::failed(format!("error: {e}"), n),
@@ -145,7 +146,8 @@ impl Sweep {
             Ok(r) => r,
             Err(e) => return CaseResult::failed(format!("error: {e}"), n),
         };
-        let values = Summary::of(&report).values();
+        let mut values = Summary::of(&report).values();
+        values.extend(StepSummary::of(&report).values());
         match report.outcome {
             biped_sim::Outcome::Completed => CaseResult::completed(values),
             o => CaseResult { status: format!("{o}"), values },

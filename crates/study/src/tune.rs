@@ -638,9 +638,9 @@ fn ordered_rows(cases: &[Case], rows: &Rows) -> Vec<(String, Vec<f64>)> {
     cases
         .iter()
         .map(|c| {
-            rows.get(&c.id)
-                .cloned()
-                .unwrap_or_else(|| ("error: missing row".into(), vec![f64::NAN; Summary::COLUMNS.len()]))
+            rows.get(&c.id).cloned().unwrap_or_else(|| {
+                ("error: missing row".into(), vec![f64::NAN; crate::sweep::Sweep::columns().len()])
+            })
         })
         .collect()
 }

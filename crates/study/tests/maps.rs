@@ -191,3 +191,72 @@ fn the_step_adjustments_row_follows_its_run_and_file() {
     }
     assert_ne!(rows[0], rows[1]);
 }
+
+/// A step-adjustment map says why its falls were not saved by a step, from
+/// its results' step columns and its base's `min_margin`: a changed table
+/// or a changed fixture changes the text.
+#[test]
+fn a_step_maps_text_says_why_its_steps_were_lost() {
+    use biped_study::maps::MapRun;
+    use biped_study::sweep::Sweep;
+    let maps = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../fixtures/maps");
+    let load = |name: &str| Sweep::load(&maps.join(name)).unwrap();
+    let header: Vec<String> = ["case", "id", "force_n", "onset_s", "status"]
+        .iter()
+        .map(|s| (*s).to_owned())
+        .chain(Sweep::columns())
+        .collect();
+    let names = header.clone();
+    let col = |name: &str| names.iter().position(|h| h == name).unwrap();
+    // (status, searches, taken, best margin [mm], out of reach)
+    let cases = [
+        ("completed", "3", "1", "-2.5", "0"),
+        ("fell at 0.8 s: missed contact", "0", "0", "NaN", "0"),
+        ("fell at 1.8 s: runaway of theta4", "51", "0", "3.5", "1"),
+        ("fell at 2.3 s: runaway of theta4", "46", "0", "-39.5", "0"),
+        ("fell at 1.1 s: tipping", "1", "1", "NaN", "0"),
+    ];
+    let rows: Vec<Vec<String>> = cases
+        .iter()
+        .enumerate()
+        .map(|(i, (status, searches, taken, best, reach))| {
+            let mut r = vec!["0".to_owned(); header.len()];
+            r[col("force_n")] = "30".into();
+            r[col("onset_s")] = format!("{}", 0.5 * i as f64);
+            r[col("status")] = (*status).into();
+            r[col("step_searches")] = (*searches).into();
+            r[col("steps_taken")] = (*taken).into();
+            r[col("step_best_margin_mm")] = (*best).into();
+            r[col("step_out_of_reach")] = (*reach).into();
+            r
+        })
+        .collect();
+    let table = biped_sweep::Table { header, rows };
+    let dir = tempfile::tempdir().unwrap();
+    let run = |sweep: Sweep, table: biped_sweep::Table| MapRun {
+        sweep,
+        gains: biped_study::claims::Gains::Default,
+        table,
+        csv: dir.path().join("step-push-fuzzy.csv"),
+    };
+    let text = map_text(&run(load("step-push-fuzzy.ron"), table.clone()));
+    let want = "of the 4 falls, 1 without a step search, 2 after refused step searches only (their best \
+                candidate's planned CoP from -39.5 to 3.50 mm inside the support, short of the 10.0 mm asked; 1 of \
+                them with candidates out of the legs' reach), 1 after a step taken";
+    assert!(text.contains(want), "{text}");
+    // the results change the text
+    let mut other = table.clone();
+    other.rows[2][col("step_out_of_reach")] = "0".into();
+    assert!(
+        map_text(&run(load("step-push-fuzzy.ron"), other))
+            .contains("; 0 of them with candidates out of the legs' reach")
+    );
+    // the fixture changes the text
+    let mut changed = load("step-push-fuzzy.ron");
+    let step =
+        changed.base.settings.replan.as_mut().and_then(|r| r.capture.as_mut()).and_then(|c| c.step.as_mut());
+    step.unwrap().min_margin = 0.02;
+    assert!(map_text(&run(changed, table.clone())).contains("short of the 20.0 mm asked"));
+    // a map without step adjustment says nothing of steps
+    assert!(!map_text(&run(load("capture-push-fuzzy.ron"), table)).contains("step search"));
+}

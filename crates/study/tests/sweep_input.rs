@@ -46,8 +46,15 @@ proptest! {
         let r = sweep.run_case(&sweep.cases[0]);
         prop_assert!(started.elapsed() < Duration::from_secs(60), "{text}");
         prop_assert_eq!(r.values.len(), Sweep::columns().len());
+        // these sweeps' bases have no layer: no step search, so the step
+        // columns are 0 but the best margin, which does not exist (NaN)
+        let (summary, steps) = r.values.split_at(biped_study::Summary::COLUMNS.len());
+        prop_assert!(
+            steps[0] == 0.0 && steps[1] == 0.0 && steps[2].is_nan() && steps[3] == 0.0 || r.status.starts_with("error: "),
+            "{:?}\n{}", steps, text
+        );
         if r.status == biped_sweep::COMPLETED {
-            prop_assert!(r.values.iter().all(|v| v.is_finite()), "{:?}\n{}", r.values, text);
+            prop_assert!(summary.iter().all(|v| v.is_finite()), "{:?}\n{}", r.values, text);
         } else {
             prop_assert!(r.status.starts_with("fell") || r.status.starts_with("error: "), "{}", r.status);
         }
