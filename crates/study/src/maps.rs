@@ -417,6 +417,36 @@ pub fn map_text(run: &MapRun) -> String {
                 let _ = write!(o, "; walked at {} (nowhere else)", lines.join("; "));
             }
         }
+        [outer @ .., last] if !outer.is_empty() => {
+            // more axes: the values of the last walked at each combination of the others
+            let (zs, cols) = (values(last), outer.iter().map(|n| t.column(n)).collect::<Option<Vec<_>>>());
+            let mut lines = Vec::new();
+            let mut seen: Vec<Vec<String>> = Vec::new();
+            for r in &t.rows {
+                let Some(cols) = &cols else { break };
+                let key: Vec<String> = cols.iter().map(|c| r[*c].clone()).collect();
+                if seen.contains(&key) {
+                    continue;
+                }
+                let same = |q: &Vec<String>| cols.iter().zip(&key).all(|(c, k)| q[*c] == *k);
+                let w: Vec<bool> = zs
+                    .iter()
+                    .map(|vz| t.rows.iter().any(|q| same(q) && num(q, last) == Some(*vz) && walked_row(q)))
+                    .collect();
+                if w.iter().any(|b| *b) {
+                    let at: Vec<String> = outer
+                        .iter()
+                        .zip(&key)
+                        .map(|(n, k)| format!("{n} = {}", k.parse::<f64>().map_or(k.clone(), sig)))
+                        .collect();
+                    lines.push(format!("{}: {last} = {}", at.join(", "), ranges(&zs, &w)));
+                }
+                seen.push(key);
+            }
+            if !lines.is_empty() {
+                let _ = write!(o, "; walked at {} (nowhere else)", lines.join("; "));
+            }
+        }
         _ => {}
     }
     let falls = falls(run);

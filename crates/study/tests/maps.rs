@@ -260,3 +260,45 @@ fn a_step_maps_text_says_why_its_steps_were_lost() {
     // a map without step adjustment says nothing of steps
     assert!(!map_text(&run(load("capture-push-fuzzy.ron"), table)).contains("step search"));
 }
+
+/// A map over three axes lists, for each combination of the first two,
+/// the values of the last that walked (the swing-clearance map).
+#[test]
+fn a_three_axis_maps_text_lists_the_last_axis_walked_at_each_of_the_others() {
+    use biped_study::maps::MapRun;
+    use biped_study::sweep::Sweep;
+    let spec = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../fixtures/maps/step-lift-fuzzy.ron");
+    let sweep = Sweep::load(&spec).unwrap();
+    assert_eq!(sweep.spec.param_columns(), ["force_n", "onset_s", "lift"]);
+    let header: Vec<String> = ["case", "id", "force_n", "onset_s", "lift", "status"]
+        .iter()
+        .map(|s| (*s).to_owned())
+        .chain(Sweep::columns())
+        .collect();
+    let width = header.len();
+    let mut rows = Vec::new();
+    for (force, onset, walks) in [("10", "2.8", [false, true, true, false]), ("20", "2", [false; 4])] {
+        for (lift, w) in ["0", "0.1", "0.2", "0.3"].iter().zip(walks) {
+            let mut r = vec!["0".to_owned(); width];
+            r[2] = force.into();
+            r[3] = onset.into();
+            r[4] = (*lift).into();
+            r[5] = if w { "completed".into() } else { "fell at 3 s: missed contact".into() };
+            rows.push(r);
+        }
+    }
+    let dir = tempfile::tempdir().unwrap();
+    let run = MapRun {
+        sweep,
+        gains: biped_study::claims::Gains::Default,
+        table: biped_sweep::Table { header, rows },
+        csv: dir.path().join("step-lift-fuzzy.csv"),
+    };
+    let text = map_text(&run);
+    assert!(text.starts_with("walks 2 of 8 cases"), "{text}");
+    assert!(
+        text.contains("; walked at force_n = 10.0, onset_s = 2.80: lift = 0.100…0.200 (nowhere else)"),
+        "{text}"
+    );
+    assert!(!text.contains("force_n = 20.0, onset_s"), "{text}");
+}
