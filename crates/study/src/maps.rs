@@ -500,11 +500,29 @@ fn steps_text(run: &MapRun) -> Option<String> {
             " (their best candidate's planned CoP {range} mm inside the support, short of the {} mm asked",
             sig(step.min_margin * 1e3)
         );
+        // the closest miss, named by its parameters (the first on ties)
+        let closest = refused.iter().filter(|r| num(r, best) == hi).map(|r| case_name(run, r)).next();
+        if let Some(name) = closest.filter(|_| refused.len() > 1) {
+            let _ = write!(o, "; the closest {name}");
+        }
         let far = refused.iter().filter(|r| num(r, reach) > 0.0).count();
         let _ = write!(o, "; {far} of them with candidates out of the legs' reach)");
     }
     let _ = write!(o, ", {after_step} after a step taken");
     Some(o)
+}
+
+/// A case of `run` by its parameter values: `(force_n = 30, onset_s = 0.7)`.
+fn case_name(run: &MapRun, row: &[String]) -> String {
+    let t = &run.table;
+    let kv: Vec<String> = run
+        .sweep
+        .spec
+        .param_columns()
+        .iter()
+        .filter_map(|n| t.column(n).map(|c| format!("{n} = {}", row[c])))
+        .collect();
+    format!("({})", kv.join(", "))
 }
 
 /// The map's falls by kind (the fall reason of each case's status, without

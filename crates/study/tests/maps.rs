@@ -241,7 +241,8 @@ fn a_step_maps_text_says_why_its_steps_were_lost() {
     };
     let text = map_text(&run(load("step-push-fuzzy.ron"), table.clone()));
     let want = "of the 4 falls, 1 without a step search, 2 after refused step searches only (their best \
-                candidate's planned CoP from -39.5 to 3.50 mm inside the support, short of the 10.0 mm asked; 1 of \
+                candidate's planned CoP from -39.5 to 3.50 mm inside the support, short of the 10.0 mm asked; the \
+                closest (force_n = 30, onset_s = 1); 1 of \
                 them with candidates out of the legs' reach), 1 after a step taken";
     assert!(text.contains(want), "{text}");
     // the results change the text
