@@ -187,7 +187,8 @@ impl Stepping {
     /// The candidate `(landing, shift)` of a decision at `t` with the
     /// planned heel strike at `planned`, in the grid's order.
     pub(crate) fn candidates(&self, t: f64, planned: f64) -> impl Iterator<Item = (f64, f64)> + '_ {
-        // the earliest landing the clock's rate allows (`max_rate`, below)
+        // the earliest landing the clock's rate allows (`max_rate`): the
+        // rate falls as the landing comes later, so none after it is faster
         let k = (self.max_rate - 1.0) / 1.875;
         let first = (t + self.earliest).max((planned + k * t) / (1.0 + k)).min(planned);
         let span = planned - first;
@@ -198,7 +199,6 @@ impl Stepping {
             (1..=self.late_landings).map(move |i| planned + self.late * i as f64 / self.late_landings as f64);
         (0..nl)
             .map(move |i| first + span * frac(i, nl))
-            .filter(move |&landing| 1.0 + 1.875 * (planned - landing) / (landing - t) <= self.max_rate + 1e-9)
             .chain(late.filter(move |&landing| landing > planned && landing <= latest))
             .flat_map(move |landing| {
                 (0..ns).map(move |j| (landing, self.max_shift * (2.0 * frac(j, ns) - 1.0)))
