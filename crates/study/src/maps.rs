@@ -40,16 +40,31 @@ impl MapRun {
     /// Each case's parameter values (as written in the results) and
     /// whether it walked.
     fn cases(&self) -> Vec<(Vec<String>, bool)> {
-        let t = &self.table;
-        let cols: Vec<Option<usize>> = self.sweep.spec.param_columns().iter().map(|n| t.column(n)).collect();
-        let status = t.column("status");
-        t.rows
+        let status = self.table.column("status");
+        self.table
+            .rows
             .iter()
-            .map(|r| {
-                let key = cols.iter().map(|c| c.map_or(String::new(), |c| r[c].clone())).collect();
-                (key, status.is_some_and(|c| r[c] == biped_sweep::COMPLETED))
-            })
+            .map(|r| (self.key(r), status.is_some_and(|c| r[c] == biped_sweep::COMPLETED)))
             .collect()
+    }
+
+    /// A row's parameter values, as written in the results (empty where a
+    /// column is missing).
+    fn key(&self, row: &[String]) -> Vec<String> {
+        let t = &self.table;
+        self.sweep
+            .spec
+            .param_columns()
+            .iter()
+            .map(|n| t.column(n).map_or(String::new(), |c| row[c].clone()))
+            .collect()
+    }
+
+    /// A case by its parameter values: `(force_n = 30, onset_s = 0.7)`.
+    fn label(&self, key: &[String]) -> String {
+        let kv: Vec<String> =
+            self.sweep.spec.param_columns().iter().zip(key).map(|(n, v)| format!("{n} = {v}")).collect();
+        format!("({})", kv.join(", "))
     }
 }
 
@@ -264,16 +279,7 @@ fn compare(run: &MapRun, other: &MapRun, label: &str, only_other: &str, only_run
             (false, false) => {}
         }
     }
-    let names = run.sweep.spec.param_columns();
-    let show = |keys: &[Vec<String>]| {
-        keys.iter()
-            .map(|k| {
-                let kv: Vec<String> = names.iter().zip(k).map(|(n, v)| format!("{n} = {v}")).collect();
-                format!("({})", kv.join(", "))
-            })
-            .collect::<Vec<_>>()
-            .join(", ")
-    };
+    let show = |keys: &[Vec<String>]| keys.iter().map(|k| run.label(k)).collect::<Vec<_>>().join(", ");
     let _ = write!(
         o,
         " {label} (`{}`), on the {common} cases both maps ran: {} walked {only_other}, {} {only_run}",
@@ -397,51 +403,26 @@ pub fn map_text(run: &MapRun) -> String {
                 xs.iter().map(|v| t.rows.iter().any(|r| num(r, x) == Some(*v) && walked_row(r))).collect();
             let _ = write!(o, "; walked at {x} = {}", ranges(&xs, &w));
         }
-        [x, y] => {
-            let (xs, ys) = (values(x), values(y));
+        [outer @ .., last] => {
+            // two or more axes: the values of the last walked at each
+            // combination of the others, in ascending order
+            let zs = values(last);
+            let mut keys: Vec<Vec<f64>> =
+                t.rows.iter().filter_map(|r| outer.iter().map(|n| num(r, n)).collect()).collect();
+            keys.sort_by(|a, b| a.partial_cmp(b).unwrap_or(std::cmp::Ordering::Equal));
+            keys.dedup();
             let mut lines = Vec::new();
-            for vx in &xs {
-                let w: Vec<bool> = ys
-                    .iter()
-                    .map(|vy| {
-                        t.rows
-                            .iter()
-                            .any(|r| num(r, x) == Some(*vx) && num(r, y) == Some(*vy) && walked_row(r))
-                    })
-                    .collect();
-                if w.iter().any(|b| *b) {
-                    lines.push(format!("{x} = {}: {y} = {}", sig(*vx), ranges(&ys, &w)));
-                }
-            }
-            if !lines.is_empty() {
-                let _ = write!(o, "; walked at {} (nowhere else)", lines.join("; "));
-            }
-        }
-        [outer @ .., last] if !outer.is_empty() => {
-            // more axes: the values of the last walked at each combination of the others
-            let (zs, cols) = (values(last), outer.iter().map(|n| t.column(n)).collect::<Option<Vec<_>>>());
-            let mut lines = Vec::new();
-            let mut seen: Vec<Vec<String>> = Vec::new();
-            for r in &t.rows {
-                let Some(cols) = &cols else { break };
-                let key: Vec<String> = cols.iter().map(|c| r[*c].clone()).collect();
-                if seen.contains(&key) {
-                    continue;
-                }
-                let same = |q: &Vec<String>| cols.iter().zip(&key).all(|(c, k)| q[*c] == *k);
+            for key in &keys {
+                let at = |r: &Vec<String>| outer.iter().zip(key).all(|(n, v)| num(r, n) == Some(*v));
                 let w: Vec<bool> = zs
                     .iter()
-                    .map(|vz| t.rows.iter().any(|q| same(q) && num(q, last) == Some(*vz) && walked_row(q)))
+                    .map(|vz| t.rows.iter().any(|r| at(r) && num(r, last) == Some(*vz) && walked_row(r)))
                     .collect();
                 if w.iter().any(|b| *b) {
-                    let at: Vec<String> = outer
-                        .iter()
-                        .zip(&key)
-                        .map(|(n, k)| format!("{n} = {}", k.parse::<f64>().map_or(k.clone(), sig)))
-                        .collect();
-                    lines.push(format!("{}: {last} = {}", at.join(", "), ranges(&zs, &w)));
+                    let head: Vec<String> =
+                        outer.iter().zip(key).map(|(n, v)| format!("{n} = {}", sig(*v))).collect();
+                    lines.push(format!("{}: {last} = {}", head.join(", "), ranges(&zs, &w)));
                 }
-                seen.push(key);
             }
             if !lines.is_empty() {
                 let _ = write!(o, "; walked at {} (nowhere else)", lines.join("; "));
@@ -501,7 +482,7 @@ fn steps_text(run: &MapRun) -> Option<String> {
             sig(step.min_margin * 1e3)
         );
         // the closest miss, named by its parameters (the first on ties)
-        let closest = refused.iter().filter(|r| num(r, best) == hi).map(|r| case_name(run, r)).next();
+        let closest = refused.iter().filter(|r| num(r, best) == hi).map(|r| run.label(&run.key(r))).next();
         if let Some(name) = closest.filter(|_| refused.len() > 1) {
             let _ = write!(o, "; the closest {name}");
         }
@@ -510,19 +491,6 @@ fn steps_text(run: &MapRun) -> Option<String> {
     }
     let _ = write!(o, ", {after_step} after a step taken");
     Some(o)
-}
-
-/// A case of `run` by its parameter values: `(force_n = 30, onset_s = 0.7)`.
-fn case_name(run: &MapRun, row: &[String]) -> String {
-    let t = &run.table;
-    let kv: Vec<String> = run
-        .sweep
-        .spec
-        .param_columns()
-        .iter()
-        .filter_map(|n| t.column(n).map(|c| format!("{n} = {}", row[c])))
-        .collect();
-    format!("({})", kv.join(", "))
 }
 
 /// The map's falls by kind (the fall reason of each case's status, without

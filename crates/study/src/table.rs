@@ -119,26 +119,22 @@ pub fn metrics_table(r: &RunReport) -> String {
                         format!(" with a step change from a capture-point error of {:.1} mm", r.capture * 1e3)
                     }
                 };
-                // a refused step search: how close its best candidate came
-                let found = match r.search {
-                    Some(s) => {
-                        let best = s.best.map_or(String::new(), |b| {
-                            format!(
-                                "; the best {:.1} mm inside, {:+.3} m further at {:.3} s",
-                                b.margin * 1e3,
-                                b.shift,
-                                b.landing
-                            )
-                        });
-                        format!("{best}; {} of {} out of reach", s.out_of_reach, s.tried)
-                    }
-                    None => String::new(),
-                };
                 if r.accepted {
-                    format!("{:.3} s for {:.2} N{from}", r.t, r.force)
-                } else {
-                    format!("{:.3} s for {:.2} N{from} (refused: {why}{found})", r.t, r.force)
+                    return format!("{:.3} s for {:.2} N{from}", r.t, r.force);
                 }
+                // a refused step search: how close its best candidate came
+                let found = r.search.map_or(String::new(), |s| {
+                    let best = s.best.map_or(String::new(), |b| {
+                        format!(
+                            "; the best {:.1} mm inside, {:+.3} m further at {:.3} s",
+                            b.margin * 1e3,
+                            b.shift,
+                            b.landing
+                        )
+                    });
+                    format!("{best}; {} of {} out of reach", s.out_of_reach, s.tried)
+                });
+                format!("{:.3} s for {:.2} N{from} (refused: {why}{found})", r.t, r.force)
             })
             .collect();
         // a long list (capture-point feedback re-plans often) is cut; the JSON has every one
