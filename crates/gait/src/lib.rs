@@ -49,6 +49,7 @@
 //! Decisions (interpolation, ZMP profile, CoM boundary conditions) are in
 //! the repository's `docs/gait.md`; the re-planning is in `docs/robust.md`.
 
+pub mod capture;
 mod foot;
 pub mod lipm;
 mod params;
@@ -58,6 +59,7 @@ pub mod spline;
 mod step;
 mod summary;
 
+pub use capture::{CaptureRegion, SupportSpan};
 pub use foot::{Contact, FootState};
 pub use params::{ComBoundary, ComPlan, GaitParams, Landing, ZmpCorrection, ZmpPlan, bounds};
 pub use plan::{GaitPlan, Joints, Reference};

@@ -20,7 +20,8 @@
 //! ([`biped_gait::GaitPlan::replanned_in_support_from`]).
 
 use biped_control::{MomentumObserver, State};
-use biped_core::{DynamicsTerms, ParamError, check_range};
+use biped_core::{DynamicsTerms, ParamError, Phase, check_range};
+use biped_gait::{GaitPlan, StepChange};
 use nalgebra::{Matrix2, SMatrix, SVector, Vector2};
 use serde::{Deserialize, Serialize};
 
@@ -205,6 +206,58 @@ impl Stepping {
             })
             // (the planned landing at the planned point is no change)
             .filter(move |&(landing, shift)| landing != planned || shift != 0.0)
+    }
+}
+
+/// What the plan's pendulum could capture of a constant push
+/// ([`biped_gait::capture`]; docs/robust.md, "What the pendulum allows"):
+/// a necessary condition for the layer, which keeps the pendulum's model,
+/// margins and the legs' reach besides.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct CaptureBound {
+    /// With the plan's footholds and timing.
+    pub in_place: biped_gait::CaptureRegion,
+    /// The best change of the grid ([`Stepping::capture_bound`]): the
+    /// candidate whose capture point is furthest inside its viable
+    /// interval (`None`: no heel strike left to change).
+    pub step: Option<(StepChange, biped_gait::CaptureRegion)>,
+}
+
+impl Stepping {
+    /// What the plan's pendulum could capture of a constant horizontal
+    /// force `force` [N] at `height` [m] from `onset` on, the centre of
+    /// pressure anywhere in the support from the onset: in place, and with
+    /// the best step change of this grid decided at the onset, or at the
+    /// next lift-off if the onset is in a double support (the layer
+    /// changes a step in a single support only). The layer decides later
+    /// (its estimate takes time) and keeps `min_margin`, so what this
+    /// cannot capture the layer cannot either.
+    ///
+    /// # Errors
+    /// A force, height or onset out of range (the field named).
+    pub fn capture_bound(
+        &self,
+        plan: &GaitPlan,
+        onset: f64,
+        force: f64,
+        height: f64,
+    ) -> Result<CaptureBound, biped_gait::GaitError> {
+        let in_place = plan.capture_region(onset, force, height, None)?;
+        let decision = match plan.phase_at(onset).1 {
+            Phase::Ssp => Some(onset),
+            Phase::Dsp => plan.switch_times().find(|&(s, p)| s > onset && p == Phase::Ssp).map(|(s, _)| s),
+        };
+        let mut step: Option<(StepChange, biped_gait::CaptureRegion)> = None;
+        if let Some((d, planned)) = decision.and_then(|d| plan.landing_after(d).map(|l| (d, l))) {
+            for (landing, shift) in self.candidates(d, planned) {
+                let change = StepChange { landing, shift, clearance: self.lift * shift.abs() };
+                let Ok(region) = plan.capture_region(onset, force, height, Some(change)) else { continue };
+                if step.is_none_or(|(_, b)| region.margin() > b.margin()) {
+                    step = Some((change, region));
+                }
+            }
+        }
+        Ok(CaptureBound { in_place, step })
     }
 }
 

@@ -276,3 +276,43 @@ fn a_lengthened_step_is_raised_clear_of_the_floor() {
     let planned = strike.planned_t.unwrap();
     assert!(strike.t < planned - 0.05, "{strike:?}");
 }
+
+/// What the pendulum allows (`Stepping::capture_bound`): the bound's best
+/// step is the best of the grid's candidates, decided at the onset in a
+/// single support and at the lift-off in a double support; 20 N from
+/// 1.3 s, which only a step walks (above), is out in place and in with the
+/// grid's best step; 30 N from the first double support is out even with
+/// it, and the backward step of −10 N from 1.3 s is in.
+#[test]
+fn the_pendulums_bound_takes_the_best_step_of_the_grid() {
+    let robot = common::robot();
+    let plan = common::plan(&robot, 2);
+    let h = plan.params().hip_height;
+    let grid = biped_sim::Stepping::default();
+    let bound = |f: f64, t: f64| grid.capture_bound(&plan, t, f, h).unwrap();
+    let b = bound(20.0, 1.3);
+    assert!(b.in_place.margin() < 0.0, "{b:?}");
+    let (change, region) = b.step.unwrap();
+    assert!(region.margin() > 0.0 && change.shift > 0.0 && change.landing < 3.5, "{b:?}");
+    // no candidate of the grid is better (the earliest landing at the rate limit)
+    let k = (grid.max_rate - 1.0) / 1.875;
+    let first = (1.3 + grid.earliest).max((3.5 + k * 1.3) / (1.0 + k));
+    assert!(change.landing >= first - 1e-12);
+    for i in 0..grid.landings {
+        let landing = first + (3.5 - first) * i as f64 / (grid.landings - 1) as f64;
+        for j in 0..grid.shifts {
+            let shift = grid.max_shift * (2.0 * j as f64 / (grid.shifts - 1) as f64 - 1.0);
+            let c = biped_gait::StepChange { landing, shift, clearance: 0.0 };
+            let r = plan.capture_region(1.3, 20.0, h, Some(c)).unwrap();
+            assert!(r.margin() <= region.margin() + 1e-12, "{c:?}: {r:?} beats {b:?}");
+        }
+    }
+    // from the first double support the step is the next swing's, decided at its lift-off
+    let dsp = bound(30.0, 0.2);
+    let (change, region) = dsp.step.unwrap();
+    assert!(change.landing >= 0.7 + grid.earliest && region.margin() < 0.0, "{dsp:?}");
+    let back = bound(-10.0, 1.3);
+    assert!(back.step.unwrap().0.shift < 0.0 && back.step.unwrap().1.margin() > 0.0, "{back:?}");
+    // no heel strike left: in place only
+    assert!(bound(10.0, plan.duration() - 0.5).step.is_none());
+}

@@ -369,6 +369,53 @@ fn ranges(values: &[f64], walked: &[bool]) -> String {
     if parts.is_empty() { "none".into() } else { parts.join(", ") }
 }
 
+/// The cases `pick` selects, by their parameters (`names`, numeric): for
+/// one axis `x = ` its values' [`ranges`] (`none` if none); for two or
+/// more, at each combination of the others in ascending order that has
+/// any, the values of the last (`a = 1: b = 0.2…2.8; a = 2: b = 0.7`),
+/// `None` if no case is selected.
+fn grouped(t: &Table, names: &[String], pick: &dyn Fn(&Vec<String>) -> bool) -> Option<String> {
+    let num = |r: &Vec<String>, name: &str| t.column(name).and_then(|c| r[c].parse::<f64>().ok());
+    let values = |name: &str| {
+        let mut v: Vec<f64> = t.rows.iter().filter_map(|r| num(r, name)).collect();
+        v.sort_by(f64::total_cmp);
+        v.dedup();
+        v
+    };
+    match names {
+        [x] => {
+            let xs = values(x);
+            let w: Vec<bool> =
+                xs.iter().map(|v| t.rows.iter().any(|r| num(r, x) == Some(*v) && pick(r))).collect();
+            Some(format!("{x} = {}", ranges(&xs, &w)))
+        }
+        [outer @ .., last] => {
+            // the values of the last picked at each combination of the
+            // others, in ascending order
+            let zs = values(last);
+            let mut keys: Vec<Vec<f64>> =
+                t.rows.iter().filter_map(|r| outer.iter().map(|n| num(r, n)).collect()).collect();
+            keys.sort_by(|a, b| a.partial_cmp(b).unwrap_or(std::cmp::Ordering::Equal));
+            keys.dedup();
+            let mut lines = Vec::new();
+            for key in &keys {
+                let at = |r: &Vec<String>| outer.iter().zip(key).all(|(n, v)| num(r, n) == Some(*v));
+                let w: Vec<bool> = zs
+                    .iter()
+                    .map(|vz| t.rows.iter().any(|r| at(r) && num(r, last) == Some(*vz) && pick(r)))
+                    .collect();
+                if w.iter().any(|b| *b) {
+                    let head: Vec<String> =
+                        outer.iter().zip(key).map(|(n, v)| format!("{n} = {}", sig(*v))).collect();
+                    lines.push(format!("{}: {last} = {}", head.join(", "), ranges(&zs, &w)));
+                }
+            }
+            (!lines.is_empty()).then(|| lines.join("; "))
+        }
+        [] => None,
+    }
+}
+
 /// What a map shows, in words: cases walked, and for two numeric axes,
 /// the values of the second axis walked at each value of the first; for
 /// one axis, the values walked; the largest error over the walked cases.
@@ -390,45 +437,14 @@ pub fn map_text(run: &MapRun) -> String {
     if let Some(e) = max_err {
         let _ = write!(o, " (largest error of those {} mrad)", sig(e));
     }
-    let values = |name: &str| {
-        let mut v: Vec<f64> = t.rows.iter().filter_map(|r| num(r, name)).collect();
-        v.sort_by(f64::total_cmp);
-        v.dedup();
-        v
-    };
-    match names.as_slice() {
-        [x] => {
-            let xs = values(x);
-            let w: Vec<bool> =
-                xs.iter().map(|v| t.rows.iter().any(|r| num(r, x) == Some(*v) && walked_row(r))).collect();
-            let _ = write!(o, "; walked at {x} = {}", ranges(&xs, &w));
+    match grouped(t, &names, &walked_row) {
+        Some(g) if names.len() == 1 => {
+            let _ = write!(o, "; walked at {g}");
         }
-        [outer @ .., last] => {
-            // two or more axes: the values of the last walked at each
-            // combination of the others, in ascending order
-            let zs = values(last);
-            let mut keys: Vec<Vec<f64>> =
-                t.rows.iter().filter_map(|r| outer.iter().map(|n| num(r, n)).collect()).collect();
-            keys.sort_by(|a, b| a.partial_cmp(b).unwrap_or(std::cmp::Ordering::Equal));
-            keys.dedup();
-            let mut lines = Vec::new();
-            for key in &keys {
-                let at = |r: &Vec<String>| outer.iter().zip(key).all(|(n, v)| num(r, n) == Some(*v));
-                let w: Vec<bool> = zs
-                    .iter()
-                    .map(|vz| t.rows.iter().any(|r| at(r) && num(r, last) == Some(*vz) && walked_row(r)))
-                    .collect();
-                if w.iter().any(|b| *b) {
-                    let head: Vec<String> =
-                        outer.iter().zip(key).map(|(n, v)| format!("{n} = {}", sig(*v))).collect();
-                    lines.push(format!("{}: {last} = {}", head.join(", "), ranges(&zs, &w)));
-                }
-            }
-            if !lines.is_empty() {
-                let _ = write!(o, "; walked at {} (nowhere else)", lines.join("; "));
-            }
+        Some(g) => {
+            let _ = write!(o, "; walked at {g} (nowhere else)");
         }
-        _ => {}
+        None => {}
     }
     let falls = falls(run);
     if !falls.is_empty() {
@@ -438,7 +454,62 @@ pub fn map_text(run: &MapRun) -> String {
     if let Some(steps) = steps_text(run) {
         let _ = write!(o, "; {steps}");
     }
+    if let Some(bound) = capture_text(run) {
+        let _ = write!(o, "; {bound}");
+    }
     o
+}
+
+/// Which of a pushed map's cases the plan's pendulum could capture at all
+/// (the results' [`crate::CaptureSummary`] columns: in place, or with the
+/// best step of the map's grid if it has one): the falls beyond it no
+/// response of the pendulum's kind walks, and a walk beyond it did more
+/// than the pendulum can. `None` for a map without the bound's values.
+fn capture_text(run: &MapRun) -> Option<String> {
+    let t = &run.table;
+    let stepping = run.sweep.base.settings.replan.as_ref().and_then(|r| r.capture.as_ref()?.step.as_ref());
+    let column = t.column(if stepping.is_some() { "step_capture_mm" } else { "capture_mm" })?;
+    let status = t.column("status")?;
+    let margin = |r: &Vec<String>| r[column].parse::<f64>().unwrap_or(f64::NAN);
+    let rows: Vec<&Vec<String>> = t.rows.iter().filter(|r| margin(r).is_finite()).collect();
+    if rows.is_empty() {
+        return None;
+    }
+    let names = run.sweep.spec.param_columns();
+    let out = |r: &Vec<String>| margin(r) < 0.0;
+    let fell = |r: &Vec<String>| r[status].starts_with("fell");
+    let walked = |r: &Vec<String>| r[status] == biped_sweep::COMPLETED;
+    let count = |keep: &dyn Fn(&Vec<String>) -> bool| rows.iter().filter(|r| keep(r)).count();
+    let (falls, lost, done) = (count(&fell), count(&|r| fell(r) && out(r)), count(&|r| walked(r) && out(r)));
+    let how = if stepping.is_some() {
+        "and one step of the grid decided at the onset (at the lift-off in a double support)"
+    } else {
+        "and the plan's footholds and timing"
+    };
+    let mut o = format!(
+        "the plan's pendulum, its centre of pressure anywhere in the support from the onset on {how}, "
+    );
+    let lost_at = grouped(t, &names, &|r| margin(r).is_finite() && fell(r) && out(r)).filter(|_| lost > 0);
+    match (falls, lost_at) {
+        (0, _) => o.push_str("has no fall to capture"),
+        (_, None) => {
+            let _ = write!(o, "captures all {falls} falls");
+        }
+        (_, Some(g)) => {
+            let _ = write!(
+                o,
+                "cannot capture {lost} of the {falls} falls ({g}) and captures the other {}",
+                falls - lost
+            );
+        }
+    }
+    match grouped(t, &names, &|r| margin(r).is_finite() && walked(r) && out(r)) {
+        Some(g) if done > 0 => {
+            let _ = write!(o, "; {done} walks are beyond it ({g})");
+        }
+        _ => o.push_str("; no walk is beyond it"),
+    }
+    Some(o)
 }
 
 /// Why a step-adjustment map's falls were not saved by a step, from the

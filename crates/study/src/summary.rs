@@ -171,3 +171,59 @@ impl StepSummary {
         [self.step_searches, self.steps_taken, self.step_best_margin_mm, self.step_out_of_reach]
     }
 }
+
+/// What the plan's pendulum could capture of a run's push
+/// (`biped_sim::Stepping::capture_bound`; docs/robust.md, "What the
+/// pendulum allows"): the sweep CSVs' columns after [`StepSummary`]'s, so
+/// a map says which of its falls no pendulum-based response could have
+/// walked. NaN unless the run has one constant horizontal push at the hip
+/// held to the end.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct CaptureSummary {
+    /// How far the plan's capture point at the onset is inside the viable
+    /// interval of the plan's supports [mm] (negative: out, no response
+    /// without a step can capture the push).
+    pub capture_mm: f64,
+    /// The same for the best step change of the run's step grid
+    /// (`settings.replan.capture.step`) [mm] (NaN: no grid, or no heel
+    /// strike left to change).
+    pub step_capture_mm: f64,
+}
+
+impl CaptureSummary {
+    /// Column names, in the order of [`CaptureSummary::values`].
+    pub const COLUMNS: [&'static str; 2] = ["capture_mm", "step_capture_mm"];
+
+    /// The bound for the push of `prepared` (NaN if it has none of the
+    /// kind, or the bound cannot be computed).
+    #[must_use]
+    pub fn of(prepared: &crate::Prepared) -> Self {
+        let none = CaptureSummary { capture_mm: f64::NAN, step_capture_mm: f64::NAN };
+        let s = prepared.scenario();
+        let [d] = s.disturbances.as_slice() else { return none };
+        if d.at != biped_model::Landmark::Hip || d.force[1] != 0.0 || d.end.is_some() {
+            return none;
+        }
+        let plan = prepared.plan();
+        if d.start > plan.duration() {
+            return none;
+        }
+        let grid = s.settings.replan.and_then(|r| r.capture).and_then(|c| c.step);
+        let h = plan.params().hip_height;
+        let bound = grid.unwrap_or_default().capture_bound(plan, d.start, d.force[0], h);
+        let Ok(b) = bound else { return none };
+        CaptureSummary {
+            capture_mm: b.in_place.margin() * 1e3,
+            step_capture_mm: match (grid, b.step) {
+                (Some(_), Some((_, r))) => r.margin() * 1e3,
+                _ => f64::NAN,
+            },
+        }
+    }
+
+    /// The values, in the order of [`CaptureSummary::COLUMNS`].
+    #[must_use]
+    pub fn values(&self) -> [f64; 2] {
+        [self.capture_mm, self.step_capture_mm]
+    }
+}

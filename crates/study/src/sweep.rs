@@ -2,7 +2,7 @@
 //! [`biped_sweep::SweepSpec`] whose `base` is a scenario file, every case
 //! a modified scenario run to its [`Summary`].
 
-use crate::{Prepared, Scenario, StepSummary, StudyError, Summary};
+use crate::{CaptureSummary, Prepared, Scenario, StepSummary, StudyError, Summary};
 use biped_plot::{Axes, Figure, Heatmap, Series, Style};
 use biped_sweep::{Case, CaseResult, SweepSpec, Table};
 use std::path::{Path, PathBuf};
@@ -127,27 +127,37 @@ impl Sweep {
     }
 
     /// The metric columns of the results: [`Summary`]'s, then
-    /// [`StepSummary`]'s.
+    /// [`StepSummary`]'s, then [`CaptureSummary`]'s.
     #[must_use]
     pub fn columns() -> Vec<String> {
-        Summary::COLUMNS.iter().chain(&StepSummary::COLUMNS).map(|c| (*c).to_owned()).collect()
+        Summary::COLUMNS
+            .iter()
+            .chain(&StepSummary::COLUMNS)
+            .chain(&CaptureSummary::COLUMNS)
+            .map(|c| (*c).to_owned())
+            .collect()
     }
 
     /// Runs one case: its status (`completed`, `fell: …` or `error: …`)
     /// and summary values.
     #[must_use]
     pub fn run_case(&self, case: &Case) -> CaseResult {
-        let n = Summary::COLUMNS.len() + StepSummary::COLUMNS.len();
+        let n = Self::columns().len();
         let scenario: Scenario = match biped_sweep::apply(&self.base, case) {
             Ok(s) => s,
             Err(e) => return CaseResult::failed(format!("error: {e}"), n),
         };
-        let report = match self.prepare(&scenario).and_then(|p| p.run(|_| {})) {
+        let prepared = match self.prepare(&scenario) {
+            Ok(p) => p,
+            Err(e) => return CaseResult::failed(format!("error: {e}"), n),
+        };
+        let report = match prepared.run(|_| {}) {
             Ok(r) => r,
             Err(e) => return CaseResult::failed(format!("error: {e}"), n),
         };
         let mut values = Summary::of(&report).values();
         values.extend(StepSummary::of(&report).values());
+        values.extend(CaptureSummary::of(&prepared).values());
         match report.outcome {
             biped_sim::Outcome::Completed => CaseResult::completed(values),
             o => CaseResult { status: format!("{o}"), values },

@@ -303,3 +303,115 @@ fn a_three_axis_maps_text_lists_the_last_axis_walked_at_each_of_the_others() {
     );
     assert!(!text.contains("force_n = 20.0, onset_s"), "{text}");
 }
+
+/// A pushed map says which of its falls the plan's pendulum cannot
+/// capture and whether a walk is beyond it, from its results' capture
+/// columns: a step map from the bound with its grid's best step, a map
+/// without step adjustment from the bound in place; a changed table or
+/// a changed fixture changes the text.
+#[test]
+fn a_pushed_maps_text_says_which_falls_the_pendulum_cannot_capture() {
+    use biped_study::maps::MapRun;
+    use biped_study::sweep::Sweep;
+    let maps = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../fixtures/maps");
+    let load = |name: &str| Sweep::load(&maps.join(name)).unwrap();
+    let header: Vec<String> = ["case", "id", "force_n", "onset_s", "status"]
+        .iter()
+        .map(|s| (*s).to_owned())
+        .chain(Sweep::columns())
+        .collect();
+    let col = |name: &str| header.iter().position(|h| h == name).unwrap();
+    // (force, onset, status, in place [mm], with a step [mm])
+    let cases = [
+        ("10", "0.2", "completed", "-12.5", "9.9"),
+        ("30", "0.7", "fell at 1.8 s: runaway of theta4", "-32.6", "81.3"),
+        ("30", "2.8", "fell at 3.5 s: runaway of theta4", "-142", "-8.3"),
+        ("-10", "0.2", "fell at 0.8 s: missed contact", "-35.5", "-25.3"),
+        ("5", "1.3", "completed", "94.6", "97.0"),
+    ];
+    let rows: Vec<Vec<String>> = cases
+        .iter()
+        .map(|(force, onset, status, in_place, step)| {
+            let mut r = vec!["0".to_owned(); header.len()];
+            r[col("force_n")] = (*force).into();
+            r[col("onset_s")] = (*onset).into();
+            r[col("status")] = (*status).into();
+            r[col("capture_mm")] = (*in_place).into();
+            r[col("step_capture_mm")] = (*step).into();
+            r
+        })
+        .collect();
+    let table = biped_sweep::Table { header: header.clone(), rows };
+    let dir = tempfile::tempdir().unwrap();
+    let run = |sweep: Sweep, table: biped_sweep::Table| MapRun {
+        sweep,
+        gains: biped_study::claims::Gains::Default,
+        table,
+        csv: dir.path().join("map.csv"),
+    };
+    let step = map_text(&run(load("step-push-fuzzy.ron"), table.clone()));
+    let want = "the plan's pendulum, its centre of pressure anywhere in the support from the onset on and one \
+                step of the grid decided at the onset (at the lift-off in a double support), cannot capture 2 of \
+                the 3 falls (force_n = -10.0: onset_s = 0.200; force_n = 30.0: onset_s = 2.80) and captures the \
+                other 1; no walk is beyond it";
+    assert!(step.contains(want), "{step}");
+    // in place (the same table, a map without step adjustment): every fall
+    // is out, and the walk at 10 N from 0.2 s is beyond it
+    let in_place = map_text(&run(load("capture-push-fuzzy.ron"), table.clone()));
+    let want = "the plan's pendulum, its centre of pressure anywhere in the support from the onset on and the \
+                plan's footholds and timing, cannot capture 3 of the 3 falls (force_n = -10.0: onset_s = 0.200; \
+                force_n = 30.0: onset_s = 0.700, 2.80) and captures the other 0; 1 walks are beyond it \
+                (force_n = 10.0: onset_s = 0.200)";
+    assert!(in_place.contains(want), "{in_place}");
+    // the results change the text
+    let mut other = table.clone();
+    other.rows[2][col("step_capture_mm")] = "4.0".into();
+    other.rows[3][col("step_capture_mm")] = "1.0".into();
+    let all = map_text(&run(load("step-push-fuzzy.ron"), other.clone()));
+    assert!(all.contains("one step of the grid decided at the onset (at the lift-off in a double support), captures all 3 falls; no walk"), "{all}");
+    other.rows[0][col("step_capture_mm")] = "-1.0".into();
+    assert!(
+        map_text(&run(load("step-push-fuzzy.ron"), other))
+            .contains("; 1 walks are beyond it (force_n = 10.0: onset_s = 0.200)")
+    );
+    // without the bound's values (no push of the kind) nothing is said
+    let mut none = table;
+    for r in &mut none.rows {
+        r[col("capture_mm")] = "NaN".into();
+        r[col("step_capture_mm")] = "NaN".into();
+    }
+    assert!(!map_text(&run(load("step-push-fuzzy.ron"), none)).contains("pendulum"));
+}
+
+/// The sweep's capture columns come from the case's plan, push and grid:
+/// 20 N from 1.3 s is out in place and in with the grid's best step, and
+/// a grid of shorter shifts (a changed fixture) captures less.
+#[test]
+fn a_cases_capture_columns_follow_its_push_and_its_step_grid() {
+    use biped_study::sweep::Sweep;
+    let maps = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../fixtures/maps");
+    let mut sweep = Sweep::load(&maps.join("step-push-fuzzy.ron")).unwrap();
+    let columns = Sweep::columns();
+    let at = |name: &str| columns.iter().position(|c| c == name).unwrap();
+    let case = biped_sweep::Case::new(
+        0,
+        vec![
+            ("disturbances[0].force[0]".into(), serde_json::Value::from(20.0)),
+            ("disturbances[0].start".into(), serde_json::Value::from(1.3)),
+        ],
+    );
+    let r = sweep.run_case(&case);
+    let (in_place, step) = (r.values[at("capture_mm")], r.values[at("step_capture_mm")]);
+    assert!(in_place < 0.0 && step > 0.0, "{in_place} {step}");
+    let grid = sweep
+        .base
+        .settings
+        .replan
+        .as_mut()
+        .and_then(|r| r.capture.as_mut())
+        .and_then(|c| c.step.as_mut())
+        .unwrap();
+    grid.max_shift = 0.05;
+    let shorter = sweep.run_case(&case).values[at("step_capture_mm")];
+    assert!(shorter < step && r.values[at("capture_mm")] == in_place, "{shorter} vs {step}");
+}

@@ -47,12 +47,15 @@ proptest! {
         prop_assert!(started.elapsed() < Duration::from_secs(60), "{text}");
         prop_assert_eq!(r.values.len(), Sweep::columns().len());
         // these sweeps' bases have no layer: no step search, so the step
-        // columns are 0 but the best margin, which does not exist (NaN)
-        let (summary, steps) = r.values.split_at(biped_study::Summary::COLUMNS.len());
+        // columns are 0 but the best margin, which does not exist (NaN);
+        // and no push, so no capture bound (NaN)
+        let (summary, rest) = r.values.split_at(biped_study::Summary::COLUMNS.len());
+        let (steps, capture) = rest.split_at(biped_study::StepSummary::COLUMNS.len());
         prop_assert!(
             steps[0] == 0.0 && steps[1] == 0.0 && steps[2].is_nan() && steps[3] == 0.0 || r.status.starts_with("error: "),
             "{:?}\n{}", steps, text
         );
+        prop_assert!(capture.iter().all(|v| v.is_nan()), "{:?}\n{}", capture, text);
         if r.status == biped_sweep::COMPLETED {
             prop_assert!(summary.iter().all(|v| v.is_finite()), "{:?}\n{}", r.values, text);
         } else {

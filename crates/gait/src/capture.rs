@@ -1,0 +1,330 @@
+//! Capturability of the pushed pendulum (beyond the paper): from which
+//! divergent components of motion a constant push can be taken at all by
+//! the plan's pendulum, its centre of pressure free inside the support.
+//!
+//! The plan's pendulum under a constant horizontal force `F` at height `h`
+//! is `ẍ = ω² (x − p + δ)`, `δ = F h / (m g)` ([`GaitPlan::zmp_shift`]), so
+//! its divergent component of motion (the capture point) `ξ = x + ẋ/ω`
+//! obeys `ξ̇ = ω (ξ − p + δ)` and the convergent part follows it. With the
+//! centre of pressure `p(t)` anywhere in the support `[lo(t), hi(t)]`, the
+//! capture points from which `ξ` can be kept bounded form an interval
+//! `[L(t), U(t)]`, the viable set, with
+//!
+//! ```text
+//! U(t) = ω ∫ₜ^∞ e^{−ω (s − t)} (hi(s) − δ) ds,   L(t) likewise with lo,
+//! ```
+//!
+//! the last support held forever (the walk ends standing). Above `U` even
+//! the centre of pressure at the front edge all the time cannot stop `ξ`,
+//! below `L` the rear edge cannot; in between, the edge the nearer bound
+//! asks for keeps it inside. On supports constant over spans the integral
+//! is a backward recursion over the spans, exact.
+//!
+//! What this bounds: any response that keeps the pendulum's model (one
+//! mass at one height, no angular momentum about the CoM) and the
+//! centre of pressure in the support, with the plan's footholds and timing
+//! ([`GaitPlan::capture_region`]) or with the next landing moved
+//! ([`GaitPlan::capture_region`] with a [`StepChange`]). It is a
+//! necessary condition, not a sufficient one: the legs' reach, the
+//! trunk's lean, the swing's speed and the margins a layer keeps all
+//! restrict what a real response can do further, and a whole-body
+//! response that turns the trunk (a rate of angular momentum) can move
+//! the centre of pressure the pendulum sees beyond the support.
+
+use crate::{GaitError, GaitPlan, StepChange};
+use biped_core::{Phase, check_range};
+
+/// The support over one span of time: the centre of pressure can be
+/// anywhere in `[lo, hi]` [m] from `start` to `end` [s].
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SupportSpan {
+    /// Start [s].
+    pub start: f64,
+    /// End [s].
+    pub end: f64,
+    /// Rear bound [m].
+    pub lo: f64,
+    /// Front bound [m].
+    pub hi: f64,
+}
+
+/// The viable interval `[L, U]` of the capture point at `t` for the
+/// pendulum `ω` [1/s] pushed by the ZMP shift `shift` (`δ`, [m]) on the
+/// supports `spans` ([module docs](self)): contiguous spans in time order,
+/// the last held forever after its end. Before the first span the first
+/// one's bounds hold from `t` to its start.
+#[must_use]
+pub fn viable_dcm(spans: &[SupportSpan], omega: f64, shift: f64, t: f64) -> [f64; 2] {
+    let Some(last) = spans.last() else {
+        return [f64::NEG_INFINITY, f64::INFINITY];
+    };
+    let (mut lo, mut hi) = (last.lo - shift, last.hi - shift);
+    let mut at = last.end.max(t);
+    for s in spans.iter().rev() {
+        if s.end <= t {
+            break;
+        }
+        // from the span's end (where [lo, hi] is viable) back to its start or t
+        let from = s.start.max(t).min(at);
+        let decay = (-omega * (at - from)).exp();
+        lo = (s.lo - shift) + (lo - (s.lo - shift)) * decay;
+        hi = (s.hi - shift) + (hi - (s.hi - shift)) * decay;
+        at = from;
+    }
+    if t < at {
+        // before the first span: its bounds
+        let s = spans[0];
+        let decay = (-omega * (at - t)).exp();
+        lo = (s.lo - shift) + (lo - (s.lo - shift)) * decay;
+        hi = (s.hi - shift) + (hi - (s.hi - shift)) * decay;
+    }
+    [lo, hi]
+}
+
+/// Where a push leaves the plan's capture point: the capture point and
+/// the interval it must be in to be captured ([module docs](self)).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct CaptureRegion {
+    /// The plan's capture point `x + ẋ/ω` [m].
+    pub dcm: f64,
+    /// The viable interval's rear bound `L` [m].
+    pub lo: f64,
+    /// The viable interval's front bound `U` [m].
+    pub hi: f64,
+}
+
+impl CaptureRegion {
+    /// How far the capture point is inside the viable interval [m]:
+    /// positive if the push can be captured, negative (by how much it is
+    /// out) if not.
+    #[must_use]
+    pub fn margin(&self) -> f64 {
+        (self.dcm - self.lo).min(self.hi - self.dcm)
+    }
+}
+
+/// One span of the plan's support with what a step change needs: the
+/// phase and, in a double support, the rear foot's toe (the DSP chain's
+/// origin; the front foot's heel is the other bound).
+#[derive(Debug, Clone, Copy)]
+struct PhaseSupport {
+    span: SupportSpan,
+    phase: Phase,
+    rear: f64,
+}
+
+impl GaitPlan {
+    /// The plan's supports, one span per phase from 0 to the plan's end: a
+    /// single support's stance foot, a double support's polygon between
+    /// the rear toe and the front heel ([`GaitPlan::support`] halfway
+    /// through the phase; the supports are constant over a phase).
+    ///
+    /// # Errors
+    /// A reference that cannot be computed (as [`GaitPlan::reference`]).
+    pub fn support_spans(&self) -> Result<Vec<SupportSpan>, GaitError> {
+        Ok(self.phase_supports()?.into_iter().map(|p| p.span).collect())
+    }
+
+    fn phase_supports(&self) -> Result<Vec<PhaseSupport>, GaitError> {
+        let end = self.duration();
+        let mut starts = vec![(0.0, Phase::Dsp)];
+        starts.extend(self.switch_times().filter(|&(s, _)| s > 0.0 && s < end));
+        let mut out = Vec::with_capacity(starts.len());
+        for (i, &(start, phase)) in starts.iter().enumerate() {
+            let stop = starts.get(i + 1).map_or(end, |n| n.0);
+            let r = self.reference(0.5 * (start + stop))?;
+            let poly = self.support(&r);
+            out.push(PhaseSupport {
+                span: SupportSpan { start, end: stop, lo: poly.lo, hi: poly.hi },
+                phase,
+                rear: r.origin,
+            });
+        }
+        Ok(out)
+    }
+
+    /// The plan's supports with the heel strike that comes next after `t`
+    /// moved to `change.landing` and `change.shift` further along x, the
+    /// rest of the walk following as in [`GaitPlan::stepped_from`] (the
+    /// double support after the landing from the rear toe to the moved
+    /// heel, every later support translated and `planned − landing`
+    /// earlier). `change.clearance` does not enter.
+    ///
+    /// # Errors
+    /// No heel strike after `t`, a landing not after both `t` and the
+    /// swing's lift-off or later than [`crate::latest_landing`] allows, a
+    /// shift beyond ±[`crate::MAX_STEP_SHIFT`] (the field named).
+    pub fn stepped_spans(&self, t: f64, change: StepChange) -> Result<Vec<SupportSpan>, GaitError> {
+        let phases = self.phase_supports()?;
+        let strike = phases.iter().position(|p| p.phase == Phase::Dsp && p.span.start > t);
+        let Some(k) = strike.filter(|&k| k > 0 && phases[k - 1].phase == Phase::Ssp) else {
+            return Err(GaitError::Infeasible { t, what: "no heel strike after t to move".into() });
+        };
+        let (swing, planned) = (phases[k - 1].span.start, phases[k].span.start);
+        let from = swing.max(t);
+        check_range("landing", change.landing, from + 1e-9, crate::latest_landing(from, planned))?;
+        check_range("shift", change.shift, -crate::MAX_STEP_SHIFT, crate::MAX_STEP_SHIFT)?;
+        let (dt, dx) = (change.landing - planned, change.shift);
+        let mut out: Vec<SupportSpan> = phases[..k].iter().map(|p| p.span).collect();
+        if let Some(s) = out.last_mut() {
+            s.end = change.landing;
+        }
+        for (i, p) in phases[k..].iter().enumerate() {
+            let s = p.span;
+            let (start, end) = (s.start + dt, s.end + dt);
+            let (lo, hi) = if i == 0 {
+                // the rear toe stays, the front heel moves
+                let front = if (s.lo - p.rear).abs() <= (s.hi - p.rear).abs() { s.hi } else { s.lo };
+                (p.rear.min(front + dx), p.rear.max(front + dx))
+            } else {
+                (s.lo + dx, s.hi + dx)
+            };
+            out.push(SupportSpan { start, end, lo, hi });
+        }
+        Ok(out)
+    }
+
+    /// The plan's capture point `x + ẋ/ω` at `t` [m].
+    ///
+    /// # Errors
+    /// An invalid pendulum (as [`GaitPlan::pendulum`]).
+    pub fn dcm(&self, t: f64) -> Result<f64, GaitError> {
+        let omega = self.pendulum()?.omega();
+        let [x, v, _] = self.com(t);
+        Ok(x + v / omega)
+    }
+
+    /// Whether a constant horizontal force `force` [N] at `height` [m]
+    /// that starts at `t` can be captured by the plan's pendulum
+    /// ([module docs](self)): its capture point at `t` against the viable
+    /// interval on the plan's supports, or with the next heel strike
+    /// changed by `step` ([`GaitPlan::stepped_spans`]).
+    ///
+    /// # Errors
+    /// A force or height out of range (the field named), or a step change
+    /// [`GaitPlan::stepped_spans`] refuses.
+    pub fn capture_region(
+        &self,
+        t: f64,
+        force: f64,
+        height: f64,
+        step: Option<StepChange>,
+    ) -> Result<CaptureRegion, GaitError> {
+        check_range("force", force, -crate::MAX_REPLAN_FORCE, crate::MAX_REPLAN_FORCE)?;
+        check_range("height", height, 0.0, 10.0)?;
+        check_range("t", t, 0.0, self.duration())?;
+        let spans = match step {
+            Some(change) => self.stepped_spans(t, change)?,
+            None => self.support_spans()?,
+        };
+        let omega = self.pendulum()?.omega();
+        let [lo, hi] = viable_dcm(&spans, omega, self.zmp_shift(force, height), t);
+        Ok(CaptureRegion { dcm: self.dcm(t)?, lo, hi })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The capture point with the centre of pressure held at one edge of
+    /// the support (`front`: the front edge, the most any CoP can brake a
+    /// forward divergence; else the rear edge), integrated forward (RK4,
+    /// 1 ms) from `xi` at `t` until it runs away: `+1` forward, `-1`
+    /// backward. The independent formulation of the viable set's bounds:
+    /// from above `U` even the front edge lets it run forward, from below
+    /// it the front edge brakes too much.
+    fn runaway(spans: &[SupportSpan], omega: f64, shift: f64, t: f64, xi: f64, front: bool) -> i32 {
+        // RK4 span by span (the steps end on the span boundaries), then on
+        // the last support for ever
+        let mut x = xi;
+        let mut pieces: Vec<(f64, f64, f64)> = spans
+            .iter()
+            .filter(|sp| sp.end > t)
+            .map(|sp| (sp.start.max(t), sp.end, if front { sp.hi } else { sp.lo }))
+            .collect();
+        let last = pieces.last().map_or(0.0, |p| p.2);
+        let mut at = pieces.last().map_or(t, |p| p.1);
+        while at < 1e3 {
+            pieces.push((at, at + 1.0, last));
+            at += 1.0;
+        }
+        for (a, b, edge) in pieces {
+            let n = ((b - a) / 1e-3).ceil().max(1.0);
+            let h = (b - a) / n;
+            let f = |x: f64| omega * (x - edge + shift);
+            for _ in 0..n as usize {
+                let k1 = f(x);
+                let k2 = f(x + 0.5 * h * k1);
+                let k3 = f(x + 0.5 * h * k2);
+                let k4 = f(x + h * k3);
+                x += h / 6.0 * (k1 + 2.0 * k2 + 2.0 * k3 + k4);
+            }
+            if x.abs() > 10.0 {
+                break;
+            }
+        }
+        if x > 0.0 { 1 } else { -1 }
+    }
+
+    fn spans() -> Vec<SupportSpan> {
+        vec![
+            SupportSpan { start: 0.0, end: 0.7, lo: 0.10, hi: 0.15 },
+            SupportSpan { start: 0.7, end: 3.5, lo: 0.25, hi: 0.45 },
+            SupportSpan { start: 3.5, end: 4.2, lo: 0.40, hi: 0.45 },
+            SupportSpan { start: 4.2, end: 7.0, lo: 0.55, hi: 0.75 },
+        ]
+    }
+
+    #[test]
+    fn constant_support_is_its_own_viable_set() {
+        let one = [SupportSpan { start: 0.0, end: 1.0, lo: -0.05, hi: 0.15 }];
+        for t in [-1.0, 0.0, 0.3, 1.0, 2.0] {
+            let [lo, hi] = viable_dcm(&one, 3.3, 0.04, t);
+            assert!((lo - (-0.09)).abs() < 1e-15 && (hi - 0.11).abs() < 1e-15, "{t}: {lo} {hi}");
+        }
+        assert_eq!(viable_dcm(&[], 3.3, 0.0, 0.0), [f64::NEG_INFINITY, f64::INFINITY]);
+    }
+
+    #[test]
+    fn the_bounds_are_the_discounted_future_supports() {
+        // U(t) = ω ∫ e^{−ω(s−t)} (hi(s) − δ) ds, by quadrature
+        let (sp, w, d) = (spans(), 3.3, 0.07);
+        for t in [0.0, 0.35, 0.7, 2.0, 3.49, 4.0, 6.9] {
+            let (mut u, mut l, h) = (0.0, 0.0, 1e-4);
+            let mut s = t + 0.5 * h;
+            while s < t + 15.0 {
+                let x = sp.iter().find(|x| s < x.end).unwrap_or(sp.last().unwrap());
+                let wgt = w * (-w * (s - t)).exp() * h;
+                u += wgt * (x.hi - d);
+                l += wgt * (x.lo - d);
+                s += h;
+            }
+            let [lo, hi] = viable_dcm(&sp, w, d, t);
+            assert!((hi - u).abs() < 1e-6 && (lo - l).abs() < 1e-6, "{t}: {lo} {l} {hi} {u}");
+        }
+    }
+
+    #[test]
+    fn the_edges_of_the_viable_set_are_where_the_capture_point_escapes() {
+        let (sp, w) = (spans(), 3.3);
+        for d in [-0.1, 0.0, 0.06, 0.19] {
+            for t in [0.0, 0.5, 1.2, 3.6] {
+                let [lo, hi] = viable_dcm(&sp, w, d, t);
+                let e = 1e-6;
+                assert_eq!(runaway(&sp, w, d, t, hi + e, true), 1, "U {d} {t}");
+                assert_eq!(runaway(&sp, w, d, t, hi - e, true), -1, "U {d} {t}");
+                assert_eq!(runaway(&sp, w, d, t, lo - e, false), -1, "L {d} {t}");
+                assert_eq!(runaway(&sp, w, d, t, lo + e, false), 1, "L {d} {t}");
+            }
+        }
+    }
+
+    #[test]
+    fn a_push_moves_the_viable_set_by_its_shift() {
+        let sp = spans();
+        let [l0, h0] = viable_dcm(&sp, 3.3, 0.0, 1.0);
+        let [l1, h1] = viable_dcm(&sp, 3.3, 0.12, 1.0);
+        assert!((l0 - l1 - 0.12).abs() < 1e-14 && (h0 - h1 - 0.12).abs() < 1e-14);
+    }
+}

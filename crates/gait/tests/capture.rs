@@ -1,0 +1,143 @@
+//! Capturability of the pushed pendulum (`biped_gait::capture`): the
+//! unpushed plan's capture point is viable with at least its ZMP's margin,
+//! a push moves the viable interval by its ZMP shift, and the supports of
+//! a moved heel strike are those of the stepped plan itself.
+
+mod common;
+
+use biped_gait::{GaitError, GaitPlan, StepChange, SupportSpan};
+
+fn forward(cycles: usize) -> GaitPlan {
+    common::plan(&common::forward_gait(), cycles)
+}
+
+fn assert_spans_eq(a: &[SupportSpan], b: &[SupportSpan], tol: f64) {
+    assert_eq!(a.len(), b.len(), "{a:?}\n{b:?}");
+    for (x, y) in a.iter().zip(b) {
+        for (p, q) in [(x.start, y.start), (x.end, y.end), (x.lo, y.lo), (x.hi, y.hi)] {
+            assert!((p - q).abs() < tol, "{x:?} vs {y:?}");
+        }
+    }
+}
+
+#[test]
+fn the_supports_are_one_span_per_phase_and_hold_the_plans_zmp() {
+    let plan = forward(2);
+    let spans = plan.support_spans().unwrap();
+    assert_eq!(spans.len(), 1 + plan.switches().len());
+    assert_eq!(spans[0].start, 0.0);
+    assert_eq!(spans.last().unwrap().end, plan.duration());
+    for w in spans.windows(2) {
+        assert_eq!(w[0].end, w[1].start);
+    }
+    // the support at every 10 ms sample is its span's (away from the
+    // switches, where a pivoting foot is still or already flat)
+    let mut t = 0.005;
+    while t < plan.duration() {
+        let r = plan.reference(t).unwrap();
+        let poly = plan.support(&r);
+        let s = spans.iter().find(|s| t >= s.start && t < s.end).unwrap();
+        assert!((poly.lo - s.lo).abs() < 1e-9 && (poly.hi - s.hi).abs() < 1e-9, "{t}: {poly:?} {s:?}");
+        t += 0.01;
+    }
+}
+
+#[test]
+fn the_unpushed_plans_capture_point_is_viable_by_at_least_its_zmps_margin() {
+    // ξ(t) is the discounted mean of the ZMP ahead and [L, U] that of the
+    // support bounds, so ξ is as far inside as the ZMP is at worst (up to
+    // the plan's end condition, whose effect decays as e^{−ω (T − t)})
+    let plan = forward(2);
+    let h = plan.params().hip_height;
+    let zmp_margin = (0..=(plan.duration() / 0.005) as usize)
+        .map(|i| {
+            let t = i as f64 * 0.005;
+            plan.support(&plan.reference(t).unwrap()).margin(plan.zmp(t))
+        })
+        .fold(f64::INFINITY, f64::min);
+    assert!(zmp_margin > 0.02, "{zmp_margin}");
+    let mut t = 0.0;
+    while t < plan.duration() - 1.0 {
+        let m = plan.capture_region(t, 0.0, h, None).unwrap().margin();
+        assert!(m >= zmp_margin - 1e-3, "t = {t}: {m} < {zmp_margin}");
+        t += 0.01;
+    }
+}
+
+#[test]
+fn a_push_moves_the_viable_interval_back_by_its_zmp_shift() {
+    let plan = forward(2);
+    let h = plan.params().hip_height;
+    for t in [0.2, 0.7, 1.3, 2.8] {
+        let free = plan.capture_region(t, 0.0, h, None).unwrap();
+        for f in [-10.0, 20.0, 30.0] {
+            let pushed = plan.capture_region(t, f, h, None).unwrap();
+            let d = plan.zmp_shift(f, h);
+            assert_eq!(pushed.dcm, free.dcm);
+            assert!((free.hi - pushed.hi - d).abs() < 1e-12 && (free.lo - pushed.lo - d).abs() < 1e-12);
+        }
+    }
+    // 20 N from 1.3 s is just out in place; 30 N is out by more
+    let m = |f: f64| plan.capture_region(1.3, f, h, None).unwrap().margin();
+    assert!(m(10.0) > 0.0 && m(20.0) < 0.0 && m(30.0) < m(20.0));
+}
+
+#[test]
+fn an_unchanged_step_gives_the_plans_supports() {
+    let plan = forward(2);
+    let same = plan.stepped_spans(1.466, StepChange { landing: 3.5, shift: 0.0, clearance: 0.0 }).unwrap();
+    assert_spans_eq(&same, &plan.support_spans().unwrap(), 1e-12);
+}
+
+#[test]
+fn a_moved_heel_strike_gives_the_stepped_plans_supports() {
+    // the schedule built from the plan's supports against the supports of
+    // the re-planned walk itself (GaitPlan::stepped_from), for an earlier
+    // longer step, an earlier shorter one and a later one
+    let plan = forward(2);
+    let h = plan.params().hip_height;
+    for (t, change) in [
+        (1.466, StepChange { landing: 2.2, shift: 0.1, clearance: 0.0 }),
+        (1.466, StepChange { landing: 2.6, shift: -0.05, clearance: 0.0 }),
+        (1.466, StepChange { landing: 3.9, shift: -0.05, clearance: 0.0 }),
+    ] {
+        let stepped = plan.stepped_from(t, change, 0.0, h, [0.0, 0.0]).unwrap();
+        assert_spans_eq(&plan.stepped_spans(t, change).unwrap(), &stepped.support_spans().unwrap(), 1e-9);
+    }
+    // from the first double support the next heel strike is moved
+    let change = StepChange { landing: 2.2, shift: 0.1, clearance: 0.0 };
+    assert_eq!(plan.stepped_spans(0.2, change).unwrap(), plan.stepped_spans(1.466, change).unwrap());
+}
+
+#[test]
+fn a_longer_step_captures_a_forward_push_the_plan_cannot() {
+    let plan = forward(2);
+    let h = plan.params().hip_height;
+    let in_place = plan.capture_region(2.0, 20.0, h, None).unwrap();
+    let step = |shift: f64| StepChange { landing: 2.2, shift, clearance: 0.0 };
+    let stepped = |shift: f64| plan.capture_region(2.0, 20.0, h, Some(step(shift))).unwrap();
+    assert!(in_place.margin() < 0.0 && stepped(0.2).margin() > 0.0);
+    // further forward raises both bounds
+    assert!(stepped(0.2).hi > stepped(0.1).hi && stepped(0.2).lo > stepped(0.1).lo);
+}
+
+#[test]
+fn a_step_that_cannot_be_changed_is_refused_by_name() {
+    let plan = forward(2);
+    let late = plan.duration() - 0.5; // the last single support: no heel strike after it
+    let change = StepChange { landing: late + 0.2, shift: 0.0, clearance: 0.0 };
+    assert!(matches!(plan.stepped_spans(late, change), Err(GaitError::Infeasible { .. })));
+    let field = |e: GaitError| match e {
+        GaitError::InvalidParameter(p) => p.field,
+        e => panic!("{e}"),
+    };
+    // a landing before the swing's lift-off (0.7 s) or after the latest
+    let early = StepChange { landing: 0.6, shift: 0.0, clearance: 0.0 };
+    assert_eq!(field(plan.stepped_spans(0.2, early).unwrap_err()), "landing");
+    let never = StepChange { landing: 50.0, shift: 0.0, clearance: 0.0 };
+    assert_eq!(field(plan.stepped_spans(1.0, never).unwrap_err()), "landing");
+    let far = StepChange { landing: 2.0, shift: 5.0, clearance: 0.0 };
+    assert_eq!(field(plan.stepped_spans(1.0, far).unwrap_err()), "shift");
+    let h = plan.params().hip_height;
+    assert_eq!(field(plan.capture_region(1.0, f64::NAN, h, None).unwrap_err()), "force");
+}
