@@ -495,6 +495,9 @@ fn capture_text(run: &MapRun) -> Option<String> {
         (_, None) => {
             let _ = write!(o, "captures all {falls} falls");
         }
+        (_, Some(g)) if lost == falls => {
+            let _ = write!(o, "cannot capture any of the {falls} falls ({g})");
+        }
         (_, Some(g)) => {
             let _ = write!(
                 o,
@@ -505,7 +508,8 @@ fn capture_text(run: &MapRun) -> Option<String> {
     }
     match grouped(t, &names, &|r| margin(r).is_finite() && walked(r) && out(r)) {
         Some(g) if done > 0 => {
-            let _ = write!(o, "; {done} walks are beyond it ({g})");
+            let are = if done == 1 { "walk is" } else { "walks are" };
+            let _ = write!(o, "; {done} {are} beyond it ({g})");
         }
         _ => o.push_str("; no walk is beyond it"),
     }

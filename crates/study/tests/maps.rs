@@ -359,8 +359,8 @@ fn a_pushed_maps_text_says_which_falls_the_pendulum_cannot_capture() {
     // is out, and the walk at 10 N from 0.2 s is beyond it
     let in_place = map_text(&run(load("capture-push-fuzzy.ron"), table.clone()));
     let want = "the plan's pendulum, its centre of pressure anywhere in the support from the onset on and the \
-                plan's footholds and timing, cannot capture 3 of the 3 falls (force_n = -10.0: onset_s = 0.200; \
-                force_n = 30.0: onset_s = 0.700, 2.80) and captures the other 0; 1 walks are beyond it \
+                plan's footholds and timing, cannot capture any of the 3 falls (force_n = -10.0: onset_s = 0.200; \
+                force_n = 30.0: onset_s = 0.700, 2.80); 1 walk is beyond it \
                 (force_n = 10.0: onset_s = 0.200)";
     assert!(in_place.contains(want), "{in_place}");
     // the results change the text
@@ -372,7 +372,7 @@ fn a_pushed_maps_text_says_which_falls_the_pendulum_cannot_capture() {
     other.rows[0][col("step_capture_mm")] = "-1.0".into();
     assert!(
         map_text(&run(load("step-push-fuzzy.ron"), other))
-            .contains("; 1 walks are beyond it (force_n = 10.0: onset_s = 0.200)")
+            .contains("; 1 walk is beyond it (force_n = 10.0: onset_s = 0.200)")
     );
     // without the bound's values (no push of the kind) nothing is said
     let mut none = table;
