@@ -67,7 +67,8 @@ pub use replan::{
     ComReplan, MARGIN_AFTER, MAX_COP_RATE, MAX_REPLAN_FORCE, MIN_TRANSITION, RISE, TRANSITION_FRACTIONS,
 };
 pub use step::{
-    MAX_STEP_CLEARANCE, MAX_STEP_SHIFT, MIN_STEP_RATE, MIN_STEP_TIME, StepChange, StepRecord, latest_landing,
+    MAX_STEP_CLEARANCE, MAX_STEP_SHIFT, MIN_STEP_RATE, MIN_STEP_TIME, StepChange, StepCop, StepRecord,
+    latest_landing,
 };
 pub use summary::{BreakPoint, PhaseStats, PlanSummary, break_points, summarize};
 

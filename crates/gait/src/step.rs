@@ -196,6 +196,28 @@ pub struct StepChange {
     pub clearance: f64,
 }
 
+/// Where a step change puts the desired centre of pressure after the
+/// landing ([`GaitPlan::stepped_from_with`]).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(rename_all = "snake_case"))]
+pub enum StepCop {
+    /// The plan's own, moved with the support (the default): the plateau
+    /// held to the landing takes the whole capture.
+    #[default]
+    Plan,
+    /// The plan's own plus an offset `b` held from the landing to the end
+    /// of the next double support and ramped out linearly over the next
+    /// single support, `b` chosen (in 5 mm steps within ±0.5 m) so that
+    /// the desired centre of pressure stays furthest inside the support of
+    /// the changed steps from the change to [`crate::MARGIN_AFTER`] after
+    /// the next double support, before and after the landing alike
+    /// ([`GaitPlan::stepped_spans`]; 5 ms samples, not within 2 ms of a
+    /// support switch): the new footholds share the capture, as the
+    /// pendulum's capture bound lets them ([`crate::capture`]).
+    Balanced,
+}
+
 /// A step change made ([`GaitPlan::step_changes`]).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct StepRecord {
@@ -278,6 +300,23 @@ impl GaitPlan {
         height: f64,
         offset: [f64; 2],
     ) -> Result<GaitPlan, GaitError> {
+        self.stepped_from_with(t, change, force, height, offset, StepCop::Plan)
+    }
+
+    /// [`GaitPlan::stepped_from`] with the desired centre of pressure after
+    /// the landing as `cop` says ([`StepCop`]).
+    ///
+    /// # Errors
+    /// As [`GaitPlan::stepped_from`].
+    pub fn stepped_from_with(
+        &self,
+        t: f64,
+        change: StepChange,
+        force: f64,
+        height: f64,
+        offset: [f64; 2],
+        cop: StepCop,
+    ) -> Result<GaitPlan, GaitError> {
         check_range("t", t, 0.0, self.duration())?;
         check_range("offset[0]", offset[0], -1.0, 1.0)?;
         check_range("offset[1]", offset[1], -10.0, 10.0)?;
@@ -357,22 +396,70 @@ impl GaitPlan {
                 at.push((s, u, s < landing - 1e-9));
             }
         }
+        // the balanced offset's ramp: 1 from the landing to the end of the
+        // next double support, down to 0 at the next heel strike
+        let (dsp_end, next_strike) = (plan.plan_time(next_dsp), plan.plan_time(strike + tc));
+        if cop == StepCop::Balanced && next_strike < plan.duration() - 1e-9 {
+            at.push((next_strike, strike + tc, false));
+        }
         at.sort_by(|a, b| a.0.total_cmp(&b.0));
         at.dedup_by(|a, b| (a.0 - b.0).abs() < 1e-9);
+        let ramp = |s: f64| {
+            if s < landing || s > next_strike {
+                0.0
+            } else if s <= dsp_end {
+                1.0
+            } else {
+                (next_strike - s) / (next_strike - dsp_end)
+            }
+        };
         let base = self.drive_profile();
-        let profile = |c: f64| {
+        let profile = |c: f64, b: f64| {
             let mut knots = vec![(t, start - shift)];
-            knots.extend(
-                at.iter()
-                    .map(|&(s, u, held)| (s, if held { c } else { base.eval(u).0 + plan.moved(u) } - shift)),
-            );
+            knots.extend(at.iter().map(|&(s, u, held)| {
+                let cop = if held { c } else { base.eval(u).0 + plan.moved(u) + b * ramp(s) };
+                (s, cop - shift)
+            }));
             crate::lipm::ZmpProfile::new(knots)
         };
         let u_end = p.cycle * self.cycles() as f64;
         let x_end = self.com.eval(u_end)[0] + plan.moved(u_end) - shift;
         let x0 = old_com.eval(t);
         let x0 = [x0[0] + offset[0], x0[1] + offset[1]];
-        let (c, drive, com) = plan.continuous(t, x0, x_end, |c| Ok(profile(c)?))?;
+        let b = match cop {
+            StepCop::Plan => 0.0,
+            StepCop::Balanced => {
+                // c is affine in b (the pendulum is linear): two solves give
+                // it, and the supports of the changed steps the margins
+                let c_of = |b: f64| plan.continuous(t, x0, x_end, |c| Ok(profile(c, b)?)).map(|r| r.0);
+                let (c0, c1) = (c_of(0.0)?, c_of(1.0)?);
+                let spans = self.stepped_spans(t, change)?;
+                let horizon = landing + p.double_support + crate::replan::MARGIN_AFTER;
+                let margin = |b: f64| {
+                    let c = c0 + (c1 - c0) * b;
+                    let Ok(prof) = profile(c, b) else { return f64::NEG_INFINITY };
+                    let mut m = f64::INFINITY;
+                    let mut s = t + eps;
+                    while s <= horizon {
+                        // (not within 2 ms of a support switch: the jumps)
+                        if let Some(sp) = spans.iter().find(|sp| s >= sp.start + 2e-3 && s < sp.end - 2e-3) {
+                            let x = prof.eval(s).0 + shift;
+                            m = m.min((x - sp.lo).min(sp.hi - x));
+                        }
+                        s += 5e-3;
+                    }
+                    m
+                };
+                (-100..=100)
+                    .map(|i| f64::from(i) * 5e-3)
+                    .fold((0.0, f64::NEG_INFINITY), |best, b| {
+                        let m = margin(b);
+                        if m > best.1 { (b, m) } else { best }
+                    })
+                    .0
+            }
+        };
+        let (c, drive, com) = plan.continuous(t, x0, x_end, |c| Ok(profile(c, b)?))?;
         let follow = Some((landing, self.reference(t)?.hip.map(|h| h.x)));
         let solved = crate::replan::Solved {
             t,

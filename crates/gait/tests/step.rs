@@ -237,3 +237,27 @@ fn a_low_swing_is_raised_to_its_clearance_and_lands_as_before() {
         assert_eq!(z(&high, s).to_bits(), z(&same, s).to_bits(), "t = {s}");
     }
 }
+
+/// `StepCop::Balanced` shares the capture with the new footholds: under
+/// 20 N from 2.8 s, for the step the pendulum's bound finds best (0.25 m
+/// further, landing 0.16 s later), the plan's own CoP after the landing
+/// leaves the plateau past the stance toe, the balanced one keeps the
+/// planned CoP 40 mm inside the support.
+#[test]
+fn a_balanced_step_keeps_the_planned_cop_inside_where_the_plans_own_cannot() {
+    use biped_gait::StepCop;
+    let plan = forward(2);
+    let h = plan.params().hip_height;
+    let change = StepChange { landing: 2.96, shift: 0.25, clearance: 0.0 };
+    let margin = |cop: StepCop, force: f64| {
+        let p = plan.stepped_from_with(2.8, change, force, h, [0.0, 0.0], cop).unwrap();
+        p.replans().last().unwrap().cop_margin()
+    };
+    let (own, balanced) = (margin(StepCop::Plan, 20.0), margin(StepCop::Balanced, 20.0));
+    assert!(own < 0.0 && balanced > 0.04, "{own} {balanced}");
+    // the pendulum's bound says this step captures the push
+    assert!(plan.capture_region(2.8, 20.0, h, Some(change)).unwrap().margin() > 0.0);
+    // `stepped_from` is the plan's own
+    let p = plan.stepped_from(2.8, change, 20.0, h, [0.0, 0.0]).unwrap();
+    assert_eq!(p.replans().last().unwrap().cop_margin(), own);
+}

@@ -153,6 +153,11 @@ pub struct Stepping {
     /// stays this far inside the support (`ComReplan::cop_margin`) [m]
     /// (default 0.01: the support guard's margin).
     pub min_margin: f64,
+    /// The changed plan's centre of pressure after the landing
+    /// (`biped_gait::StepCop`; default `plan`: the plan's own, moved with
+    /// the support; `balanced`: offset so that the margins before and after
+    /// the landing are shared).
+    pub cop: biped_gait::StepCop,
 }
 
 impl Default for Stepping {
@@ -168,6 +173,7 @@ impl Default for Stepping {
             shifts: 11,
             lift: 0.15,
             min_margin: 0.01,
+            cop: biped_gait::StepCop::Plan,
         }
     }
 }

@@ -1105,7 +1105,7 @@ fn best_step(
         }
         search.tried += 1;
         let change = StepChange { landing, shift, clearance: stepping.lift * shift.abs() };
-        let Ok(p) = plan.stepped_from(t, change, force, height, offset) else {
+        let Ok(p) = plan.stepped_from_with(t, change, force, height, offset, stepping.cop) else {
             search.out_of_reach += 1;
             continue;
         };
