@@ -104,8 +104,9 @@ impl CaptureRegion {
 }
 
 /// One span of the plan's support with what a step change needs: the
-/// phase and, in a double support, the rear foot's toe (the DSP chain's
-/// origin; the front foot's heel is the other bound).
+/// phase and the chain's origin: in a single support the stance ankle, in
+/// a double support the rear foot's toe (the front foot's heel is the
+/// other bound).
 #[derive(Debug, Clone, Copy)]
 struct PhaseSupport {
     span: SupportSpan,
@@ -156,32 +157,86 @@ impl GaitPlan {
     /// shift beyond ±[`crate::MAX_STEP_SHIFT`] (the field named).
     pub fn stepped_spans(&self, t: f64, change: StepChange) -> Result<Vec<SupportSpan>, GaitError> {
         let phases = self.phase_supports()?;
-        let strike = phases.iter().position(|p| p.phase == Phase::Dsp && p.span.start > t);
-        let Some(k) = strike.filter(|&k| k > 0 && phases[k - 1].phase == Phase::Ssp) else {
-            return Err(GaitError::Infeasible { t, what: "no heel strike after t to move".into() });
-        };
-        let (swing, planned) = (phases[k - 1].span.start, phases[k].span.start);
-        let from = swing.max(t);
-        check_range("landing", change.landing, from + 1e-9, crate::latest_landing(from, planned))?;
-        check_range("shift", change.shift, -crate::MAX_STEP_SHIFT, crate::MAX_STEP_SHIFT)?;
-        let (dt, dx) = (change.landing - planned, change.shift);
-        let mut out: Vec<SupportSpan> = phases[..k].iter().map(|p| p.span).collect();
-        if let Some(s) = out.last_mut() {
-            s.end = change.landing;
+        let (k, from) = next_strike(&phases, t, false)?;
+        spans_with_step(&phases, k, from, change)
+    }
+
+    /// The most an ankle can land from the other's (either way along x)
+    /// with the hip at the plan's height above both [m]: `2 √(L² − h²)`,
+    /// `L` the shorter leg (thigh plus shank) and `h` the hip height (0
+    /// if the hip is too high for the legs).
+    #[must_use]
+    pub fn step_reach(&self) -> f64 {
+        let p = self.robot().params();
+        let leg =
+            (p.left.thigh.length + p.left.shank.length).min(p.right.thigh.length + p.right.shank.length);
+        let h = self.params().hip_height;
+        2.0 * (leg * leg - h * h).max(0.0).sqrt()
+    }
+
+    /// The best single step any response of the pendulum's kind could
+    /// take against a constant horizontal force `force` [N] at `height`
+    /// [m] from `t` on ([module docs](self)): the swing foot lifts at `t`
+    /// (in a double support the rear foot lifts then, the front one taking
+    /// the whole weight flat), lands at one of `landings` times from
+    /// `t + earliest` to the planned heel strike and anywhere within
+    /// [`GaitPlan::step_reach`] of the stance ankle (`shifts` points), the
+    /// rest of the walk following as in [`GaitPlan::stepped_spans`]. Not
+    /// bounded by the clock's rate, a step grid's shifts or the trunk: only
+    /// by the legs' reach and `earliest`. `None` if no heel strike is left
+    /// to change.
+    ///
+    /// # Errors
+    /// A force, height or time out of range, `earliest` not in `[0, 10]`,
+    /// fewer than 2 `landings` or `shifts`, or more than 10⁴ of either
+    /// (the field named).
+    pub fn capture_limit(
+        &self,
+        t: f64,
+        force: f64,
+        height: f64,
+        earliest: f64,
+        landings: usize,
+        shifts: usize,
+    ) -> Result<Option<(StepChange, CaptureRegion)>, GaitError> {
+        check_range("force", force, -crate::MAX_REPLAN_FORCE, crate::MAX_REPLAN_FORCE)?;
+        check_range("height", height, 0.0, 10.0)?;
+        check_range("t", t, 0.0, self.duration())?;
+        check_range("earliest", earliest, 0.0, 10.0)?;
+        for (field, n) in [("landings", landings), ("shifts", shifts)] {
+            if !(2..=10_000).contains(&n) {
+                return Err(biped_core::ParamError::new(field, n, "an integer in [2, 10000]").into());
+            }
         }
-        for (i, p) in phases[k..].iter().enumerate() {
-            let s = p.span;
-            let (start, end) = (s.start + dt, s.end + dt);
-            let (lo, hi) = if i == 0 {
-                // the rear toe stays, the front heel moves
-                let front = if (s.lo - p.rear).abs() <= (s.hi - p.rear).abs() { s.hi } else { s.lo };
-                (p.rear.min(front + dx), p.rear.max(front + dx))
-            } else {
-                (s.lo + dx, s.hi + dx)
-            };
-            out.push(SupportSpan { start, end, lo, hi });
+        let phases = self.phase_supports()?;
+        let Ok((k, from)) = next_strike(&phases, t, true) else { return Ok(None) };
+        let planned = phases[k].span.start;
+        let (first, reach) = (from + earliest, self.step_reach());
+        if first > planned {
+            return Ok(None);
         }
-        Ok(out)
+        // the stance ankle (the swing's single support's origin), and the
+        // planned landing's (the next single support's)
+        let stance = phases[k - 1].rear;
+        let Some(landing_at) = phases.get(k + 1).map(|p| p.rear) else { return Ok(None) };
+        let (dcm, omega, delta) = (self.dcm(t)?, self.pendulum()?.omega(), self.zmp_shift(force, height));
+        let lo = (stance - reach - landing_at).max(-crate::MAX_STEP_SHIFT);
+        let hi = (stance + reach - landing_at).min(crate::MAX_STEP_SHIFT);
+        let mut best: Option<(StepChange, CaptureRegion)> = None;
+        for i in 0..landings {
+            let landing = first + (planned - first) * i as f64 / (landings - 1) as f64;
+            for j in 0..shifts {
+                let shift = lo + (hi - lo) * j as f64 / (shifts - 1) as f64;
+                let change = StepChange { landing, shift, clearance: 0.0 };
+                let spans = spans_with_step(&phases, k, from, change)?;
+                let [l, u] = viable_dcm(&spans, omega, delta, t);
+                let region = CaptureRegion { dcm, lo: l, hi: u };
+                if best.is_none_or(|(_, b)| region.margin() > b.margin()) {
+                    best = Some((change, region));
+                }
+            }
+        }
+        Ok(best)
     }
 
     /// The plan's capture point `x + ẋ/ω` at `t` [m].
@@ -221,6 +276,63 @@ impl GaitPlan {
         let [lo, hi] = viable_dcm(&spans, omega, self.zmp_shift(force, height), t);
         Ok(CaptureRegion { dcm: self.dcm(t)?, lo, hi })
     }
+}
+
+/// The heel strike a step change after `t` moves: its phase index `k`
+/// (a double support preceded by a single support) and when the swing
+/// leaves the floor, `from`. With `lift_now`, a `t` in a double support
+/// lifts the rear foot at `t` (its swing is the next single support's);
+/// otherwise it lifts at the planned toe-off.
+fn next_strike(phases: &[PhaseSupport], t: f64, lift_now: bool) -> Result<(usize, f64), GaitError> {
+    let strike = phases.iter().position(|p| p.phase == Phase::Dsp && p.span.start > t);
+    let Some(k) = strike.filter(|&k| k > 0 && phases[k - 1].phase == Phase::Ssp) else {
+        return Err(GaitError::Infeasible { t, what: "no heel strike after t to move".into() });
+    };
+    let swing = phases[k - 1].span.start;
+    Ok((k, if lift_now { t } else { swing.max(t) }))
+}
+
+/// The supports of `phases` with the heel strike `phases[k]` moved by
+/// `change`, the swing leaving the floor at `from` (before the planned
+/// toe-off: the double support ends there and the front foot stands
+/// alone, flat, until the landing).
+fn spans_with_step(
+    phases: &[PhaseSupport],
+    k: usize,
+    from: f64,
+    change: StepChange,
+) -> Result<Vec<SupportSpan>, GaitError> {
+    let planned = phases[k].span.start;
+    check_range("landing", change.landing, from + 1e-9, crate::latest_landing(from, planned))?;
+    check_range("shift", change.shift, -crate::MAX_STEP_SHIFT, crate::MAX_STEP_SHIFT)?;
+    let (dt, dx) = (change.landing - planned, change.shift);
+    let swing = phases[k - 1].span.start;
+    let mut out: Vec<SupportSpan> = phases[..k].iter().map(|p| p.span).collect();
+    if from < swing {
+        // lifted early: the double support ends at `from`, the single
+        // support (the next one's foot) runs from there
+        out.retain(|s| s.start < from);
+        if let Some(d) = out.last_mut() {
+            d.end = from;
+        }
+        out.push(SupportSpan { start: from, ..phases[k - 1].span });
+    }
+    if let Some(s) = out.last_mut() {
+        s.end = change.landing;
+    }
+    for (i, p) in phases[k..].iter().enumerate() {
+        let s = p.span;
+        let (start, end) = (s.start + dt, s.end + dt);
+        let (lo, hi) = if i == 0 {
+            // the rear toe stays, the front heel moves
+            let front = if (s.lo - p.rear).abs() <= (s.hi - p.rear).abs() { s.hi } else { s.lo };
+            (p.rear.min(front + dx), p.rear.max(front + dx))
+        } else {
+            (s.lo + dx, s.hi + dx)
+        };
+        out.push(SupportSpan { start, end, lo, hi });
+    }
+    Ok(out)
 }
 
 #[cfg(test)]

@@ -141,3 +141,80 @@ fn a_step_that_cannot_be_changed_is_refused_by_name() {
     let h = plan.params().hip_height;
     assert_eq!(field(plan.capture_region(1.0, f64::NAN, h, None).unwrap_err()), "force");
 }
+
+#[test]
+fn the_legs_reach_bounds_a_step_and_the_limit_is_the_best_step_within_it() {
+    let plan = forward(2);
+    let h = plan.params().hip_height;
+    // 1 m legs, the hip at 0.9 m: each ankle up to √(1 − 0.81) from below the hip
+    assert!((plan.step_reach() - 2.0 * 0.19f64.sqrt()).abs() < 1e-12);
+    let (change, region) = plan.capture_limit(1.3, 30.0, h, 0.15, 12, 21).unwrap().unwrap();
+    // within reach of the stance ankle (0: the first single support's)
+    let spans = plan.support_spans().unwrap();
+    let landing_ankle = spans[3].lo + 0.05 + change.shift;
+    assert!(landing_ankle.abs() <= plan.step_reach() + 1e-12, "{change:?}");
+    assert!(change.landing >= 1.45 - 1e-12 && change.landing <= 3.5, "{change:?}");
+    // it is the step change of its grid the bound likes best: as
+    // `capture_region` with that change, and no better than the best
+    assert_eq!(plan.capture_region(1.3, 30.0, h, Some(change)).unwrap(), region);
+    assert!(region.margin() > plan.capture_region(1.3, 30.0, h, None).unwrap().margin());
+    let grid = biped_gait::StepChange { landing: 1.45, shift: 0.25, clearance: 0.0 };
+    assert!(region.margin() >= plan.capture_region(1.3, 30.0, h, Some(grid)).unwrap().margin() - 1e-12);
+    // a later earliest landing can only do worse
+    let later = plan.capture_limit(1.3, 30.0, h, 0.6, 12, 21).unwrap().unwrap().1;
+    assert!(later.margin() < region.margin());
+    // nothing left to change in the last single support
+    assert!(plan.capture_limit(plan.duration() - 0.5, 30.0, h, 0.15, 12, 21).unwrap().is_none());
+}
+
+#[test]
+fn in_a_double_support_the_limit_lifts_the_rear_foot_at_once() {
+    // from 0.2 s the rear foot lifts at 0.2 s and the front one stands
+    // alone: the supports are the double support to 0.2 s, the next single
+    // support's foot from then to the landing, and the moved rest
+    let plan = forward(2);
+    let h = plan.params().hip_height;
+    let (change, region) = plan.capture_limit(0.2, 20.0, h, 0.15, 12, 21).unwrap().unwrap();
+    let spans = plan.support_spans().unwrap();
+    let (dt, dx) = (change.landing - spans[2].start, change.shift);
+    let mut by_hand = vec![
+        SupportSpan { end: 0.2, ..spans[0] },
+        SupportSpan { start: 0.2, end: change.landing, ..spans[1] },
+        // the rear toe (0.15) to the moved heel
+        SupportSpan {
+            start: change.landing,
+            end: spans[2].end + dt,
+            lo: spans[2].hi.min(spans[2].lo + dx),
+            hi: spans[2].hi.max(spans[2].lo + dx),
+        },
+    ];
+    by_hand.extend(spans[3..].iter().map(|s| SupportSpan {
+        start: s.start + dt,
+        end: s.end + dt,
+        lo: s.lo + dx,
+        hi: s.hi + dx,
+    }));
+    let omega = plan.pendulum().unwrap().omega();
+    let [lo, hi] = biped_gait::capture::viable_dcm(&by_hand, omega, plan.zmp_shift(20.0, h), 0.2);
+    assert!((region.lo - lo).abs() < 1e-12 && (region.hi - hi).abs() < 1e-12, "{region:?} vs [{lo}, {hi}]");
+    // lifting at once does better than the same step lifted at the
+    // planned toe-off (0.7 s): the front foot flat is a larger support
+    // than the double support's 50 mm
+    assert!(change.landing > 0.7, "{change:?}");
+    let w = plan.capture_region(0.2, 20.0, h, Some(change)).unwrap();
+    assert!(region.margin() > w.margin(), "{region:?} vs {w:?}");
+}
+
+#[test]
+fn bad_limit_settings_are_refused_by_name() {
+    let plan = forward(2);
+    let h = plan.params().hip_height;
+    let field = |e: GaitError| match e {
+        GaitError::InvalidParameter(p) => p.field,
+        e => panic!("{e}"),
+    };
+    assert_eq!(field(plan.capture_limit(1.0, 10.0, h, -1.0, 12, 21).unwrap_err()), "earliest");
+    assert_eq!(field(plan.capture_limit(1.0, 10.0, h, 0.1, 1, 21).unwrap_err()), "landings");
+    assert_eq!(field(plan.capture_limit(1.0, 10.0, h, 0.1, 12, 100_000).unwrap_err()), "shifts");
+    assert_eq!(field(plan.capture_limit(-1.0, 10.0, h, 0.1, 12, 21).unwrap_err()), "t");
+}

@@ -36,7 +36,7 @@ pub use output::{AtomicFile, write_atomic};
 pub use scenario::{
     AdaptationSettings, ObserverSettings, Prepared, RunReport, Scenario, ScenarioFile, Source, StudyTags,
 };
-pub use summary::{CaptureSummary, StepSummary, Summary};
+pub use summary::{CaptureSummary, LIMIT_LANDINGS, LIMIT_SHIFTS, StepSummary, Summary};
 pub use table::metrics_table;
 pub use trace::{TraceWriter, trace_header};
 

@@ -513,6 +513,27 @@ fn capture_text(run: &MapRun) -> Option<String> {
         }
         _ => o.push_str("; no walk is beyond it"),
     }
+    // the same pendulum with any one step within the legs' reach
+    if let Some(reach) = t.column("reach_capture_mm").filter(|_| falls > 0) {
+        let limit = |r: &Vec<String>| r[reach].parse::<f64>().unwrap_or(f64::NAN);
+        let earliest = stepping.map_or(biped_sim::Stepping::default().earliest, |s| s.earliest);
+        let beyond = |r: &Vec<String>| fell(r) && limit(r) < 0.0;
+        let n = rows.iter().filter(|r| beyond(r)).count();
+        let _ = write!(
+            o,
+            "; with any one step within the legs' reach instead (the swing foot lifting at the onset and \
+             landing from {} s after it on), ",
+            sig(earliest)
+        );
+        match grouped(t, &names, &|r| limit(r).is_finite() && beyond(r)).filter(|_| n > 0) {
+            Some(g) => {
+                let _ = write!(o, "it cannot capture {n} of the {falls} falls ({g})");
+            }
+            None => {
+                let _ = write!(o, "it captures all {falls} falls");
+            }
+        }
+    }
     Some(o)
 }
 

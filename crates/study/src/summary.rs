@@ -188,17 +188,29 @@ pub struct CaptureSummary {
     /// (`settings.replan.capture.step`) [mm] (NaN: no grid, or no heel
     /// strike left to change).
     pub step_capture_mm: f64,
+    /// The same for the best single step within the legs' reach
+    /// (`biped_gait::GaitPlan::capture_limit`: lifting at the onset,
+    /// landing from the grid's `earliest` after it on, or the default
+    /// grid's; [`LIMIT_LANDINGS`] × [`LIMIT_SHIFTS`] candidates) [mm]
+    /// (NaN: no heel strike left to change).
+    pub reach_capture_mm: f64,
 }
+
+/// Landing times of the reach-limited bound ([`CaptureSummary`]).
+pub const LIMIT_LANDINGS: usize = 40;
+/// Landing points of the reach-limited bound ([`CaptureSummary`]).
+pub const LIMIT_SHIFTS: usize = 81;
 
 impl CaptureSummary {
     /// Column names, in the order of [`CaptureSummary::values`].
-    pub const COLUMNS: [&'static str; 2] = ["capture_mm", "step_capture_mm"];
+    pub const COLUMNS: [&'static str; 3] = ["capture_mm", "step_capture_mm", "reach_capture_mm"];
 
     /// The bound for the push of `prepared` (NaN if it has none of the
     /// kind, or the bound cannot be computed).
     #[must_use]
     pub fn of(prepared: &crate::Prepared) -> Self {
-        let none = CaptureSummary { capture_mm: f64::NAN, step_capture_mm: f64::NAN };
+        let none =
+            CaptureSummary { capture_mm: f64::NAN, step_capture_mm: f64::NAN, reach_capture_mm: f64::NAN };
         let s = prepared.scenario();
         let [d] = s.disturbances.as_slice() else { return none };
         if d.at != biped_model::Landmark::Hip || d.force[1] != 0.0 || d.end.is_some() {
@@ -210,20 +222,24 @@ impl CaptureSummary {
         }
         let grid = s.settings.replan.and_then(|r| r.capture).and_then(|c| c.step);
         let h = plan.params().hip_height;
-        let bound = grid.unwrap_or_default().capture_bound(plan, d.start, d.force[0], h);
-        let Ok(b) = bound else { return none };
+        let stepping = grid.unwrap_or_default();
+        let bound = stepping.capture_bound(plan, d.start, d.force[0], h);
+        let limit =
+            plan.capture_limit(d.start, d.force[0], h, stepping.earliest, LIMIT_LANDINGS, LIMIT_SHIFTS);
+        let (Ok(b), Ok(limit)) = (bound, limit) else { return none };
         CaptureSummary {
             capture_mm: b.in_place.margin() * 1e3,
             step_capture_mm: match (grid, b.step) {
                 (Some(_), Some((_, r))) => r.margin() * 1e3,
                 _ => f64::NAN,
             },
+            reach_capture_mm: limit.map_or(f64::NAN, |(_, r)| r.margin() * 1e3),
         }
     }
 
     /// The values, in the order of [`CaptureSummary::COLUMNS`].
     #[must_use]
-    pub fn values(&self) -> [f64; 2] {
-        [self.capture_mm, self.step_capture_mm]
+    pub fn values(&self) -> [f64; 3] {
+        [self.capture_mm, self.step_capture_mm, self.reach_capture_mm]
     }
 }

@@ -341,7 +341,7 @@ fn a_pushed_maps_text_says_which_falls_the_pendulum_cannot_capture() {
             r
         })
         .collect();
-    let table = biped_sweep::Table { header: header.clone(), rows };
+    let mut table = biped_sweep::Table { header: header.clone(), rows };
     let dir = tempfile::tempdir().unwrap();
     let run = |sweep: Sweep, table: biped_sweep::Table| MapRun {
         sweep,
@@ -349,7 +349,17 @@ fn a_pushed_maps_text_says_which_falls_the_pendulum_cannot_capture() {
         table,
         csv: dir.path().join("map.csv"),
     };
+    // with a step anywhere in reach every fall but the first is captured
+    for (i, v) in ["106", "151", "206", "-10.5", "102"].iter().enumerate() {
+        let mut t = table.rows[i].clone();
+        t[col("reach_capture_mm")] = (*v).into();
+        table.rows[i] = t;
+    }
     let step = map_text(&run(load("step-push-fuzzy.ron"), table.clone()));
+    let reach = "; with any one step within the legs' reach instead (the swing foot lifting at the onset and \
+                 landing from 0.150 s after it on), it cannot capture 1 of the 3 falls (force_n = -10.0: \
+                 onset_s = 0.200)";
+    assert!(step.contains(reach), "{step}");
     let want = "the plan's pendulum, its centre of pressure anywhere in the support from the onset on and one \
                 step of the grid decided at the onset (at the lift-off in a double support), cannot capture 2 of \
                 the 3 falls (force_n = -10.0: onset_s = 0.200; force_n = 30.0: onset_s = 2.80) and captures the \
@@ -374,18 +384,26 @@ fn a_pushed_maps_text_says_which_falls_the_pendulum_cannot_capture() {
         map_text(&run(load("step-push-fuzzy.ron"), other))
             .contains("; 1 walk is beyond it (force_n = 10.0: onset_s = 0.200)")
     );
+    // the grid's earliest landing is the reach bound's too (the fixture changes the text)
+    let mut later = load("step-push-fuzzy.ron");
+    let grid =
+        later.base.settings.replan.as_mut().and_then(|r| r.capture.as_mut()).and_then(|c| c.step.as_mut());
+    grid.unwrap().earliest = 0.2;
+    assert!(map_text(&run(later, table.clone())).contains("landing from 0.200 s after it on"));
     // without the bound's values (no push of the kind) nothing is said
     let mut none = table;
     for r in &mut none.rows {
         r[col("capture_mm")] = "NaN".into();
         r[col("step_capture_mm")] = "NaN".into();
+        r[col("reach_capture_mm")] = "NaN".into();
     }
     assert!(!map_text(&run(load("step-push-fuzzy.ron"), none)).contains("pendulum"));
 }
 
 /// The sweep's capture columns come from the case's plan, push and grid:
-/// 20 N from 1.3 s is out in place and in with the grid's best step, and
-/// a grid of shorter shifts (a changed fixture) captures less.
+/// 20 N from 1.3 s is out in place, in with the grid's best step and
+/// further in with a step anywhere within reach, and a grid of shorter
+/// shifts (a changed fixture) captures less.
 #[test]
 fn a_cases_capture_columns_follow_its_push_and_its_step_grid() {
     use biped_study::sweep::Sweep;
@@ -403,6 +421,8 @@ fn a_cases_capture_columns_follow_its_push_and_its_step_grid() {
     let r = sweep.run_case(&case);
     let (in_place, step) = (r.values[at("capture_mm")], r.values[at("step_capture_mm")]);
     assert!(in_place < 0.0 && step > 0.0, "{in_place} {step}");
+    // a step anywhere within the legs' reach does better than the grid's
+    assert!(r.values[at("reach_capture_mm")] > step, "{:?}", r.values);
     let grid = sweep
         .base
         .settings
