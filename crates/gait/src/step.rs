@@ -252,6 +252,25 @@ pub const MAX_STEP_CLEARANCE: f64 = 0.5;
 /// `D · k / (1 − k)` after it, `k = 8/15 · (1 − MIN_STEP_RATE)` (`2/3 D`).
 pub const MIN_STEP_RATE: f64 = 0.25;
 
+/// The peak rate of the plan's clock, relative to the plan's, in a step
+/// change decided at `t` that moves the heel strike planned at `planned`
+/// to `landing` ([module docs](self)): `1 + 15/8 · (planned − landing) /
+/// (landing − t)`, halfway to the landing (below 1 for a later landing).
+#[must_use]
+pub fn clock_peak_rate(t: f64, planned: f64, landing: f64) -> f64 {
+    1.0 + 15.0 / 8.0 * (planned - landing) / (landing - t)
+}
+
+/// The earliest landing of a step change decided at `t` (heel strike
+/// planned at `planned`) whose clock peaks at no more than `max_rate`
+/// ([`clock_peak_rate`] is `max_rate` there and lower for any later
+/// landing): `(planned + k t) / (1 + k)`, `k = 8/15 · (max_rate − 1)`.
+#[must_use]
+pub fn earliest_landing(t: f64, planned: f64, max_rate: f64) -> f64 {
+    let k = 8.0 / 15.0 * (max_rate - 1.0);
+    (planned + k * t) / (1.0 + k)
+}
+
 /// The latest landing [`GaitPlan::stepped_from`] takes for a decision at
 /// `t` with the heel strike planned at `planned` ([`MIN_STEP_RATE`]).
 #[must_use]
@@ -522,6 +541,15 @@ mod tests {
         }
         // the rate peaks at 1 + 15/8 gain/(b − a) halfway
         assert!((w.eval(1.25)[1] - (1.0 + 15.0 / 8.0 * 0.8 / 0.5)).abs() < 1e-12);
+        // as `clock_peak_rate` says for the change from 1.0 to a landing
+        // at 1.5 of the strike planned at 2.3, and the peak is the maximum
+        assert!((clock_peak_rate(1.0, 2.3, 1.5) - w.eval(1.25)[1]).abs() < 1e-12);
+        assert!((0..=100).all(|i| w.eval(1.0 + 0.005 * f64::from(i))[1] <= w.eval(1.25)[1] + 1e-12));
+        // the earliest landing within a rate is where the peak is that rate
+        for rate in [1.5, 3.0, 25.0] {
+            let l = earliest_landing(1.0, 2.3, rate);
+            assert!(l > 1.0 && l < 2.3 && (clock_peak_rate(1.0, 2.3, l) - rate).abs() < 1e-12, "{rate}: {l}");
+        }
     }
 
     #[test]

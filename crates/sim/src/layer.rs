@@ -125,8 +125,8 @@ pub struct Stepping {
     /// Earliest landing after the decision [s] (default 0.15).
     pub earliest: f64,
     /// Fastest clock of a changed swing: candidates whose plan's clock
-    /// would peak above this rate (`1 + 15/8 · (planned − landing) /
-    /// (landing − now)`, `biped_gait` step docs) are not tried (default 25:
+    /// would peak above this rate (`biped_gait::clock_peak_rate`: `1 + 15/8
+    /// · (planned − landing) / (landing − now)`) are not tried (default 25:
     /// a whole 2.8 s swing of the paper's gait then takes at least 0.2 s).
     pub max_rate: f64,
     /// Number of landing times up to the planned heel strike (default 6;
@@ -196,8 +196,8 @@ impl Stepping {
     pub(crate) fn candidates(&self, t: f64, planned: f64) -> impl Iterator<Item = (f64, f64)> + '_ {
         // the earliest landing the clock's rate allows (`max_rate`): the
         // rate falls as the landing comes later, so none after it is faster
-        let k = (self.max_rate - 1.0) / 1.875;
-        let first = (t + self.earliest).max((planned + k * t) / (1.0 + k)).min(planned);
+        let first =
+            (t + self.earliest).max(biped_gait::earliest_landing(t, planned, self.max_rate)).min(planned);
         let span = planned - first;
         let (nl, ns) = (self.landings, self.shifts);
         let frac = |i: usize, n: usize| if n > 1 { i as f64 / (n - 1) as f64 } else { 0.0 };
@@ -702,7 +702,7 @@ mod tests {
     fn the_step_grid_starts_at_the_earliest_landing_the_clock_allows() {
         let st = Stepping::default();
         let (t, planned) = (0.791, 3.5);
-        let rate = |l: f64| 1.0 + 1.875 * (planned - l) / (l - t);
+        let rate = |l: f64| biped_gait::clock_peak_rate(t, planned, l);
         let landings: Vec<f64> = st.candidates(t, planned).map(|c| c.0).collect();
         let mut distinct = landings.clone();
         distinct.dedup();

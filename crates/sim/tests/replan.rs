@@ -207,7 +207,7 @@ fn a_step_search_records_its_best_candidate_and_the_candidates_out_of_reach() {
     let longer = d.max_shift;
     assert!(b.shift > 0.0 && b.shift < longer, "{b:?}");
     // the earliest landing the clock allows: its rate is `max_rate`
-    let rate = 1.0 + 1.875 * (b.planned - b.landing) / (b.landing - first.t);
+    let rate = biped_gait::clock_peak_rate(first.t, b.planned, b.landing);
     assert!((rate - d.max_rate).abs() < 1e-6, "{rate} at {b:?}");
 }
 
@@ -295,8 +295,7 @@ fn the_pendulums_bound_takes_the_best_step_of_the_grid() {
     let (change, region) = b.step.unwrap();
     assert!(region.margin() > 0.0 && change.shift > 0.0 && change.landing < 3.5, "{b:?}");
     // no candidate of the grid is better (the earliest landing at the rate limit)
-    let k = (grid.max_rate - 1.0) / 1.875;
-    let first = (1.3 + grid.earliest).max((3.5 + k * 1.3) / (1.0 + k));
+    let first = (1.3 + grid.earliest).max(biped_gait::earliest_landing(1.3, 3.5, grid.max_rate));
     assert!(change.landing >= first - 1e-12);
     for i in 0..grid.landings {
         let landing = first + (3.5 - first) * i as f64 / (grid.landings - 1) as f64;
