@@ -348,6 +348,12 @@ impl<S: Controller<6>, D: Controller<5>> Run<'_, S, D> {
                 planned: self.plan.as_ref().unwrap_or(sim.plan).planned_force(tp),
             }),
             guard: guarded,
+            swing_ankle: match &kin {
+                Kinematics::Ssp(c) => Some(c.landmark(Landmark::SwingAnkle, self.plant.origin()).into()),
+                Kinematics::Dsp(_) => None,
+            },
+            swing_ankle_plan: (phase == Phase::Ssp && r.phase == Phase::Ssp)
+                .then(|| r.swing_foot.ankle[0].into()),
         };
         self.recorder.sample(&sample, &self.plant.motor_rates(), dt, set.friction);
         let errors = sample.control.error();

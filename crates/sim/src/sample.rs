@@ -280,6 +280,12 @@ pub struct Sample {
     /// How much the support guard changed the commanded motor torques,
     /// `|u − u_c|` [N·m] (`settings.guard`; 0: nothing violated), if on.
     pub guard: Option<f64>,
+    /// The real robot's swing ankle `[x, z]` at `t` [m] (`None` in a double
+    /// support).
+    pub swing_ankle: Option<[f64; 2]>,
+    /// The reference's swing ankle `[x, z]` at `t` [m] (`None` unless both
+    /// the robot and the reference are in a single support).
+    pub swing_ankle_plan: Option<[f64; 2]>,
 }
 
 /// What the push-response layer had at a sample.

@@ -50,8 +50,14 @@ pub fn trace_header() -> Vec<String> {
     h.extend(CONTACT.map(String::from));
     h.extend(LAYER.map(String::from));
     h.push(GUARD.into());
+    h.extend(SWING.map(String::from));
     h
 }
+
+/// The swing ankle's columns (empty in a double support; the reference's
+/// also where the reference is in a double support): the real robot's and
+/// the reference's `[x, z]` [m].
+const SWING: [&str; 4] = ["swing_ankle_x", "swing_ankle_z", "des_swing_ankle_x", "des_swing_ankle_z"];
 
 /// The support guard's column (empty without `settings.guard`): its
 /// change of the commanded motor torques `|u − u_c|` [N·m].
@@ -145,6 +151,10 @@ impl<W: Write> TraceWriter<W> {
             cell(layer.map(|v| v[i]));
         }
         cell(s.guard);
+        for a in [s.swing_ankle, s.swing_ankle_plan] {
+            cell(a.map(|a| a[0]));
+            cell(a.map(|a| a[1]));
+        }
         writeln!(self.out, "{l}")
     }
 

@@ -191,6 +191,27 @@ fn a_trace_has_the_documented_header_and_one_row_per_sample() {
     assert!(ssp[col("e_theta4")].parse::<f64>().is_ok());
     // without the push-response layer its columns are empty
     assert_eq!(row[col("layer_fx_est")], "");
+    // the swing ankle: empty in the double support; in the single support
+    // the robot's follows the reference's (the paper's fuzzy SMC tracks to
+    // a few mrad) and is in the air, ahead of the stance ankle at the end
+    assert_eq!(row[col("swing_ankle_z")], "");
+    let ssp_rows: Vec<Vec<&str>> = lines[1..]
+        .iter()
+        .map(|l| l.split(',').collect::<Vec<_>>())
+        .filter(|r| r[col("phase")] == "ssp")
+        .collect();
+    let num = |r: &Vec<&str>, name: &str| r[col(name)].parse::<f64>().unwrap();
+    // (the reference may be in the double support already where the robot's heel is late)
+    let both: Vec<&Vec<&str>> = ssp_rows.iter().filter(|r| !r[col("des_swing_ankle_z")].is_empty()).collect();
+    assert!(both.len() * 100 >= ssp_rows.len() * 95, "{} of {}", both.len(), ssp_rows.len());
+    for r in both {
+        let d = ((num(r, "swing_ankle_x") - num(r, "des_swing_ankle_x")).powi(2)
+            + (num(r, "swing_ankle_z") - num(r, "des_swing_ankle_z")).powi(2))
+        .sqrt();
+        assert!(d < 0.01 && num(r, "swing_ankle_z") > -1e-9, "t = {}: {d}", r[col("t")]);
+    }
+    let (first, last) = (&ssp_rows[0], ssp_rows.last().unwrap());
+    assert!(num(last, "swing_ankle_x") - num(first, "swing_ankle_x") > 0.2, "the swing travels the step");
 }
 
 #[test]
