@@ -118,6 +118,9 @@ pub(crate) fn simulate(
         writeln!(out, "{}", serde_json::to_string_pretty(&report)?)?;
     } else {
         write!(out, "{}", metrics_table(&report))?;
+        if let Some(bound) = biped_study::CaptureSummary::describe(&prepared) {
+            writeln!(out, "{bound}")?;
+        }
     }
     Ok(if report.outcome == biped_sim::Outcome::Completed { Status::Ok } else { Status::Fell })
 }

@@ -209,6 +209,24 @@ fn simulate_prints_metrics_writes_a_trace_and_reports_falls_by_exit_status() {
     assert!(String::from_utf8_lossy(&out.stdout).contains("lift-off of the front heel"));
 }
 
+/// A pushed run's text ends with the capture bound of its push (the
+/// plan's pendulum, docs/robust.md), the grid's best step only where the
+/// scenario has step adjustment; an unpushed run has no such line.
+#[test]
+fn simulate_prints_the_capture_bound_of_a_push() {
+    let text = |args: &[&str]| String::from_utf8_lossy(&biped(args).stdout).into_owned();
+    let pushed = text(&["simulate", "fixtures/beyond/robust-push-step.ron"]);
+    let line = pushed.lines().last().unwrap();
+    assert!(line.starts_with("capture bound (the plan's pendulum"), "{pushed}");
+    assert!(line.contains("in place -") && line.contains("with the best step of the grid +"), "{line}");
+    assert!(line.contains("with the best step within the legs' reach +"), "{line}");
+    let layer = text(&["simulate", "fixtures/beyond/robust-push.ron"]);
+    let line = layer.lines().last().unwrap();
+    assert!(line.contains("in place +") && !line.contains("of the grid"), "{line}");
+    let plain = text(&["simulate", "fixtures/scenarios/paper-fuzzy.ron", "--cycles", "1"]);
+    assert!(!plain.contains("capture bound"), "{plain}");
+}
+
 #[test]
 fn a_decimated_trace_keeps_every_nth_row_and_every_event_row_of_the_full_one() {
     let dir = tempfile::tempdir().unwrap();

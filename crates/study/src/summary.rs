@@ -209,32 +209,44 @@ impl CaptureSummary {
     /// kind, or the bound cannot be computed).
     #[must_use]
     pub fn of(prepared: &crate::Prepared) -> Self {
-        let none =
-            CaptureSummary { capture_mm: f64::NAN, step_capture_mm: f64::NAN, reach_capture_mm: f64::NAN };
-        let s = prepared.scenario();
-        let [d] = s.disturbances.as_slice() else { return none };
-        if d.at != biped_model::Landmark::Hip || d.force[1] != 0.0 || d.end.is_some() {
-            return none;
-        }
-        let plan = prepared.plan();
-        if d.start > plan.duration() {
-            return none;
-        }
-        let grid = s.settings.replan.and_then(|r| r.capture).and_then(|c| c.step);
-        let h = plan.params().hip_height;
-        let stepping = grid.unwrap_or_default();
-        let bound = stepping.capture_bound(plan, d.start, d.force[0], h);
-        let limit =
-            plan.capture_limit(d.start, d.force[0], h, stepping.earliest, LIMIT_LANDINGS, LIMIT_SHIFTS);
-        let (Ok(b), Ok(limit)) = (bound, limit) else { return none };
-        CaptureSummary {
-            capture_mm: b.in_place.margin() * 1e3,
-            step_capture_mm: match (grid, b.step) {
-                (Some(_), Some((_, r))) => r.margin() * 1e3,
-                _ => f64::NAN,
+        match bounds(prepared) {
+            None => {
+                CaptureSummary { capture_mm: f64::NAN, step_capture_mm: f64::NAN, reach_capture_mm: f64::NAN }
+            }
+            Some(b) => CaptureSummary {
+                capture_mm: b.bound.in_place.margin() * 1e3,
+                step_capture_mm: match (b.grid, b.bound.step) {
+                    (Some(_), Some((_, r))) => r.margin() * 1e3,
+                    _ => f64::NAN,
+                },
+                reach_capture_mm: b.limit.map_or(f64::NAN, |(_, r)| r.margin() * 1e3),
             },
-            reach_capture_mm: limit.map_or(f64::NAN, |(_, r)| r.margin() * 1e3),
         }
+    }
+
+    /// The bound for the push of `prepared` in words, with the steps it
+    /// found (`None` as [`CaptureSummary::of`] gives NaN): `capture bound
+    /// (…): in place −32.6 mm; …`.
+    #[must_use]
+    pub fn describe(prepared: &crate::Prepared) -> Option<String> {
+        let b = bounds(prepared)?;
+        let mm = |m: f64| format!("{:+.1} mm", m * 1e3);
+        let step = |c: &biped_gait::StepChange, r: &biped_gait::CaptureRegion| {
+            format!("{} (landing at {:.3} s, {:+.1} mm along x)", mm(r.margin()), c.landing, c.shift * 1e3)
+        };
+        let mut o = format!(
+            "capture bound (the plan's pendulum, CoP anywhere in the support from {:.3} s on; negative: not \
+             capturable): in place {}",
+            b.onset,
+            mm(b.bound.in_place.margin())
+        );
+        if let (Some(_), Some((c, r))) = (b.grid, b.bound.step) {
+            o.push_str(&format!("; with the best step of the grid {}", step(&c, &r)));
+        }
+        if let Some((c, r)) = b.limit {
+            o.push_str(&format!("; with the best step within the legs' reach {}", step(&c, &r)));
+        }
+        Some(o)
     }
 
     /// The values, in the order of [`CaptureSummary::COLUMNS`].
@@ -242,4 +254,33 @@ impl CaptureSummary {
     pub fn values(&self) -> [f64; 3] {
         [self.capture_mm, self.step_capture_mm, self.reach_capture_mm]
     }
+}
+
+/// The capture bounds of a run's push ([`CaptureSummary`]).
+struct Bounds {
+    onset: f64,
+    grid: Option<biped_sim::Stepping>,
+    bound: biped_sim::CaptureBound,
+    limit: Option<(biped_gait::StepChange, biped_gait::CaptureRegion)>,
+}
+
+/// The bounds for the push of `prepared`: `None` unless it has one
+/// constant horizontal push at the hip held to the end, within the plan.
+fn bounds(prepared: &crate::Prepared) -> Option<Bounds> {
+    let s = prepared.scenario();
+    let [d] = s.disturbances.as_slice() else { return None };
+    if d.at != biped_model::Landmark::Hip || d.force[1] != 0.0 || d.end.is_some() {
+        return None;
+    }
+    let plan = prepared.plan();
+    if d.start > plan.duration() {
+        return None;
+    }
+    let grid = s.settings.replan.and_then(|r| r.capture).and_then(|c| c.step);
+    let h = plan.params().hip_height;
+    let stepping = grid.unwrap_or_default();
+    let bound = stepping.capture_bound(plan, d.start, d.force[0], h).ok()?;
+    let limit =
+        plan.capture_limit(d.start, d.force[0], h, stepping.earliest, LIMIT_LANDINGS, LIMIT_SHIFTS).ok()?;
+    Some(Bounds { onset: d.start, grid, bound, limit })
 }
