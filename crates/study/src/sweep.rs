@@ -285,11 +285,22 @@ pub fn summary_figure(sweep: &Sweep, table: &Table) -> Option<Figure> {
             let label = |name: &str, log: bool| if log { format!("log10 {name}") } else { name.to_owned() };
             let status = col("status");
             let mut fig = Figure::new(title).columns(3);
-            for (metric, label_text) in [
+            let mut metrics = vec![
                 ("rms_error_mrad", "RMS tracking error [mrad]"),
                 ("hf_torque_rms_nm", "HF torque RMS [N m]"),
                 ("t_end_s", "time walked [s]"),
-            ] {
+            ];
+            // a pushed map: the capture bound of its pushes (with its
+            // grid's best step if it has step adjustment; docs/robust.md)
+            let finite = |name: &str| {
+                col(name).is_some_and(|c| table.rows.iter().any(|r| num(r, c).is_some_and(f64::is_finite)))
+            };
+            if finite("step_capture_mm") {
+                metrics.push(("step_capture_mm", "capture bound, one step of the grid [mm]"));
+            } else if finite("capture_mm") {
+                metrics.push(("capture_mm", "capture bound in place [mm]"));
+            }
+            for (metric, label_text) in metrics {
                 let mc = col(metric)?;
                 let mut z = vec![vec![f64::NAN; xs.len()]; ys.len()];
                 let mut fell = Vec::new();

@@ -435,3 +435,44 @@ fn a_cases_capture_columns_follow_its_push_and_its_step_grid() {
     let shorter = sweep.run_case(&case).values[at("step_capture_mm")];
     assert!(shorter < step && r.values[at("capture_mm")] == in_place, "{shorter} vs {step}");
 }
+
+/// A pushed two-axis map's summary figure has a panel of its pushes'
+/// capture bound (the grid's best step for a step map, in place
+/// otherwise); without the bound's values it has none.
+#[test]
+fn a_pushed_maps_figure_shows_the_capture_bound() {
+    use biped_study::sweep::{Sweep, summary_figure};
+    let maps = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../fixtures/maps");
+    let sweep = Sweep::load(&maps.join("step-push-fuzzy.ron")).unwrap();
+    let header: Vec<String> = ["case", "id", "force_n", "onset_s", "status"]
+        .iter()
+        .map(|s| (*s).to_owned())
+        .chain(Sweep::columns())
+        .collect();
+    let col = |name: &str| header.iter().position(|h| h == name).unwrap();
+    let mut rows = Vec::new();
+    for (i, (force, onset)) in [("10", "0.2"), ("30", "0.2"), ("10", "2.8"), ("30", "2.8")].iter().enumerate()
+    {
+        let mut r = vec!["1".to_owned(); header.len()];
+        r[col("force_n")] = (*force).into();
+        r[col("onset_s")] = (*onset).into();
+        r[col("status")] = if i % 2 == 0 { "completed".into() } else { "fell at 1 s: tipping".into() };
+        r[col("capture_mm")] = "-20".into();
+        r[col("step_capture_mm")] = format!("{}", 10.0 - 30.0 * i as f64);
+        rows.push(r);
+    }
+    let table = biped_sweep::Table { header: header.clone(), rows };
+    let svg = summary_figure(&sweep, &table).unwrap().to_svg();
+    assert!(svg.contains("capture bound, one step of the grid [mm]"), "no bound panel");
+    let mut in_place = table.clone();
+    for r in &mut in_place.rows {
+        r[col("step_capture_mm")] = "NaN".into();
+    }
+    let svg = summary_figure(&sweep, &in_place).unwrap().to_svg();
+    assert!(svg.contains("capture bound in place [mm]") && !svg.contains("one step of the grid"));
+    let mut none = in_place;
+    for r in &mut none.rows {
+        r[col("capture_mm")] = "NaN".into();
+    }
+    assert!(!summary_figure(&sweep, &none).unwrap().to_svg().contains("capture bound"));
+}
