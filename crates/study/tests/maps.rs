@@ -201,11 +201,7 @@ fn a_step_maps_text_says_why_its_steps_were_lost() {
     use biped_study::sweep::Sweep;
     let maps = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../fixtures/maps");
     let load = |name: &str| Sweep::load(&maps.join(name)).unwrap();
-    let header: Vec<String> = ["case", "id", "force_n", "onset_s", "status"]
-        .iter()
-        .map(|s| (*s).to_owned())
-        .chain(Sweep::columns())
-        .collect();
+    let header = results_header(&["force_n", "onset_s"]);
     let names = header.clone();
     let col = |name: &str| names.iter().position(|h| h == name).unwrap();
     // (status, searches, taken, best margin [mm], out of reach)
@@ -271,11 +267,7 @@ fn a_three_axis_maps_text_lists_the_last_axis_walked_at_each_of_the_others() {
     let spec = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../fixtures/maps/step-lift-fuzzy.ron");
     let sweep = Sweep::load(&spec).unwrap();
     assert_eq!(sweep.spec.param_columns(), ["force_n", "onset_s", "lift"]);
-    let header: Vec<String> = ["case", "id", "force_n", "onset_s", "lift", "status"]
-        .iter()
-        .map(|s| (*s).to_owned())
-        .chain(Sweep::columns())
-        .collect();
+    let header = results_header(&["force_n", "onset_s", "lift"]);
     let width = header.len();
     let mut rows = Vec::new();
     for (force, onset, walks) in [("10", "2.8", [false, true, true, false]), ("20", "2", [false; 4])] {
@@ -315,11 +307,7 @@ fn a_pushed_maps_text_says_which_falls_the_pendulum_cannot_capture() {
     use biped_study::sweep::Sweep;
     let maps = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../fixtures/maps");
     let load = |name: &str| Sweep::load(&maps.join(name)).unwrap();
-    let header: Vec<String> = ["case", "id", "force_n", "onset_s", "status"]
-        .iter()
-        .map(|s| (*s).to_owned())
-        .chain(Sweep::columns())
-        .collect();
+    let header = results_header(&["force_n", "onset_s"]);
     let col = |name: &str| header.iter().position(|h| h == name).unwrap();
     // (force, onset, status, in place [mm], with a step [mm])
     let cases = [
@@ -444,11 +432,7 @@ fn a_pushed_maps_figure_shows_the_capture_bound() {
     use biped_study::sweep::{Sweep, summary_figure};
     let maps = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../fixtures/maps");
     let sweep = Sweep::load(&maps.join("step-push-fuzzy.ron")).unwrap();
-    let header: Vec<String> = ["case", "id", "force_n", "onset_s", "status"]
-        .iter()
-        .map(|s| (*s).to_owned())
-        .chain(Sweep::columns())
-        .collect();
+    let header = results_header(&["force_n", "onset_s"]);
     let col = |name: &str| header.iter().position(|h| h == name).unwrap();
     let mut rows = Vec::new();
     for (i, (force, onset)) in [("10", "0.2"), ("30", "0.2"), ("10", "2.8"), ("30", "2.8")].iter().enumerate()
@@ -475,4 +459,10 @@ fn a_pushed_maps_figure_shows_the_capture_bound() {
         r[col("capture_mm")] = "NaN".into();
     }
     assert!(!summary_figure(&sweep, &none).unwrap().to_svg().contains("capture bound"));
+}
+
+/// A map's results header: case, id, the parameters, status, the metrics.
+fn results_header(params: &[&str]) -> Vec<String> {
+    let head = ["case", "id"].iter().chain(params).chain(&["status"]).map(|s| (*s).to_owned());
+    head.chain(biped_study::sweep::Sweep::columns()).collect()
 }
