@@ -228,7 +228,8 @@ impl GaitPlan {
             for j in 0..shifts {
                 let shift = lo + (hi - lo) * j as f64 / (shifts - 1) as f64;
                 let change = StepChange { landing, shift, clearance: 0.0 };
-                let spans = spans_with_step(&phases, k, from, change)?;
+                // (a landing at the lift-off itself, `earliest` 0, is no step)
+                let Ok(spans) = spans_with_step(&phases, k, from, change) else { continue };
                 let [l, u] = viable_dcm(&spans, omega, delta, t);
                 let region = CaptureRegion { dcm, lo: l, hi: u };
                 if best.is_none_or(|(_, b)| region.margin() > b.margin()) {

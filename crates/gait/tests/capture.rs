@@ -160,6 +160,8 @@ fn the_legs_reach_bounds_a_step_and_the_limit_is_the_best_step_within_it() {
     assert!(region.margin() > plan.capture_region(1.3, 30.0, h, None).unwrap().margin());
     let grid = biped_gait::StepChange { landing: 1.45, shift: 0.25, clearance: 0.0 };
     assert!(region.margin() >= plan.capture_region(1.3, 30.0, h, Some(grid)).unwrap().margin() - 1e-12);
+    // landing at once is allowed (that candidate is skipped, not an error)
+    assert!(plan.capture_limit(1.3, 30.0, h, 0.0, 12, 21).unwrap().is_some());
     // a later earliest landing can only do worse
     let later = plan.capture_limit(1.3, 30.0, h, 0.6, 12, 21).unwrap().unwrap().1;
     assert!(later.margin() < region.margin());
