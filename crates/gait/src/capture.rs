@@ -58,27 +58,27 @@ pub fn viable_dcm(spans: &[SupportSpan], omega: f64, shift: f64, t: f64) -> [f64
     let Some(last) = spans.last() else {
         return [f64::NEG_INFINITY, f64::INFINITY];
     };
-    let (mut lo, mut hi) = (last.lo - shift, last.hi - shift);
+    // [lo, hi] viable at `at`, carried back over `dt` on the support `s`
+    let back = |[lo, hi]: [f64; 2], s: &SupportSpan, dt: f64| {
+        let decay = (-omega * dt).exp();
+        [(s.lo - shift) + (lo - (s.lo - shift)) * decay, (s.hi - shift) + (hi - (s.hi - shift)) * decay]
+    };
+    let mut bounds = [last.lo - shift, last.hi - shift];
     let mut at = last.end.max(t);
     for s in spans.iter().rev() {
         if s.end <= t {
             break;
         }
-        // from the span's end (where [lo, hi] is viable) back to its start or t
+        // from the span's end (where the bounds are viable) back to its start or t
         let from = s.start.max(t).min(at);
-        let decay = (-omega * (at - from)).exp();
-        lo = (s.lo - shift) + (lo - (s.lo - shift)) * decay;
-        hi = (s.hi - shift) + (hi - (s.hi - shift)) * decay;
+        bounds = back(bounds, s, at - from);
         at = from;
     }
     if t < at {
         // before the first span: its bounds
-        let s = spans[0];
-        let decay = (-omega * (at - t)).exp();
-        lo = (s.lo - shift) + (lo - (s.lo - shift)) * decay;
-        hi = (s.hi - shift) + (hi - (s.hi - shift)) * decay;
+        bounds = back(bounds, &spans[0], at - t);
     }
-    [lo, hi]
+    bounds
 }
 
 /// Where a push leaves the plan's capture point: the capture point and
@@ -199,9 +199,7 @@ impl GaitPlan {
         landings: usize,
         shifts: usize,
     ) -> Result<Option<(StepChange, CaptureRegion)>, GaitError> {
-        check_range("force", force, -crate::MAX_REPLAN_FORCE, crate::MAX_REPLAN_FORCE)?;
-        check_range("height", height, 0.0, 10.0)?;
-        check_range("t", t, 0.0, self.duration())?;
+        self.check_push(t, force, height)?;
         check_range("earliest", earliest, 0.0, 10.0)?;
         for (field, n) in [("landings", landings), ("shifts", shifts)] {
             if !(2..=10_000).contains(&n) {
@@ -219,25 +217,73 @@ impl GaitPlan {
         // planned landing's (the next single support's)
         let stance = phases[k - 1].rear;
         let Some(landing_at) = phases.get(k + 1).map(|p| p.rear) else { return Ok(None) };
-        let (dcm, omega, delta) = (self.dcm(t)?, self.pendulum()?.omega(), self.zmp_shift(force, height));
         let lo = (stance - reach - landing_at).max(-crate::MAX_STEP_SHIFT);
         let hi = (stance + reach - landing_at).min(crate::MAX_STEP_SHIFT);
-        let mut best: Option<(StepChange, CaptureRegion)> = None;
-        for i in 0..landings {
+        let changes = (0..landings).flat_map(|i| {
             let landing = first + (planned - first) * i as f64 / (landings - 1) as f64;
-            for j in 0..shifts {
-                let shift = lo + (hi - lo) * j as f64 / (shifts - 1) as f64;
-                let change = StepChange { landing, shift, clearance: 0.0 };
-                // (a landing at the lift-off itself, `earliest` 0, is no step)
-                let Ok(spans) = spans_with_step(&phases, k, from, change) else { continue };
-                let [l, u] = viable_dcm(&spans, omega, delta, t);
-                let region = CaptureRegion { dcm, lo: l, hi: u };
-                if best.is_none_or(|(_, b)| region.margin() > b.margin()) {
-                    best = Some((change, region));
-                }
+            (0..shifts).map(move |j| StepChange {
+                landing,
+                shift: lo + (hi - lo) * j as f64 / (shifts - 1) as f64,
+                clearance: 0.0,
+            })
+        });
+        // (a landing at the lift-off itself, `earliest` 0, is no step: skipped)
+        self.best_of(&phases, (k, from), t, force, height, changes)
+    }
+
+    /// Of the step changes `changes` of the heel strike after `t` (lifted
+    /// as [`GaitPlan::stepped_spans`] lifts it), the one whose capture
+    /// point for the push is furthest inside its viable interval, and that
+    /// region (the first on ties; changes [`GaitPlan::stepped_spans`]
+    /// refuses are skipped). `None` if none is left, or no heel strike is
+    /// left to change.
+    ///
+    /// # Errors
+    /// A force, height or time out of range (the field named).
+    pub fn best_step_capture(
+        &self,
+        t: f64,
+        force: f64,
+        height: f64,
+        changes: impl IntoIterator<Item = StepChange>,
+    ) -> Result<Option<(StepChange, CaptureRegion)>, GaitError> {
+        self.check_push(t, force, height)?;
+        let phases = self.phase_supports()?;
+        let Ok(strike) = next_strike(&phases, t, false) else { return Ok(None) };
+        self.best_of(&phases, strike, t, force, height, changes)
+    }
+
+    /// The best of `changes` of the heel strike `phases[strike.0]`, lifted
+    /// at `strike.1` ([`GaitPlan::best_step_capture`]).
+    fn best_of(
+        &self,
+        phases: &[PhaseSupport],
+        (k, from): (usize, f64),
+        t: f64,
+        force: f64,
+        height: f64,
+        changes: impl IntoIterator<Item = StepChange>,
+    ) -> Result<Option<(StepChange, CaptureRegion)>, GaitError> {
+        let (dcm, omega, delta) = (self.dcm(t)?, self.pendulum()?.omega(), self.zmp_shift(force, height));
+        let mut best: Option<(StepChange, CaptureRegion)> = None;
+        for change in changes {
+            let Ok(spans) = spans_with_step(phases, k, from, change) else { continue };
+            let [lo, hi] = viable_dcm(&spans, omega, delta, t);
+            let region = CaptureRegion { dcm, lo, hi };
+            if best.is_none_or(|(_, b)| region.margin() > b.margin()) {
+                best = Some((change, region));
             }
         }
         Ok(best)
+    }
+
+    /// Refuses a push out of range: `force`, `height`, and `t` within the
+    /// plan (the field named).
+    fn check_push(&self, t: f64, force: f64, height: f64) -> Result<(), GaitError> {
+        check_range("force", force, -crate::MAX_REPLAN_FORCE, crate::MAX_REPLAN_FORCE)?;
+        check_range("height", height, 0.0, 10.0)?;
+        check_range("t", t, 0.0, self.duration())?;
+        Ok(())
     }
 
     /// The plan's capture point `x + ẋ/ω` at `t` [m].
@@ -266,9 +312,7 @@ impl GaitPlan {
         height: f64,
         step: Option<StepChange>,
     ) -> Result<CaptureRegion, GaitError> {
-        check_range("force", force, -crate::MAX_REPLAN_FORCE, crate::MAX_REPLAN_FORCE)?;
-        check_range("height", height, 0.0, 10.0)?;
-        check_range("t", t, 0.0, self.duration())?;
+        self.check_push(t, force, height)?;
         let spans = match step {
             Some(change) => self.stepped_spans(t, change)?,
             None => self.support_spans()?,

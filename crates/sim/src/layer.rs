@@ -253,16 +253,17 @@ impl Stepping {
             Phase::Ssp => Some(onset),
             Phase::Dsp => plan.switch_times().find(|&(s, p)| s > onset && p == Phase::Ssp).map(|(s, _)| s),
         };
-        let mut step: Option<(StepChange, biped_gait::CaptureRegion)> = None;
-        if let Some((d, planned)) = decision.and_then(|d| plan.landing_after(d).map(|l| (d, l))) {
-            for (landing, shift) in self.candidates(d, planned) {
-                let change = StepChange { landing, shift, clearance: self.lift * shift.abs() };
-                let Ok(region) = plan.capture_region(onset, force, height, Some(change)) else { continue };
-                if step.is_none_or(|(_, b)| region.margin() > b.margin()) {
-                    step = Some((change, region));
-                }
+        let step = match decision.and_then(|d| plan.landing_after(d).map(|l| (d, l))) {
+            Some((d, planned)) => {
+                let changes = self.candidates(d, planned).map(|(landing, shift)| StepChange {
+                    landing,
+                    shift,
+                    clearance: self.lift * shift.abs(),
+                });
+                plan.best_step_capture(onset, force, height, changes)?
             }
-        }
+            None => None,
+        };
         Ok(CaptureBound { in_place, step })
     }
 }
