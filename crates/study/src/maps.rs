@@ -489,7 +489,7 @@ fn capture_text(run: &MapRun) -> Option<String> {
     let mut o = format!(
         "the plan's pendulum, its centre of pressure anywhere in the support from the onset on {how}, "
     );
-    let lost_at = grouped(t, &names, &|r| margin(r).is_finite() && fell(r) && out(r)).filter(|_| lost > 0);
+    let lost_at = grouped(t, &names, &|r| fell(r) && out(r)).filter(|_| lost > 0);
     match (falls, lost_at) {
         (0, _) => o.push_str("has no fall to capture"),
         (_, None) => {
@@ -506,7 +506,7 @@ fn capture_text(run: &MapRun) -> Option<String> {
             );
         }
     }
-    match grouped(t, &names, &|r| margin(r).is_finite() && walked(r) && out(r)) {
+    match grouped(t, &names, &|r| walked(r) && out(r)) {
         Some(g) if done > 0 => {
             let are = if done == 1 { "walk is" } else { "walks are" };
             let _ = write!(o, "; {done} {are} beyond it ({g})");
@@ -525,7 +525,7 @@ fn capture_text(run: &MapRun) -> Option<String> {
              landing from {} s after it on), ",
             sig(earliest)
         );
-        match grouped(t, &names, &|r| limit(r).is_finite() && beyond(r)).filter(|_| n > 0) {
+        match grouped(t, &names, &beyond).filter(|_| n > 0) {
             Some(g) => {
                 let _ = write!(o, "it cannot capture {n} of the {falls} falls ({g})");
             }
