@@ -127,19 +127,15 @@ fn a_step_that_cannot_be_changed_is_refused_by_name() {
     let late = plan.duration() - 0.5; // the last single support: no heel strike after it
     let change = StepChange { landing: late + 0.2, shift: 0.0, clearance: 0.0 };
     assert!(matches!(plan.stepped_spans(late, change), Err(GaitError::Infeasible { .. })));
-    let field = |e: GaitError| match e {
-        GaitError::InvalidParameter(p) => p.field,
-        e => panic!("{e}"),
-    };
     // a landing before the swing's lift-off (0.7 s) or after the latest
     let early = StepChange { landing: 0.6, shift: 0.0, clearance: 0.0 };
-    assert_eq!(field(plan.stepped_spans(0.2, early).unwrap_err()), "landing");
+    assert_eq!(common::field(plan.stepped_spans(0.2, early).unwrap_err()), "landing");
     let never = StepChange { landing: 50.0, shift: 0.0, clearance: 0.0 };
-    assert_eq!(field(plan.stepped_spans(1.0, never).unwrap_err()), "landing");
+    assert_eq!(common::field(plan.stepped_spans(1.0, never).unwrap_err()), "landing");
     let far = StepChange { landing: 2.0, shift: 5.0, clearance: 0.0 };
-    assert_eq!(field(plan.stepped_spans(1.0, far).unwrap_err()), "shift");
+    assert_eq!(common::field(plan.stepped_spans(1.0, far).unwrap_err()), "shift");
     let h = plan.params().hip_height;
-    assert_eq!(field(plan.capture_region(1.0, f64::NAN, h, None).unwrap_err()), "force");
+    assert_eq!(common::field(plan.capture_region(1.0, f64::NAN, h, None).unwrap_err()), "force");
 }
 
 #[test]
@@ -211,12 +207,8 @@ fn in_a_double_support_the_limit_lifts_the_rear_foot_at_once() {
 fn bad_limit_settings_are_refused_by_name() {
     let plan = forward(2);
     let h = plan.params().hip_height;
-    let field = |e: GaitError| match e {
-        GaitError::InvalidParameter(p) => p.field,
-        e => panic!("{e}"),
-    };
-    assert_eq!(field(plan.capture_limit(1.0, 10.0, h, -1.0, 12, 21).unwrap_err()), "earliest");
-    assert_eq!(field(plan.capture_limit(1.0, 10.0, h, 0.1, 1, 21).unwrap_err()), "landings");
-    assert_eq!(field(plan.capture_limit(1.0, 10.0, h, 0.1, 12, 100_000).unwrap_err()), "shifts");
-    assert_eq!(field(plan.capture_limit(-1.0, 10.0, h, 0.1, 12, 21).unwrap_err()), "t");
+    assert_eq!(common::field(plan.capture_limit(1.0, 10.0, h, -1.0, 12, 21).unwrap_err()), "earliest");
+    assert_eq!(common::field(plan.capture_limit(1.0, 10.0, h, 0.1, 1, 21).unwrap_err()), "landings");
+    assert_eq!(common::field(plan.capture_limit(1.0, 10.0, h, 0.1, 12, 100_000).unwrap_err()), "shifts");
+    assert_eq!(common::field(plan.capture_limit(-1.0, 10.0, h, 0.1, 12, 21).unwrap_err()), "t");
 }

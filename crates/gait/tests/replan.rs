@@ -113,14 +113,10 @@ fn replanning_again_composes_and_zero_force_returns_to_the_plan() {
 fn bad_requests_are_refused_by_name() {
     let plan = forward(1);
     let h = plan.params().hip_height;
-    let field = |e: GaitError| match e {
-        GaitError::InvalidParameter(p) => p.field.to_string(),
-        e => panic!("{e}"),
-    };
-    assert_eq!(field(plan.replanned(0.7, f64::NAN, h, 0.6).unwrap_err()), "force");
-    assert_eq!(field(plan.replanned(0.7, PUSH, -1.0, 0.6).unwrap_err()), "height");
-    assert_eq!(field(plan.replanned(0.7, PUSH, h, 0.0).unwrap_err()), "transition");
-    assert_eq!(field(plan.replanned(-1.0, PUSH, h, 0.6).unwrap_err()), "t");
+    assert_eq!(common::field(plan.replanned(0.7, f64::NAN, h, 0.6).unwrap_err()), "force");
+    assert_eq!(common::field(plan.replanned(0.7, PUSH, -1.0, 0.6).unwrap_err()), "height");
+    assert_eq!(common::field(plan.replanned(0.7, PUSH, h, 0.0).unwrap_err()), "transition");
+    assert_eq!(common::field(plan.replanned(-1.0, PUSH, h, 0.6).unwrap_err()), "t");
     let end = plan.duration();
     assert!(matches!(plan.replanned(end - 1e-3, PUSH, h, 0.6), Err(GaitError::Infeasible { .. })));
     // a force the trunk cannot lean against (its CoM would have to be

@@ -169,21 +169,20 @@ fn the_replanned_com_obeys_the_pendulum_on_its_drive() {
 fn bad_changes_are_typed_errors() {
     let plan = forward(2);
     let h = plan.params().hip_height;
-    let field = |e: GaitError| match e {
-        GaitError::InvalidParameter(p) => p.field,
-        e => panic!("{e}"),
-    };
     // in a double support: no swing to change
     assert!(matches!(plan.stepped_from(0.3, CHANGE, 0.0, h, [0.0; 2]), Err(GaitError::Infeasible { .. })));
     let late = StepChange { landing: biped_gait::latest_landing(T, 3.5) + 1e-3, ..CHANGE };
-    assert_eq!(field(plan.stepped_from(T, late, 0.0, h, [0.0; 2]).unwrap_err()), "landing");
+    assert_eq!(common::field(plan.stepped_from(T, late, 0.0, h, [0.0; 2]).unwrap_err()), "landing");
     let soon = StepChange { landing: T + 0.01, ..CHANGE };
-    assert_eq!(field(plan.stepped_from(T, soon, 0.0, h, [0.0; 2]).unwrap_err()), "landing");
+    assert_eq!(common::field(plan.stepped_from(T, soon, 0.0, h, [0.0; 2]).unwrap_err()), "landing");
     let high = StepChange { clearance: 0.6, ..CHANGE };
-    assert_eq!(field(plan.stepped_from(T, high, 0.0, h, [0.0; 2]).unwrap_err()), "clearance");
+    assert_eq!(common::field(plan.stepped_from(T, high, 0.0, h, [0.0; 2]).unwrap_err()), "clearance");
     let far = StepChange { shift: 5.0, ..CHANGE };
-    assert_eq!(field(plan.stepped_from(T, far, 0.0, h, [0.0; 2]).unwrap_err()), "shift");
-    assert_eq!(field(plan.stepped_from(T, CHANGE, 0.0, h, [f64::NAN, 0.0]).unwrap_err()), "offset[0]");
+    assert_eq!(common::field(plan.stepped_from(T, far, 0.0, h, [0.0; 2]).unwrap_err()), "shift");
+    assert_eq!(
+        common::field(plan.stepped_from(T, CHANGE, 0.0, h, [f64::NAN, 0.0]).unwrap_err()),
+        "offset[0]"
+    );
     // a step the legs cannot reach is refused, not planned
     let reach = StepChange { shift: 0.9, ..CHANGE };
     assert!(plan.stepped_from(T, reach, 0.0, h, [0.0; 2]).is_err());

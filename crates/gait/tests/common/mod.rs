@@ -24,3 +24,11 @@ pub fn fixtures() -> [(&'static str, GaitParams); 2] {
 pub fn plan(p: &GaitParams, cycles: usize) -> GaitPlan {
     GaitPlan::new(&robot(), p, cycles).unwrap_or_else(|e| panic!("plan: {e}"))
 }
+
+/// The field a parameter error names (any other error fails the test).
+pub fn field(e: biped_gait::GaitError) -> String {
+    match e {
+        biped_gait::GaitError::InvalidParameter(p) => p.field,
+        other => panic!("expected a parameter error, got {other}"),
+    }
+}
