@@ -516,7 +516,7 @@ fn capture_text(run: &MapRun) -> Option<String> {
     // the same pendulum with any one step within the legs' reach
     if let Some(reach) = t.column("reach_capture_mm").filter(|_| falls > 0) {
         let limit = |r: &Vec<String>| r[reach].parse::<f64>().unwrap_or(f64::NAN);
-        let earliest = stepping.map_or(biped_sim::Stepping::default().earliest, |s| s.earliest);
+        let earliest = crate::summary::limit_earliest(&run.sweep.base);
         let beyond = |r: &Vec<String>| fell(r) && limit(r) < 0.0;
         let n = rows.iter().filter(|r| beyond(r)).count();
         let _ = write!(

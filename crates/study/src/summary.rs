@@ -276,11 +276,22 @@ fn bounds(prepared: &crate::Prepared) -> Option<Bounds> {
     if d.start > plan.duration() {
         return None;
     }
-    let grid = s.settings.replan.and_then(|r| r.capture).and_then(|c| c.step);
+    let grid = step_grid(s);
     let h = plan.params().hip_height;
-    let stepping = grid.unwrap_or_default();
-    let bound = stepping.capture_bound(plan, d.start, d.force[0], h).ok()?;
+    let bound = grid.unwrap_or_default().capture_bound(plan, d.start, d.force[0], h).ok()?;
     let limit =
-        plan.capture_limit(d.start, d.force[0], h, stepping.earliest, LIMIT_LANDINGS, LIMIT_SHIFTS).ok()?;
+        plan.capture_limit(d.start, d.force[0], h, limit_earliest(s), LIMIT_LANDINGS, LIMIT_SHIFTS).ok()?;
     Some(Bounds { onset: d.start, grid, bound, limit })
+}
+
+/// A scenario's step grid (`settings.replan.capture.step`), if it has one.
+fn step_grid(s: &crate::Scenario) -> Option<biped_sim::Stepping> {
+    s.settings.replan.and_then(|r| r.capture).and_then(|c| c.step)
+}
+
+/// The earliest landing after the onset of the reach-limited bound
+/// ([`CaptureSummary::reach_capture_mm`]): the scenario's grid's, or the
+/// default grid's [s].
+pub(crate) fn limit_earliest(s: &crate::Scenario) -> f64 {
+    step_grid(s).unwrap_or_default().earliest
 }
