@@ -312,11 +312,36 @@ impl GaitPlan {
         height: f64,
         step: Option<StepChange>,
     ) -> Result<CaptureRegion, GaitError> {
+        self.capture_region_within(t, force, height, step, 0.0)
+    }
+
+    /// [`GaitPlan::capture_region`] with the centre of pressure kept
+    /// `margin` [m] inside the support: every span's bounds moved inwards
+    /// by `margin` (a span narrower than `2 margin` shrinks to its middle).
+    /// What a response that keeps such a margin (a support guard's, say)
+    /// can capture.
+    ///
+    /// # Errors
+    /// As [`GaitPlan::capture_region`]; `margin` not in `[0, 1]` (the
+    /// field named).
+    pub fn capture_region_within(
+        &self,
+        t: f64,
+        force: f64,
+        height: f64,
+        step: Option<StepChange>,
+        margin: f64,
+    ) -> Result<CaptureRegion, GaitError> {
         self.check_push(t, force, height)?;
-        let spans = match step {
+        check_range("margin", margin, 0.0, 1.0)?;
+        let mut spans = match step {
             Some(change) => self.stepped_spans(t, change)?,
             None => self.support_spans()?,
         };
+        for s in &mut spans {
+            let mid = 0.5 * (s.lo + s.hi);
+            (s.lo, s.hi) = ((s.lo + margin).min(mid), (s.hi - margin).max(mid));
+        }
         let omega = self.pendulum()?.omega();
         let [lo, hi] = viable_dcm(&spans, omega, self.zmp_shift(force, height), t);
         Ok(CaptureRegion { dcm: self.dcm(t)?, lo, hi })

@@ -53,6 +53,20 @@ pub(crate) struct Swing {
     pub(crate) shifts: Vec<crate::step::Ramp>,
     /// Raises of the air path along z (step changes, base time).
     pub(crate) raises: Vec<crate::step::Bump>,
+    /// Re-targeted air paths along x (step changes, in the plan's time):
+    /// the last one begun is the ankle's x until its landing.
+    pub(crate) retargets: Vec<Retarget>,
+}
+
+/// The swing ankle's x re-targeted by a step change
+/// ([`crate::SwingPath::Retargeted`]): from `a` to the landing `b` (the
+/// plan's time, after the change's clock warp), the quintic `x` from the
+/// ankle's state at `a` to its state at the moved heel strike.
+#[derive(Debug, Clone, PartialEq)]
+pub(crate) struct Retarget {
+    pub(crate) a: f64,
+    pub(crate) b: f64,
+    pub(crate) x: QuinticSpline,
 }
 
 fn pivot(contact: Vector2<f64>, arm: f64, th: [f64; 3]) -> [Vector2<f64>; 3] {
@@ -157,6 +171,7 @@ impl Swing {
             z,
             shifts: Vec::new(),
             raises: Vec::new(),
+            retargets: Vec::new(),
         })
     }
 
@@ -164,6 +179,42 @@ impl Swing {
     /// raises included).
     pub(crate) fn air_height(&self, t: f64) -> f64 {
         self.z.eval(t)[0] + crate::step::raised(&self.raises, t)[0]
+    }
+
+    /// The ankle `[x, ẋ, ẍ]` along x at the heel strike (the heel pivot's
+    /// start, at `x_end`).
+    pub(crate) fn strike_ankle_x(&self) -> [f64; 3] {
+        let on = pivot(Vector2::new(self.x_end - self.heel, 0.0), self.heel, self.angle.eval(self.strike));
+        [on[0].x, on[1].x, on[2].x]
+    }
+
+    /// Moves the landing `delta` further along x, the ankle's x in the air
+    /// re-targeted from `start` = `[x, ẋ, ẍ]` at the plan's time `a` to the
+    /// moved heel strike at the plan's time `b` ([`Retarget`]).
+    pub(crate) fn retarget(&mut self, a: f64, b: f64, start: [f64; 3], delta: f64) -> Result<(), GaitError> {
+        self.x_end += delta;
+        let end = self.strike_ankle_x();
+        let x = spline(
+            &[Knot::clamped(a, start[0], start[1], start[2]), Knot::clamped(b, end[0], end[1], end[2])],
+            "re-targeted ankle x",
+        )?;
+        self.retargets.push(Retarget { a, b, x });
+        Ok(())
+    }
+
+    /// `f`, this foot's state at the plan's time `s`, with the ankle's x
+    /// of the re-target in force if the foot is in the air.
+    pub(crate) fn retargeted(&self, mut f: FootState, s: f64) -> FootState {
+        if f.contact != Contact::Air {
+            return f;
+        }
+        if let Some(r) = self.retargets.iter().rev().find(|r| r.a <= s && s < r.b) {
+            let x = r.x.eval(s);
+            for (i, v) in x.iter().enumerate() {
+                f.ankle[i].x = *v;
+            }
+        }
+        f
     }
 
     /// The foot at time `t` (flat before and after its motion).

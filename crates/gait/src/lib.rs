@@ -68,7 +68,7 @@ pub use replan::{
 };
 pub use step::{
     MAX_STEP_CLEARANCE, MAX_STEP_SHIFT, MIN_STEP_RATE, MIN_STEP_TIME, StepChange, StepCop, StepRecord,
-    clock_peak_rate, earliest_landing, latest_landing,
+    StepStyle, SwingPath, clock_peak_rate, earliest_landing, latest_landing,
 };
 pub use summary::{BreakPoint, PhaseStats, PlanSummary, break_points, summarize};
 

@@ -441,7 +441,7 @@ impl GaitPlan {
         match phase {
             Phase::Ssp => {
                 let chain = self.robot.ssp(other.side);
-                let swing = retimed_foot(moving.state(u), &w);
+                let swing = moving.retargeted(retimed_foot(moving.state(u), &w), t);
                 let stance = retimed_foot(other.state(u), &w);
                 let origin = stance.ankle[0].x;
                 let target = SspTarget {
@@ -598,7 +598,8 @@ impl GaitPlan {
         let w = self.base_time(t.clamp(0.0, self.duration()));
         let u = w[0].min(self.cycles as f64 * self.params.cycle);
         let (_, moving, other) = self.feet_at(u);
-        retimed_foot(if moving.side == side { moving.state(u) } else { other.state(u) }, &w)
+        let swing = if moving.side == side { moving } else { other };
+        swing.retargeted(retimed_foot(swing.state(u), &w), t.clamp(0.0, self.duration()))
     }
 
     /// The hip's x `[x, ẋ, ẍ]` at the plan's time `s`, base time `u` (`w`

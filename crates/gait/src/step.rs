@@ -16,7 +16,9 @@
 //! - **location**: the swing foot lands `Δ` further along x. Its ankle path
 //!   gets `Δ·r(σ)` added (and, where it is low, a raise that keeps it
 //!   clear of the floor: [`StepChange::clearance`]), `r` the rest-to-rest quintic ramp from 0 at `t` to
-//!   1 at the (old) heel strike; the hip gets the same ramp, ending with the
+//!   1 at the (old) heel strike ([`SwingPath::Shifted`], the default), or
+//!   its x is a quintic in the plan's time from its state at `t` to the
+//!   moved heel strike's ([`SwingPath::Retargeted`]); the hip gets the same ramp, ending with the
 //!   next double support; the next swing of the current stance foot lands
 //!   `Δ` further too (ramped over its air phase), and every later step is
 //!   translated by `Δ`. The joint references of a translated step are the
@@ -218,6 +220,40 @@ pub enum StepCop {
     Balanced,
 }
 
+/// How the changed swing's ankle travels along x to the moved landing
+/// ([`GaitPlan::stepped_from_with`]; its height is the plan's path on the
+/// changed clock either way, raised by [`StepChange::clearance`]).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(rename_all = "snake_case"))]
+pub enum SwingPath {
+    /// The plan's air path on the changed clock, plus the shift ramped in
+    /// by the rest-to-rest quintic of the base plan's time from the change
+    /// to the old heel strike (the default). The two have different
+    /// shapes, so a much shorter step runs the plan's path forward before
+    /// the ramp takes it back (tested: with the landing 0.25 m back and
+    /// 0.2 s after the change, the ankle passes the landing point by more
+    /// than 0.1 m).
+    #[default]
+    Shifted,
+    /// The quintic in the plan's time from the ankle's `[x, ẋ, ẍ]` at the
+    /// change to its state at the moved heel strike (the heel pivot's, at
+    /// rest in the paper's gait): the least-jerk path of that duration,
+    /// whatever the clock does in between. It passes the landing point
+    /// only if the ankle's speed at the change is too much for the time
+    /// left.
+    Retargeted,
+}
+
+/// How a step change is shaped ([`GaitPlan::stepped_from_with`]).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub struct StepStyle {
+    /// The desired centre of pressure after the landing.
+    pub cop: StepCop,
+    /// The swing's path along x.
+    pub swing: SwingPath,
+}
+
 /// A step change made ([`GaitPlan::step_changes`]).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct StepRecord {
@@ -319,11 +355,12 @@ impl GaitPlan {
         height: f64,
         offset: [f64; 2],
     ) -> Result<GaitPlan, GaitError> {
-        self.stepped_from_with(t, change, force, height, offset, StepCop::Plan)
+        self.stepped_from_with(t, change, force, height, offset, StepStyle::default())
     }
 
     /// [`GaitPlan::stepped_from`] with the desired centre of pressure after
-    /// the landing as `cop` says ([`StepCop`]).
+    /// the landing and the swing's path as `style` says ([`StepCop`],
+    /// [`SwingPath`]).
     ///
     /// # Errors
     /// As [`GaitPlan::stepped_from`].
@@ -334,8 +371,9 @@ impl GaitPlan {
         force: f64,
         height: f64,
         offset: [f64; 2],
-        cop: StepCop,
+        style: StepStyle,
     ) -> Result<GaitPlan, GaitError> {
+        let cop = style.cop;
         check_range("t", t, 0.0, self.duration())?;
         check_range("offset[0]", offset[0], -1.0, 1.0)?;
         check_range("offset[1]", offset[1], -10.0, 10.0)?;
@@ -357,21 +395,33 @@ impl GaitPlan {
         let strike = (k + 1) as f64 * tc;
         let next_dsp = strike + p.double_support;
         let delta = change.shift;
+        // the swing ankle's x now (a re-targeted path starts there)
+        let start_x = {
+            let f = self.foot(self.swings[k + 1].side, t);
+            [f.ankle[0].x, f.ankle[1].x, f.ankle[2].x]
+        };
         let mut plan = self.clone();
         plan.warps.push(Warp { a: t, b: change.landing, gain: planned - change.landing });
         for (i, swing) in plan.swings.iter_mut().enumerate() {
             // swings[i] moves in cycle i − 1
             let ramp = match i {
-                i if i == k + 1 => Ramp { a: now, b: strike, delta },
-                i if i == k + 2 => Ramp { a: next_dsp, b: strike + tc, delta },
+                i if i == k + 1 && style.swing == SwingPath::Retargeted => {
+                    // (raised below like the shifted path)
+                    swing.retarget(t, change.landing, start_x, delta)?;
+                    None
+                }
+                i if i == k + 1 => Some(Ramp { a: now, b: strike, delta }),
+                i if i == k + 2 => Some(Ramp { a: next_dsp, b: strike + tc, delta }),
                 i if i > k + 2 => {
                     swing.x_start += delta;
-                    Ramp::constant(delta)
+                    Some(Ramp::constant(delta))
                 }
                 _ => continue,
             };
-            swing.x_end += delta;
-            swing.shifts.push(ramp);
+            if let Some(ramp) = ramp {
+                swing.x_end += delta;
+                swing.shifts.push(ramp);
+            }
             if i == k + 1 && change.clearance > 0.0 {
                 // halfway to the strike the ankle is `clearance` above its
                 // landing height, raised if it is lower

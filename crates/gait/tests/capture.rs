@@ -212,3 +212,44 @@ fn bad_limit_settings_are_refused_by_name() {
     assert_eq!(common::field(plan.capture_limit(1.0, 10.0, h, 0.1, 12, 100_000).unwrap_err()), "shifts");
     assert_eq!(common::field(plan.capture_limit(-1.0, 10.0, h, 0.1, 12, 21).unwrap_err()), "t");
 }
+
+/// `capture_region_within`: with margin 0 it is `capture_region`; with a
+/// margin it is the viable interval of the supports shrunk by hand
+/// (`viable_dcm`), a narrow span shrinking to its middle; a margin out of
+/// range is refused by name.
+#[test]
+fn a_margin_shrinks_every_support_before_the_viable_interval_is_found() {
+    let plan = forward(2);
+    let h = plan.params().hip_height;
+    let change = StepChange { landing: 2.0, shift: 0.1, clearance: 0.0 };
+    let omega = plan.pendulum().unwrap().omega();
+    for step in [None, Some(change)] {
+        let plain = plan.capture_region(1.3, 20.0, h, step).unwrap();
+        assert_eq!(plan.capture_region_within(1.3, 20.0, h, step, 0.0).unwrap(), plain);
+        let m = 0.03;
+        let spans = match step {
+            Some(c) => plan.stepped_spans(1.3, c).unwrap(),
+            None => plan.support_spans().unwrap(),
+        };
+        // the plan's first double support is 50 mm long: it shrinks to its middle
+        assert!(spans.iter().any(|s| s.hi - s.lo < 2.0 * m), "{spans:?}");
+        let shrunk: Vec<SupportSpan> = spans
+            .iter()
+            .map(|s| {
+                let mid = 0.5 * (s.lo + s.hi);
+                if s.hi - s.lo < 2.0 * m {
+                    SupportSpan { lo: mid, hi: mid, ..*s }
+                } else {
+                    SupportSpan { lo: s.lo + m, hi: s.hi - m, ..*s }
+                }
+            })
+            .collect();
+        let [lo, hi] = biped_gait::capture::viable_dcm(&shrunk, omega, plan.zmp_shift(20.0, h), 1.3);
+        let within = plan.capture_region_within(1.3, 20.0, h, step, m).unwrap();
+        assert_eq!((within.dcm, within.lo, within.hi), (plain.dcm, lo, hi));
+        // a single support's bounds move by the margin and more (the later supports shrink too)
+        assert!(within.lo > plain.lo && within.hi < plain.hi, "{within:?} vs {plain:?}");
+    }
+    let e = plan.capture_region_within(1.3, 20.0, h, None, -0.01).unwrap_err();
+    assert_eq!(common::field(e), "margin");
+}

@@ -6,7 +6,7 @@
 mod common;
 
 use biped_core::Phase;
-use biped_gait::{Contact, GaitError, GaitPlan, Joints, Reference, StepChange};
+use biped_gait::{Contact, GaitError, GaitPlan, Joints, Reference, StepChange, StepStyle, SwingPath};
 
 fn forward(cycles: usize) -> GaitPlan {
     common::plan(&common::forward_gait(), cycles)
@@ -27,11 +27,24 @@ const T: f64 = 1.466;
 const CHANGE: StepChange = StepChange { landing: 2.2, shift: 0.1, clearance: 0.0 };
 const LATER: StepChange = StepChange { landing: 3.9, shift: -0.05, clearance: 0.0 };
 
+/// Both swing paths.
+const PATHS: [SwingPath; 2] = [SwingPath::Shifted, SwingPath::Retargeted];
+
+fn stepped(plan: &GaitPlan, t: f64, change: StepChange, swing: SwingPath) -> GaitPlan {
+    let style = StepStyle { swing, ..StepStyle::default() };
+    plan.stepped_from_with(t, change, 0.0, plan.params().hip_height, [0.0, 0.0], style).unwrap()
+}
+
 #[test]
 fn the_reference_is_c2_at_the_change_and_unchanged_before() {
+    for path in PATHS {
+        c2_at_the_change(path);
+    }
+}
+
+fn c2_at_the_change(path: SwingPath) {
     let plan = forward(2);
-    let h = plan.params().hip_height;
-    let new = plan.stepped_from(T, CHANGE, 0.0, h, [0.0, 0.0]).unwrap();
+    let new = stepped(&plan, T, CHANGE, path);
     for t in [0.3, 1.0, T - 0.01, T] {
         let (a, b) = (joints(&plan.reference(t).unwrap()), joints(&new.reference(t).unwrap()));
         for d in 0..3 {
@@ -58,12 +71,11 @@ fn the_reference_is_c2_at_the_change_and_unchanged_before() {
 #[test]
 fn the_swing_lands_when_and_where_the_change_says() {
     let plan = forward(2);
-    let h = plan.params().hip_height;
     let planned = plan.landing_after(T).unwrap();
     assert_eq!(planned, 3.5);
-    // earlier and further, and later and shorter
-    for change in [CHANGE, LATER] {
-        let new = plan.stepped_from(T, change, 0.0, h, [0.0, 0.0]).unwrap();
+    // earlier and further, and later and shorter, on either path
+    for (change, path) in [CHANGE, LATER].into_iter().flat_map(|c| PATHS.map(|p| (c, p))) {
+        let new = stepped(&plan, T, change, path);
         assert!((new.duration() - (plan.duration() - (planned - change.landing))).abs() < 1e-12);
         assert!(
             new.switches().iter().any(|&(t, p)| p == Phase::Dsp && (t - change.landing).abs() < 1e-9),
@@ -249,7 +261,8 @@ fn a_balanced_step_keeps_the_planned_cop_inside_where_the_plans_own_cannot() {
     let h = plan.params().hip_height;
     let change = StepChange { landing: 2.96, shift: 0.25, clearance: 0.0 };
     let margin = |cop: StepCop, force: f64| {
-        let p = plan.stepped_from_with(2.8, change, force, h, [0.0, 0.0], cop).unwrap();
+        let style = StepStyle { cop, ..StepStyle::default() };
+        let p = plan.stepped_from_with(2.8, change, force, h, [0.0, 0.0], style).unwrap();
         p.replans().last().unwrap().cop_margin()
     };
     let (own, balanced) = (margin(StepCop::Plan, 20.0), margin(StepCop::Balanced, 20.0));
@@ -259,4 +272,74 @@ fn a_balanced_step_keeps_the_planned_cop_inside_where_the_plans_own_cannot() {
     // `stepped_from` is the plan's own
     let p = plan.stepped_from(2.8, change, 20.0, h, [0.0, 0.0]).unwrap();
     assert_eq!(p.replans().last().unwrap().cop_margin(), own);
+}
+
+/// The quintic with `[x, ẋ, ẍ]` `a` at `t0` and `b` at `t1`, at `t`: the
+/// closed-form Hermite basis (an independent formulation of the
+/// re-targeted path).
+fn hermite5(t0: f64, a: [f64; 3], t1: f64, b: [f64; 3], t: f64) -> f64 {
+    let h = t1 - t0;
+    let s = (t - t0) / h;
+    let (s2, s3, s4, s5) = (s * s, s * s * s, s.powi(4), s.powi(5));
+    let h00 = 1.0 - 10.0 * s3 + 15.0 * s4 - 6.0 * s5;
+    let h10 = s - 6.0 * s3 + 8.0 * s4 - 3.0 * s5;
+    let h20 = 0.5 * s2 - 1.5 * s3 + 1.5 * s4 - 0.5 * s5;
+    let h01 = 10.0 * s3 - 15.0 * s4 + 6.0 * s5;
+    let h11 = -4.0 * s3 + 7.0 * s4 - 3.0 * s5;
+    let h21 = 0.5 * s3 - s4 + 0.5 * s5;
+    h00 * a[0] + h * h10 * a[1] + h * h * h20 * a[2] + h01 * b[0] + h * h11 * b[1] + h * h * h21 * b[2]
+}
+
+/// `SwingPath::Retargeted`: between the change and the landing the swing
+/// ankle's x is the quintic from its state at the change to the moved heel
+/// strike's, in the plan's time, whatever the clock does in between.
+#[test]
+fn the_retargeted_ankle_is_the_quintic_to_the_moved_landing() {
+    let plan = forward(2);
+    let new = stepped(&plan, T, CHANGE, SwingPath::Retargeted);
+    let x3 = |r: &Reference| [r.swing_foot.ankle[0].x, r.swing_foot.ankle[1].x, r.swing_foot.ankle[2].x];
+    let start = x3(&plan.reference(T).unwrap());
+    let end = x3(&new.reference(CHANGE.landing).unwrap());
+    for i in 1..20 {
+        let t = T + (CHANGE.landing - T) * f64::from(i) / 20.0;
+        let r = new.reference(t).unwrap();
+        assert_eq!(r.swing_foot.contact, Contact::Air);
+        let want = hermite5(T, start, CHANGE.landing, end, t);
+        assert!(
+            (r.swing_foot.ankle[0].x - want).abs() < 1e-12,
+            "t = {t}: {} vs {want}",
+            r.swing_foot.ankle[0].x
+        );
+    }
+    // the height is the shifted path's: only x is re-targeted
+    let shifted = stepped(&plan, T, CHANGE, SwingPath::Shifted);
+    for t in [T + 0.1, 1.9, 2.15] {
+        let (a, b) = (new.reference(t).unwrap(), shifted.reference(t).unwrap());
+        assert_eq!(a.swing_foot.ankle[0].y.to_bits(), b.swing_foot.ankle[0].y.to_bits(), "t = {t}");
+    }
+}
+
+/// A much shorter, early step (0.25 m back, landing 0.2 s after a change
+/// early in the swing): the shifted path runs the plan's path forward
+/// before its ramp takes it back, past the landing point by more than
+/// 0.1 m; the re-targeted one stays within a millimetre of the straight way
+/// from the ankle to the landing.
+#[test]
+fn a_retargeted_short_step_does_not_overshoot_its_landing() {
+    let plan = forward(2);
+    let t = 0.792;
+    let change = StepChange { landing: t + 0.2, shift: -0.25, clearance: 0.0 };
+    let start = plan.reference(t).unwrap().swing_foot.ankle[0].x;
+    let beyond = |path: SwingPath| {
+        let new = stepped(&plan, t, change, path);
+        let end = new.reference(change.landing).unwrap().swing_foot.ankle[0].x;
+        let (lo, hi) = (start.min(end), start.max(end));
+        (1..200)
+            .map(|i| new.reference(t + 0.2 * f64::from(i) / 200.0).unwrap().swing_foot.ankle[0].x)
+            .map(|x| (lo - x).max(x - hi).max(0.0))
+            .fold(0.0, f64::max)
+    };
+    let (shifted, retargeted) = (beyond(SwingPath::Shifted), beyond(SwingPath::Retargeted));
+    assert!(shifted > 0.1, "shifted path {shifted} m beyond");
+    assert!(retargeted < 1e-3, "re-targeted path {retargeted} m beyond");
 }

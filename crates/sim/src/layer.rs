@@ -158,6 +158,34 @@ pub struct Stepping {
     /// the support; `balanced`: offset so that the margins before and after
     /// the landing are shared).
     pub cop: biped_gait::StepCop,
+    /// The changed swing's path along x (`biped_gait::SwingPath`; default
+    /// `shifted`: the plan's path plus a ramp; `retargeted`: a quintic from
+    /// the ankle's state to the landing).
+    pub swing: biped_gait::SwingPath,
+    /// What makes a candidate acceptable ([`StepSelect`]; default `cop`).
+    pub select: StepSelect,
+}
+
+/// What makes a step candidate acceptable to the layer ([`Stepping::select`]);
+/// of the acceptable ones the least change is taken.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum StepSelect {
+    /// The re-planned walk's desired centre of pressure keeps `min_margin`
+    /// inside the support (`ComReplan::cop_margin`; the default). Its
+    /// margin starts where the centre of pressure is at the decision, which
+    /// a support guard holds at its own margin when the capture point runs
+    /// away: with `min_margin` at the guard's, such a search can refuse
+    /// every candidate.
+    #[default]
+    Cop,
+    /// The measured capture point (the reference's plus the layer's
+    /// capture-point error) is inside the viable interval of the changed
+    /// supports shrunk by `min_margin` (`GaitPlan::capture_region_within`):
+    /// the pendulum, its centre of pressure anywhere `min_margin` inside
+    /// the support, can capture it. The re-planned walk must exist (within
+    /// the legs' reach); its own centre of pressure is not judged.
+    Viable,
 }
 
 impl Default for Stepping {
@@ -174,6 +202,8 @@ impl Default for Stepping {
             lift: 0.15,
             min_margin: 0.01,
             cop: biped_gait::StepCop::Plan,
+            swing: biped_gait::SwingPath::Shifted,
+            select: StepSelect::Cop,
         }
     }
 }
@@ -383,9 +413,9 @@ pub struct StepSearch {
     /// Of those, how many the plan refused: a pose out of the legs' reach
     /// or the trunk's (`GaitPlan::stepped_from` failed).
     pub out_of_reach: usize,
-    /// The re-planned candidate with the largest planned support margin
-    /// (`ComReplan::cop_margin`; `None` if none could be re-planned): in a
-    /// refused search its margin is below `min_margin`.
+    /// The re-planned candidate with the largest margin
+    /// ([`StepTaken::margin`]; `None` if none could be re-planned): in a
+    /// refused search it is below what [`Stepping::select`] asks.
     pub best: Option<StepTaken>,
 }
 
@@ -398,7 +428,10 @@ pub struct StepTaken {
     pub planned: f64,
     /// How much further the heel lands [m].
     pub shift: f64,
-    /// The re-plan's support margin [m] (`ComReplan::margin`).
+    /// The candidate's margin [m] by the search's measure
+    /// ([`Stepping::select`]): `cop`, the re-planned walk's
+    /// `ComReplan::cop_margin`; `viable`, how far the measured capture
+    /// point is inside the shrunk viable interval.
     pub margin: f64,
 }
 

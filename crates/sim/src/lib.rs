@@ -114,7 +114,7 @@ pub use biped_signal::{ChatterError, ChatterMeter, ChatterStats, SwitchCounter};
 pub use guard::{ANKLE_RATIO, GuardMetric, Guarded, SupportGuard, TOLERANCE as GUARD_TOLERANCE};
 pub use layer::{
     Capture, CaptureBound, Feedforward, MAX_STEP_CANDIDATES, ReplanRecord, ReplanTrigger, Replanning,
-    StepSearch, StepTaken, Stepping,
+    StepSearch, StepSelect, StepTaken, Stepping,
 };
 pub use metrics::{
     BandPower, ChatterMetrics, ContactMetrics, EffortMetrics, GuardMetrics, JointStats, Metrics,

@@ -6,7 +6,7 @@
 
 use crate::events::locate;
 use crate::integrate::Dopri;
-use crate::layer::{PushEstimator, ReplanRecord, ReplanTrigger, StepSearch, StepTaken, Stepping};
+use crate::layer::{PushEstimator, ReplanRecord, ReplanTrigger, StepSearch, StepSelect, StepTaken, Stepping};
 use crate::metrics::{Metrics, Recorder};
 use crate::outcome::{Fall, FallReason, Outcome};
 use crate::plant::{Forces, Guard, Heights, Hold, Kinematics, MAX_FORCES, Plant, check_contact};
@@ -17,7 +17,7 @@ use crate::settings::{ContactPolicy, Integrator, LateReference, Switching};
 use crate::{Disturbance, ReferenceTable, SimError, SimSettings};
 use biped_control::{Controller, DynamicsTerms, IntegralPolicy, Setpoint, State};
 use biped_core::{Phase, Validate, wrap_near};
-use biped_gait::{GaitPlan, Joints, Reference, StepChange};
+use biped_gait::{GaitPlan, Joints, Reference, StepChange, StepStyle};
 use biped_model::{
     INDEPENDENT, ImpactModel, Landmark, Motor, PointForce, Robot, TorqueSplit, Vector5, Vector7, controlled,
     relabel_torque,
@@ -1111,20 +1111,50 @@ fn best_step(
         }
         search.tried += 1;
         let change = StepChange { landing, shift, clearance: stepping.lift * shift.abs() };
-        let Ok(p) = plan.stepped_from_with(t, change, force, height, offset, stepping.cop) else {
+        let style = StepStyle { cop: stepping.cop, swing: stepping.swing };
+        let Ok(p) = plan.stepped_from_with(t, change, force, height, offset, style) else {
             search.out_of_reach += 1;
             continue;
         };
-        let margin = p.replans().last().map_or(f64::NEG_INFINITY, |r| r.cop_margin());
+        let (margin, least) = match stepping.select {
+            StepSelect::Cop => {
+                (p.replans().last().map_or(f64::NEG_INFINITY, |r| r.cop_margin()), stepping.min_margin)
+            }
+            StepSelect::Viable => {
+                (viable_margin(plan, t, change, force, height, offset, stepping.min_margin), 0.0)
+            }
+        };
         let candidate = StepTaken { landing, planned, shift, margin };
         if search.best.is_none_or(|b| margin > b.margin) {
             search.best = Some(candidate);
         }
-        if margin >= stepping.min_margin {
+        if margin >= least {
             best = Some((p, candidate, cost));
         }
     }
     (best.map(|(p, s, _)| (p, s)), search)
+}
+
+/// How far the capture point `offset` (`[Δx, Δẋ]` of the CoM) off the
+/// plan's at `t` is inside the viable interval of the supports `change`
+/// makes, shrunk by `margin` ([`StepSelect::Viable`]); −∞ if the plan
+/// cannot say.
+fn viable_margin(
+    plan: &GaitPlan,
+    t: f64,
+    change: StepChange,
+    force: f64,
+    height: f64,
+    offset: [f64; 2],
+    margin: f64,
+) -> f64 {
+    let (Ok(region), Ok(lipm)) =
+        (plan.capture_region_within(t, force, height, Some(change), margin), plan.pendulum())
+    else {
+        return f64::NEG_INFINITY;
+    };
+    let dcm = region.dcm + offset[0] + offset[1] / lipm.omega();
+    biped_gait::CaptureRegion { dcm, ..region }.margin()
 }
 
 /// The CoM of `measured` minus that of `reference` (the same chain at two

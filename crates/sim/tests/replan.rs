@@ -315,3 +315,35 @@ fn the_pendulums_bound_takes_the_best_step_of_the_grid() {
     // no heel strike left: in place only
     assert!(bound(10.0, plan.duration() - 0.5).step.is_none());
 }
+
+/// `step.select`: 10 N backwards from 1.3 s. The support guard holds the
+/// centre of pressure at its margin behind the heel as the capture point
+/// runs away, so by `cop` every candidate's planned centre of pressure
+/// starts at that margin and falls short of `min_margin` (the guard's):
+/// every search is refused. By `viable` the measured capture point is
+/// inside the viable interval of a changed step's supports, and a step is
+/// taken, its margin (the capture point's) non-negative.
+#[test]
+fn a_viable_step_is_taken_where_the_planned_cop_refuses_every_candidate() {
+    let searches = |select| {
+        let d = biped_sim::Stepping { select, ..biped_sim::Stepping::default() };
+        let step = biped_sim::Capture { step: Some(d), ..biped_sim::Capture::default() };
+        let (_, m) = common::simulate_with("fuzzy", 2, full_layer(Some(step)), push(-10.0, 1.3), |_| {});
+        m.replans.into_iter().filter(|r| r.trigger == biped_sim::ReplanTrigger::Step).collect::<Vec<_>>()
+    };
+    let guard = biped_sim::SupportGuard::default().margin;
+    let by_cop = searches(biped_sim::StepSelect::Cop);
+    assert!(!by_cop.is_empty());
+    for r in &by_cop {
+        assert!(!r.accepted, "{r:?}");
+        if let Some(b) = r.search.and_then(|s| s.best) {
+            assert!(b.margin < guard + 1e-4, "{r:?}");
+        }
+    }
+    // the first searches re-plan every candidate
+    assert!(by_cop[0].search.is_some_and(|s| s.best.is_some() && s.out_of_reach == 0), "{:?}", by_cop[0]);
+    let by_viable = searches(biped_sim::StepSelect::Viable);
+    let taken: Vec<_> = by_viable.iter().filter_map(|r| r.step).collect();
+    assert_eq!(taken.len(), 1, "{by_viable:?}");
+    assert!(taken[0].margin >= 0.0 && taken[0].shift < 0.0, "{:?}", taken[0]);
+}
