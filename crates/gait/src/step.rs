@@ -544,6 +544,117 @@ impl GaitPlan {
         plan.adopt(solved, follow)
     }
 
+    /// This plan with the front foot of the double support running at `t`
+    /// standing `shift` further along x than planned from its heel strike
+    /// on (where the robot's heel landed, early or late, short or long;
+    /// the plan before the heel strike is unchanged), the rest of the walk
+    /// following as after a step change ([module docs](self)): the rear
+    /// foot's next swing lands `shift` further (ramped over its air phase),
+    /// every later step is translated, the desired ZMP moves with the
+    /// supports (by `shift/2` at once: the double-support polygon's middle;
+    /// by `shift` from the end of this double support: the new stance
+    /// foot), and the CoM is re-planned from `t` as in
+    /// [`GaitPlan::replanned_from`] on that moved ZMP, for a constant
+    /// horizontal force `force` [N] at `height` [m] reached over
+    /// `transition` seconds, from a CoM `offset` = `[Δx, Δẋ]` off the
+    /// plan's, its end moved by `shift`; the hip follows the new CoM from
+    /// the end of this double support on, bridged from its state at `t`.
+    /// Recorded as a step change landing at `t` ([`GaitPlan::step_changes`]).
+    /// The reference jumps at `t` (the front foot is elsewhere, and the CoM
+    /// starts from the offset): call it at the heel strike, when the
+    /// robot's coordinates change anyway.
+    ///
+    /// # Errors
+    /// `t` not in a double support or too close to its end (the bridge
+    /// needs [`MIN_STEP_TIME`]), a shift beyond ±[`MAX_STEP_SHIFT`], a
+    /// force, height, transition or offset out of range (the field named),
+    /// or a pose the legs or the trunk cannot reach.
+    pub fn reanchored(
+        &self,
+        t: f64,
+        shift: f64,
+        force: f64,
+        height: f64,
+        transition: f64,
+        offset: [f64; 2],
+    ) -> Result<GaitPlan, GaitError> {
+        check_range("t", t, 0.0, self.duration())?;
+        check_range("shift", shift, -MAX_STEP_SHIFT, MAX_STEP_SHIFT)?;
+        check_range("offset[0]", offset[0], -1.0, 1.0)?;
+        check_range("offset[1]", offset[1], -10.0, 10.0)?;
+        crate::replan::check_replan(force, height, transition)?;
+        let (c, phase) = self.phase_at(t);
+        let p = *self.params();
+        let (tc, td) = (p.cycle, p.double_support);
+        // base-plan times: this double support's start (the heel strike) and end
+        let strike = c as f64 * tc;
+        let next_dsp = strike + td;
+        let end = self.plan_time(next_dsp);
+        if phase != Phase::Dsp || end - t < MIN_STEP_TIME {
+            return Err(GaitError::Infeasible {
+                t,
+                what: "a landing can only be re-anchored in a double support, before its last 50 ms".into(),
+            });
+        }
+        let hip = self.reference(t)?.hip.map(|h| h.x);
+        let mut plan = self.clone();
+        for (i, swing) in plan.swings.iter_mut().enumerate() {
+            // swings[c] is this double support's front foot, swings[c + 1] its rear one
+            let ramp = match i {
+                i if i == c => None,
+                i if i == c + 1 => Some(Ramp { a: next_dsp, b: strike + tc, delta: shift }),
+                i if i > c + 1 => {
+                    swing.x_start += shift;
+                    Some(Ramp::constant(shift))
+                }
+                _ => continue,
+            };
+            swing.x_end += shift;
+            if let Some(ramp) = ramp {
+                swing.shifts.push(ramp);
+            }
+        }
+        let change = StepChange { landing: t, shift, clearance: 0.0 };
+        plan.steps.push(StepRecord { at: t, planned_landing: t, change, strike, next_dsp });
+        // the driving ZMP in force, moved with the supports from `t` on
+        let (old_drive, old_shift, old_com) = self.pendulum_at(t);
+        let moved = |s: f64| {
+            if s < t {
+                0.0
+            } else if s < end {
+                0.5 * shift
+            } else {
+                shift
+            }
+        };
+        let mut knots: Vec<(f64, f64)> = vec![(t, old_drive.eval(t).0 + 0.5 * shift)];
+        if end + JUMP < plan.duration() {
+            knots.push((end, old_drive.eval(end).0 + 0.5 * shift));
+            knots.push((end + JUMP, old_drive.eval(end + JUMP).0 + shift));
+        }
+        knots.extend(
+            old_drive
+                .knots()
+                .iter()
+                .filter(|k| k.0 > t && (k.0 - end).abs() > JUMP)
+                .map(|&(s, v)| (s, v + moved(s))),
+        );
+        let last = plan.duration();
+        knots.push((last, old_drive.eval(last).0 + shift));
+        knots.sort_by(|a, b| a.0.total_cmp(&b.0));
+        knots.dedup_by(|a, b| (a.0 - b.0).abs() < 1e-9);
+        let drive = crate::lipm::ZmpProfile::new(knots)?;
+        let x0 = old_com.eval(t);
+        let transfer = crate::replan::Transfer {
+            drive: &drive,
+            old_shift,
+            x0: [x0[0] + offset[0], x0[1] + offset[1]],
+            x_end: old_com.eval(last)[0] + shift,
+            follow: Some((end, hip)),
+        };
+        plan.replan_core(t, force, height, transition, transfer)
+    }
+
     /// How far the step changes moved the desired ZMP at the base plan's
     /// time `u` [m].
     pub(crate) fn moved(&self, u: f64) -> f64 {

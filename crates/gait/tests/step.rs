@@ -343,3 +343,59 @@ fn a_retargeted_short_step_does_not_overshoot_its_landing() {
     assert!(shifted > 0.1, "shifted path {shifted} m beyond");
     assert!(retargeted < 1e-3, "re-targeted path {retargeted} m beyond");
 }
+
+/// `reanchored`: in a double support, the front foot stands `shift`
+/// further from `t` on, the rear foot's next landing and every later step
+/// move with it, the walk keeps its length, the CoM starts where the old
+/// one is and obeys the pendulum on the moved drive, and the plan before
+/// `t` is unchanged; outside a double support it is refused.
+#[test]
+fn a_reanchored_landing_moves_the_front_foot_and_the_rest_of_the_walk() {
+    let plan = forward(2);
+    let h = plan.params().hip_height;
+    let t = 3.52; // just after the heel strike at 3.5
+    let shift = -0.012;
+    let new = plan.reanchored(t, shift, 0.0, h, 2.0, [0.0, 0.0]).unwrap();
+    assert_eq!(new.duration(), plan.duration());
+    assert_eq!(new.switches(), plan.switches());
+    for s in [t, 3.8, 4.1] {
+        let (a, b) = (plan.reference(s).unwrap(), new.reference(s).unwrap());
+        assert_eq!(b.phase, Phase::Dsp);
+        // the front foot, its heel pivot moved; the rear foot where it was
+        assert!((b.swing_foot.ankle[0].x - a.swing_foot.ankle[0].x - shift).abs() < 1e-12, "t = {s}");
+        assert_eq!(b.swing_foot.angle[0].to_bits(), a.swing_foot.angle[0].to_bits());
+        assert!((b.stance_foot.ankle[0].x - a.stance_foot.ankle[0].x).abs() < 1e-12, "t = {s}");
+    }
+    // the next heel strike, and the flat feet at the end, are `shift` further
+    let strike = plan.landing_after(5.0).unwrap();
+    let (a, b) = (plan.reference(strike).unwrap(), new.reference(strike).unwrap());
+    assert!((b.swing_foot.ankle[0].x - a.swing_foot.ankle[0].x - shift).abs() < 1e-9);
+    let end = plan.duration();
+    for side in [biped_core::Side::Left, biped_core::Side::Right] {
+        let (a, b) = (plan.foot(side, end), new.foot(side, end));
+        assert!((b.ankle[0].x - a.ankle[0].x - shift).abs() < 1e-9, "{side:?}");
+    }
+    // the CoM: continuous at t, then the pendulum on its own drive
+    let (c0, c1) = (plan.com(t), new.com(t));
+    assert!((c0[0] - c1[0]).abs() < 1e-12 && (c0[1] - c1[1]).abs() < 1e-9, "{c0:?} vs {c1:?}");
+    let omega2 = plan.pendulum().unwrap().omega().powi(2);
+    let drive = new.replans().last().unwrap();
+    for s in [t + 0.1, 4.0, 5.0, 6.0] {
+        let [x, _, a] = new.com(s);
+        let p = new.zmp(s) - drive.shift();
+        assert!((a - omega2 * (x - p)).abs() < 1e-6, "t = {s}: {a} vs {}", omega2 * (x - p));
+    }
+    // the desired ZMP moved with the supports: by shift/2 in this double support, by shift after it
+    assert!((new.zmp(7.0 - 1e-3) - plan.zmp(7.0 - 1e-3) - shift).abs() < 1e-9);
+    // unchanged before the heel strike
+    for s in [1.0, 3.0, 3.499] {
+        let (a, b) = (joints(&plan.reference(s).unwrap()), joints(&new.reference(s).unwrap()));
+        assert_eq!(a, b, "t = {s}");
+    }
+    // recorded as a change landing at t
+    let rec = new.step_changes().last().unwrap();
+    assert_eq!((rec.at, rec.change.landing, rec.change.shift), (t, t, shift));
+    // refused in a single support, and a shift out of range by name
+    assert!(matches!(plan.reanchored(2.0, shift, 0.0, h, 2.0, [0.0; 2]), Err(GaitError::Infeasible { .. })));
+    assert_eq!(common::field(plan.reanchored(t, 2.0, 0.0, h, 2.0, [0.0; 2]).unwrap_err()), "shift");
+}

@@ -164,6 +164,13 @@ pub struct Stepping {
     pub swing: biped_gait::SwingPath,
     /// What makes a candidate acceptable ([`StepSelect`]; default `cop`).
     pub select: StepSelect,
+    /// Re-anchoring of a landing: when the robot's heel strikes more than
+    /// this [m] along x from where the plan has the heel (early strikes
+    /// land short), the plan's front foot, every later step, the desired
+    /// ZMP and the CoM move to where it landed
+    /// (`biped_gait::GaitPlan::reanchored`; `None`, the default: the plan's
+    /// double support stays for the planned heel).
+    pub reanchor: Option<f64>,
 }
 
 /// What makes a step candidate acceptable to the layer ([`Stepping::select`]);
@@ -204,6 +211,7 @@ impl Default for Stepping {
             cop: biped_gait::StepCop::Plan,
             swing: biped_gait::SwingPath::Shifted,
             select: StepSelect::Cop,
+            reanchor: None,
         }
     }
 }
@@ -344,6 +352,9 @@ impl Replanning {
                 let most_lift = biped_gait::MAX_STEP_CLEARANCE / st.max_shift.max(f64::MIN_POSITIVE);
                 check_range("capture.step.lift", st.lift, 0.0, most_lift.min(10.0))?;
                 check_range("capture.step.min_margin", st.min_margin, -1.0, 1.0)?;
+                if let Some(r) = st.reanchor {
+                    check_range("capture.step.reanchor", r, 0.0, biped_gait::MAX_STEP_SHIFT)?;
+                }
                 if (st.landings + st.late_landings) * st.shifts > MAX_STEP_CANDIDATES {
                     return Err(ParamError::new(
                         "capture.step.shifts",
@@ -401,6 +412,10 @@ pub struct ReplanRecord {
     /// refused).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub search: Option<StepSearch>,
+    /// How much further than planned the heel landed [m] (a
+    /// [`ReplanTrigger::Landing`]).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub landed: Option<f64>,
 }
 
 /// What one step search of the layer found ([`Stepping`]): why a refused
@@ -449,6 +464,9 @@ pub enum ReplanTrigger {
     /// A refused capture re-plan in a single support called for a step
     /// change ([`Capture::step`]; refused: no candidate keeps the margin).
     Step,
+    /// A heel strike away from the plan's heel called for re-anchoring
+    /// the landing ([`Stepping::reanchor`]; refused: a pose out of reach).
+    Landing,
 }
 
 /// The estimator and the trigger of one run.

@@ -509,8 +509,16 @@ impl<S: Controller<6>, D: Controller<5>> Run<'_, S, D> {
             .filter(|p| !capture || p.replans().last().is_some_and(|r| r.margin() >= push.capture_margin()));
         let trigger = if capture { ReplanTrigger::Capture } else { ReplanTrigger::Force };
         let error = if push.captures() { push.capture_error() } else { 0.0 };
-        let record =
-            |accepted| ReplanRecord { t, force, accepted, capture: error, trigger, step: None, search: None };
+        let record = |accepted| ReplanRecord {
+            t,
+            force,
+            accepted,
+            capture: error,
+            trigger,
+            step: None,
+            search: None,
+            landed: None,
+        };
         if let Some(p) = plan {
             self.plan = Some(p);
             self.last_planned = None;
@@ -547,6 +555,7 @@ impl<S: Controller<6>, D: Controller<5>> Run<'_, S, D> {
                 trigger,
                 step: taken,
                 search: Some(search),
+                landed: None,
             };
             self.recorder.metrics.replans.push(record);
             if accepted {
@@ -982,6 +991,7 @@ impl<S: Controller<6>, D: Controller<5>> Run<'_, S, D> {
                 let planned = self.planned(Phase::Dsp, te);
                 self.heel_strike(te, planned)?;
                 self.retime(te, planned);
+                self.reanchor(te);
                 Ok(false)
             }
             Guard::FrontToe => {
@@ -1014,6 +1024,58 @@ impl<S: Controller<6>, D: Controller<5>> Run<'_, S, D> {
                 Ok(false)
             }
         }
+    }
+
+    /// With `capture.step.reanchor`: after a heel strike at `te`, the plan's
+    /// landing moved to where the robot's heel is, if it is further than
+    /// the threshold from the plan's ([`Stepping::reanchor`]).
+    fn reanchor(&mut self, te: f64) {
+        let Some(push) = &mut self.push else { return };
+        let Some(tol) = push.stepping().and_then(|s| s.reanchor) else { return };
+        let Plant::Dsp { heel, .. } = self.plant else { return };
+        let sim = self.sim;
+        let dt = sim.settings.control_dt;
+        let base = self.plan.as_ref().unwrap_or(sim.plan);
+        // the plan's double support: now, or (an early strike the clock
+        // did not jump to) from the plan's heel strike on
+        let now = te + self.clock as f64 * dt + self.warp;
+        let s = match base.phase_at(now).1 {
+            Phase::Dsp => now,
+            Phase::Ssp => match base.switch_times().find(|&(t, p)| t > now && p == Phase::Dsp) {
+                Some((t, _)) => t,
+                None => return,
+            },
+        };
+        let Ok(r) = base.reference(s) else { return };
+        if r.phase != Phase::Dsp {
+            return;
+        }
+        // the plan's front heel: the pivot of its front foot
+        let b1 = sim.nominal.dsp(r.stance).swing_leg().foot.heel;
+        let planned = r.swing_foot.ankle[0].x - b1 * r.swing_foot.angle[0].cos();
+        let shift = heel.x - planned;
+        if shift.abs() <= tol {
+            return;
+        }
+        let force = base.planned_force(s);
+        let height = base.params().hip_height;
+        let plan = base.reanchored(s, shift, force, height, push.transition(), push.offset());
+        let accepted = plan.is_ok();
+        if let Ok(p) = plan {
+            self.plan = Some(p);
+            self.last_planned = None;
+            push.replanned(te);
+        }
+        self.recorder.metrics.replans.push(ReplanRecord {
+            t: te,
+            force,
+            accepted,
+            capture: if push.captures() { push.capture_error() } else { 0.0 },
+            trigger: ReplanTrigger::Landing,
+            step: None,
+            search: None,
+            landed: Some(shift),
+        });
     }
 
     /// When the plan switches into `phase` nearest to `t` (the planned

@@ -347,3 +347,39 @@ fn a_viable_step_is_taken_where_the_planned_cop_refuses_every_candidate() {
     assert_eq!(taken.len(), 1, "{by_viable:?}");
     assert!(taken[0].margin >= 0.0 && taken[0].shift < 0.0, "{:?}", taken[0]);
 }
+
+/// `step.reanchor`: 10 N from 2.8 s, taken by a lengthened step whose heel
+/// strikes early and short of the changed plan's landing. With a 2 mm
+/// threshold the landing is re-anchored once, where the robot's heel is:
+/// the plan's front heel is then the robot's, and every later landing
+/// moves with it; the walk stays honest.
+#[test]
+fn a_landing_away_from_the_plans_heel_is_reanchored_where_the_robot_landed() {
+    let step = biped_sim::Stepping { reanchor: Some(0.002), ..biped_sim::Stepping::default() };
+    let capture = biped_sim::Capture { step: Some(step), ..biped_sim::Capture::default() };
+    let (o, m) = common::simulate_with("fuzzy", 2, full_layer(Some(capture)), push(10.0, 2.8), |_| {});
+    assert_eq!(o, Outcome::Completed, "{o}");
+    honest(&m);
+    let landings: Vec<_> =
+        m.replans.iter().filter(|r| r.trigger == biped_sim::ReplanTrigger::Landing).collect();
+    assert!(!landings.is_empty(), "{:?}", m.replans);
+    for r in &landings {
+        let shift = r.landed.expect("a landing re-plan says how far off the heel landed");
+        assert!(r.accepted && shift.abs() > 0.002, "{r:?}");
+    }
+    // the first comes with the heel strike of the changed step, short of its landing
+    let strike = m.contact.events.iter().find(|e| e.kind == biped_sim::EventKind::HeelStrike).unwrap();
+    assert_eq!(landings[0].t, strike.t);
+    assert!(landings[0].landed.unwrap() < 0.0, "{:?}", landings[0]);
+    let d = biped_sim::Stepping::default();
+    let bad = |s: biped_sim::Stepping| {
+        let capture = biped_sim::Capture { step: Some(s), ..biped_sim::Capture::default() };
+        let robot = common::robot();
+        let plan = common::plan(&robot, 1);
+        match Simulation::new(&plan, &robot, &robot, full_layer(Some(capture)), vec![]) {
+            Err(e) => e.to_string(),
+            Ok(_) => String::from("accepted"),
+        }
+    };
+    assert!(bad(biped_sim::Stepping { reanchor: Some(-0.01), ..d }).contains("replan.capture.step.reanchor"));
+}

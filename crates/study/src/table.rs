@@ -109,6 +109,7 @@ pub fn metrics_table(r: &RunReport) -> String {
                     biped_sim::ReplanTrigger::Force => "out of reach",
                     biped_sim::ReplanTrigger::Capture => "out of reach or not capturable in place",
                     biped_sim::ReplanTrigger::Step => "no step change keeps the margin",
+                    biped_sim::ReplanTrigger::Landing => "out of reach",
                 };
                 let from = match r.trigger {
                     biped_sim::ReplanTrigger::Force => String::new(),
@@ -118,6 +119,10 @@ pub fn metrics_table(r: &RunReport) -> String {
                     biped_sim::ReplanTrigger::Step => {
                         format!(" with a step change from a capture-point error of {:.1} mm", r.capture * 1e3)
                     }
+                    biped_sim::ReplanTrigger::Landing => format!(
+                        " re-anchoring a landing {:+.1} mm from the plan's",
+                        r.landed.unwrap_or(f64::NAN) * 1e3
+                    ),
                 };
                 if r.accepted {
                     return format!("{:.3} s for {:.2} N{from}", r.t, r.force);
