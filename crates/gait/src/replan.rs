@@ -122,6 +122,13 @@ pub(crate) fn check_replan(force: f64, height: f64, transition: f64) -> Result<(
     Ok(())
 }
 
+/// Refuses a CoM offset `[Δx, Δẋ]` out of ±1 m, ±10 m/s (the field named).
+pub(crate) fn check_offset(offset: [f64; 2]) -> Result<(), GaitError> {
+    biped_core::check_range("offset[0]", offset[0], -1.0, 1.0)?;
+    biped_core::check_range("offset[1]", offset[1], -10.0, 10.0)?;
+    Ok(())
+}
+
 /// A solved CoM re-plan ([`GaitPlan::adopt`]).
 pub(crate) struct Solved {
     pub(crate) t: f64,
@@ -240,8 +247,7 @@ impl GaitPlan {
         transition: f64,
         offset: [f64; 2],
     ) -> Result<GaitPlan, GaitError> {
-        biped_core::check_range("offset[0]", offset[0], -1.0, 1.0)?;
-        biped_core::check_range("offset[1]", offset[1], -10.0, 10.0)?;
+        check_offset(offset)?;
         biped_core::check_range("t", t, 0.0, self.duration())?;
         let (drive, old_shift, com) = self.pendulum_at(t);
         let x0 = com.eval(t);

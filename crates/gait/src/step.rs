@@ -375,8 +375,7 @@ impl GaitPlan {
     ) -> Result<GaitPlan, GaitError> {
         let cop = style.cop;
         check_range("t", t, 0.0, self.duration())?;
-        check_range("offset[0]", offset[0], -1.0, 1.0)?;
-        check_range("offset[1]", offset[1], -10.0, 10.0)?;
+        crate::replan::check_offset(offset)?;
         let Some(planned) = self.landing_after(t) else {
             return Err(GaitError::Infeasible {
                 t,
@@ -580,8 +579,7 @@ impl GaitPlan {
     ) -> Result<GaitPlan, GaitError> {
         check_range("t", t, 0.0, self.duration())?;
         check_range("shift", shift, -MAX_STEP_SHIFT, MAX_STEP_SHIFT)?;
-        check_range("offset[0]", offset[0], -1.0, 1.0)?;
-        check_range("offset[1]", offset[1], -10.0, 10.0)?;
+        crate::replan::check_offset(offset)?;
         crate::replan::check_replan(force, height, transition)?;
         let (c, phase) = self.phase_at(t);
         let p = *self.params();
