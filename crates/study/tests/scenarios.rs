@@ -273,3 +273,31 @@ fn the_contact_model_line_follows_the_settings() {
     let other = line(&s, Overrides::default());
     assert!(other.contains("μ = 0.8") && !other.contains("μ = 0.6"), "{other}");
 }
+
+/// The motor-limit base (`fuzzy-push-step-limited`) with a limit the walk
+/// never reaches is the step map's base run for run, bit for bit: the
+/// clip changes nothing below the limit. At a limit below what the step
+/// needs (20 N from 1.3 s: its step peaks near 97 N·m unclipped) the walk
+/// is lost and no applied torque exceeds the limit.
+#[test]
+fn a_motor_limit_the_walk_never_reaches_changes_nothing() {
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../fixtures/layer");
+    let run = |name: &str, limit: Option<f64>| {
+        let p = dir.join(format!("{name}.ron"));
+        let mut s = Scenario::load(&p).unwrap();
+        s.disturbances[0].start = 1.3;
+        if let Some(l) = limit {
+            s.settings.torque_limit = Some([l; 6]);
+        }
+        s.prepare(&p).unwrap().run(|_| {}).unwrap()
+    };
+    let (free, limited) = (run("fuzzy-push-step", None), run("fuzzy-push-step-limited", Some(150.0)));
+    assert_eq!(free.outcome, biped_sim::Outcome::Completed);
+    let peak = free.metrics.effort.peak.iter().fold(0.0_f64, |a, b| a.max(*b));
+    assert!(peak > 80.0 && peak < 150.0, "{peak}");
+    assert_eq!(format!("{:?}", free.metrics), format!("{:?}", limited.metrics));
+    let clipped = run("fuzzy-push-step-limited", Some(80.0));
+    assert!(matches!(clipped.outcome, biped_sim::Outcome::Fell { .. }), "{}", clipped.outcome);
+    let peak = clipped.metrics.effort.peak.iter().fold(0.0_f64, |a, b| a.max(*b));
+    assert!(peak <= 80.0, "{peak}");
+}
