@@ -163,7 +163,7 @@ pub fn metrics_table(r: &RunReport) -> String {
         .filter_map(|r| {
             r.step.map(|s| {
                 format!(
-                    "at {:.3} s: heel strike at {:.3} s (plan {:.3} s), {:+.1} mm along x, support margin {:.1} mm",
+                    "at {:.3} s: heel strike at {:.3} s (plan {:.3} s), {:+.1} mm along x, margin {:.1} mm",
                     r.t,
                     s.landing,
                     s.planned,
@@ -175,6 +175,22 @@ pub fn metrics_table(r: &RunReport) -> String {
         .collect();
     if !steps.is_empty() {
         let _ = writeln!(o, "step changes  {}", steps.join("; "));
+    }
+    let landings: Vec<String> = m
+        .replans
+        .iter()
+        .filter(|r| r.trigger == biped_sim::ReplanTrigger::Landing)
+        .map(|r| {
+            let refused = if r.accepted { "" } else { " (refused: out of reach)" };
+            format!(
+                "at {:.3} s: {:+.1} mm from the plan's heel{refused}",
+                r.t,
+                r.landed.unwrap_or(f64::NAN) * 1e3
+            )
+        })
+        .collect();
+    if !landings.is_empty() {
+        let _ = writeln!(o, "landings re-anchored  {}", landings.join("; "));
     }
     if let Some(g) = &m.guard {
         let _ = writeln!(

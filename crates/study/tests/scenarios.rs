@@ -301,3 +301,25 @@ fn a_motor_limit_the_walk_never_reaches_changes_nothing() {
     let peak = clipped.metrics.effort.peak.iter().fold(0.0_f64, |a, b| a.max(*b));
     assert!(peak <= 80.0, "{peak}");
 }
+
+/// The run's text lists the landings re-anchored (`capture.step.reanchor`):
+/// under 10 N from 2.8 s the step's heel strikes short of its landing and
+/// is re-anchored, said with how far off it struck; without the option no
+/// such line.
+#[test]
+fn the_table_lists_the_landings_reanchored() {
+    let p = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../fixtures/layer/fuzzy-push-step.ron");
+    let table = |reanchor: Option<f64>| {
+        let mut s = Scenario::load(&p).unwrap();
+        s.disturbances[0].force[0] = 10.0;
+        s.disturbances[0].start = 2.8;
+        let step = s.settings.replan.as_mut().and_then(|r| r.capture.as_mut()).and_then(|c| c.step.as_mut());
+        step.unwrap().reanchor = reanchor;
+        biped_study::metrics_table(&s.prepare(&p).unwrap().run(|_| {}).unwrap())
+    };
+    let with = table(Some(0.002));
+    let line = with.lines().find(|l| l.starts_with("landings re-anchored  at ")).expect("a re-anchor line");
+    assert!(line.contains(" mm from the plan's heel") && line.contains(": -"), "{line}");
+    assert!(with.contains("step changes  at "), "{with}");
+    assert!(!table(None).contains("landings re-anchored"));
+}
