@@ -1150,10 +1150,12 @@ impl<S: Controller<6>, D: Controller<5>> Run<'_, S, D> {
 }
 
 /// The step change of `stepping`'s grid for a capture re-plan at `t`
-/// (`GaitPlan::stepped_from`) and its record: of the candidates whose
-/// planned centre of pressure keeps `stepping.min_margin`, the least change
-/// ([`Stepping::cost`]; ties to the earlier candidate), `None` if no
-/// candidate keeps it; and what the search found.
+/// (`GaitPlan::stepped_from_with`) and its record: of the candidates
+/// [`Stepping::select`] accepts (`cop`: the planned centre of pressure keeps
+/// `stepping.min_margin`; `viable`: the measured capture point is viable on
+/// the changed supports shrunk by it), the least change
+/// ([`Stepping::cost`]; ties to the earlier candidate), `None` if none is
+/// accepted; and what the search found.
 #[allow(clippy::too_many_arguments)]
 fn best_step(
     plan: &GaitPlan,
