@@ -7,7 +7,9 @@
 //! reference whatever they are.
 //!
 //! The estimate uses the *nominal* model (what the robot's computer has),
-//! so a model error shows in it as a force too. It is only trusted while no
+//! so a model error shows in it as a force too, unless the estimator
+//! identifies a scale of the robot's masses beside the force
+//! ([`Identify::ForceAndScale`]). It is only trusted while no
 //! contact the phase's model lacks is held (the rear toe early in the
 //! single support, the rear heel early in the double support: their forces
 //! would look like a push) and `settle` seconds after the observer
@@ -55,7 +57,41 @@ pub struct Replanning {
     /// the measured capture point leaves the reference's (`None`, the
     /// default: re-plans start from the plan's CoM).
     pub capture: Option<Capture>,
+    /// What the estimator takes the observer's residual for ([`Identify`];
+    /// default `force`).
+    pub identify: Identify,
 }
+
+/// What the layer's estimator explains the momentum observer's residual
+/// `r` by ([`Replanning::identify`], docs/robust.md, "A push on a wrong
+/// model").
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Identify {
+    /// A hip force alone: `r ≈ Jᵀ F` (least squares). A model error shows
+    /// in the estimate as a force (the default).
+    #[default]
+    Force,
+    /// A hip force on a robot whose every mass and inertia is `a` times
+    /// the model's: `r ≈ b τ̄ + Jᵀ G` with `τ̄` the applied generalized
+    /// torque through the observer's own first-order lag, `b = (1 − a)/a`
+    /// and `G = F/a` (least squares in `(b, G_x, G_z)`). Then `â = 1/(1 +
+    /// b)`, the force is `F̂ = â G`, and the plan, whose pendulum has the
+    /// model's mass, is re-planned for `G` (the same `F/m` on the pendulum).
+    /// The support guard predicts with `u/â` and `G` on the model and
+    /// scales its torque back by `â` (its conditions are homogeneous in the
+    /// scale). Identifiable while the swing leg and the trunk carry torque
+    /// the hip Jacobian cannot explain (in the single support: the swing
+    /// leg's joints do not move the hip).
+    ForceAndScale,
+}
+
+/// The least scale `â` the estimator takes (`Identify::ForceAndScale`):
+/// residual fits with `1 + b ≤ 1/MAX_SCALE` are not trusted.
+pub const MAX_SCALE: f64 = 20.0;
+/// The smallest scale the estimator takes: fits with `â` below it are not
+/// trusted.
+pub const MIN_SCALE: f64 = 0.05;
 
 /// Capture-point (DCM) feedback of the layer: the measured CoM state
 /// (nominal model at the measured joints) against the reference's; when
@@ -316,6 +352,7 @@ impl Default for Replanning {
             settle: 0.02,
             feedforward: Feedforward::Estimate,
             capture: None,
+            identify: Identify::Force,
         }
     }
 }
@@ -394,7 +431,9 @@ pub enum Feedforward {
 pub struct ReplanRecord {
     /// When [s].
     pub t: f64,
-    /// The estimated horizontal hip force planned for [N].
+    /// The estimated horizontal hip force planned for [N], on the model's
+    /// mass (with [`Identify::ForceAndScale`] the estimated force over the
+    /// estimated scale, `F̂/â`: the same force per mass).
     pub force: f64,
     /// Whether the plan could be changed (`false`: the re-planned pose is
     /// out of reach, e.g. the trunk cannot lean back far enough; the old
@@ -482,8 +521,15 @@ pub(crate) struct PushEstimator {
     input: Option<SMatrix<f64, 5, 6>>,
     /// When the observer last restarted (`None`: at the next update).
     since: Option<f64>,
-    /// The last trusted hip force estimate.
+    /// The last trusted hip force estimate, for the model's mass: `G`
+    /// (with [`Identify::ForceAndScale`]; the force itself is `â G`).
     estimate: Vector2<f64>,
+    /// The last trusted scale estimate `â` (1 with [`Identify::Force`]).
+    scale: f64,
+    /// The applied generalized torque through the observer's lag, `τ̄`, in
+    /// the current phase's coordinates (`None`: at the next update it
+    /// starts, as the observer's residual does).
+    lagged: Option<[f64; 6]>,
     /// Since when the estimate has differed from the plan's force.
     pending: Option<f64>,
     /// No re-plan before this time (after a refused one).
@@ -528,6 +574,8 @@ impl PushEstimator {
             input: None,
             since: None,
             estimate: Vector2::zeros(),
+            scale: 1.0,
+            lagged: None,
             pending: None,
             quiet_until: 0.0,
             planned: 0.0,
@@ -544,6 +592,7 @@ impl PushEstimator {
         self.ssp.reset();
         self.dsp.reset();
         self.since = None;
+        self.lagged = None;
     }
 
     /// The motor torques `u` applied from now on, mapped to the current
@@ -572,7 +621,8 @@ impl PushEstimator {
         self.input = None;
         let tau = SVector::<f64, 6>::from_fn(|i, _| self.applied[i]);
         if let Ok(r) = self.ssp.update(terms, x, &tau, dt) {
-            self.trust(t, jacobian, &r);
+            let lagged = self.lag(&tau, dt);
+            self.trust(t, jacobian, &r, &lagged);
         }
     }
 
@@ -590,32 +640,87 @@ impl PushEstimator {
         self.input = Some(*input);
         let tau = SVector::<f64, 5>::from_fn(|i, _| self.applied[i]);
         if let Ok(r) = self.dsp.update(terms, x, &tau, dt) {
-            self.trust(t, jacobian, &r);
+            let lagged = self.lag(&tau, dt);
+            self.trust(t, jacobian, &r, &lagged);
         }
     }
 
-    /// The force `F` with `Jᵀ F` nearest to the residual `r` (least
-    /// squares), kept once the observer has settled.
-    fn trust<const N: usize>(&mut self, t: f64, j: &SMatrix<f64, 2, N>, r: &SVector<f64, N>) {
+    /// The applied torque `tau` through the observer's discrete lag
+    /// (`τ̄ ← τ̄ + K_o dt (τ − τ̄)`, zero at the first update after a
+    /// restart, as the residual is): a constant `b` times the torque then
+    /// shows in the residual as `b τ̄`.
+    fn lag<const N: usize>(&mut self, tau: &SVector<f64, N>, dt: f64) -> SVector<f64, N> {
+        let k = (self.settings.bandwidth * dt).min(1.0);
+        let next = match self.lagged {
+            None => [0.0; 6],
+            Some(prev) => std::array::from_fn(|i| if i < N { prev[i] + k * (tau[i] - prev[i]) } else { 0.0 }),
+        };
+        self.lagged = Some(next);
+        SVector::from_fn(|i, _| next[i])
+    }
+
+    /// What explains the residual `r` ([`Identify`], least squares), kept
+    /// once the observer has settled: the force `F` with `Jᵀ F` nearest to
+    /// `r`, or `(b, G)` with `b τ̄ + Jᵀ G` nearest to it.
+    fn trust<const N: usize>(
+        &mut self,
+        t: f64,
+        j: &SMatrix<f64, 2, N>,
+        r: &SVector<f64, N>,
+        lagged: &SVector<f64, N>,
+    ) {
         let since = *self.since.get_or_insert(t);
         if t - since < self.settings.settle {
             return;
         }
-        let jjt: Matrix2<f64> = j * j.transpose();
-        if let Some(f) = jjt.try_inverse().map(|inv| inv * (j * r))
-            && f.iter().all(|v| v.is_finite())
-        {
-            self.estimate = f;
+        match self.settings.identify {
+            Identify::Force => {
+                let jjt: Matrix2<f64> = j * j.transpose();
+                if let Some(f) = jjt.try_inverse().map(|inv| inv * (j * r))
+                    && f.iter().all(|v| v.is_finite())
+                {
+                    self.estimate = f;
+                }
+            }
+            Identify::ForceAndScale => {
+                if let Some((b, g)) = fit_scale(j, r, lagged) {
+                    let scale = 1.0 / (1.0 + b);
+                    if (MIN_SCALE..=MAX_SCALE).contains(&scale) {
+                        self.scale = scale;
+                        self.estimate = g;
+                    }
+                }
+            }
         }
     }
 
-    /// The last trusted estimate of the hip force `[F_x, F_z]` [N].
+    /// The last trusted estimate of the hip force `[F_x, F_z]` [N] (`â G`
+    /// with [`Identify::ForceAndScale`]).
     pub(crate) fn estimate(&self) -> [f64; 2] {
+        let f = self.estimate * self.scale;
+        [f.x, f.y]
+    }
+
+    /// The force the plan's pendulum, with the model's mass, is re-planned
+    /// for: `G = F̂/â` (the estimate itself with [`Identify::Force`]).
+    pub(crate) fn planning_force(&self) -> [f64; 2] {
         [self.estimate.x, self.estimate.y]
     }
 
+    /// The last trusted scale estimate `â` of the robot's masses and
+    /// inertias against the model's (1 with [`Identify::Force`]).
+    pub(crate) fn scale(&self) -> f64 {
+        self.scale
+    }
+
+    /// [`PushEstimator::scale`] where the estimator identifies a scale
+    /// (`None` with [`Identify::Force`]).
+    pub(crate) fn scale_estimate(&self) -> Option<f64> {
+        (self.settings.identify == Identify::ForceAndScale).then_some(self.scale)
+    }
+
     /// Whether a re-plan is due at `t` for a plan that accounts for
-    /// `planned` [N]: the force to plan for.
+    /// `planned` [N]: the force to plan for (on the model's mass).
     pub(crate) fn due(&mut self, t: f64, planned: f64) -> Option<f64> {
         let fx = self.estimate.x;
         let over = t >= self.quiet_until && (fx - planned).abs() > self.settings.threshold;
@@ -692,8 +797,8 @@ impl PushEstimator {
     pub(crate) fn feedforward<const N: usize>(&self, j: &SMatrix<f64, 2, N>) -> SVector<f64, N> {
         match self.settings.feedforward {
             Feedforward::Off => SVector::zeros(),
-            Feedforward::Estimate => j.transpose() * self.estimate,
-            Feedforward::Planned => j.transpose() * Vector2::new(self.planned, 0.0),
+            Feedforward::Estimate => j.transpose() * (self.estimate * self.scale),
+            Feedforward::Planned => j.transpose() * Vector2::new(self.planned * self.scale, 0.0),
         }
     }
 
@@ -712,9 +817,61 @@ impl PushEstimator {
     }
 }
 
+/// The least-squares fit `r ≈ b τ̄ + Jᵀ G` ([`Identify::ForceAndScale`]):
+/// `(b, G)`, or `None` when the three columns are (nearly) dependent or the
+/// fit is not finite.
+fn fit_scale<const N: usize>(
+    j: &SMatrix<f64, 2, N>,
+    r: &SVector<f64, N>,
+    lagged: &SVector<f64, N>,
+) -> Option<(f64, Vector2<f64>)> {
+    let a = SMatrix::<f64, N, 3>::from_fn(|i, c| if c == 0 { lagged[i] } else { j[(c - 1, i)] });
+    // the columns scaled to unit length (the torque's and the Jacobian's
+    // differ in units), so that the pivot floor is a bound on the cosine
+    // between a column and the others' span
+    let norms = nalgebra::Vector3::from_fn(|c, _| a.column(c).norm());
+    if norms.iter().any(|&n| !(n > 0.0 && n.is_finite())) {
+        return None;
+    }
+    let unit = SMatrix::<f64, N, 3>::from_fn(|i, c| a[(i, c)] / norms[c]);
+    let chol = (unit.transpose() * unit).cholesky()?;
+    if chol.l_dirty().diagonal().iter().any(|&d| !(d * d > FIT_PIVOT)) {
+        return None;
+    }
+    let theta = chol.solve(&(unit.transpose() * r)).component_div(&norms);
+    theta.iter().all(|v| v.is_finite()).then(|| (theta[0], Vector2::new(theta[1], theta[2])))
+}
+
+/// The least squared pivot of the scaled normal equations of [`fit_scale`]
+/// (`1 − cos²` of a column against the others' span).
+const FIT_PIVOT: f64 = 1e-6;
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The fit of `r = b τ̄ + Jᵀ G` returns `(b, G)` to round-off, whatever
+    /// the units of the columns, and refuses dependent columns (a torque
+    /// the hip force could make) and a zero torque.
+    #[test]
+    fn the_scale_fit_recovers_the_scale_and_the_force_and_refuses_dependent_columns() {
+        let j = SMatrix::<f64, 2, 6>::from_row_slice(&[
+            0.9, 0.4, 0.0, 0.0, 0.0, 0.0, //
+            -0.1, 0.3, 0.0, 0.0, 0.0, 0.0,
+        ]);
+        let tau = SVector::<f64, 6>::from_column_slice(&[40.0, -22.0, 3.5, -1.25, 0.7, 9.0]);
+        for (b, g) in
+            [(1.0, Vector2::new(40.0, -2.0)), (-0.5, Vector2::new(10.0, 0.0)), (0.0, Vector2::zeros())]
+        {
+            let r = tau * b + j.transpose() * g;
+            let (fb, fg) = fit_scale(&j, &r, &tau).unwrap();
+            assert!((fb - b).abs() < 1e-12, "{fb} vs {b}");
+            assert!((fg - g).norm() < 1e-10, "{fg} vs {g}");
+        }
+        let made = j.transpose() * Vector2::new(3.0, 1.0);
+        assert!(fit_scale(&j, &made, &made).is_none());
+        assert!(fit_scale(&j, &made, &SVector::zeros()).is_none());
+    }
 
     /// The step grid: `landings` from `earliest` to the planned strike (those
     /// within `max_rate`), then `late_landings` up to `late` after it (those

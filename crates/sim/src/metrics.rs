@@ -373,6 +373,11 @@ pub struct Metrics {
     /// What the support guard did (`settings.guard`; `None` without it).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub guard: Option<GuardMetrics>,
+    /// The push layer's last scale estimate `â` of the robot's masses
+    /// against the model's (`settings.replan` with `identify:
+    /// force_and_scale`; `None` otherwise).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub layer_scale: Option<f64>,
 }
 
 /// What the support guard did over a run.
@@ -470,6 +475,9 @@ impl Recorder {
     pub(crate) fn sample(&mut self, s: &Sample, motor_rates: &[f64; 6], dt: f64, mu: f64) {
         let m = &mut self.metrics;
         m.samples += 1;
+        if let Some(a) = s.layer.and_then(|l| l.scale) {
+            m.layer_scale = Some(a);
+        }
         m.tracking.push(s.phase, s.control.error());
         let p = phase_index(s.phase);
         for i in 0..6 {

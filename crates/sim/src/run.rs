@@ -346,6 +346,7 @@ impl<S: Controller<6>, D: Controller<5>> Run<'_, S, D> {
             layer: self.push.as_ref().map(|p| LayerSignals {
                 estimate: p.estimate(),
                 planned: self.plan.as_ref().unwrap_or(sim.plan).planned_force(tp),
+                scale: p.scale_estimate(),
             }),
             guard: guarded,
             swing_ankle: match &kin {
@@ -666,12 +667,23 @@ impl<S: Controller<6>, D: Controller<5>> Run<'_, S, D> {
 
     /// The push the layer estimates, as the guard's external force (none
     /// without the layer).
+    ///
+    /// With a scale estimate `â` (`identify: force_and_scale`) the guard
+    /// works on the model's mass: this is `F̂/â`, and the torque it judges
+    /// is the command over `â` ([`Run::guard_scale`]).
     fn estimated_push(&self) -> Forces {
         let mut f = Forces::default();
         if let Some(p) = &self.push {
-            f.push(PointForce { at: Landmark::Hip, force: Vector2::from(p.estimate()) });
+            f.push(PointForce { at: Landmark::Hip, force: Vector2::from(p.planning_force()) });
         }
         f
+    }
+
+    /// The layer's scale estimate `â` (1 without the layer or with
+    /// `identify: force`): the guard judges `u/â` on the model and applies
+    /// `â` times its answer.
+    fn guard_scale(&self) -> f64 {
+        self.push.as_ref().map_or(1.0, PushEstimator::scale)
     }
 
     fn forces_at(&mut self, t: f64) {
@@ -742,9 +754,10 @@ impl<S: Controller<6>, D: Controller<5>> Run<'_, S, D> {
                     (Some(g), Some(st)) => {
                         let sp = nominal.support_polygon(origin);
                         let ext = self.estimated_push();
-                        let r = g.ssp(st, &terms.mass, &tau, ext.as_slice(), origin, sp);
-                        tau = r.u;
-                        Some(r.change)
+                        let a = self.guard_scale();
+                        let r = g.ssp(st, &terms.mass, &(tau / a), ext.as_slice(), origin, sp);
+                        tau = r.u * a;
+                        Some(r.change * a)
                     }
                     _ => None,
                 };
@@ -810,8 +823,9 @@ impl<S: Controller<6>, D: Controller<5>> Run<'_, S, D> {
                 let (u, guarded) = match (&guard, &at) {
                     (Some(g), Some(st)) => {
                         let ext = self.estimated_push();
-                        let r = g.dsp(st, &red, &u, ext.as_slice(), origin);
-                        (r.u, Some(r.change))
+                        let a = self.guard_scale();
+                        let r = g.dsp(st, &red, &(u / a), ext.as_slice(), origin);
+                        (r.u * a, Some(r.change * a))
                     }
                     _ => (u, None),
                 };

@@ -293,8 +293,14 @@ pub struct Sample {
 pub struct LayerSignals {
     /// The last trusted estimate of the hip force `[F_x, F_z]` [N].
     pub estimate: [f64; 2],
-    /// The horizontal force the plan accounts for [N].
+    /// The horizontal force the plan accounts for [N] (on the model's
+    /// mass: with `identify: force_and_scale` the robot's is `scale` times
+    /// it).
     pub planned: f64,
+    /// The last trusted scale estimate `â` of the robot's masses against
+    /// the model's (`identify: force_and_scale`; `None` with `identify:
+    /// force`).
+    pub scale: Option<f64>,
 }
 
 impl Sample {

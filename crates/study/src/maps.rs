@@ -97,6 +97,13 @@ pub fn layer_text(s: &crate::Scenario) -> String {
                 biped_sim::Feedforward::Planned => "the planned force fed forward",
             }
         ));
+        if r.identify == biped_sim::Identify::ForceAndScale {
+            parts.push(
+                "the estimator's scale identification (the observer's residual explained by a hip force on a robot \
+                 â times the model's mass; the plan re-planned for the force over â)"
+                    .into(),
+            );
+        }
     }
     if let Some(c) = s.settings.replan.as_ref().and_then(|r| r.capture) {
         parts.push(format!(
@@ -235,8 +242,9 @@ pub fn beyond_text(runs: &[MapRun]) -> String {
 }
 
 /// The pieces a layer can have, in the order of [`pieces`].
-const PIECES: [&str; 8] = [
+const PIECES: [&str; 9] = [
     "the re-planning",
+    "the scale identification",
     "the capture-point feedback",
     "the step adjustment",
     "the support guard",
@@ -247,10 +255,11 @@ const PIECES: [&str; 8] = [
 ];
 
 /// Which of [`PIECES`] a scenario runs.
-fn pieces(s: &crate::Scenario) -> [bool; 8] {
+fn pieces(s: &crate::Scenario) -> [bool; 9] {
     let r = s.settings.replan.as_ref();
     [
         r.is_some(),
+        r.is_some_and(|r| r.identify == biped_sim::Identify::ForceAndScale),
         r.is_some_and(|r| r.capture.is_some()),
         r.is_some_and(|r| r.capture.is_some_and(|c| c.step.is_some())),
         s.settings.guard.is_some(),

@@ -574,7 +574,12 @@ pub fn beyond_table(runs: &[Cell]) -> String {
             sig(m.tracking.max() * 1e3),
             sig(m.contact.max_friction),
             if replans.is_empty() { "none".into() } else { replans.join(", ") },
-            c.report.model_scale.map_or("—".into(), sig)
+            match (c.report.model_scale, m.layer_scale) {
+                (None, None) => "—".into(),
+                (Some(a), None) => sig(a),
+                (None, Some(l)) => format!("— (the layer's {})", sig(l)),
+                (Some(a), Some(l)) => format!("{} (the layer's {})", sig(a), sig(l)),
+            }
         );
     }
     o

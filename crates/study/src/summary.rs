@@ -177,7 +177,9 @@ impl StepSummary {
 /// pendulum allows"): the sweep CSVs' columns after [`StepSummary`]'s, so
 /// a map says which of its falls no pendulum-based response could have
 /// walked. NaN unless the run has one constant horizontal push at the hip
-/// held to the end.
+/// held to the end. The plan's pendulum has the model's mass and the push
+/// acts on the real robot: the bound is of the same force per mass, the
+/// push times the model's total mass over the robot's.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct CaptureSummary {
     /// How far the plan's capture point at the onset is inside the viable
@@ -278,9 +280,12 @@ fn bounds(prepared: &crate::Prepared) -> Option<Bounds> {
     }
     let grid = step_grid(s);
     let h = plan.params().hip_height;
-    let bound = grid.unwrap_or_default().capture_bound(plan, d.start, d.force[0], h).ok()?;
+    // the plan's pendulum has the model's mass; the push acts on the real
+    // robot's: the same force per mass is this force on the pendulum
+    let force = d.force[0] * prepared.nominal().params().total_mass() / prepared.real().params().total_mass();
+    let bound = grid.unwrap_or_default().capture_bound(plan, d.start, force, h).ok()?;
     let limit =
-        plan.capture_limit(d.start, d.force[0], h, limit_earliest(s), LIMIT_LANDINGS, LIMIT_SHIFTS).ok()?;
+        plan.capture_limit(d.start, force, h, limit_earliest(s), LIMIT_LANDINGS, LIMIT_SHIFTS).ok()?;
     Some(Bounds { onset: d.start, grid, bound, limit })
 }
 

@@ -202,6 +202,13 @@ pub fn metrics_table(r: &RunReport) -> String {
     if let Some(a) = r.model_scale {
         let _ = writeln!(o, "adapted model scale  â = {a:.4} at the end");
     }
+    if let Some(a) = m.layer_scale {
+        let _ = writeln!(
+            o,
+            "layer's scale estimate  â = {a:.4} at the end (the re-plans' forces are on the model's mass: the \
+             robot's force over â)"
+        );
+    }
     let _ = writeln!(o, "integration  max heel drift {:.2e} m", t.max_heel_drift);
     o
 }

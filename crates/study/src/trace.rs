@@ -64,8 +64,9 @@ const SWING: [&str; 4] = ["swing_ankle_x", "swing_ankle_z", "des_swing_ankle_x",
 const GUARD: &str = "guard_dtau";
 
 /// The push-response layer's columns (empty without `settings.replan`):
-/// the hip-force estimate and the force the plan accounts for [N].
-const LAYER: [&str; 3] = ["layer_fx_est", "layer_fz_est", "layer_fx_plan"];
+/// the hip-force estimate and the force the plan accounts for [N], and the
+/// scale estimate `â` (empty unless `identify: force_and_scale`).
+const LAYER: [&str; 4] = ["layer_fx_est", "layer_fz_est", "layer_fx_plan", "layer_scale_est"];
 
 /// Writes samples as CSV rows (shortest round-trip floats, empty where a
 /// value does not exist in the phase), header first.
@@ -146,9 +147,9 @@ impl<W: Write> TraceWriter<W> {
         for v in s.command.iter().chain(&s.torque).chain(&scalars) {
             cell(Some(*v));
         }
-        let layer = s.layer.map(|x| [x.estimate[0], x.estimate[1], x.planned]);
+        let layer = s.layer.map(|x| [Some(x.estimate[0]), Some(x.estimate[1]), Some(x.planned), x.scale]);
         for i in 0..LAYER.len() {
-            cell(layer.map(|v| v[i]));
+            cell(layer.and_then(|v| v[i]));
         }
         cell(s.guard);
         for a in [s.swing_ankle, s.swing_ankle_plan] {

@@ -233,6 +233,50 @@ fn the_layers_trace_columns_carry_its_estimate_and_plan() {
     }
     let last = rows.last().unwrap();
     assert!((value(last, "layer_fx_est") - 20.0).abs() < 0.2, "{}", value(last, "layer_fx_est"));
+    // an estimator of a force alone has no scale estimate
+    assert!(rows.iter().all(|r| r[col("layer_scale_est")].is_empty()));
+    assert!(report.metrics.layer_scale.is_none());
+}
+
+/// A push on a wrong model (`fixtures/beyond/robust-push-{real,model}-heavy.ron`):
+/// the push layer with the scale identification and the adaptation walks
+/// both cycles to the target; its trace's scale column ends at the
+/// true scale, its table says so; the same layer with an estimator of a
+/// force alone (`fixtures/layer/fuzzy-push-model-force.ron`) falls before
+/// the push starts.
+#[test]
+fn a_push_on_a_wrong_model_meets_the_target_with_the_scale_identified() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../fixtures");
+    for (name, truth) in [("robust-push-real-heavy", 2.0), ("robust-push-model-heavy", 0.5)] {
+        let p = root.join(format!("beyond/{name}.ron"));
+        let s = Scenario::load(&p).unwrap();
+        let mut w = TraceWriter::new(Vec::new()).unwrap();
+        let r = s.prepare(&p).unwrap().run(|x| w.push(x).unwrap()).unwrap();
+        let m = &r.metrics;
+        println!(
+            "{name}: {}, max error {:.2} mrad, â {:?}",
+            r.outcome,
+            m.tracking.max() * 1e3,
+            m.layer_scale
+        );
+        assert_eq!(r.outcome, biped_sim::Outcome::Completed, "{name}");
+        assert!(m.tracking.max() < 0.02, "{name}: {}", m.tracking.max());
+        assert!(m.contact.max_penetration <= 1e-6 && m.contact.max_friction <= 0.6, "{name}");
+        let a = m.layer_scale.unwrap();
+        assert!((a - truth).abs() < 1e-3 * truth, "{name}: â = {a}");
+        let text = String::from_utf8(w.finish().unwrap()).unwrap();
+        let header = trace_header();
+        let col = header.iter().position(|h| h == "layer_scale_est").unwrap();
+        let last = text.lines().last().unwrap().split(',').nth(col).unwrap().parse::<f64>().unwrap();
+        assert_eq!(last, a, "{name}");
+        let table = biped_study::metrics_table(&r);
+        assert!(table.contains(&format!("layer's scale estimate  â = {a:.4}")), "{table}");
+    }
+    let p = root.join("layer/fuzzy-push-model-force.ron");
+    let s = Scenario::load(&p).unwrap();
+    let r = s.prepare(&p).unwrap().run(|_| {}).unwrap();
+    let start = s.disturbances[0].start;
+    assert!(matches!(r.outcome, biped_sim::Outcome::Fell { t, .. } if t < start), "{}", r.outcome);
 }
 
 #[test]
