@@ -7,13 +7,16 @@
 //! estimator, the hip Jacobian and the feedforward); `+guard`: the layer
 //! with the support guard and the contact-timed clock (`settings.guard`,
 //! `events.retime`; no push, so the guard only predicts and passes the
-//! torque). `support_guard/*`: the guard alone on a planned state, with a
+//! torque). `+layer+scale`: the layer whose estimator identifies a mass
+//! scale beside the force (`identify: force_and_scale`: the torque's lag
+//! and a three-column least-squares fit per step). `support_guard/*`: the
+//! guard alone on a planned state, with a
 //! torque it passes (`pass`) and one whose CoP it must move (`act`).
 mod common;
 
 use biped_core::Side;
 use biped_gait::Joints;
-use biped_sim::{ReferenceTable, Replanning, SimSettings, Simulation, SupportGuard};
+use biped_sim::{Identify, ReferenceTable, Replanning, SimSettings, Simulation, SupportGuard};
 use criterion::{Criterion, criterion_group, criterion_main};
 use nalgebra::Vector6;
 use std::hint::black_box;
@@ -27,6 +30,12 @@ fn bench(c: &mut Criterion) {
     let layer = SimSettings { replan: Some(Replanning::default()), ..SimSettings::default() };
     let layered =
         Simulation::new(&plan, &robot, &robot, layer, vec![]).unwrap().with_references(&table).unwrap();
+    let scale = SimSettings {
+        replan: Some(Replanning { identify: Identify::ForceAndScale, ..Replanning::default() }),
+        ..SimSettings::default()
+    };
+    let scaled =
+        Simulation::new(&plan, &robot, &robot, scale, vec![]).unwrap().with_references(&table).unwrap();
     let mut full = SimSettings {
         replan: Some(Replanning::default()),
         guard: Some(SupportGuard::default()),
@@ -38,10 +47,14 @@ fn bench(c: &mut Criterion) {
     let mut group = c.benchmark_group("closed_loop_step");
     // (phase, samples to skip first, steps available in the phase)
     let cases = [("dsp", 5usize, 690u64), ("ssp", 800, 2600)];
-    for ((name, skip, room), (sim, suffix)) in cases
-        .iter()
-        .flat_map(|c| [(c, (&plain, "")), (c, (&layered, "+layer")), (c, (&guarded, "+layer+guard"))])
-    {
+    for ((name, skip, room), (sim, suffix)) in cases.iter().flat_map(|c| {
+        [
+            (c, (&plain, "")),
+            (c, (&layered, "+layer")),
+            (c, (&scaled, "+layer+scale")),
+            (c, (&guarded, "+layer+guard")),
+        ]
+    }) {
         let (skip, room) = (*skip, *room);
         group.bench_function(format!("{name}{suffix}"), |b| {
             b.iter_custom(|iters| {

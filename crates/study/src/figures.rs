@@ -839,9 +839,27 @@ fn force_axes(run: &RunTrace, fx: Series, fz: Series) -> Axes {
     }
     let layer =
         |f: fn(&biped_sim::LayerSignals) -> f64| move |x: &Sample| x.layer.as_ref().map_or(f64::NAN, f);
-    axes.legend_place(LegendPlace::Right)
-        .series(Series::new("estimated F_x", trace(s, None, layer(|l| l.estimate[0]))).style(Style::Step))
-        .series(Series::new("planned F_x", trace(s, None, layer(|l| l.planned))).style(Style::Step))
+    // with a scale estimate the plan's force is on the model's mass: the
+    // robot's is â times it
+    let scaled = s.iter().any(|x| x.layer.is_some_and(|l| l.scale.is_some()));
+    let axes = axes
+        .legend_place(LegendPlace::Right)
+        .series(Series::new("estimated F_x", trace(s, None, layer(|l| l.estimate[0]))).style(Style::Step));
+    if scaled {
+        axes.series(
+            Series::new(
+                "planned F_x × â",
+                trace(s, None, layer(|l| l.planned * l.scale.unwrap_or(f64::NAN))),
+            )
+            .style(Style::Step),
+        )
+        .series(
+            Series::new("planned F_x (model's mass)", trace(s, None, layer(|l| l.planned)))
+                .style(Style::Step),
+        )
+    } else {
+        axes.series(Series::new("planned F_x", trace(s, None, layer(|l| l.planned))).style(Style::Step))
+    }
 }
 
 fn curve_with<const N: usize>(p: &biped_control::SlidingModeParams) -> Option<Vec<(f64, f64)>> {

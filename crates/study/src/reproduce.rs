@@ -539,7 +539,9 @@ pub fn beyond_table(runs: &[Cell]) -> String {
         let s = &c.scenario;
         let m = &c.report.metrics;
         let mut replans: Vec<String> = if m.replans.len() <= 4 {
-            m.replans.iter().map(|r| format!("{} s: {} N", sig(r.t), sig(r.force))).collect()
+            // with a scale estimate the plan's forces are on the model's mass
+            let on = if m.layer_scale.is_some() { " on the model's mass" } else { "" };
+            m.replans.iter().map(|r| format!("{} s: {} N{on}", sig(r.t), sig(r.force))).collect()
         } else {
             let refused = m.replans.iter().filter(|r| !r.accepted).count();
             let (first, last) = (&m.replans[0], &m.replans[m.replans.len() - 1]);

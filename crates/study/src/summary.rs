@@ -282,7 +282,8 @@ fn bounds(prepared: &crate::Prepared) -> Option<Bounds> {
     let h = plan.params().hip_height;
     // the plan's pendulum has the model's mass; the push acts on the real
     // robot's: the same force per mass is this force on the pendulum
-    let force = d.force[0] * prepared.nominal().params().total_mass() / prepared.real().params().total_mass();
+    let force =
+        d.force[0] * (prepared.nominal().params().total_mass() / prepared.real().params().total_mass());
     let bound = grid.unwrap_or_default().capture_bound(plan, d.start, force, h).ok()?;
     let limit =
         plan.capture_limit(d.start, force, h, limit_earliest(s), LIMIT_LANDINGS, LIMIT_SHIFTS).ok()?;

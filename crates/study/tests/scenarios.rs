@@ -83,6 +83,8 @@ fn bad_scenarios_are_reported_with_file_field_value_and_rule() {
     assert!(e.contains("missing.ron") && e.contains("cannot read"), "{e}");
     let e = error_of(&base("settings: (integrator: rk4(substeps: 0))"));
     assert!(e.contains("settings.integrator.substeps"), "{e}");
+    let e = error_of(&base("settings: (replan: Some((identify: scale_only)))"));
+    assert!(e.contains("bad.ron:") && e.contains("scale_only") && e.contains("force_and_scale"), "{e}");
 }
 
 fn adaptation(fields: &str) -> String {
