@@ -815,7 +815,9 @@ impl<S: Controller<6>, D: Controller<5>> Run<'_, S, D> {
                 }
                 let u = match &at {
                     Some(st) if split == TorqueSplit::FrictionBalanced => {
-                        st.split_torque_at(&red, &tau_hat, &split, origin)
+                        // (on a robot â times the model, as the guard: see `guard_scale`)
+                        let a = self.guard_scale();
+                        st.split_torque_at(&red, &(tau_hat / a), &split, origin).map(|u| u * a)
                     }
                     _ => m.split_torque(&red, &tau_hat, &split),
                 }
