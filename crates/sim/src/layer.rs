@@ -455,6 +455,35 @@ pub struct ReplanRecord {
     /// [`ReplanTrigger::Landing`]).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub landed: Option<f64>,
+    /// How far inside the support the accepted plan keeps its centre of
+    /// pressure ([`PlanMargins`]; `None` for a refused re-plan). A force
+    /// re-plan is accepted whatever these are (only a capture re-plan and a
+    /// step change must keep a margin): negative values say the plan asks
+    /// for a CoP outside the support, which the support guard, if on, does
+    /// not give.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub margins: Option<PlanMargins>,
+}
+
+/// The margins of an accepted re-plan ([`ReplanRecord::margins`]), of its
+/// re-planned CoM (`biped_gait::ComReplan`) [m], negative outside.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct PlanMargins {
+    /// The planned motion's full-model centre of pressure (its ZMP plus the
+    /// push's shift; `ComReplan::margin`, what `capture.min_margin` is
+    /// checked against).
+    pub zmp: f64,
+    /// The pendulum's planned (desired) centre of pressure
+    /// (`ComReplan::cop_margin`, what a step candidate's `min_margin` is
+    /// checked against with `select: cop`).
+    pub cop: f64,
+}
+
+impl PlanMargins {
+    /// The margins of the last CoM re-plan of `plan` (`None` if it has none).
+    pub(crate) fn of(plan: &GaitPlan) -> Option<Self> {
+        plan.replans().last().map(|r| PlanMargins { zmp: r.margin(), cop: r.cop_margin() })
+    }
 }
 
 /// What one step search of the layer found ([`Stepping`]): why a refused

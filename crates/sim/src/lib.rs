@@ -113,8 +113,8 @@ mod uncertainty;
 pub use biped_signal::{ChatterError, ChatterMeter, ChatterStats, SwitchCounter};
 pub use guard::{ANKLE_RATIO, GuardMetric, Guarded, SupportGuard, TOLERANCE as GUARD_TOLERANCE};
 pub use layer::{
-    Capture, CaptureBound, Feedforward, Identify, MAX_SCALE, MAX_STEP_CANDIDATES, MIN_SCALE, ReplanRecord,
-    ReplanTrigger, Replanning, StepSearch, StepSelect, StepTaken, Stepping,
+    Capture, CaptureBound, Feedforward, Identify, MAX_SCALE, MAX_STEP_CANDIDATES, MIN_SCALE, PlanMargins,
+    ReplanRecord, ReplanTrigger, Replanning, StepSearch, StepSelect, StepTaken, Stepping,
 };
 pub use metrics::{
     BandPower, ChatterMetrics, ContactMetrics, EffortMetrics, GuardMetrics, JointStats, Metrics,

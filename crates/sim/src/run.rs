@@ -6,7 +6,9 @@
 
 use crate::events::locate;
 use crate::integrate::Dopri;
-use crate::layer::{PushEstimator, ReplanRecord, ReplanTrigger, StepSearch, StepSelect, StepTaken, Stepping};
+use crate::layer::{
+    PlanMargins, PushEstimator, ReplanRecord, ReplanTrigger, StepSearch, StepSelect, StepTaken, Stepping,
+};
 use crate::metrics::{Metrics, Recorder};
 use crate::outcome::{Fall, FallReason, Outcome};
 use crate::plant::{Forces, Guard, Heights, Hold, Kinematics, MAX_FORCES, Plant, check_contact};
@@ -510,7 +512,7 @@ impl<S: Controller<6>, D: Controller<5>> Run<'_, S, D> {
             .filter(|p| !capture || p.replans().last().is_some_and(|r| r.margin() >= push.capture_margin()));
         let trigger = if capture { ReplanTrigger::Capture } else { ReplanTrigger::Force };
         let error = if push.captures() { push.capture_error() } else { 0.0 };
-        let record = |accepted| ReplanRecord {
+        let record = |accepted, margins| ReplanRecord {
             t,
             force,
             accepted,
@@ -519,16 +521,18 @@ impl<S: Controller<6>, D: Controller<5>> Run<'_, S, D> {
             step: None,
             search: None,
             landed: None,
+            margins,
         };
         if let Some(p) = plan {
+            let margins = PlanMargins::of(&p);
             self.plan = Some(p);
             self.last_planned = None;
             push.replanned(t);
-            self.recorder.metrics.replans.push(record(true));
+            self.recorder.metrics.replans.push(record(true, margins));
             return;
         }
         push.refused(t);
-        self.recorder.metrics.replans.push(record(false));
+        self.recorder.metrics.replans.push(record(false, None));
         if !capture || self.plant.phase() != Phase::Ssp {
             return;
         }
@@ -538,7 +542,9 @@ impl<S: Controller<6>, D: Controller<5>> Run<'_, S, D> {
         if let Some(stepping) = push.stepping().filter(|s| !self.stepped && ahead > s.threshold) {
             let (step, search) = best_step(base, &stepping, t, force, height, offset);
             let accepted = step.is_some();
+            let mut margins = None;
             let taken = step.map(|(p, s)| {
+                margins = PlanMargins::of(&p);
                 self.stepped = true;
                 self.plan = Some(p);
                 self.last_planned = None;
@@ -557,6 +563,7 @@ impl<S: Controller<6>, D: Controller<5>> Run<'_, S, D> {
                 step: taken,
                 search: Some(search),
                 landed: None,
+                margins,
             };
             self.recorder.metrics.replans.push(record);
             if accepted {
@@ -1077,7 +1084,9 @@ impl<S: Controller<6>, D: Controller<5>> Run<'_, S, D> {
         let height = base.params().hip_height;
         let plan = base.reanchored(s, shift, force, height, push.transition(), push.offset());
         let accepted = plan.is_ok();
+        let mut margins = None;
         if let Ok(p) = plan {
+            margins = PlanMargins::of(&p);
             self.plan = Some(p);
             self.last_planned = None;
             push.replanned(te);
@@ -1091,6 +1100,7 @@ impl<S: Controller<6>, D: Controller<5>> Run<'_, S, D> {
             step: None,
             search: None,
             landed: Some(shift),
+            margins,
         });
     }
 

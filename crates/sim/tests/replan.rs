@@ -383,3 +383,47 @@ fn a_landing_away_from_the_plans_heel_is_reanchored_where_the_robot_landed() {
     };
     assert!(bad(biped_sim::Stepping { reanchor: Some(-0.01), ..d }).contains("replan.capture.step.reanchor"));
 }
+
+/// Every accepted re-plan records the margins of the CoM re-plan it
+/// installed (a second route to them: the plan re-planned again from the
+/// record's instant and force), and a refused one records none. A force
+/// re-plan is accepted with its planned CoP outside the support: with the
+/// support guard and the contact-timed clock, 30 N from 1.3 s asks for a
+/// CoP past the stance toe.
+#[test]
+fn an_accepted_replan_records_its_margins_even_outside_the_support() {
+    let robot = common::robot();
+    let plan = common::plan(&robot, 2);
+    let (o, m) = run("fuzzy", Some(Replanning::default()), push(20.0, 0.7));
+    assert_eq!(o, Outcome::Completed);
+    let h = plan.params().hip_height;
+    let mut base = plan.clone();
+    for r in &m.replans {
+        let mg = r.margins.expect("accepted re-plans of this run");
+        assert!(r.accepted);
+        let again = base.replanned_in_support(r.t, r.force, h, Replanning::default().transition).unwrap();
+        let c = again.replans().last().unwrap();
+        assert_eq!((mg.zmp, mg.cop), (c.margin(), c.cop_margin()), "t = {}", r.t);
+        assert!(mg.cop > 0.0, "t = {}: {}", r.t, mg.cop);
+        base = again;
+    }
+    let layer = common::layer(Some(Replanning::default()), true, true);
+    let (_, m) = common::simulate_with("fuzzy", 2, layer, push(30.0, 1.3), |_| {});
+    let force = m.replans.iter().find(|r| r.accepted).expect("a force re-plan");
+    let mg = force.margins.unwrap();
+    assert!(mg.cop < -0.05, "the planned CoP {} m inside", mg.cop);
+    // with capture feedback and steps (20 N from 2.0 s): refused capture
+    // re-plans have no margins, the accepted step its search's margin
+    let step =
+        biped_sim::Capture { step: Some(biped_sim::Stepping::default()), ..biped_sim::Capture::default() };
+    let (_, m) = common::simulate_with("fuzzy", 2, full_layer(Some(step)), push(20.0, 2.0), |_| {});
+    let refused = m.replans.iter().filter(|r| !r.accepted).count();
+    assert!(refused > 0, "{:?}", m.replans);
+    for r in &m.replans {
+        assert_eq!(r.margins.is_some(), r.accepted, "{r:?}");
+        if let (Some(st), Some(mg)) = (r.step, r.margins) {
+            assert_eq!(st.margin, mg.cop, "{r:?}");
+        }
+    }
+    assert!(m.replans.iter().any(|r| r.step.is_some()), "{:?}", m.replans);
+}

@@ -463,6 +463,9 @@ pub fn map_text(run: &MapRun) -> String {
     if let Some(steps) = steps_text(run) {
         let _ = write!(o, "; {steps}");
     }
+    if let Some(outside) = outside_text(run) {
+        let _ = write!(o, "; {outside}");
+    }
     if let Some(bound) = capture_text(run) {
         let _ = write!(o, "; {bound}");
     }
@@ -544,6 +547,32 @@ fn capture_text(run: &MapRun) -> Option<String> {
         }
     }
     Some(o)
+}
+
+/// Which walks of a map with re-planning were re-planned with the planned
+/// CoP outside the support (the `replan_min_margin_mm` column: a force
+/// re-plan is accepted whatever its margin, and the support guard then
+/// holds the real CoP in the support against the plan). `None` for a map
+/// without re-planning or without walks.
+fn outside_text(run: &MapRun) -> Option<String> {
+    run.sweep.base.settings.replan.as_ref()?;
+    let t = &run.table;
+    let (status, margin) = (t.column("status")?, t.column("replan_min_margin_mm")?);
+    let walks: Vec<&Vec<String>> = t.rows.iter().filter(|r| r[status] == biped_sweep::COMPLETED).collect();
+    if walks.is_empty() {
+        return None;
+    }
+    let outside: Vec<f64> =
+        walks.iter().filter_map(|r| r[margin].parse::<f64>().ok()).filter(|m| *m < 0.0).collect();
+    Some(match outside.iter().copied().reduce(f64::min) {
+        None => "every walk's re-plans kept the planned CoP inside the support".to_string(),
+        Some(least) => format!(
+            "{} of the {} walks were re-planned with the planned CoP outside the support (by up to {} mm)",
+            outside.len(),
+            walks.len(),
+            sig(-least)
+        ),
+    })
 }
 
 /// Why a step-adjustment map's falls were not saved by a step, from the

@@ -123,9 +123,11 @@ impl Summary {
 }
 
 /// The step searches of a run's push-response layer
-/// (`settings.replan.capture.step`; docs/robust.md): the sweep CSVs'
-/// columns after [`Summary`]'s, so a map says why its steps were lost.
-/// All 0 (and the margin NaN) for a run without step searches.
+/// (`settings.replan.capture.step`; docs/robust.md), and how far inside
+/// the support its accepted re-plans kept the planned CoP: the sweep CSVs'
+/// columns after [`Summary`]'s, so a map says why its steps were lost and
+/// which walks were planned outside the support. All 0 (and the margins
+/// NaN) for a run without step searches or re-plans.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct StepSummary {
     /// Step searches made (accepted or refused).
@@ -139,12 +141,16 @@ pub struct StepSummary {
     /// In the refused search with that margin, the candidates out of the
     /// legs' (or the trunk's) reach (0: no such search).
     pub step_out_of_reach: f64,
+    /// The least planned CoP margin of the run's accepted re-plans
+    /// (`biped_sim::PlanMargins::cop`) [mm] (negative: a plan that asked
+    /// for a CoP outside the support; NaN: no accepted re-plan).
+    pub replan_min_margin_mm: f64,
 }
 
 impl StepSummary {
     /// Column names, in the order of [`StepSummary::values`].
-    pub const COLUMNS: [&'static str; 4] =
-        ["step_searches", "steps_taken", "step_best_margin_mm", "step_out_of_reach"];
+    pub const COLUMNS: [&'static str; 5] =
+        ["step_searches", "steps_taken", "step_best_margin_mm", "step_out_of_reach", "replan_min_margin_mm"];
 
     /// The step searches of a run.
     #[must_use]
@@ -162,13 +168,26 @@ impl StepSummary {
             steps_taken: searches.iter().filter(|(a, _)| *a).count() as f64,
             step_best_margin_mm: closest.map_or(f64::NAN, |c| c.0 * 1e3),
             step_out_of_reach: closest.map_or(0.0, |c| c.1 as f64),
+            replan_min_margin_mm: r
+                .metrics
+                .replans
+                .iter()
+                .filter_map(|p| p.margins.map(|m| m.cop * 1e3))
+                .reduce(f64::min)
+                .unwrap_or(f64::NAN),
         }
     }
 
     /// The values, in the order of [`StepSummary::COLUMNS`].
     #[must_use]
-    pub fn values(&self) -> [f64; 4] {
-        [self.step_searches, self.steps_taken, self.step_best_margin_mm, self.step_out_of_reach]
+    pub fn values(&self) -> [f64; 5] {
+        [
+            self.step_searches,
+            self.steps_taken,
+            self.step_best_margin_mm,
+            self.step_out_of_reach,
+            self.replan_min_margin_mm,
+        ]
     }
 }
 

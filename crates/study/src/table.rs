@@ -125,7 +125,15 @@ pub fn metrics_table(r: &RunReport) -> String {
                     ),
                 };
                 if r.accepted {
-                    return format!("{:.3} s for {:.2} N{from}", r.t, r.force);
+                    // how far inside the support the plan keeps its CoP (negative: outside)
+                    let inside = r.margins.map_or(String::new(), |m| {
+                        format!(
+                            " (CoP margin {:+.1} mm planned, {:+.1} mm full-model)",
+                            m.cop * 1e3,
+                            m.zmp * 1e3
+                        )
+                    });
+                    return format!("{:.3} s for {:.2} N{from}{inside}", r.t, r.force);
                 }
                 // a refused step search: how close its best candidate came
                 let found = r.search.map_or(String::new(), |s| {

@@ -258,6 +258,58 @@ fn a_step_maps_text_says_why_its_steps_were_lost() {
     assert!(!map_text(&run(load("capture-push-fuzzy.ron"), table)).contains("step search"));
 }
 
+/// A map with re-planning says which walks were re-planned with the
+/// planned CoP outside the support, from the results' `replan_min_margin_mm`:
+/// a changed table changes the text; a map without re-planning says nothing.
+#[test]
+fn a_layered_maps_text_says_which_walks_were_planned_outside_the_support() {
+    use biped_study::maps::MapRun;
+    use biped_study::sweep::Sweep;
+    let maps = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../fixtures/maps");
+    let load = |name: &str| Sweep::load(&maps.join(name)).unwrap();
+    let header = results_header(&["force_n", "onset_s"]);
+    let names = header.clone();
+    let col = |name: &str| names.iter().position(|h| h == name).unwrap();
+    // (status, least planned margin [mm])
+    let cases = [
+        ("completed", "-49.5"),
+        ("completed", "12.5"),
+        ("completed", "NaN"),
+        ("completed", "-7.25"),
+        ("fell at 1.1 s: tipping", "-80"),
+    ];
+    let rows: Vec<Vec<String>> = cases
+        .iter()
+        .enumerate()
+        .map(|(i, (status, margin))| {
+            let mut r = vec!["0".to_owned(); header.len()];
+            r[col("force_n")] = "20".into();
+            r[col("onset_s")] = format!("{}", 0.5 * i as f64);
+            r[col("status")] = (*status).into();
+            r[col("replan_min_margin_mm")] = (*margin).into();
+            r
+        })
+        .collect();
+    let table = biped_sweep::Table { header, rows };
+    let dir = tempfile::tempdir().unwrap();
+    let run = |sweep: Sweep, table: biped_sweep::Table| MapRun {
+        sweep,
+        gains: biped_study::claims::Gains::Default,
+        table,
+        csv: dir.path().join("layer-push-fuzzy.csv"),
+    };
+    let text = map_text(&run(load("layer-push-fuzzy.ron"), table.clone()));
+    let want = "2 of the 4 walks were re-planned with the planned CoP outside the support (by up to 49.5 mm)";
+    assert!(text.contains(want), "{text}");
+    let mut inside = table.clone();
+    for r in &mut inside.rows {
+        r[col("replan_min_margin_mm")] = "3".into();
+    }
+    let text = map_text(&run(load("layer-push-fuzzy.ron"), inside));
+    assert!(text.contains("every walk's re-plans kept the planned CoP inside the support"), "{text}");
+    assert!(!map_text(&run(load("push-fuzzy.ron"), table)).contains("planned CoP"));
+}
+
 /// A map over three axes lists, for each combination of the first two,
 /// the values of the last that walked (the swing-clearance map).
 #[test]
