@@ -197,43 +197,23 @@ fn the_step_adjustments_row_follows_its_run_and_file() {
 /// or a changed fixture changes the text.
 #[test]
 fn a_step_maps_text_says_why_its_steps_were_lost() {
-    use biped_study::maps::MapRun;
     use biped_study::sweep::Sweep;
     let maps = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../fixtures/maps");
     let load = |name: &str| Sweep::load(&maps.join(name)).unwrap();
-    let header = results_header(&["force_n", "onset_s"]);
-    let names = header.clone();
-    let col = |name: &str| names.iter().position(|h| h == name).unwrap();
     // (status, searches, taken, best margin [mm], out of reach)
-    let cases = [
-        ("completed", "3", "1", "-2.5", "0"),
-        ("fell at 0.8 s: missed contact", "0", "0", "NaN", "0"),
-        ("fell at 1.8 s: runaway of theta4", "51", "0", "3.5", "1"),
-        ("fell at 2.3 s: runaway of theta4", "46", "0", "-39.5", "0"),
-        ("fell at 1.1 s: tipping", "1", "1", "NaN", "0"),
+    let columns = ["status", "step_searches", "steps_taken", "step_best_margin_mm", "step_out_of_reach"];
+    let cases: [&[&str]; 5] = [
+        &["completed", "3", "1", "-2.5", "0"],
+        &["fell at 0.8 s: missed contact", "0", "0", "NaN", "0"],
+        &["fell at 1.8 s: runaway of theta4", "51", "0", "3.5", "1"],
+        &["fell at 2.3 s: runaway of theta4", "46", "0", "-39.5", "0"],
+        &["fell at 1.1 s: tipping", "1", "1", "NaN", "0"],
     ];
-    let rows: Vec<Vec<String>> = cases
-        .iter()
-        .enumerate()
-        .map(|(i, (status, searches, taken, best, reach))| {
-            let mut r = vec!["0".to_owned(); header.len()];
-            r[col("force_n")] = "30".into();
-            r[col("onset_s")] = format!("{}", 0.5 * i as f64);
-            r[col("status")] = (*status).into();
-            r[col("step_searches")] = (*searches).into();
-            r[col("steps_taken")] = (*taken).into();
-            r[col("step_best_margin_mm")] = (*best).into();
-            r[col("step_out_of_reach")] = (*reach).into();
-            r
-        })
-        .collect();
-    let table = biped_sweep::Table { header, rows };
+    let table = pushed_table("30", &columns, &cases);
+    let col = |name: &str| table.column(name).unwrap();
     let dir = tempfile::tempdir().unwrap();
-    let run = |sweep: Sweep, table: biped_sweep::Table| MapRun {
-        sweep,
-        gains: biped_study::claims::Gains::Default,
-        table,
-        csv: dir.path().join("step-push-fuzzy.csv"),
+    let run = |sweep: Sweep, table: biped_sweep::Table| {
+        map_run(sweep, table, dir.path().join("step-push-fuzzy.csv"))
     };
     let text = map_text(&run(load("step-push-fuzzy.ron"), table.clone()));
     let want = "of the 4 falls, 1 without a step search, 2 after refused step searches only (their best \
@@ -263,40 +243,22 @@ fn a_step_maps_text_says_why_its_steps_were_lost() {
 /// a changed table changes the text; a map without re-planning says nothing.
 #[test]
 fn a_layered_maps_text_says_which_walks_were_planned_outside_the_support() {
-    use biped_study::maps::MapRun;
     use biped_study::sweep::Sweep;
     let maps = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../fixtures/maps");
     let load = |name: &str| Sweep::load(&maps.join(name)).unwrap();
-    let header = results_header(&["force_n", "onset_s"]);
-    let names = header.clone();
-    let col = |name: &str| names.iter().position(|h| h == name).unwrap();
     // (status, least planned margin [mm])
-    let cases = [
-        ("completed", "-49.5"),
-        ("completed", "12.5"),
-        ("completed", "NaN"),
-        ("completed", "-7.25"),
-        ("fell at 1.1 s: tipping", "-80"),
+    let cases: [&[&str]; 5] = [
+        &["completed", "-49.5"],
+        &["completed", "12.5"],
+        &["completed", "NaN"],
+        &["completed", "-7.25"],
+        &["fell at 1.1 s: tipping", "-80"],
     ];
-    let rows: Vec<Vec<String>> = cases
-        .iter()
-        .enumerate()
-        .map(|(i, (status, margin))| {
-            let mut r = vec!["0".to_owned(); header.len()];
-            r[col("force_n")] = "20".into();
-            r[col("onset_s")] = format!("{}", 0.5 * i as f64);
-            r[col("status")] = (*status).into();
-            r[col("replan_min_margin_mm")] = (*margin).into();
-            r
-        })
-        .collect();
-    let table = biped_sweep::Table { header, rows };
+    let table = pushed_table("20", &["status", "replan_min_margin_mm"], &cases);
+    let col = |name: &str| table.column(name).unwrap();
     let dir = tempfile::tempdir().unwrap();
-    let run = |sweep: Sweep, table: biped_sweep::Table| MapRun {
-        sweep,
-        gains: biped_study::claims::Gains::Default,
-        table,
-        csv: dir.path().join("layer-push-fuzzy.csv"),
+    let run = |sweep: Sweep, table: biped_sweep::Table| {
+        map_run(sweep, table, dir.path().join("layer-push-fuzzy.csv"))
     };
     let text = map_text(&run(load("layer-push-fuzzy.ron"), table.clone()));
     let want = "2 of the 4 walks were re-planned with the planned CoP outside the support (by up to 49.5 mm)";
@@ -514,6 +476,36 @@ fn a_pushed_maps_figure_shows_the_capture_bound() {
 }
 
 /// A map's results header: case, id, the parameters, status, the metrics.
+/// A results table of a `force_n` × `onset_s` map: case `i` at `force` and
+/// onset `0.5 i`, each of `columns` set to the case's value, the rest 0.
+fn pushed_table(force: &str, columns: &[&str], cases: &[&[&str]]) -> biped_sweep::Table {
+    let header = results_header(&["force_n", "onset_s"]);
+    let col = |name: &str| header.iter().position(|h| h == name).unwrap();
+    let rows = cases
+        .iter()
+        .enumerate()
+        .map(|(i, values)| {
+            let mut r = vec!["0".to_owned(); header.len()];
+            r[col("force_n")] = force.into();
+            r[col("onset_s")] = format!("{}", 0.5 * i as f64);
+            for (c, v) in columns.iter().zip(values.iter()) {
+                r[col(c)] = (*v).into();
+            }
+            r
+        })
+        .collect();
+    biped_sweep::Table { header, rows }
+}
+
+/// A default-gains map run of `sweep` with results `table` (written to `csv`).
+fn map_run(
+    sweep: biped_study::sweep::Sweep,
+    table: biped_sweep::Table,
+    csv: std::path::PathBuf,
+) -> biped_study::maps::MapRun {
+    biped_study::maps::MapRun { sweep, gains: biped_study::claims::Gains::Default, table, csv }
+}
+
 fn results_header(params: &[&str]) -> Vec<String> {
     let head = ["case", "id"].iter().chain(params).chain(&["status"]).map(|s| (*s).to_owned());
     head.chain(biped_study::sweep::Sweep::columns()).collect()
