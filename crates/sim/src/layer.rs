@@ -86,11 +86,11 @@ pub enum Identify {
     ForceAndScale,
 }
 
-/// The least scale `â` the estimator takes (`Identify::ForceAndScale`):
-/// residual fits with `1 + b ≤ 1/MAX_SCALE` are not trusted.
+/// The largest scale `â` the estimator trusts ([`Identify::ForceAndScale`]):
+/// a fit with `â = 1/(1 + b)` above it (or `1 + b ≤ 0`) is not trusted,
+/// and the last trusted estimate is kept.
 pub const MAX_SCALE: f64 = 20.0;
-/// The smallest scale the estimator takes: fits with `â` below it are not
-/// trusted.
+/// The smallest scale `â` the estimator trusts (as [`MAX_SCALE`]).
 pub const MIN_SCALE: f64 = 0.05;
 
 /// Capture-point (DCM) feedback of the layer: the measured CoM state
