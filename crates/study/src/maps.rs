@@ -210,7 +210,10 @@ pub fn beyond_text(runs: &[MapRun]) -> String {
             map_text(run)
         );
         let same = |r: &MapRun| {
-            r.gains == run.gains && r.sweep.base.controller == base.controller && paths(r) == paths(run)
+            r.gains == run.gains
+                && r.sweep.base.controller == base.controller
+                && paths(r) == paths(run)
+                && fixed_uncertainty(r) == fixed_uncertainty(run)
         };
         if let Some(plain) = runs.iter().find(|r| !r.layered() && same(r)) {
             o.push_str(&compare(run, plain, "Without the layer", "without it", "with it"));
@@ -239,6 +242,26 @@ pub fn beyond_text(runs: &[MapRun]) -> String {
         o.push('\n');
     }
     o
+}
+
+/// The base's model error with the fields the map's axes set cleared: two
+/// maps compare case by case only on the same robot (a pushed map on a
+/// heavier robot is not the exact robot's).
+fn fixed_uncertainty(run: &MapRun) -> biped_sim::Uncertainty {
+    let mut u = run.sweep.base.uncertainty;
+    for a in &run.sweep.spec.axes {
+        match a.path.strip_prefix("uncertainty.") {
+            Some("all") => u.all = 0.0,
+            Some("trunk") => u.trunk = 0.0,
+            Some("legs") => u.legs = 0.0,
+            Some("thigh") => u.thigh = 0.0,
+            Some("shank") => u.shank = 0.0,
+            Some("foot") => u.foot = 0.0,
+            _ if a.path == "uncertainty" => u = biped_sim::Uncertainty::default(),
+            _ => {}
+        }
+    }
+    u
 }
 
 /// The pieces a layer can have, in the order of [`pieces`].

@@ -272,6 +272,43 @@ fn a_layered_maps_text_says_which_walks_were_planned_outside_the_support() {
     assert!(!map_text(&run(load("push-fuzzy.ron"), table)).contains("planned CoP"));
 }
 
+/// Maps compare case by case only on the same robot: a pushed map on the
+/// robot twice as heavy is not compared with the exact robot's map of the
+/// same axes (it is once its base's model error is the same), and a map
+/// whose axis sets the model error compares whatever its base's value.
+#[test]
+fn maps_on_another_robot_are_not_compared_case_by_case() {
+    use biped_study::sweep::Sweep;
+    let maps = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../fixtures/maps");
+    let load = |name: &str| Sweep::load(&maps.join(name)).unwrap();
+    let dir = tempfile::tempdir().unwrap();
+    let table = pushed_table("20", &["status"], &[&["completed"], &["fell at 1.0 s: tipping"]]);
+    let run =
+        |sweep: Sweep, name: &str| map_run(sweep, table.clone(), dir.path().join(format!("{name}.csv")));
+    let exact = run(load("step-push-fuzzy.ron"), "step-push-fuzzy");
+    let heavy = run(load("step-push-real-heavy-fuzzy.ron"), "step-push-real-heavy-fuzzy");
+    let text = biped_study::maps::beyond_text(&[heavy, exact]);
+    let line = text.lines().find(|l| l.contains("**step-push-real-heavy-fuzzy**")).unwrap();
+    assert!(!line.contains("(`step-push-fuzzy`)"), "{line}");
+    // the same robot: compared
+    let mut same = load("step-push-real-heavy-fuzzy.ron");
+    same.base.uncertainty = biped_sim::Uncertainty::default();
+    let exact = run(load("step-push-fuzzy.ron"), "step-push-fuzzy");
+    let text = biped_study::maps::beyond_text(&[run(same, "step-push-real-heavy-fuzzy"), exact]);
+    let line = text.lines().find(|l| l.contains("**step-push-real-heavy-fuzzy**")).unwrap();
+    assert!(
+        line.contains("Without the scale identification and the adaptation (`step-push-fuzzy`)"),
+        "{line}"
+    );
+    // an axis over the model error: the base's value does not matter
+    let model = |name: &str| {
+        let t = biped_sweep::Table { header: results_header(&["uncertainty_all"]), rows: vec![] };
+        map_run(load(&format!("{name}.ron")), t, dir.path().join(format!("{name}.csv")))
+    };
+    let text = biped_study::maps::beyond_text(&[model("layer-model-fuzzy"), model("model-error-fuzzy")]);
+    assert!(text.contains("Without the layer (`model-error-fuzzy`)"), "{text}");
+}
+
 /// A map over three axes lists, for each combination of the first two,
 /// the values of the last that walked (the swing-clearance map).
 #[test]
