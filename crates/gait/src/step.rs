@@ -401,34 +401,23 @@ impl GaitPlan {
         };
         let mut plan = self.clone();
         plan.warps.push(Warp { a: t, b: change.landing, gain: planned - change.landing });
-        for (i, swing) in plan.swings.iter_mut().enumerate() {
-            // swings[i] moves in cycle i − 1
-            let ramp = match i {
-                i if i == k + 1 && style.swing == SwingPath::Retargeted => {
-                    // (raised below like the shifted path)
-                    swing.retarget(t, change.landing, start_x, delta)?;
-                    None
-                }
-                i if i == k + 1 => Some(Ramp { a: now, b: strike, delta }),
-                i if i == k + 2 => Some(Ramp { a: next_dsp, b: strike + tc, delta }),
-                i if i > k + 2 => {
-                    swing.x_start += delta;
-                    Some(Ramp::constant(delta))
-                }
-                _ => continue,
-            };
-            if let Some(ramp) = ramp {
+        // swings[i] moves in cycle i − 1: swings[k + 1] is the changed swing
+        let swing = &mut plan.swings[k + 1];
+        match style.swing {
+            SwingPath::Retargeted => swing.retarget(t, change.landing, start_x, delta)?,
+            SwingPath::Shifted => {
                 swing.x_end += delta;
-                swing.shifts.push(ramp);
-            }
-            if i == k + 1 && change.clearance > 0.0 {
-                // halfway to the strike the ankle is `clearance` above its
-                // landing height, raised if it is lower
-                let above = swing.air_height(0.5 * (now + strike)) - swing.air_height(strike);
-                let height = (change.clearance - above).max(0.0);
-                swing.raises.push(Bump { a: now, b: strike, height });
+                swing.shifts.push(Ramp { a: now, b: strike, delta });
             }
         }
+        if change.clearance > 0.0 {
+            // halfway to the strike the ankle is `clearance` above its
+            // landing height, raised if it is lower
+            let above = swing.air_height(0.5 * (now + strike)) - swing.air_height(strike);
+            let height = (change.clearance - above).max(0.0);
+            swing.raises.push(Bump { a: now, b: strike, height });
+        }
+        translate_later(&mut plan.swings, k + 2, (next_dsp, strike + tc), delta);
         plan.steps.push(StepRecord { at: t, planned_landing: planned, change, strike, next_dsp });
         // The desired centre of pressure: from the old plan's at `t` (plus
         // the new force's shift, which the push moved it by before it was
@@ -596,22 +585,11 @@ impl GaitPlan {
         }
         let hip = self.reference(t)?.hip.map(|h| h.x);
         let mut plan = self.clone();
-        for (i, swing) in plan.swings.iter_mut().enumerate() {
-            // swings[c] is this double support's front foot, swings[c + 1] its rear one
-            let ramp = match i {
-                i if i == c => None,
-                i if i == c + 1 => Some(Ramp { a: next_dsp, b: strike + tc, delta: shift }),
-                i if i > c + 1 => {
-                    swing.x_start += shift;
-                    Some(Ramp::constant(shift))
-                }
-                _ => continue,
-            };
-            swing.x_end += shift;
-            if let Some(ramp) = ramp {
-                swing.shifts.push(ramp);
-            }
+        // swings[c] is this double support's front foot, swings[c + 1] its rear one
+        if let Some(front) = plan.swings.get_mut(c) {
+            front.x_end += shift;
         }
+        translate_later(&mut plan.swings, c + 1, (next_dsp, strike + tc), shift);
         let change = StepChange { landing: t, shift, clearance: 0.0 };
         plan.steps.push(StepRecord { at: t, planned_landing: t, change, strike, next_dsp });
         // the driving ZMP in force, moved with the supports from `t` on
@@ -674,6 +652,23 @@ impl GaitPlan {
     /// The plan's time at which the base plan's clock reads `u`.
     pub(crate) fn plan_time(&self, u: f64) -> f64 {
         self.warps.iter().fold(u, |v, w| w.inverse(v))
+    }
+}
+
+/// The steps after a landing moved `delta` along x: `swings[next]` (the
+/// other foot's next swing) lands `delta` further, ramped over its air
+/// phase `air` (base time), and every later swing is translated by `delta`
+/// ([`GaitPlan::stepped_from_with`], [`GaitPlan::reanchored`]).
+fn translate_later(swings: &mut [crate::foot::Swing], next: usize, air: (f64, f64), delta: f64) {
+    for (i, swing) in swings.iter_mut().enumerate().skip(next) {
+        let ramp = if i == next {
+            Ramp { a: air.0, b: air.1, delta }
+        } else {
+            swing.x_start += delta;
+            Ramp::constant(delta)
+        };
+        swing.x_end += delta;
+        swing.shifts.push(ramp);
     }
 }
 

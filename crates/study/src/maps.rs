@@ -209,11 +209,12 @@ pub fn beyond_text(runs: &[MapRun]) -> String {
             axes.join(" × "),
             map_text(run)
         );
+        let robot = fixed_uncertainty(run);
         let same = |r: &MapRun| {
             r.gains == run.gains
                 && r.sweep.base.controller == base.controller
                 && paths(r) == paths(run)
-                && fixed_uncertainty(r) == fixed_uncertainty(run)
+                && fixed_uncertainty(r) == robot
         };
         if let Some(plain) = runs.iter().find(|r| !r.layered() && same(r)) {
             o.push_str(&compare(run, plain, "Without the layer", "without it", "with it"));
@@ -248,20 +249,27 @@ pub fn beyond_text(runs: &[MapRun]) -> String {
 /// maps compare case by case only on the same robot (a pushed map on a
 /// heavier robot is not the exact robot's).
 fn fixed_uncertainty(run: &MapRun) -> biped_sim::Uncertainty {
-    let mut u = run.sweep.base.uncertainty;
-    for a in &run.sweep.spec.axes {
-        match a.path.strip_prefix("uncertainty.") {
-            Some("all") => u.all = 0.0,
-            Some("trunk") => u.trunk = 0.0,
-            Some("legs") => u.legs = 0.0,
-            Some("thigh") => u.thigh = 0.0,
-            Some("shank") => u.shank = 0.0,
-            Some("foot") => u.foot = 0.0,
-            _ if a.path == "uncertainty" => u = biped_sim::Uncertainty::default(),
-            _ => {}
-        }
+    let base = &run.sweep.base;
+    // the axes under `uncertainty` set to no error, as a case of the map would set them
+    let params: Vec<(String, serde_json::Value)> = run
+        .sweep
+        .spec
+        .axes
+        .iter()
+        .filter_map(|a| {
+            let clear = if a.path == "uncertainty" {
+                serde_json::to_value(biped_sim::Uncertainty::default()).ok()?
+            } else {
+                a.path.strip_prefix("uncertainty.").map(|_| serde_json::json!(0.0))?
+            };
+            Some((a.path.clone(), clear))
+        })
+        .collect();
+    if params.is_empty() {
+        return base.uncertainty;
     }
-    u
+    let case = biped_sweep::Case { index: 0, id: String::new(), params };
+    biped_sweep::apply(base, &case).map_or(base.uncertainty, |s| s.uncertainty)
 }
 
 /// The pieces a layer can have, in the order of [`pieces`].
