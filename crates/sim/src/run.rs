@@ -728,18 +728,18 @@ impl<S: Controller<6>, D: Controller<5>> Run<'_, S, D> {
                 // reference) and rates
                 let mq = Vector6::from_fn(|i, _| rq[i] + self.sensor.measure(error[i], true));
                 let mqd = Vector6::from_fn(|i, _| self.sensor.measure(qd[i], false));
-                let terms = match kin {
-                    Kinematics::Ssp(st) if sim.exact && same(&mq, &q) && same(&mqd, &qd) => st.terms(),
-                    _ => sim.nominal.ssp(stance).terms(&mq, &mqd),
-                };
-                let x = State { q: mq, qd: mqd };
-                // the nominal model at the measured state, for the layer's hip
-                // Jacobian and the guard's prediction
-                let guard = sim.settings.guard;
+                // the nominal model at the measured state, once, for the
+                // controller's terms, the layer's hip Jacobian and the guard's
+                // prediction (the plant's own kinematics where they are the same)
                 let nominal = sim.nominal.ssp(stance);
-                let at = (self.push.is_some() || guard.is_some()).then(|| nominal.at(&mq, &mqd));
-                let hip =
-                    at.as_ref().filter(|_| self.push.is_some()).map(|st| st.landmark_jacobian(Landmark::Hip));
+                let at = match kin {
+                    Kinematics::Ssp(st) if sim.exact && same(&mq, &q) && same(&mqd, &qd) => *st,
+                    _ => nominal.at(&mq, &mqd),
+                };
+                let terms = at.terms();
+                let x = State { q: mq, qd: mqd };
+                let guard = sim.settings.guard;
+                let hip = self.push.is_some().then(|| at.landmark_jacobian(Landmark::Hip));
                 if let (Some(push), Some(j)) = (&mut self.push, &hip) {
                     if self.plant.holds() {
                         push.restart();
@@ -747,27 +747,24 @@ impl<S: Controller<6>, D: Controller<5>> Run<'_, S, D> {
                         push.update_ssp(t, &terms, &x, j, dt);
                     }
                 }
-                if let (Some(push), Some(st)) = (&mut self.push, &at)
+                if let Some(push) = &mut self.push
                     && push.captures()
                 {
-                    push.observe_com(com_offset(st, &nominal.at(rq, rqd), &mqd, rqd));
+                    push.observe_com(com_offset(&at, &nominal.at(rq, rqd), &mqd, rqd));
                 }
                 let sp = self.blend.apply(t, len, Setpoint { q: *rq, qd: *rqd, qdd: *rqdd }, &x);
                 let mut tau = self.ssp.step(&terms, &x, &sp, dt);
                 if let (Some(push), Some(j)) = (&self.push, &hip) {
                     tau -= push.feedforward(j);
                 }
-                let guarded = match (&guard, &at) {
-                    (Some(g), Some(st)) => {
-                        let sp = nominal.support_polygon(origin);
-                        let ext = self.estimated_push();
-                        let a = self.guard_scale();
-                        let r = g.ssp(st, &terms.mass, &(tau / a), ext.as_slice(), origin, sp);
-                        tau = r.u * a;
-                        Some(r.change * a)
-                    }
-                    _ => None,
-                };
+                let guarded = guard.map(|g| {
+                    let sp = nominal.support_polygon(origin);
+                    let ext = self.estimated_push();
+                    let a = self.guard_scale();
+                    let r = g.ssp(&at, &terms.mass, &(tau / a), ext.as_slice(), origin, sp);
+                    tau = r.u * a;
+                    r.change * a
+                });
                 let d = self.ssp.diagnostics();
                 let signals = Signals {
                     desired: (*rq).into(),
@@ -782,27 +779,24 @@ impl<S: Controller<6>, D: Controller<5>> Run<'_, S, D> {
                 let mq =
                     Vector7::from_fn(|i, _| rq[i] + self.sensor.measure(wrap_near(q[i] - rq[i], 0.0), true));
                 let mqd = Vector7::from_fn(|i, _| self.sensor.measure(qd[i], false));
+                // the nominal model at the measured state, once, for the
+                // reduced model, the layer's hip Jacobian, the friction-balanced
+                // split and the guard (the plant's own kinematics where they are
+                // the same)
                 let m = sim.nominal.dsp(rear);
-                let red = match kin {
-                    Kinematics::Dsp(st) if sim.exact && same(&mq, &q) && same(&mqd, &qd) => st.reduced(),
-                    _ => m.reduced(&mq, &mqd),
+                let at = match kin {
+                    Kinematics::Dsp(st) if sim.exact && same(&mq, &q) && same(&mqd, &qd) => *st,
+                    _ => m.at(&mq, &mqd),
                 };
-                let red = red.ok_or(FallReason::Singular)?;
+                let red = at.reduced().ok_or(FallReason::Singular)?;
                 let pick = |v: &Vector7| Vector5::from_fn(|i, _| v[INDEPENDENT[i]]);
                 let rb = pick(rq);
                 let error: [f64; 5] = std::array::from_fn(|i| wrap_near(q[INDEPENDENT[i]] - rb[i], 0.0));
                 let terms = DynamicsTerms { mass: red.mass, coriolis: red.coriolis, gravity: red.gravity };
                 let x = State { q: pick(&mq), qd: pick(&mqd) };
-                // the nominal model's kinematics at the measured state, once,
-                // for the layer's hip Jacobian and the friction-balanced split
                 let split = sim.settings.split;
                 let guard = sim.settings.guard;
-                let at = (self.push.is_some() || split == TorqueSplit::FrictionBalanced || guard.is_some())
-                    .then(|| m.at(&mq, &mqd));
-                let hip = at
-                    .as_ref()
-                    .filter(|_| self.push.is_some())
-                    .map(|st| st.landmark_jacobian(Landmark::Hip) * red.psi);
+                let hip = self.push.is_some().then(|| at.landmark_jacobian(Landmark::Hip) * red.psi);
                 if let (Some(push), Some(j)) = (&mut self.push, &hip) {
                     if self.plant.holds() {
                         push.restart();
@@ -810,33 +804,32 @@ impl<S: Controller<6>, D: Controller<5>> Run<'_, S, D> {
                         push.update_dsp(t, &terms, &x, j, &red.input, dt);
                     }
                 }
-                if let (Some(push), Some(st)) = (&mut self.push, &at)
+                if let Some(push) = &mut self.push
                     && push.captures()
                 {
-                    push.observe_com(com_offset(st, &m.at(rq, rqd), &mqd, rqd));
+                    push.observe_com(com_offset(&at, &m.at(rq, rqd), &mqd, rqd));
                 }
                 let sp = self.blend.apply(t, len, Setpoint { q: rb, qd: pick(rqd), qdd: pick(rqdd) }, &x);
                 let mut tau_hat = self.dsp.step(&terms, &x, &sp, dt);
                 if let (Some(push), Some(j)) = (&self.push, &hip) {
                     tau_hat -= push.feedforward(j);
                 }
-                let u = match &at {
-                    Some(st) if split == TorqueSplit::FrictionBalanced => {
-                        // (on a robot â times the model, as the guard: see `guard_scale`)
-                        let a = self.guard_scale();
-                        st.split_torque_at(&red, &(tau_hat / a), &split, origin).map(|u| u * a)
-                    }
-                    _ => m.split_torque(&red, &tau_hat, &split),
+                let u = if split == TorqueSplit::FrictionBalanced {
+                    // (on a robot â times the model, as the guard: see `guard_scale`)
+                    let a = self.guard_scale();
+                    at.split_torque_at(&red, &(tau_hat / a), &split, origin).map(|u| u * a)
+                } else {
+                    m.split_torque(&red, &tau_hat, &split)
                 }
                 .ok_or(FallReason::Singular)?;
-                let (u, guarded) = match (&guard, &at) {
-                    (Some(g), Some(st)) => {
+                let (u, guarded) = match &guard {
+                    Some(g) => {
                         let ext = self.estimated_push();
                         let a = self.guard_scale();
-                        let r = g.dsp(st, &red, &(u / a), ext.as_slice(), origin);
+                        let r = g.dsp(&at, &red, &(u / a), ext.as_slice(), origin);
                         (r.u * a, Some(r.change * a))
                     }
-                    _ => (u, None),
+                    None => (u, None),
                 };
                 let d = self.dsp.diagnostics();
                 let signals = Signals {
