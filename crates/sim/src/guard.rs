@@ -104,7 +104,8 @@ const K_DSP: usize = 7;
 /// Sweeps of Hildreth's iteration.
 const SWEEPS: usize = 60;
 /// A condition is met when it is at most this times `1 + max |y(u_c)|`
-/// (the largest violation of the commanded torque): Hildreth's iterate is
+/// (the largest of the conditions' values at the commanded torque,
+/// violated or met: the scale of the forces involved): Hildreth's iterate is
 /// kept if it meets every condition so, otherwise the exact optimum is
 /// found among the active sets.
 pub const TOLERANCE: f64 = 1e-9;
