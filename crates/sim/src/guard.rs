@@ -122,6 +122,14 @@ pub struct Guarded {
     pub change: f64,
 }
 
+impl Guarded {
+    /// The guard's result for a robot `a` times the model, whose torques
+    /// were judged as `u/a` on the model: `u` and `change` times `a`.
+    pub(crate) fn scaled(self, a: f64) -> Guarded {
+        Guarded { u: self.u * a, change: self.change * a }
+    }
+}
+
 impl SupportGuard {
     /// The single-support guard: `tau` commanded (`[τ1..τ5, τ0]`), `st`
     /// the model at the measured state with the stance ankle at `origin`,

@@ -465,6 +465,20 @@ pub struct ReplanRecord {
     pub margins: Option<PlanMargins>,
 }
 
+impl ReplanRecord {
+    /// A re-plan that changed no step and followed no landing.
+    pub(crate) fn new(
+        t: f64,
+        force: f64,
+        accepted: bool,
+        capture: f64,
+        trigger: ReplanTrigger,
+        margins: Option<PlanMargins>,
+    ) -> Self {
+        ReplanRecord { t, force, accepted, capture, trigger, step: None, search: None, landed: None, margins }
+    }
+}
+
 /// The margins of an accepted re-plan ([`ReplanRecord::margins`]), of its
 /// re-planned CoM (`biped_gait::ComReplan`) [m], negative outside.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]

@@ -512,17 +512,7 @@ impl<S: Controller<6>, D: Controller<5>> Run<'_, S, D> {
             .filter(|p| !capture || p.replans().last().is_some_and(|r| r.margin() >= push.capture_margin()));
         let trigger = if capture { ReplanTrigger::Capture } else { ReplanTrigger::Force };
         let error = if push.captures() { push.capture_error() } else { 0.0 };
-        let record = |accepted, margins| ReplanRecord {
-            t,
-            force,
-            accepted,
-            capture: error,
-            trigger,
-            step: None,
-            search: None,
-            landed: None,
-            margins,
-        };
+        let record = |accepted, margins| ReplanRecord::new(t, force, accepted, error, trigger, margins);
         if let Some(p) = plan {
             let margins = PlanMargins::of(&p);
             self.plan = Some(p);
@@ -553,17 +543,10 @@ impl<S: Controller<6>, D: Controller<5>> Run<'_, S, D> {
             if accepted {
                 push.replanned(t);
             }
-            let trigger = ReplanTrigger::Step;
             let record = ReplanRecord {
-                t,
-                force,
-                accepted,
-                capture: error,
-                trigger,
                 step: taken,
                 search: Some(search),
-                landed: None,
-                margins,
+                ..ReplanRecord::new(t, force, accepted, error, ReplanTrigger::Step, margins)
             };
             self.recorder.metrics.replans.push(record);
             if accepted {
@@ -761,9 +744,9 @@ impl<S: Controller<6>, D: Controller<5>> Run<'_, S, D> {
                     let sp = nominal.support_polygon(origin);
                     let ext = self.estimated_push();
                     let a = self.guard_scale();
-                    let r = g.ssp(&at, &terms.mass, &(tau / a), ext.as_slice(), origin, sp);
-                    tau = r.u * a;
-                    r.change * a
+                    let r = g.ssp(&at, &terms.mass, &(tau / a), ext.as_slice(), origin, sp).scaled(a);
+                    tau = r.u;
+                    r.change
                 });
                 let d = self.ssp.diagnostics();
                 let signals = Signals {
@@ -826,8 +809,8 @@ impl<S: Controller<6>, D: Controller<5>> Run<'_, S, D> {
                     Some(g) => {
                         let ext = self.estimated_push();
                         let a = self.guard_scale();
-                        let r = g.dsp(&at, &red, &(u / a), ext.as_slice(), origin);
-                        (r.u * a, Some(r.change * a))
+                        let r = g.dsp(&at, &red, &(u / a), ext.as_slice(), origin).scaled(a);
+                        (r.u, Some(r.change))
                     }
                     None => (u, None),
                 };
@@ -1084,16 +1067,10 @@ impl<S: Controller<6>, D: Controller<5>> Run<'_, S, D> {
             self.last_planned = None;
             push.replanned(te);
         }
+        let capture = if push.captures() { push.capture_error() } else { 0.0 };
         self.recorder.metrics.replans.push(ReplanRecord {
-            t: te,
-            force,
-            accepted,
-            capture: if push.captures() { push.capture_error() } else { 0.0 },
-            trigger: ReplanTrigger::Landing,
-            step: None,
-            search: None,
             landed: Some(shift),
-            margins,
+            ..ReplanRecord::new(te, force, accepted, capture, ReplanTrigger::Landing, margins)
         });
     }
 
