@@ -193,7 +193,6 @@ pub fn layer_text(s: &crate::Scenario) -> String {
 #[must_use]
 pub fn beyond_text(runs: &[MapRun]) -> String {
     let mut o = String::new();
-    let paths = |r: &MapRun| r.sweep.spec.axes.iter().map(|a| a.path.clone()).collect::<Vec<_>>();
     for run in runs.iter().filter(|r| r.layered()) {
         let base = &run.sweep.base;
         let axes: Vec<String> =
@@ -209,32 +208,10 @@ pub fn beyond_text(runs: &[MapRun]) -> String {
             axes.join(" × "),
             map_text(run)
         );
-        let robot = fixed_uncertainty(run);
-        let same = |r: &MapRun| {
-            r.gains == run.gains
-                && r.sweep.base.controller == base.controller
-                && paths(r) == paths(run)
-                && fixed_uncertainty(r) == robot
-        };
-        if let Some(plain) = runs.iter().find(|r| !r.layered() && same(r)) {
+        if let Some(plain) = plain_of(run, runs) {
             o.push_str(&compare(run, plain, "Without the layer", "without it", "with it"));
         }
-        // the same layer with fewer of its pieces: the one with the most
-        let mine = pieces(base);
-        let fewer = runs
-            .iter()
-            .filter(|r| {
-                let p = pieces(&r.sweep.base);
-                r.layered() && same(r) && p != mine && p.iter().zip(&mine).all(|(a, b)| !a || *b)
-            })
-            .max_by_key(|r| pieces(&r.sweep.base).iter().filter(|p| **p).count());
-        if let Some(fewer) = fewer {
-            let missing: Vec<&str> = PIECES
-                .iter()
-                .zip(mine.iter().zip(pieces(&fewer.sweep.base)))
-                .filter(|(_, (a, b))| **a && !*b)
-                .map(|(n, _)| *n)
-                .collect();
+        if let Some((fewer, missing)) = fewer_of(run, runs) {
             let label = format!("Without {}", missing.join(" and "));
             let (without, with) =
                 if missing.len() == 1 { ("without it", "with it") } else { ("without them", "with them") };
@@ -243,6 +220,83 @@ pub fn beyond_text(runs: &[MapRun]) -> String {
         o.push('\n');
     }
     o
+}
+
+/// The report's table of the layered maps: per map, its layer's pieces,
+/// how many of its cases walked, and on the cases both ran, how many
+/// walked in the same controller's map without the layer and in the one
+/// with the next-smaller layer (those [`beyond_text`] compares with).
+#[must_use]
+pub fn beyond_summary(runs: &[MapRun]) -> String {
+    let mut o = String::from(
+        "| map | controller | gains | layer | walks | without the layer | with fewer pieces |\n\
+         |---|---|---|---|---:|---|---|\n",
+    );
+    let mut any = false;
+    for run in runs.iter().filter(|r| r.layered()) {
+        any = true;
+        let on: Vec<&str> = PIECES
+            .iter()
+            .zip(pieces(&run.sweep.base))
+            .filter(|(_, p)| *p)
+            .map(|(n, _)| n.strip_prefix("the ").unwrap_or(n))
+            .collect();
+        let cases = run.cases();
+        let walked = cases.iter().filter(|(_, w)| *w).count();
+        let plain = plain_of(run, runs).map_or("—".to_string(), |p| {
+            let c = paired(run, p);
+            format!("{} of {} (`{}`)", c.other, c.common, p.stem())
+        });
+        let fewer = fewer_of(run, runs).map_or("—".to_string(), |(f, missing)| {
+            let c = paired(run, f);
+            format!("{} of {} without {} (`{}`)", c.other, c.common, missing.join(" and "), f.stem())
+        });
+        let _ = writeln!(
+            o,
+            "| `{}` | {} | {} | {} | {walked} of {} | {plain} | {fewer} |",
+            run.stem(),
+            crate::claims::ControllerKind::of(&run.sweep.base.controller),
+            run.gains,
+            on.join(", "),
+            cases.len(),
+        );
+    }
+    if any { o } else { String::new() }
+}
+
+/// Whether `other` is a map of `run`'s controller and gains over the same
+/// parameters on the same robot (the two compare case by case).
+fn comparable(run: &MapRun, other: &MapRun) -> bool {
+    let paths = |r: &MapRun| r.sweep.spec.axes.iter().map(|a| a.path.clone()).collect::<Vec<_>>();
+    other.gains == run.gains
+        && other.sweep.base.controller == run.sweep.base.controller
+        && paths(other) == paths(run)
+        && fixed_uncertainty(other) == fixed_uncertainty(run)
+}
+
+/// The map of `run`'s controller without any layer, if one was run.
+fn plain_of<'a>(run: &MapRun, runs: &'a [MapRun]) -> Option<&'a MapRun> {
+    runs.iter().find(|r| !r.layered() && comparable(run, r))
+}
+
+/// The map of the same layer with fewer of its pieces (the one with the
+/// most), and the pieces it lacks.
+fn fewer_of<'a>(run: &MapRun, runs: &'a [MapRun]) -> Option<(&'a MapRun, Vec<&'static str>)> {
+    let mine = pieces(&run.sweep.base);
+    let fewer = runs
+        .iter()
+        .filter(|r| {
+            let p = pieces(&r.sweep.base);
+            r.layered() && comparable(run, r) && p != mine && p.iter().zip(&mine).all(|(a, b)| !a || *b)
+        })
+        .max_by_key(|r| pieces(&r.sweep.base).iter().filter(|p| **p).count())?;
+    let missing = PIECES
+        .iter()
+        .zip(mine.iter().zip(pieces(&fewer.sweep.base)))
+        .filter(|(_, (a, b))| **a && !*b)
+        .map(|(n, _)| *n)
+        .collect();
+    Some((fewer, missing))
 }
 
 /// The base's model error with the fields the map's axes set cleared: two
@@ -306,37 +360,57 @@ fn pieces(s: &crate::Scenario) -> [bool; 9] {
 /// sentence; `only_other` and `only_run` name the two sides).
 fn compare(run: &MapRun, other: &MapRun, label: &str, only_other: &str, only_run: &str) -> String {
     let mut o = String::new();
-    let without: Vec<(Vec<String>, bool)> = other.cases();
-    let mut common = 0;
-    let (mut both, mut gained, mut lost) = (0, Vec::new(), Vec::new());
-    for (key, walked) in run.cases() {
-        let Some((_, w0)) = without.iter().find(|(k, _)| *k == key) else { continue };
-        common += 1;
-        match (walked, *w0) {
-            (true, true) => both += 1,
-            (true, false) => gained.push(key),
-            (false, true) => lost.push(key),
-            (false, false) => {}
-        }
-    }
+    let c = paired(run, other);
     let show = |keys: &[Vec<String>]| keys.iter().map(|k| run.label(k)).collect::<Vec<_>>().join(", ");
     let _ = write!(
         o,
-        " {label} (`{}`), on the {common} cases both maps ran: {} walked {only_other}, {} {only_run}",
+        " {label} (`{}`), on the {} cases both maps ran: {} walked {only_other}, {} {only_run}",
         other.stem(),
-        both + lost.len(),
-        both + gained.len(),
+        c.common,
+        c.other,
+        c.run,
     );
     // when nothing walked on the other side, the gained cases are the map's own list
-    if both + lost.len() > 0 && !gained.is_empty() {
-        let _ = write!(o, "; walked only {only_run}: {}", show(&gained));
+    if c.other > 0 && !c.gained.is_empty() {
+        let _ = write!(o, "; walked only {only_run}: {}", show(&c.gained));
     }
     let _ = write!(
         o,
         "; walked only {only_other}: {}.",
-        if lost.is_empty() { "none".into() } else { show(&lost) }
+        if c.lost.is_empty() { "none".into() } else { show(&c.lost) }
     );
     o
+}
+
+/// Two maps on the cases both ran ([`compare`]).
+struct Paired {
+    /// The cases both ran.
+    common: usize,
+    /// Of those, how many walked in the map compared.
+    run: usize,
+    /// ... and in the other.
+    other: usize,
+    /// Those that walked in the map compared only.
+    gained: Vec<Vec<String>>,
+    /// Those that walked in the other only.
+    lost: Vec<Vec<String>>,
+}
+
+fn paired(run: &MapRun, other: &MapRun) -> Paired {
+    let without: Vec<(Vec<String>, bool)> = other.cases();
+    let mut c = Paired { common: 0, run: 0, other: 0, gained: Vec::new(), lost: Vec::new() };
+    for (key, walked) in run.cases() {
+        let Some((_, w0)) = without.iter().find(|(k, _)| *k == key) else { continue };
+        c.common += 1;
+        c.run += usize::from(walked);
+        c.other += usize::from(*w0);
+        match (walked, *w0) {
+            (true, false) => c.gained.push(key),
+            (false, true) => c.lost.push(key),
+            _ => {}
+        }
+    }
+    c
 }
 
 /// The map specs of a folder (`*.ron`), sorted by name.

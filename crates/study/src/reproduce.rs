@@ -704,7 +704,12 @@ pub fn report_markdown(
         o.push('\n');
     }
     if !beyond_maps.is_empty() {
-        o.push_str("Maps (figures: `figures/map-<name>.svg`):\n\n");
+        o.push_str(
+            "The maps in one table (their cases walked; on the cases both ran, those walked by the same \
+             controller and gains without the layer and with the next-smaller layer):\n\n",
+        );
+        o.push_str(&crate::maps::beyond_summary(map_runs));
+        o.push_str("\nMaps (figures: `figures/map-<name>.svg`):\n\n");
         o.push_str(&beyond_maps);
     }
     if !figures.is_empty() {

@@ -309,6 +309,60 @@ fn maps_on_another_robot_are_not_compared_case_by_case() {
     assert!(text.contains("Without the layer (`model-error-fuzzy`)"), "{text}");
 }
 
+/// The table of the layered maps follows the runs: each map's walks and,
+/// on the cases both ran, the walks of the same controller's map without
+/// the layer and of the one with fewer pieces; a changed result changes
+/// the row, and a map without a layer has no row.
+#[test]
+fn the_beyond_summary_counts_each_maps_walks_and_its_comparisons() {
+    use biped_study::maps::beyond_summary;
+    use biped_study::sweep::Sweep;
+    let maps = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../fixtures/maps");
+    let load = |name: &str| Sweep::load(&maps.join(name)).unwrap();
+    let dir = tempfile::tempdir().unwrap();
+    const WALKED: [&str; 1] = ["completed"];
+    const FELL: [&str; 1] = ["fell at 1.0 s: tipping"];
+    let table = |walks: [bool; 4]| {
+        let cases: Vec<&[&str]> = walks.iter().map(|w| if *w { &WALKED[..] } else { &FELL[..] }).collect();
+        pushed_table("20", &["status"], &cases)
+    };
+    let run = |name: &str, walks: [bool; 4]| {
+        map_run(load(&format!("{name}.ron")), table(walks), dir.path().join(format!("{name}.csv")))
+    };
+    let runs = |step: [bool; 4]| {
+        [
+            run("step-push-fuzzy", step),
+            run("push-fuzzy", [true, false, false, false]),
+            run("capture-push-fuzzy", [true, true, false, false]),
+        ]
+    };
+    let text = beyond_summary(&runs([true, true, false, true]));
+    let row = |name: &str| {
+        text.lines().find(|l| l.starts_with(&format!("| `{name}` |"))).map(str::to_owned).unwrap_or_default()
+    };
+    let step = row("step-push-fuzzy");
+    assert!(
+        step.ends_with(
+            "| 3 of 4 | 1 of 4 (`push-fuzzy`) | 2 of 4 without the step adjustment (`capture-push-fuzzy`) |"
+        ),
+        "{text}"
+    );
+    assert!(
+        step.contains(
+            "| re-planning, capture-point feedback, step adjustment, support guard, contact-timed clock |"
+        ),
+        "{step}"
+    );
+    // the map with fewer pieces has its own row, with nothing smaller to compare with
+    assert!(row("capture-push-fuzzy").ends_with("| 2 of 4 | 1 of 4 (`push-fuzzy`) | — |"), "{text}");
+    assert_eq!(row("push-fuzzy"), "", "{text}");
+    // a changed result changes the row
+    let text = beyond_summary(&runs([false, true, false, true]));
+    assert!(text.contains("| 2 of 4 | 1 of 4 (`push-fuzzy`) | 2 of 4 without the step adjustment"), "{text}");
+    // no layered map: no table
+    assert_eq!(beyond_summary(&[run("push-fuzzy", [true; 4])]), "");
+}
+
 /// A map over three axes lists, for each combination of the first two,
 /// the values of the last that walked (the swing-clearance map).
 #[test]
