@@ -208,10 +208,11 @@ pub fn beyond_text(runs: &[MapRun]) -> String {
             axes.join(" × "),
             map_text(run)
         );
-        if let Some(plain) = plain_of(run, runs) {
+        let robot = fixed_uncertainty(run);
+        if let Some(plain) = plain_of(run, &robot, runs) {
             o.push_str(&compare(run, plain, "Without the layer", "without it", "with it"));
         }
-        if let Some((fewer, missing)) = fewer_of(run, runs) {
+        if let Some((fewer, missing)) = fewer_of(run, &robot, runs) {
             let label = format!("Without {}", missing.join(" and "));
             let (without, with) =
                 if missing.len() == 1 { ("without it", "with it") } else { ("without them", "with them") };
@@ -243,11 +244,12 @@ pub fn beyond_summary(runs: &[MapRun]) -> String {
             .collect();
         let cases = run.cases();
         let walked = cases.iter().filter(|(_, w)| *w).count();
-        let plain = plain_of(run, runs).map_or("—".to_string(), |p| {
+        let robot = fixed_uncertainty(run);
+        let plain = plain_of(run, &robot, runs).map_or("—".to_string(), |p| {
             let c = paired(run, p);
             format!("{} of {} (`{}`)", c.other, c.common, p.stem())
         });
-        let fewer = fewer_of(run, runs).map_or("—".to_string(), |(f, missing)| {
+        let fewer = fewer_of(run, &robot, runs).map_or("—".to_string(), |(f, missing)| {
             let c = paired(run, f);
             format!("{} of {} without {} (`{}`)", c.other, c.common, missing.join(" and "), f.stem())
         });
@@ -265,29 +267,38 @@ pub fn beyond_summary(runs: &[MapRun]) -> String {
 }
 
 /// Whether `other` is a map of `run`'s controller and gains over the same
-/// parameters on the same robot (the two compare case by case).
-fn comparable(run: &MapRun, other: &MapRun) -> bool {
+/// parameters on the same robot, `robot` being `run`'s
+/// [`fixed_uncertainty`] (the two compare case by case).
+fn comparable(run: &MapRun, robot: &biped_sim::Uncertainty, other: &MapRun) -> bool {
     let paths = |r: &MapRun| r.sweep.spec.axes.iter().map(|a| a.path.clone()).collect::<Vec<_>>();
     other.gains == run.gains
         && other.sweep.base.controller == run.sweep.base.controller
         && paths(other) == paths(run)
-        && fixed_uncertainty(other) == fixed_uncertainty(run)
+        && fixed_uncertainty(other) == *robot
 }
 
-/// The map of `run`'s controller without any layer, if one was run.
-fn plain_of<'a>(run: &MapRun, runs: &'a [MapRun]) -> Option<&'a MapRun> {
-    runs.iter().find(|r| !r.layered() && comparable(run, r))
+/// The map of `run`'s controller without any layer, if one was run
+/// (`robot` as in [`comparable`]).
+fn plain_of<'a>(run: &MapRun, robot: &biped_sim::Uncertainty, runs: &'a [MapRun]) -> Option<&'a MapRun> {
+    runs.iter().find(|r| !r.layered() && comparable(run, robot, r))
 }
 
 /// The map of the same layer with fewer of its pieces (the one with the
-/// most), and the pieces it lacks.
-fn fewer_of<'a>(run: &MapRun, runs: &'a [MapRun]) -> Option<(&'a MapRun, Vec<&'static str>)> {
+/// most), and the pieces it lacks (`robot` as in [`comparable`]).
+fn fewer_of<'a>(
+    run: &MapRun,
+    robot: &biped_sim::Uncertainty,
+    runs: &'a [MapRun],
+) -> Option<(&'a MapRun, Vec<&'static str>)> {
     let mine = pieces(&run.sweep.base);
     let fewer = runs
         .iter()
         .filter(|r| {
             let p = pieces(&r.sweep.base);
-            r.layered() && comparable(run, r) && p != mine && p.iter().zip(&mine).all(|(a, b)| !a || *b)
+            r.layered()
+                && comparable(run, robot, r)
+                && p != mine
+                && p.iter().zip(&mine).all(|(a, b)| !a || *b)
         })
         .max_by_key(|r| pieces(&r.sweep.base).iter().filter(|p| **p).count())?;
     let missing = PIECES
