@@ -144,7 +144,7 @@ impl biped_core::Validate for TorqueSplit {
     }
 }
 
-impl crate::chain::ChainState<'_, 7> {
+impl<'a> crate::chain::ChainState<'a, 7> {
     /// The reduced model at this state (see [`DspModel::reduced`]).
     #[must_use]
     pub fn reduced(&self) -> Option<Reduced> {
@@ -176,6 +176,69 @@ impl crate::chain::ChainState<'_, 7> {
             coriolis: mul_psi_dot(&ptm, &psi_dot) + mul_psi(&psi_t_mul(&psi, &c), &psi),
             gravity: psi_t_mul(&psi, &g),
             input,
+        })
+    }
+
+    /// The predictor of the motion and the contact forces at this state
+    /// for any motor torques, from `reduced` (the reduced model at this
+    /// state) with the external forces `external` and the rear toe at
+    /// `origin`. `None` where `M̂` is not positive definite or the heel's
+    /// rows are singular.
+    #[must_use]
+    pub fn predictor<'s>(
+        &'s self,
+        reduced: &'s Reduced,
+        external: &[PointForce],
+        origin: f64,
+    ) -> Option<DspPredictor<'s, 'a>> {
+        let (c, kin) = (self.chain, &self.kin);
+        let tree = &c.tree;
+        let mass = SmallCholesky::new(&reduced.mass)?;
+        let qd = tree.relative(&kin.rate);
+        let beta_dot = Vector5::from_fn(|i, _| qd[INDEPENDENT[i]]);
+        let ext_alpha = c.external_alpha(kin, external);
+        let ext = psi_t_mul(&reduced.psi, &tree.subtree_sum(&ext_alpha));
+        let rhs0 = ext - reduced.bias(&beta_dot);
+        let mut psi_dot_rate = Vector7::zeros();
+        for &d in &DEPENDENT {
+            psi_dot_rate[d] = (reduced.psi_dot.row(d) * beta_dot)[0];
+        }
+        // rows k of C_α α̇ (`Tree::coriolis_alpha`) and G_α, less J_αᵀF
+        let rows0 = Vector2::from_fn(|r, _| {
+            let k = DEPENDENT[r];
+            let mut h = 0.0;
+            for l in (0..7).filter(|&l| l != k) {
+                let s = kin.sin[k] * kin.cos[l] - kin.cos[k] * kin.sin[l];
+                h += tree.c[(k, l)] * s * kin.rate[l] * kin.rate[l];
+            }
+            h + tree.gravity * tree.gamma[k] * kin.cos[k] - ext_alpha[k]
+        });
+        let heel = c.coeffs(Landmark::SwingHeel);
+        let lever = |r: usize| kin.e_perp(DEPENDENT[r]) * heel.r[DEPENDENT[r]];
+        let (l0, l1) = (lever(0), lever(1));
+        // (the 2×2 inverse written out: nalgebra's generic one costs more
+        // than the rest of the prediction)
+        let det = l0.x * l1.y - l0.y * l1.x;
+        let scale = l0.abs().max().max(l1.abs().max());
+        if !(det.abs() > 1e-12 * scale * scale && det.is_finite()) {
+            return None;
+        }
+        let levers = Matrix2::new(l1.y, -l0.y, -l1.x, l0.x) / det;
+        let mut force0 = Vector2::new(0.0, tree.total_mass * tree.gravity);
+        for e in external {
+            force0 -= e.force;
+        }
+        Some(DspPredictor {
+            state: self,
+            reduced,
+            mass,
+            rhs0,
+            psi_dot_rate,
+            rows0,
+            levers,
+            force0,
+            heel: self.landmark(Landmark::SwingHeel, origin),
+            origin,
         })
     }
 
@@ -213,11 +276,8 @@ impl crate::chain::ChainState<'_, 7> {
             return Some(u0);
         }
         let n = best / norm;
-        let reactions = |u: &SVector<f64, 6>| {
-            let acc = self.constrained_dynamics(u, &[], None, origin);
-            self.ground_reactions(&acc, &[], origin)
-        };
-        let (r0, r1) = (reactions(&u0), reactions(&(u0 + n)));
+        let Some(p) = self.predictor(reduced, &[], origin) else { return Some(u0) };
+        let (r0, r1) = (p.reactions(&u0), p.reactions(&(u0 + n)));
         let (toe_z, heel_z) = (r0.toe.y, r0.heel.y);
         let slope = r1.heel.x - r0.heel.x;
         if !(toe_z > 0.0 && heel_z > 0.0 && slope.abs() > 1e-12 && slope.is_finite()) {
@@ -304,6 +364,96 @@ impl crate::chain::ChainState<'_, 7> {
             hi = hi.max(t);
         }
         SupportPolygon { lo, hi }
+    }
+}
+
+/// The double support's motion and contact forces predicted for many motor
+/// torques at one state, from its reduced model ([`crate::ChainState::predictor`]):
+/// what depends on the state alone (the Cholesky factor of `M̂`, the motion
+/// at `u = 0`, the velocity and gravity terms of the heel's rows) is made
+/// once, so each torque costs a 5×5 triangular solve and a few sums.
+///
+/// - `β̈ = M̂⁻¹(ΨᵀS u − Ĉβ̇ − Ĝ + ΨᵀΣJᵀF)`, `q̈ = Ψβ̈ + Ψ̇β̇`;
+/// - the total ground force from the momentum rate, `Σ m p̈ + m g e_z − ΣF`;
+/// - the heel force `λ` from the equations of motion (in segment angles) of
+///   the two dependent segments, the front shank and foot:
+///   `(Dα̈ + C_α α̇ + G_α − P⁻ᵀS u − J_αᵀF)_k = r_k e⊥(α_k)·λ`, a 2×2 system
+///   as regular as `A_d` (singular with the shank and foot aligned, where
+///   the reduced model is undefined too); the toe takes the rest.
+///
+/// At a state whose rates meet the constraint (`A q̇ = 0`) it equals
+/// [`crate::ChainState::constrained_dynamics`] (without Baumgarte terms) and
+/// [`crate::ChainState::ground_reactions`] up to rounding (tested in
+/// `tests/dsp.rs`); elsewhere it is the reduced model's motion, with the
+/// dependent rates of the state as they are.
+#[derive(Debug, Clone, Copy)]
+pub struct DspPredictor<'s, 'c> {
+    state: &'s crate::chain::ChainState<'c, 7>,
+    reduced: &'s Reduced,
+    mass: SmallCholesky<5>,
+    /// `ΨᵀΣJᵀF − Ĉβ̇ − Ĝ` (`M̂ β̈` at `u = 0`).
+    rhs0: Vector5,
+    /// `Ψ̇β̇` (zero at the independent coordinates).
+    psi_dot_rate: Vector7,
+    /// `(C_α α̇ + G_α − J_αᵀF)_k` at the dependent segments.
+    rows0: Vector2<f64>,
+    /// The inverse of the rows `r_k e⊥(α_k)ᵀ` at the dependent segments.
+    levers: Matrix2<f64>,
+    /// `m g e_z − ΣF`.
+    force0: Vector2<f64>,
+    /// The heel and the rear toe's `x`.
+    heel: Vector2<f64>,
+    origin: f64,
+}
+
+impl DspPredictor<'_, '_> {
+    /// The front heel's position (world frame).
+    #[must_use]
+    pub fn heel(&self) -> Vector2<f64> {
+        self.heel
+    }
+
+    /// `q̈` with the motor torques `u = [τ1..τ5, τ0]`.
+    #[inline]
+    #[must_use]
+    pub fn accelerations(&self, u: &SVector<f64, 6>) -> Vector7 {
+        let beta = self.mass.solve(&(self.reduced.input * u + self.rhs0));
+        let psi = &self.reduced.psi;
+        let mut qdd = self.psi_dot_rate;
+        for (j, &i) in INDEPENDENT.iter().enumerate() {
+            qdd[i] += beta[j];
+        }
+        for &d in &DEPENDENT {
+            qdd[d] += (psi.row(d) * beta)[0];
+        }
+        qdd
+    }
+
+    /// The toe and heel forces and their centre of pressure with the motor
+    /// torques `u`.
+    #[must_use]
+    pub fn reactions(&self, u: &SVector<f64, 6>) -> DspReaction {
+        let (tree, kin) = (&self.state.chain.tree, &self.state.kin);
+        let add = tree.absolute(&self.accelerations(u));
+        let total = tree.momentum_rate(kin, &add) + self.force0;
+        let tau = motor_vector(u);
+        let res = Vector2::from_fn(|r, _| {
+            let k = DEPENDENT[r];
+            // row k of D α̈ less the net motor torque on segment k (`Tree::segment_torques`)
+            let mut s = tree.c[(k, k)] * add[k] - tau[k];
+            for l in (0..7).filter(|&l| l != k) {
+                s += tree.c[(k, l)] * (kin.cos[k] * kin.cos[l] + kin.sin[k] * kin.sin[l]) * add[l];
+                if tree.parent[l] == k {
+                    s += tau[l];
+                }
+            }
+            s + self.rows0[r]
+        });
+        let lam = self.levers * res;
+        let toe = total - lam;
+        let p = self.heel;
+        let cop = (self.origin * toe.y + p.x * lam.y - p.y * lam.x) / total.y;
+        DspReaction { toe, heel: lam, cop }
     }
 }
 

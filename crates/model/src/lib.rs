@@ -47,8 +47,8 @@ pub use chain::{
     SupportPolygon,
 };
 pub use dsp::{
-    Baumgarte, DEPENDENT, DspAcceleration, DspReaction, INDEPENDENT, MAX_PRESCRIBED_TORQUE, Reduced,
-    ReducedDsp, SPLIT_WEIGHT, TorqueSplit, Vector5, Vector7,
+    Baumgarte, DEPENDENT, DspAcceleration, DspPredictor, DspReaction, INDEPENDENT, MAX_PRESCRIBED_TORQUE,
+    Reduced, ReducedDsp, SPLIT_WEIGHT, TorqueSplit, Vector5, Vector7,
 };
 pub use ik::{DspTarget, IkTarget, KneeBend, SSP_ANGLE_CENTRES, SspTarget, Unreachable, two_link};
 pub use maps::{

@@ -28,6 +28,38 @@ impl ChainState<'_, 6> {
         SspReaction { force, ankle_moment, cop: origin + ankle_moment / force.y }
     }
 
+    /// [`Self::ground_reaction`] for the motion `q̈` that the motor torques
+    /// `tau` give (`q̈ = forward_dynamics(tau, external)`), with the moment
+    /// about the ankle from the stance foot's own balance instead of the
+    /// whole body's: the foot is at rest, so the ground's moment about the
+    /// ankle is the ankle torque `τ1`, plus the foot's weight's moment
+    /// (none with its centre of mass above the ankle, as the model has it),
+    /// less the moments of the external forces on the foot. The same up to
+    /// rounding (tested in `tests/zmp.rs`), without the sum over the bodies.
+    #[must_use]
+    pub fn ground_reaction_of_torque(
+        &self,
+        tau: &Vector6<f64>,
+        qdd: &Vector6<f64>,
+        external: &[PointForce],
+        origin: f64,
+    ) -> SspReaction {
+        let (c, kin) = (self.chain, &self.kin);
+        let tree = &c.tree;
+        let force = self.total_ground_force(qdd, external);
+        let mut m = tau[0];
+        for b in tree.bodies.iter().filter(|b| b.segment.is_none()) {
+            m += b.mass * tree.gravity * tree.point(kin, &b.com).x;
+        }
+        for e in external {
+            let p = c.coeffs(e.at);
+            if p.r.iter().all(|&r| r == 0.0) {
+                m -= biped_core::cross(&p.offset, &e.force);
+            }
+        }
+        SspReaction { force, ankle_moment: m, cop: origin + m / force.y }
+    }
+
     /// [`Self::ground_reaction`] and [`ChainState::zmp`] together, bit for
     /// bit equal to the two, with one pass over the bodies (their positions
     /// and accelerations serve both).

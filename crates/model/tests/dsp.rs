@@ -76,6 +76,53 @@ fn kkt_and_orthogonal_complement_dynamics_agree() {
     }
 }
 
+/// The reduced-model predictor (`ChainState::predictor`) gives the KKT
+/// solution's accelerations and the toe and heel forces and CoP of
+/// `ground_reactions`, with and without pushes, on states on the ground
+/// whose rates meet the constraint; and it is affine in the torque.
+#[test]
+fn the_reduced_predictor_agrees_with_the_kkt_dynamics_and_reactions() {
+    let mut rng = Rng::new(25);
+    for robot in [paper(), asymmetric()] {
+        for side in [Side::Left, Side::Right] {
+            let dsp = robot.dsp(side);
+            for n in 0..50 {
+                let toe = rng.uniform(-1.0, 1.0);
+                let q = common::dsp_q_on_ground(&mut rng, &robot, side, toe);
+                let qd = feasible_velocity(dsp, &q, &mut rng);
+                let u = rng.vec::<6>(-30.0, 30.0);
+                // a push at the hip, and one at the front ankle (on a dependent segment)
+                let pushes = [
+                    PointForce { at: Landmark::Hip, force: rng.vec::<2>(-40.0, 40.0) },
+                    PointForce { at: Landmark::SwingAnkle, force: rng.vec::<2>(-20.0, 20.0) },
+                ];
+                let ext: &[PointForce] = if n % 2 == 0 { &[] } else { &pushes };
+                let st = dsp.at(&q, &qd);
+                let red = st.reduced().unwrap();
+                let p = st.predictor(&red, ext, toe).expect("a regular state");
+                let kkt = st.constrained_dynamics(&u, ext, None, toe);
+                let r = st.ground_reactions(&kkt, ext, toe);
+                let qdd = p.accelerations(&u);
+                assert!(
+                    (qdd - kkt.qdd).abs().max() < 1e-9 * (1.0 + kkt.qdd.abs().max()),
+                    "{qdd} vs {}",
+                    kkt.qdd
+                );
+                let pr = p.reactions(&u);
+                let scale = 1.0 + r.toe.abs().max() + r.heel.abs().max();
+                assert!((pr.toe - r.toe).abs().max() < 1e-9 * scale, "toe {} vs {}", pr.toe, r.toe);
+                assert!((pr.heel - r.heel).abs().max() < 1e-9 * scale, "heel {} vs {}", pr.heel, r.heel);
+                assert!((pr.cop - r.cop).abs() < 1e-9 * (1.0 + r.cop.abs()), "CoP {} vs {}", pr.cop, r.cop);
+                // affine in u: the midpoint's forces are the mean
+                let v = rng.vec::<6>(-30.0, 30.0);
+                let (a, b, m) = (p.reactions(&u), p.reactions(&v), p.reactions(&((u + v) * 0.5)));
+                assert!((m.heel - (a.heel + b.heel) * 0.5).abs().max() < 1e-9 * scale);
+                assert!((m.toe - (a.toe + b.toe) * 0.5).abs().max() < 1e-9 * scale);
+            }
+        }
+    }
+}
+
 fn biped_model_motor(u: &SVector<f64, 6>) -> Vector7 {
     Vector7::from_fn(|i, _| if i == 0 { 0.0 } else { u[i - 1] })
 }

@@ -34,6 +34,8 @@ fn ssp_zmp_equals_centre_of_pressure() {
                 assert!((r.cop - cop).abs() < 1e-9, "momentum CoP {} vs {cop}", r.cop);
                 assert!((r.force.y - fz).abs() < 1e-9 && (r.force.x - ne.base_force.x).abs() < 1e-9);
                 assert!((r.ankle_moment - tau[0]).abs() < 1e-9, "ground moment about the ankle is τ1");
+                let of = ssp.at(&q, &qd).ground_reaction_of_torque(&tau, &qdd, &[], xs);
+                assert!((of.cop - cop).abs() < 1e-9, "foot-balance CoP {} vs {cop}", of.cop);
             }
         }
     }
@@ -61,6 +63,30 @@ fn ssp_reaction_with_a_push_balances_momentum() {
     let r = ssp.ground_reaction(&q, &qd, &qdd, &[push], 0.0);
     // the ground moment about the ankle is still the ankle torque
     assert!((r.ankle_moment - tau[0]).abs() < 1e-9);
+    // and from the foot's balance, with a push on the foot too (its moment
+    // about the ankle then counts)
+    let foot = PointForce { at: Landmark::StanceToe, force: Vector2::new(-15.0, 30.0) };
+    for ext in [vec![push], vec![push, foot]] {
+        let qdd = ssp.forward_dynamics(&q, &qd, &tau, &ext);
+        let r = ssp.ground_reaction(&q, &qd, &qdd, &ext, 0.3);
+        let of = ssp.at(&q, &qd).ground_reaction_of_torque(&tau, &qdd, &ext, 0.3);
+        assert!((of.ankle_moment - r.ankle_moment).abs() < 1e-9, "{} vs {}", of.ankle_moment, r.ankle_moment);
+        assert!((of.cop - r.cop).abs() < 1e-9 && (of.force - r.force).norm() < 1e-12);
+    }
+    assert!(
+        (ssp.ground_reaction(
+            &q,
+            &qd,
+            &ssp.forward_dynamics(&q, &qd, &tau, &[push, foot]),
+            &[push, foot],
+            0.0
+        )
+        .ankle_moment
+            - tau[0])
+            .abs()
+            > 1.0,
+        "a push on the foot moves the ground's moment off τ1"
+    );
     let no_push = ssp.total_ground_force(&q, &qd, &qdd, &[]);
     assert!((no_push - r.force - push.force).norm() < 1e-12);
 }

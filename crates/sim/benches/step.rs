@@ -2,7 +2,10 @@
 //! check + metrics) in the single and in the double support, on the
 //! tabulated forward gait with the nominal robot. Measured with
 //! `iter_custom`: runs are started outside the timing and stepped to the
-//! phase first. `+layer`: the same with the push-response layer on
+//! phase first, and only the steps the run spends in that phase are timed
+//! (counted once per simulation beforehand, at most the room given per
+//! phase: before 2026-12-23 the double-support rows also timed the first
+//! ~60 steps of the single support that follows). `+layer`: the same with the push-response layer on
 //! (`settings.replan`, no push, so no re-plan: the per-step cost of the
 //! estimator, the hip Jacobian and the feedforward); `+guard`: the layer
 //! with the support guard and the contact-timed clock (`settings.guard`,
@@ -14,6 +17,7 @@
 //! torque it passes (`pass`) and one whose CoP it must move (`act`).
 mod common;
 
+use biped_control::ControllerParams;
 use biped_core::Side;
 use biped_gait::Joints;
 use biped_sim::{Identify, ReferenceTable, Replanning, SimSettings, Simulation, SupportGuard};
@@ -45,7 +49,7 @@ fn bench(c: &mut Criterion) {
     let guarded =
         Simulation::new(&plan, &robot, &robot, full, vec![]).unwrap().with_references(&table).unwrap();
     let mut group = c.benchmark_group("closed_loop_step");
-    // (phase, samples to skip first, steps available in the phase)
+    // (phase, samples to skip first, at most this many steps in the phase)
     let cases = [("dsp", 5usize, 690u64), ("ssp", 800, 2600)];
     for ((name, skip, room), (sim, suffix)) in cases.iter().flat_map(|c| {
         [
@@ -55,7 +59,10 @@ fn bench(c: &mut Criterion) {
             (c, (&guarded, "+layer+guard")),
         ]
     }) {
-        let (skip, room) = (*skip, *room);
+        // the steps this simulation spends in the phase after the skip (with
+        // the contact-timed clock the phase may end before the plan's)
+        let room = phase_room(sim, &params, *skip, *room);
+        let skip = *skip;
         group.bench_function(format!("{name}{suffix}"), |b| {
             b.iter_custom(|iters| {
                 let mut total = Duration::ZERO;
@@ -80,6 +87,22 @@ fn bench(c: &mut Criterion) {
     }
     group.finish();
     guard(c);
+}
+
+/// How many of the `max` steps after the first `skip` stay in the phase
+/// the run is in after the skip.
+fn phase_room(sim: &Simulation<'_>, params: &ControllerParams, skip: usize, max: u64) -> u64 {
+    let (ssp, dsp) = common::controllers(params);
+    let mut run = sim.start(ssp, dsp);
+    for _ in 0..skip {
+        run.step();
+    }
+    let phase = run.step().expect("the run goes on after the skip").phase;
+    let mut n = 1;
+    while n < max && run.step().is_some_and(|s| s.phase == phase) {
+        n += 1;
+    }
+    n
 }
 
 /// The support guard alone on planned states: a torque it passes (one

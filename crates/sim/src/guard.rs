@@ -150,7 +150,7 @@ impl SupportGuard {
         let weight = self.min_normal * st.chain().total_mass() * st.chain().gravity_constant();
         let conditions = |u: &Vector6<f64>| {
             let qdd = st.forward_dynamics(u, external);
-            let r = st.ground_reaction(&qdd, external, origin);
+            let r = st.ground_reaction_of_torque(u, &qdd, external, origin);
             let (fx, fz, ma) = (r.force.x, r.force.y, r.ankle_moment);
             SVector::<f64, K_SSP>::from_column_slice(&[
                 ma - (hi - origin - m) * fz,
@@ -189,14 +189,14 @@ impl SupportGuard {
         external: &[PointForce],
         origin: f64,
     ) -> Guarded {
-        let heel_x = st.landmark(biped_model::Landmark::SwingHeel, origin).x;
+        let Some(prediction) = st.predictor(reduced, external, origin) else { return unchanged(u) };
+        let heel_x = prediction.heel().x;
         let (lo, hi) = (origin.min(heel_x), origin.max(heel_x));
         let m = self.margin.min(0.4 * (hi - lo));
         let f = self.friction;
         let weight = self.min_normal * st.chain().total_mass() * st.chain().gravity_constant();
         let conditions = |u: &Vector6<f64>| {
-            let acc = st.constrained_dynamics(u, external, None, origin);
-            let r = st.ground_reactions(&acc, external, origin);
+            let r = prediction.reactions(u);
             let z = r.toe.y + r.heel.y;
             let p = r.cop * z;
             SVector::<f64, K_DSP>::from_column_slice(&[

@@ -661,12 +661,8 @@ impl<S: Controller<6>, D: Controller<5>> Run<'_, S, D> {
     /// With a scale estimate `â` (`identify: force_and_scale`) the guard
     /// works on the model's mass: this is `F̂/â`, and the torque it judges
     /// is the command over `â` ([`Run::guard_scale`]).
-    fn estimated_push(&self) -> Forces {
-        let mut f = Forces::default();
-        if let Some(p) = &self.push {
-            f.push(PointForce { at: Landmark::Hip, force: Vector2::from(p.planning_force()) });
-        }
-        f
+    fn estimated_push(&self) -> Option<PointForce> {
+        self.push.as_ref().map(|p| PointForce { at: Landmark::Hip, force: Vector2::from(p.planning_force()) })
     }
 
     /// The layer's scale estimate `â` (1 without the layer or with
