@@ -15,7 +15,7 @@ use std::f64::consts::{FRAC_PI_2, PI};
 use std::io::Write;
 use std::path::Path;
 
-/// How far a double-support state's front heel may be off the floor [m]
+/// How far a double-support state's front heel may be off the floor \[m\]
 /// (`biped model eval`; docs/cli.md).
 pub(crate) const DSP_CONSTRAINT_TOLERANCE: f64 = 1e-6;
 

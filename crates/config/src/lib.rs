@@ -17,7 +17,7 @@ use biped_core::Validate;
 use serde::de::DeserializeOwned;
 use std::path::{Path, PathBuf};
 
-/// The largest input file read [bytes] (RON parameter files, scenario and
+/// The largest input file read \[bytes\] (RON parameter files, scenario and
 /// sweep specs, `biped model eval` states): 16 MiB. Fixed; checked from the
 /// file's metadata before it is read (docs/cli.md, "Limits").
 pub const MAX_INPUT_BYTES: u64 = 16 << 20;
@@ -51,7 +51,7 @@ pub enum ConfigError {
     TooLarge {
         /// The file.
         path: PathBuf,
-        /// Its size [bytes] (at least this much).
+        /// Its size \[bytes\] (at least this much).
         size: u64,
         /// The limit.
         limit: u64,

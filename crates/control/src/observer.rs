@@ -76,7 +76,7 @@ impl<const N: usize> MomentumObserver<N> {
 
     /// Updates the estimate at a new sample: the model `terms` and the
     /// measured state `x` at this sample, `tau` the generalized torque that
-    /// was applied (held) over the period `dt` [s] that ends here. The first
+    /// was applied (held) over the period `dt` \[s\] that ends here. The first
     /// call only starts the estimate (`p(0)`) and returns zero; `tau` and
     /// `dt` are then ignored. Errors if `K_o dt > 1` or `dt` is not
     /// positive.

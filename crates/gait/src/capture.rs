@@ -35,21 +35,21 @@ use crate::{GaitError, GaitPlan, StepChange};
 use biped_core::{Phase, check_range};
 
 /// The support over one span of time: the centre of pressure can be
-/// anywhere in `[lo, hi]` [m] from `start` to `end` [s].
+/// anywhere in `[lo, hi]` \[m\] from `start` to `end` \[s\].
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct SupportSpan {
-    /// Start [s].
+    /// Start \[s\].
     pub start: f64,
-    /// End [s].
+    /// End \[s\].
     pub end: f64,
-    /// Rear bound [m].
+    /// Rear bound \[m\].
     pub lo: f64,
-    /// Front bound [m].
+    /// Front bound \[m\].
     pub hi: f64,
 }
 
 /// The viable interval `[L, U]` of the capture point at `t` for the
-/// pendulum `ω` [1/s] pushed by the ZMP shift `shift` (`δ`, [m]) on the
+/// pendulum `ω` [1/s] pushed by the ZMP shift `shift` (`δ`, \[m\]) on the
 /// supports `spans` ([module docs](self)): contiguous spans in time order,
 /// the last held forever after its end. Before the first span the first
 /// one's bounds hold from `t` to its start.
@@ -85,16 +85,16 @@ pub fn viable_dcm(spans: &[SupportSpan], omega: f64, shift: f64, t: f64) -> [f64
 /// the interval it must be in to be captured ([module docs](self)).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct CaptureRegion {
-    /// The plan's capture point `x + ẋ/ω` [m].
+    /// The plan's capture point `x + ẋ/ω` \[m\].
     pub dcm: f64,
-    /// The viable interval's rear bound `L` [m].
+    /// The viable interval's rear bound `L` \[m\].
     pub lo: f64,
-    /// The viable interval's front bound `U` [m].
+    /// The viable interval's front bound `U` \[m\].
     pub hi: f64,
 }
 
 impl CaptureRegion {
-    /// How far the capture point is inside the viable interval [m]:
+    /// How far the capture point is inside the viable interval \[m\]:
     /// positive if the push can be captured, negative (by how much it is
     /// out) if not.
     #[must_use]
@@ -162,7 +162,7 @@ impl GaitPlan {
     }
 
     /// The most an ankle can land from the other's (either way along x)
-    /// with the hip at the plan's height above both [m]: `2 √(L² − h²)`,
+    /// with the hip at the plan's height above both \[m\]: `2 √(L² − h²)`,
     /// `L` the shorter leg (thigh plus shank) and `h` the hip height (0
     /// if the hip is too high for the legs).
     #[must_use]
@@ -175,8 +175,8 @@ impl GaitPlan {
     }
 
     /// The best single step any response of the pendulum's kind could
-    /// take against a constant horizontal force `force` [N] at `height`
-    /// [m] from `t` on ([module docs](self)): the swing foot lifts at `t`
+    /// take against a constant horizontal force `force` \[N\] at `height`
+    /// \[m\] from `t` on ([module docs](self)): the swing foot lifts at `t`
     /// (in a double support the rear foot lifts then, the front one taking
     /// the whole weight flat), lands at one of `landings` times from
     /// `t + earliest` to the planned heel strike and anywhere within
@@ -286,7 +286,7 @@ impl GaitPlan {
         Ok(())
     }
 
-    /// The plan's capture point `x + ẋ/ω` at `t` [m].
+    /// The plan's capture point `x + ẋ/ω` at `t` \[m\].
     ///
     /// # Errors
     /// An invalid pendulum (as [`GaitPlan::pendulum`]).
@@ -296,7 +296,7 @@ impl GaitPlan {
         Ok(x + v / omega)
     }
 
-    /// Whether a constant horizontal force `force` [N] at `height` [m]
+    /// Whether a constant horizontal force `force` \[N\] at `height` \[m\]
     /// that starts at `t` can be captured by the plan's pendulum
     /// ([module docs](self)): its capture point at `t` against the viable
     /// interval on the plan's supports, or with the next heel strike
@@ -316,7 +316,7 @@ impl GaitPlan {
     }
 
     /// [`GaitPlan::capture_region`] with the centre of pressure kept
-    /// `margin` [m] inside the support: every span's bounds moved inwards
+    /// `margin` \[m\] inside the support: every span's bounds moved inwards
     /// by `margin` (a span narrower than `2 margin` shrinks to its middle).
     /// What a response that keeps such a margin (a support guard's, say)
     /// can capture.

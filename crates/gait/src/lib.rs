@@ -133,9 +133,9 @@ pub enum GaitError {
     TrunkOutOfReach {
         /// When.
         t: f64,
-        /// Required horizontal offset of the trunk CoM from the hip [m].
+        /// Required horizontal offset of the trunk CoM from the hip \[m\].
         required: f64,
-        /// The trunk CoM's distance from the hip [m].
+        /// The trunk CoM's distance from the hip \[m\].
         reach: f64,
     },
     /// The request needs more work or memory than a documented limit allows.

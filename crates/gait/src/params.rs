@@ -12,9 +12,9 @@ use std::f64::consts::FRAC_PI_2;
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 #[cfg_attr(feature = "serde", serde(deny_unknown_fields))]
 pub struct ZmpPlan {
-    /// ZMP at the start of single support, from the stance ankle [m].
+    /// ZMP at the start of single support, from the stance ankle \[m\].
     pub ssp_start: f64,
-    /// ZMP at the end of single support, from the stance ankle [m].
+    /// ZMP at the end of single support, from the stance ankle \[m\].
     pub ssp_end: f64,
 }
 
@@ -44,9 +44,9 @@ pub enum ComBoundary {
 pub struct ComPlan {
     /// Where boundary conditions are imposed.
     pub boundary: ComBoundary,
-    /// CoM x minus hip x at each boundary time [m] (`EveryCycle`, `Ends`).
+    /// CoM x minus hip x at each boundary time \[m\] (`EveryCycle`, `Ends`).
     pub offset: f64,
-    /// Pendulum height `Z_CM` [m]; `None`: the whole-body CoM height of the
+    /// Pendulum height `Z_CM` \[m\]; `None`: the whole-body CoM height of the
     /// first planned pose with the trunk upright.
     pub height: Option<f64>,
 }
@@ -61,7 +61,7 @@ pub struct ComPlan {
 pub struct ZmpCorrection {
     /// Number of iterations (0: the paper's plan, no correction).
     pub iterations: usize,
-    /// Sampling step of the correction [s].
+    /// Sampling step of the correction \[s\].
     pub step: f64,
 }
 
@@ -138,15 +138,15 @@ pub struct GaitParams {
 /// by [`Validate`] (listed in docs/cli.md): a cycle of 1e9 s or a step of
 /// 1e200 m is refused instead of planned into overflow.
 pub mod bounds {
-    /// Cycle time `cycle` [s].
+    /// Cycle time `cycle` \[s\].
     pub const CYCLE: (f64, f64) = (0.1, 60.0);
-    /// Lengths `step`, `x_max`, `z_max` [m].
+    /// Lengths `step`, `x_max`, `z_max` \[m\].
     pub const LENGTH: (f64, f64) = (1e-3, 10.0);
-    /// Hip offsets `hip_ahead`, `hip_behind` [m].
+    /// Hip offsets `hip_ahead`, `hip_behind` \[m\].
     pub const HIP_OFFSET: (f64, f64) = (-10.0, 10.0);
-    /// Heights `hip_height`, `com.height` [m].
+    /// Heights `hip_height`, `com.height` \[m\].
     pub const HEIGHT: (f64, f64) = (1e-3, 20.0);
-    /// ZMP and CoM offsets `zmp.ssp_start`, `zmp.ssp_end`, `com.offset` [m].
+    /// ZMP and CoM offsets `zmp.ssp_start`, `zmp.ssp_end`, `com.offset` \[m\].
     pub const OFFSET: (f64, f64) = (-1.0, 1.0);
     /// `zmp_correction.iterations`.
     pub const ZMP_CORRECTION_ITERATIONS: (f64, f64) = (0.0, 100.0);

@@ -39,7 +39,7 @@ pub enum Joints {
 /// Everything the plan says about one instant.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Reference {
-    /// Time [s].
+    /// Time \[s\].
     pub t: f64,
     /// Gait cycle (0-based).
     pub cycle: usize,
@@ -47,7 +47,7 @@ pub struct Reference {
     pub phase: Phase,
     /// Stance leg (rear leg in the DSP).
     pub stance: Side,
-    /// Chain origin: stance ankle x (SSP) or rear toe x (DSP) [m].
+    /// Chain origin: stance ankle x (SSP) or rear toe x (DSP) \[m\].
     pub origin: f64,
     /// Joint references.
     pub joints: Joints,
@@ -59,7 +59,7 @@ pub struct Reference {
     pub stance_foot: FootState,
     /// Planned CoM x of the inverted pendulum: position, velocity, acceleration.
     pub com: [f64; 3],
-    /// Desired ZMP x [m].
+    /// Desired ZMP x \[m\].
     pub zmp: f64,
     /// Absolute trunk angle, rate, acceleration.
     pub trunk: [f64; 3],
@@ -317,14 +317,14 @@ impl GaitPlan {
         self.cycles
     }
 
-    /// Total duration [s]: `cycles · Tc`, less what step changes gained
+    /// Total duration \[s\]: `cycles · Tc`, less what step changes gained
     /// ([`GaitPlan::stepped_from`]).
     #[must_use]
     pub fn duration(&self) -> f64 {
         self.cycles as f64 * self.params.cycle - self.warps.iter().map(|w| w.gain).sum::<f64>()
     }
 
-    /// Height of the inverted pendulum [m].
+    /// Height of the inverted pendulum \[m\].
     #[must_use]
     pub fn com_height(&self) -> f64 {
         self.com_height

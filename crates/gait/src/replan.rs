@@ -58,31 +58,31 @@ pub struct ComReplan {
 }
 
 impl ComReplan {
-    /// When the re-planned CoM takes over [s].
+    /// When the re-planned CoM takes over \[s\].
     #[must_use]
     pub fn start(&self) -> f64 {
         self.start
     }
 
-    /// The transition `τ` [s] (shortened to the time left in the plan).
+    /// The transition `τ` \[s\] (shortened to the time left in the plan).
     #[must_use]
     pub fn transition(&self) -> f64 {
         self.transition
     }
 
-    /// The horizontal force planned for [N] (world x).
+    /// The horizontal force planned for \[N\] (world x).
     #[must_use]
     pub fn force(&self) -> f64 {
         self.force
     }
 
-    /// Its height above the floor [m].
+    /// Its height above the floor \[m\].
     #[must_use]
     pub fn height(&self) -> f64 {
         self.height
     }
 
-    /// The ZMP shift `δ = F h / (m g)` of the pendulum [m].
+    /// The ZMP shift `δ = F h / (m g)` of the pendulum \[m\].
     #[must_use]
     pub fn shift(&self) -> f64 {
         self.shift
@@ -90,7 +90,7 @@ impl ComReplan {
 
     /// The smallest distance of the planned motion's full-model centre of
     /// pressure (its ZMP plus `δ`) inside the support over the transition
-    /// and [`MARGIN_AFTER`] beyond [m] (negative: outside; the LIPM is a
+    /// and [`MARGIN_AFTER`] beyond \[m\] (negative: outside; the LIPM is a
     /// model of the robot, not the robot).
     #[must_use]
     pub fn margin(&self) -> f64 {
@@ -99,14 +99,14 @@ impl ComReplan {
 
     /// The smallest distance of the planned (desired) centre of pressure
     /// inside the support from the end of its rise ([`RISE`]) to
-    /// [`MARGIN_AFTER`] beyond the transition [m]: whether the pendulum's
+    /// [`MARGIN_AFTER`] beyond the transition \[m\]: whether the pendulum's
     /// plan is feasible, the robot's own dynamics aside (negative: outside).
     #[must_use]
     pub fn cop_margin(&self) -> f64 {
         self.cop_margin
     }
 
-    /// The plateau `c` of the centre-of-pressure change [m], the value
+    /// The plateau `c` of the centre-of-pressure change \[m\], the value
     /// that keeps `ẋ` continuous.
     #[must_use]
     pub fn plateau(&self) -> f64 {
@@ -133,7 +133,7 @@ pub(crate) fn check_offset(offset: [f64; 2]) -> Result<(), GaitError> {
 pub(crate) struct Solved {
     pub(crate) t: f64,
     pub(crate) transition: f64,
-    /// How long the centre of pressure takes to leave the old plan's [s].
+    /// How long the centre of pressure takes to leave the old plan's \[s\].
     pub(crate) rise: f64,
     pub(crate) force: f64,
     pub(crate) height: f64,
@@ -158,12 +158,12 @@ pub(crate) struct Transfer<'a> {
     pub(crate) follow: Option<(f64, [f64; 3])>,
 }
 
-/// Largest force [N] a re-plan accepts (beyond it every pendulum shift is
+/// Largest force \[N\] a re-plan accepts (beyond it every pendulum shift is
 /// metres).
 pub const MAX_REPLAN_FORCE: f64 = 1e4;
 
 /// How fast the centre of pressure moves from the push's `Δ` to the
-/// plateau [s] (at most a quarter of the transition).
+/// plateau \[s\] (at most a quarter of the transition).
 pub const RISE: f64 = 0.05;
 
 /// The transitions [`GaitPlan::replanned_in_support`] tries, as
@@ -171,7 +171,7 @@ pub const RISE: f64 = 0.05;
 pub const TRANSITION_FRACTIONS: [f64; 4] = [0.4, 0.6, 0.8, 1.0];
 
 /// How long after the transition the support margin of a re-plan is
-/// still measured [s].
+/// still measured \[s\].
 pub const MARGIN_AFTER: f64 = 0.3;
 
 /// Fastest desired centre of pressure [m/s] whose support margin a
@@ -179,7 +179,7 @@ pub const MARGIN_AFTER: f64 = 0.3;
 /// around them, are the jumps of a step change at a contact switch.
 pub const MAX_COP_RATE: f64 = 10.0;
 
-/// Shortest transition [s] a re-plan accepts.
+/// Shortest transition \[s\] a re-plan accepts.
 pub const MIN_TRANSITION: f64 = 1e-2;
 
 impl GaitPlan {
@@ -194,15 +194,15 @@ impl GaitPlan {
         self.replans.iter().rev().find(|r| r.start <= t)
     }
 
-    /// The horizontal force the plan accounts for at `t` [N] (0 before
+    /// The horizontal force the plan accounts for at `t` \[N\] (0 before
     /// any re-plan).
     #[must_use]
     pub fn planned_force(&self, t: f64) -> f64 {
         self.replan_at(t).map_or(0.0, |r| r.force)
     }
 
-    /// The pendulum's ZMP shift `δ = F h / (m g)` [m] for a horizontal force
-    /// `force` [N] at `height` [m] on this plan's robot.
+    /// The pendulum's ZMP shift `δ = F h / (m g)` \[m\] for a horizontal force
+    /// `force` \[N\] at `height` \[m\] on this plan's robot.
     #[must_use]
     pub fn zmp_shift(&self, force: f64, height: f64) -> f64 {
         let m = self.robot().ssp(Side::Left).total_mass();
@@ -210,7 +210,7 @@ impl GaitPlan {
     }
 
     /// This plan with its CoM (and trunk) re-planned from `t` on for a
-    /// constant horizontal force `force` [N] at `height` [m], reached over
+    /// constant horizontal force `force` \[N\] at `height` \[m\], reached over
     /// `transition` seconds (module docs): the reference stays C² at `t`,
     /// the feet and the hip are kept, and the plan before `t` is unchanged.
     /// Re-plans after `t` are dropped. If the transition ends in the single

@@ -12,7 +12,7 @@ use nalgebra::{DMatrix, DVector};
 /// A break point: time, value, and optionally prescribed velocity and acceleration.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Knot {
-    /// Time [s].
+    /// Time \[s\].
     pub t: f64,
     /// Value.
     pub y: f64,

@@ -46,15 +46,15 @@ fn smoothstep(u: f64) -> [f64; 3] {
     ]
 }
 
-/// A smooth change of the plan's clock ([module docs](self)): old time
+/// A smooth change of the plan's clock (docs/robust.md, section 7): old time
 /// `σ(s)` of the new plan's time `s`.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub(crate) struct Warp {
-    /// Where it starts (`σ = s` before) [s].
+    /// Where it starts (`σ = s` before) \[s\].
     pub(crate) a: f64,
-    /// Where it ends (`σ = s + gain` after) [s].
+    /// Where it ends (`σ = s + gain` after) \[s\].
     pub(crate) b: f64,
-    /// How much the old clock gains [s].
+    /// How much the old clock gains \[s\].
     pub(crate) gain: f64,
 }
 
@@ -94,7 +94,7 @@ impl Warp {
     }
 }
 
-/// A smooth shift of a path along x by `delta` [m], in the base plan's
+/// A smooth shift of a path along x by `delta` \[m\], in the base plan's
 /// time: 0 before `a`, `delta` after `b`, the rest-to-rest quintic between.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub(crate) struct Ramp {
@@ -123,7 +123,7 @@ impl Ramp {
     }
 }
 
-/// A smooth raise of the swing's air path by up to `height` [m], in the
+/// A smooth raise of the swing's air path by up to `height` \[m\], in the
 /// base plan's time: `height · 64 u³ (1 − u)³` of `u = (t − a)/(b − a)`,
 /// so the path, its velocity and acceleration are unchanged at both ends
 /// (the landing's heel speed is the plan's) and it peaks halfway.
@@ -181,12 +181,12 @@ fn summed(terms: impl Iterator<Item = [f64; 3]>) -> [f64; 3] {
 /// A step change ([`GaitPlan::stepped_from`]).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct StepChange {
-    /// When the swing heel lands (the plan's new heel strike) [s].
+    /// When the swing heel lands (the plan's new heel strike) \[s\].
     pub landing: f64,
-    /// How much further along x it lands than planned [m] (negative:
+    /// How much further along x it lands than planned \[m\] (negative:
     /// shorter).
     pub shift: f64,
-    /// Least height [m] of the swing ankle halfway (in the plan's time)
+    /// Least height \[m\] of the swing ankle halfway (in the plan's time)
     /// from the change to the landing, above its height at the landing: a
     /// swing that is already low when its step is lengthened would travel
     /// the extra length just above the floor, where a robot lagging behind
@@ -257,29 +257,29 @@ pub struct StepStyle {
 /// A step change made ([`GaitPlan::step_changes`]).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct StepRecord {
-    /// When it was made [s].
+    /// When it was made \[s\].
     pub at: f64,
-    /// The heel strike the plan had then [s].
+    /// The heel strike the plan had then \[s\].
     pub planned_landing: f64,
     /// The change.
     pub change: StepChange,
     /// The heel strike and the end of the following double support, in the
-    /// plan's time before any step change [s].
+    /// plan's time before any step change \[s\].
     pub(crate) strike: f64,
     pub(crate) next_dsp: f64,
 }
 
 /// How long after a changed heel strike (and the end of its double
-/// support) the desired ZMP takes to jump to the new support [s].
+/// support) the desired ZMP takes to jump to the new support \[s\].
 const JUMP: f64 = 1e-3;
 
-/// Shortest time [s] from a step change to its landing.
+/// Shortest time \[s\] from a step change to its landing.
 pub const MIN_STEP_TIME: f64 = 0.05;
 
-/// Largest change of a landing point [m].
+/// Largest change of a landing point \[m\].
 pub const MAX_STEP_SHIFT: f64 = 1.0;
 
-/// Largest clearance of a changed swing [m] ([`StepChange::clearance`]).
+/// Largest clearance of a changed swing \[m\] ([`StepChange::clearance`]).
 pub const MAX_STEP_CLEARANCE: f64 = 0.5;
 
 /// Slowest rate of the plan's clock in a step change that lands later than
@@ -290,7 +290,7 @@ pub const MIN_STEP_RATE: f64 = 0.25;
 
 /// The peak rate of the plan's clock, relative to the plan's, in a step
 /// change decided at `t` that moves the heel strike planned at `planned`
-/// to `landing` ([module docs](self)): `1 + 15/8 · (planned − landing) /
+/// to `landing` (docs/robust.md, section 7): `1 + 15/8 · (planned − landing) /
 /// (landing − t)`, halfway to the landing (below 1 for a later landing).
 #[must_use]
 pub fn clock_peak_rate(t: f64, planned: f64, landing: f64) -> f64 {
@@ -332,9 +332,9 @@ impl GaitPlan {
 
     /// This plan with the swing of the single support running at `t`
     /// landing at `change.landing` and `change.shift` further along x, the
-    /// rest of the walk following ([module docs](self)), and the CoM
-    /// re-planned from `t` for a constant horizontal force `force` [N] at
-    /// `height` [m], from a CoM `offset` = `[Δx, Δẋ]` off the plan's (as
+    /// rest of the walk following (docs/robust.md, section 7), and the CoM
+    /// re-planned from `t` for a constant horizontal force `force` \[N\] at
+    /// `height` \[m\], from a CoM `offset` = `[Δx, Δẋ]` off the plan's (as
     /// [`GaitPlan::replanned_from`]; the record's transition is the time to
     /// the end of the new double support). The plan before `t` is unchanged
     /// and the reference is C² at `t` for a zero offset and an unchanged
@@ -536,14 +536,14 @@ impl GaitPlan {
     /// standing `shift` further along x than planned from its heel strike
     /// on (where the robot's heel landed, early or late, short or long;
     /// the plan before the heel strike is unchanged), the rest of the walk
-    /// following as after a step change ([module docs](self)): the rear
+    /// following as after a step change (docs/robust.md, section 7): the rear
     /// foot's next swing lands `shift` further (ramped over its air phase),
     /// every later step is translated, the desired ZMP moves with the
     /// supports (by `shift/2` at once: the double-support polygon's middle;
     /// by `shift` from the end of this double support: the new stance
     /// foot), and the CoM is re-planned from `t` as in
     /// [`GaitPlan::replanned_from`] on that moved ZMP, for a constant
-    /// horizontal force `force` [N] at `height` [m] reached over
+    /// horizontal force `force` \[N\] at `height` \[m\] reached over
     /// `transition` seconds, from a CoM `offset` = `[Δx, Δẋ]` off the
     /// plan's, its end moved by `shift`; the hip follows the new CoM from
     /// the end of this double support on, bridged from its state at `t`.
@@ -632,7 +632,7 @@ impl GaitPlan {
     }
 
     /// How far the step changes moved the desired ZMP at the base plan's
-    /// time `u` [m].
+    /// time `u` \[m\].
     pub(crate) fn moved(&self, u: f64) -> f64 {
         self.steps
             .iter()

@@ -14,7 +14,7 @@ pub struct BreakPoint {
     pub quantity: &'static str,
     /// Equation.
     pub equation: &'static str,
-    /// Time [s].
+    /// Time \[s\].
     pub t: f64,
     /// The paper's value.
     pub formula: f64,
@@ -70,15 +70,15 @@ pub fn break_points(plan: &GaitPlan, k: usize) -> Vec<BreakPoint> {
 pub struct PhaseStats {
     /// Number of samples.
     pub samples: usize,
-    /// Max |multibody ZMP − desired ZMP| [m].
+    /// Max |multibody ZMP − desired ZMP| \[m\].
     pub zmp_error_max: f64,
-    /// RMS of the same [m].
+    /// RMS of the same \[m\].
     pub zmp_error_rms: f64,
-    /// Minimum signed margin of the multibody ZMP to the support polygon [m].
+    /// Minimum signed margin of the multibody ZMP to the support polygon \[m\].
     pub min_margin: f64,
-    /// Minimum margin of the desired ZMP [m].
+    /// Minimum margin of the desired ZMP \[m\].
     pub min_desired_margin: f64,
-    /// Time with the multibody ZMP outside the support polygon [s].
+    /// Time with the multibody ZMP outside the support polygon \[s\].
     pub time_outside: f64,
 }
 
@@ -88,13 +88,13 @@ pub struct PhaseStats {
 pub struct SwingExtremes {
     /// Smallest forward ankle velocity [m/s] (negative: moves backwards).
     pub min_ankle_velocity_x: f64,
-    /// Lowest sole point (heel or toe) above the ground [m].
+    /// Lowest sole point (heel or toe) above the ground \[m\].
     pub min_clearance: f64,
-    /// Highest ankle [m].
+    /// Highest ankle \[m\].
     pub max_ankle_height: f64,
-    /// Smallest foot angle over the whole motion [rad] (compare `q_b`).
+    /// Smallest foot angle over the whole motion \[rad\] (compare `q_b`).
     pub min_angle: f64,
-    /// Largest foot angle [rad] (compare `q_e`).
+    /// Largest foot angle \[rad\] (compare `q_e`).
     pub max_angle: f64,
 }
 
@@ -104,17 +104,17 @@ pub struct SwingExtremes {
 pub struct PlanSummary {
     /// Cycles planned.
     pub cycles: usize,
-    /// Duration [s].
+    /// Duration \[s\].
     pub duration: f64,
-    /// Sampling step [s].
+    /// Sampling step \[s\].
     pub dt: f64,
-    /// Inverted-pendulum height [m].
+    /// Inverted-pendulum height \[m\].
     pub com_height: f64,
     /// Iterations of the multibody-ZMP correction (0: none).
     pub zmp_correction_iterations: usize,
     /// `[min, max]` of each joint reference, by phase and coordinate name.
     pub joint_ranges: BTreeMap<String, [f64; 2]>,
-    /// `[min, max]` of the absolute trunk angle [rad].
+    /// `[min, max]` of the absolute trunk angle \[rad\].
     pub trunk_angle: [f64; 2],
     /// Single-support ZMP statistics.
     pub ssp: PhaseStats,
@@ -122,9 +122,9 @@ pub struct PlanSummary {
     pub dsp: PhaseStats,
     /// `[min, max]` of the hip's forward velocity [m/s].
     pub hip_velocity: [f64; 2],
-    /// Hip advance over each double support, `x(kTc + Td) − x(kTc)` [m].
+    /// Hip advance over each double support, `x(kTc + Td) − x(kTc)` \[m\].
     pub hip_dsp_advance: f64,
-    /// Hip advance over each single support [m].
+    /// Hip advance over each single support \[m\].
     pub hip_ssp_advance: f64,
     /// Whether the hip never moves backwards.
     pub hip_monotone: bool,

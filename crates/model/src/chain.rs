@@ -127,12 +127,12 @@ impl Landmark {
 #[derive(Debug, Clone, Copy, PartialEq)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize))]
 pub struct BodyInfo {
-    /// Mass [kg].
+    /// Mass \[kg\].
     pub mass: f64,
     /// Inertia about the centre of mass [kg·m²].
     pub inertia: f64,
     /// Distance of the centre of mass from the body's proximal point *in
-    /// this chain* along the body's direction [m] (for the stance shank the
+    /// this chain* along the body's direction \[m\] (for the stance shank the
     /// proximal point is the ankle, so this is `length − com`).
     pub com_offset: f64,
 }
@@ -142,7 +142,7 @@ pub struct BodyInfo {
 pub struct PointForce {
     /// Where it acts.
     pub at: Landmark,
-    /// The force `(F_x, F_z)` [N].
+    /// The force `(F_x, F_z)` \[N\].
     pub force: Vector2<f64>,
 }
 
@@ -150,9 +150,9 @@ pub struct PointForce {
 #[derive(Debug, Clone, Copy, PartialEq)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize))]
 pub struct SupportPolygon {
-    /// Rear bound [m].
+    /// Rear bound \[m\].
     pub lo: f64,
-    /// Front bound [m].
+    /// Front bound \[m\].
     pub hi: f64,
 }
 
@@ -280,7 +280,7 @@ impl<const N: usize> Chain<N> {
         &self.swing_leg
     }
 
-    /// Trunk length (hip to top) [m].
+    /// Trunk length (hip to top) \[m\].
     #[must_use]
     pub fn trunk_length(&self) -> f64 {
         self.trunk_length
@@ -292,7 +292,7 @@ impl<const N: usize> Chain<N> {
         self.tree.gravity
     }
 
-    /// Total mass [kg].
+    /// Total mass \[kg\].
     #[must_use]
     pub fn total_mass(&self) -> f64 {
         self.tree.total_mass
@@ -410,13 +410,13 @@ impl<const N: usize> Chain<N> {
         self.tree.subtree_sum(&(d * add + self.tree.coriolis_alpha(&kin) + self.tree.gravity_alpha(&kin)))
     }
 
-    /// Kinetic energy `½ q̇ᵀ M q̇` [J].
+    /// Kinetic energy `½ q̇ᵀ M q̇` \[J\].
     #[must_use]
     pub fn kinetic_energy(&self, q: &SVector<f64, N>, qd: &SVector<f64, N>) -> f64 {
         self.tree.kinetic_energy(&self.kin(q, qd))
     }
 
-    /// Potential energy, zero with every mass at ground height [J].
+    /// Potential energy, zero with every mass at ground height \[J\].
     #[must_use]
     pub fn potential_energy(&self, q: &SVector<f64, N>) -> f64 {
         self.tree.potential_energy(&self.kin_q(q))

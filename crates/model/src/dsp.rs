@@ -19,7 +19,7 @@ pub const DEPENDENT: [usize; 2] = [4, 5];
 /// acceleration is `−Ȧq̇ − 2a (A q̇) − b² (P − P0)` instead of `−Ȧq̇`.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Baumgarte {
-    /// Where the heel must stay (world frame) [m].
+    /// Where the heel must stay (world frame) \[m\].
     pub heel: Vector2<f64>,
     /// Velocity gain `a` [1/s].
     pub a: f64,
@@ -32,7 +32,7 @@ pub struct Baumgarte {
 pub struct DspAcceleration {
     /// `q̈` (7).
     pub qdd: Vector7,
-    /// Ground reaction on the front heel `λ = (F_x, F_z)` [N].
+    /// Ground reaction on the front heel `λ = (F_x, F_z)` \[N\].
     pub heel_force: Vector2<f64>,
 }
 
@@ -203,7 +203,8 @@ impl<'a> crate::chain::ChainState<'a, 7> {
         for &d in &DEPENDENT {
             psi_dot_rate[d] = (reduced.psi_dot.row(d) * beta_dot)[0];
         }
-        // rows k of C_α α̇ (`Tree::coriolis_alpha`) and G_α, less J_αᵀF
+        // rows k of C_α α̇ (`Tree::coriolis_alpha`) and G_α, less J_αᵀF (the
+        // dependent coordinates' indices are their segments': `α_k = α_parent + q_k`)
         let rows0 = Vector2::from_fn(|r, _| {
             let k = DEPENDENT[r];
             let mut h = 0.0;
@@ -216,8 +217,8 @@ impl<'a> crate::chain::ChainState<'a, 7> {
         let heel = c.coeffs(Landmark::SwingHeel);
         let lever = |r: usize| kin.e_perp(DEPENDENT[r]) * heel.r[DEPENDENT[r]];
         let (l0, l1) = (lever(0), lever(1));
-        // (the 2×2 inverse written out: nalgebra's generic one costs more
-        // than the rest of the prediction)
+        // (the 2×2 inverse written out: nalgebra's `try_inverse` counted
+        // about 400 instructions per call in callgrind, near a prediction's)
         let det = l0.x * l1.y - l0.y * l1.x;
         let scale = l0.abs().max().max(l1.abs().max());
         if !(det.abs() > 1e-12 * scale * scale && det.is_finite()) {
@@ -369,9 +370,10 @@ impl<'a> crate::chain::ChainState<'a, 7> {
 
 /// The double support's motion and contact forces predicted for many motor
 /// torques at one state, from its reduced model ([`crate::ChainState::predictor`]):
-/// what depends on the state alone (the Cholesky factor of `M̂`, the motion
-/// at `u = 0`, the velocity and gravity terms of the heel's rows) is made
-/// once, so each torque costs a 5×5 triangular solve and a few sums.
+/// what depends on the state alone (the Cholesky factor of `M̂`, the
+/// right-hand side at `u = 0`, the velocity and gravity terms of the heel's
+/// rows) is made once, so each torque costs the factor's two triangular
+/// solves and a few sums.
 ///
 /// - `β̈ = M̂⁻¹(ΨᵀS u − Ĉβ̇ − Ĝ + ΨᵀΣJᵀF)`, `q̈ = Ψβ̈ + Ψ̇β̇`;
 /// - the total ground force from the momentum rate, `Σ m p̈ + m g e_z − ΣF`;
@@ -401,8 +403,9 @@ pub struct DspPredictor<'s, 'c> {
     levers: Matrix2<f64>,
     /// `m g e_z − ΣF`.
     force0: Vector2<f64>,
-    /// The heel and the rear toe's `x`.
+    /// The front heel (world frame).
     heel: Vector2<f64>,
+    /// The rear toe's `x`.
     origin: f64,
 }
 
@@ -461,11 +464,11 @@ impl DspPredictor<'_, '_> {
 #[derive(Debug, Clone, Copy, PartialEq)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize))]
 pub struct DspReaction {
-    /// Force of the ground on the rear toe [N].
+    /// Force of the ground on the rear toe \[N\].
     pub toe: Vector2<f64>,
-    /// Force of the ground on the front heel [N].
+    /// Force of the ground on the front heel \[N\].
     pub heel: Vector2<f64>,
-    /// Centre of pressure of the two point contacts [m].
+    /// Centre of pressure of the two point contacts \[m\].
     pub cop: f64,
 }
 

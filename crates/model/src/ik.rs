@@ -52,16 +52,16 @@ impl fmt::Display for IkTarget {
 pub struct Unreachable {
     /// Which target.
     pub target: IkTarget,
-    /// Its distance from the chain's base [m].
+    /// Its distance from the chain's base \[m\].
     pub distance: f64,
-    /// Shortest reachable distance `|a − b|` [m].
+    /// Shortest reachable distance `|a − b|` \[m\].
     pub min: f64,
-    /// Longest reachable distance `a + b` [m].
+    /// Longest reachable distance `a + b` \[m\].
     pub max: f64,
 }
 
 impl Unreachable {
-    /// How far outside the reachable annulus the target is [m] (positive).
+    /// How far outside the reachable annulus the target is \[m\] (positive).
     #[must_use]
     pub fn excess(&self) -> f64 {
         if self.distance > self.max { self.distance - self.max } else { self.min - self.distance }

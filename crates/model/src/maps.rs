@@ -30,7 +30,7 @@ pub enum ImpactModel {
 pub struct Impact {
     /// Impulse of the ground on the striking point (world frame) [N·s].
     pub impulse: Vector2<f64>,
-    /// Kinetic energy before minus after [J] (never negative).
+    /// Kinetic energy before minus after \[J\] (never negative).
     pub energy_lost: f64,
     /// Whether the rear foot was held flat through the impact.
     pub rear_foot_held: bool,
@@ -43,7 +43,7 @@ pub struct HeelStrike {
     pub q: Vector7,
     /// Post-impact DSP velocities.
     pub qd: Vector7,
-    /// The DSP origin: the rear toe's x [m].
+    /// The DSP origin: the rear toe's x \[m\].
     pub origin: f64,
     /// Where the front heel struck (the DSP constraint point).
     pub heel: Vector2<f64>,
@@ -58,12 +58,12 @@ pub struct ToeOff {
     pub q: Vector6<f64>,
     /// New SSP velocities.
     pub qd: Vector6<f64>,
-    /// New SSP origin: the new stance ankle's x [m].
+    /// New SSP origin: the new stance ankle's x \[m\].
     pub origin: f64,
-    /// Angle of the new stance foot when it was put flat [rad] (0 if it
+    /// Angle of the new stance foot when it was put flat \[rad\] (0 if it
     /// was flat; the relabelling assumes it is).
     pub foot_angle_error: f64,
-    /// Height of the new stance ankle above the ground when put down [m].
+    /// Height of the new stance ankle above the ground when put down \[m\].
     pub ankle_height_error: f64,
     /// The front toe's landing impact, if the front foot was still rotating.
     pub impact: Option<Impact>,

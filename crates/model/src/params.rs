@@ -10,14 +10,14 @@ use biped_core::{ParamError, Side, Validate, check_range};
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 #[cfg_attr(feature = "serde", serde(deny_unknown_fields))]
 pub struct Link {
-    /// Joint-to-joint length (for the trunk: hip to the top of the trunk) [m].
+    /// Joint-to-joint length (for the trunk: hip to the top of the trunk) \[m\].
     pub length: f64,
-    /// Mass [kg].
+    /// Mass \[kg\].
     pub mass: f64,
     /// Moment of inertia about the centre of mass [kg·m²].
     pub inertia: f64,
     /// Distance of the centre of mass from the *upper* joint along the link
-    /// [m]: from the hip for the thigh and the trunk, from the knee for the
+    /// \[m\]: from the hip for the thigh and the trunk, from the knee for the
     /// shank (MODEL.md). Must lie on the link: `0 ≤ com ≤ length`.
     pub com: f64,
 }
@@ -29,11 +29,11 @@ pub struct Link {
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 #[cfg_attr(feature = "serde", serde(deny_unknown_fields))]
 pub struct Foot {
-    /// Ankle-to-heel distance `b1` [m].
+    /// Ankle-to-heel distance `b1` \[m\].
     pub heel: f64,
-    /// Ankle-to-toe distance `b2` [m].
+    /// Ankle-to-toe distance `b2` \[m\].
     pub toe: f64,
-    /// Mass [kg] (may be zero: the paper neglects it).
+    /// Mass \[kg\] (may be zero: the paper neglects it).
     pub mass: f64,
     /// Moment of inertia about the ankle [kg·m²]; must be positive, or the
     /// swing-foot coordinate has no inertia and the SSP mass matrix is
@@ -79,7 +79,7 @@ impl RobotParams {
         }
     }
 
-    /// Total mass [kg].
+    /// Total mass \[kg\].
     #[must_use]
     pub fn total_mass(&self) -> f64 {
         let leg = |l: &Leg| l.thigh.mass + l.shank.mass + l.foot.mass;
@@ -94,15 +94,15 @@ impl RobotParams {
 pub mod bounds {
     /// Gravitational acceleration [m/s²].
     pub const GRAVITY: (f64, f64) = (0.0, 1000.0);
-    /// Link (thigh, shank, trunk) length [m].
+    /// Link (thigh, shank, trunk) length \[m\].
     pub const LENGTH: (f64, f64) = (1e-3, 10.0);
-    /// Link mass [kg].
+    /// Link mass \[kg\].
     pub const MASS: (f64, f64) = (1e-3, 1e4);
     /// Link moment of inertia about its CoM [kg·m²].
     pub const INERTIA: (f64, f64) = (0.0, 1e4);
-    /// Foot heel and toe distances from the ankle [m].
+    /// Foot heel and toe distances from the ankle \[m\].
     pub const FOOT_LENGTH: (f64, f64) = (1e-3, 10.0);
-    /// Foot mass [kg] (zero allowed: the paper neglects it).
+    /// Foot mass \[kg\] (zero allowed: the paper neglects it).
     pub const FOOT_MASS: (f64, f64) = (0.0, 1e4);
     /// Foot moment of inertia about the ankle [kg·m²] (must be positive:
     /// the swing-foot coordinate needs inertia).

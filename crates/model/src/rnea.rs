@@ -47,7 +47,7 @@ pub struct NewtonEuler<const N: usize> {
     /// Generalized forces (joint torques; in the DSP the first entry is the
     /// torque the toe contact would have to supply).
     pub tau: SVector<f64, N>,
-    /// Force of the base on the root body at the root joint [N] (SSP: the
+    /// Force of the base on the root body at the root joint \[N\] (SSP: the
     /// stance foot on the stance shank at the ankle; DSP: the ground on the
     /// rear foot at the toe).
     pub base_force: Vector2<f64>,

@@ -102,11 +102,11 @@ impl ChainState<'_, 6> {
 #[derive(Debug, Clone, Copy, PartialEq)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize))]
 pub struct SspReaction {
-    /// Resultant force `(F_x, F_z)` of the ground on the foot [N].
+    /// Resultant force `(F_x, F_z)` of the ground on the foot \[N\].
     pub force: Vector2<f64>,
     /// Moment of the ground reaction about the stance ankle, counter-clockwise [N·m].
     pub ankle_moment: f64,
-    /// Centre of pressure `x_ankle + M_ankle / F_z` [m].
+    /// Centre of pressure `x_ankle + M_ankle / F_z` \[m\].
     pub cop: f64,
 }
 
@@ -152,7 +152,7 @@ impl SspModel {
     }
 
     /// Position of the swing foot's lowest sole point relative to the ground
-    /// (min of heel and toe heights) [m]; negative means penetration.
+    /// (min of heel and toe heights) \[m\]; negative means penetration.
     #[must_use]
     pub fn swing_foot_clearance(&self, q: &Vector6<f64>) -> f64 {
         let h = self.landmark(Landmark::SwingHeel, q, 0.0).y;

@@ -203,7 +203,7 @@ impl Axes {
         self.series.iter().enumerate().filter(|(_, s)| !s.label.is_empty()).collect()
     }
 
-    /// The legend box's size `(w, h)` [px], if there is a legend.
+    /// The legend box's size `(w, h)` \[px\], if there is a legend.
     fn legend_size(&self) -> Option<(f64, f64)> {
         let labels: Vec<String> = self.entries().iter().map(|(_, s)| s.label.clone()).collect();
         legend_size(&labels)
@@ -220,7 +220,7 @@ impl Axes {
         }
     }
 
-    /// Room kept right of the plot area for an outside legend [px].
+    /// Room kept right of the plot area for an outside legend \[px\].
     fn legend_margin(&self, outer_w: f64) -> f64 {
         match (self.legend_side(outer_w), self.legend_size()) {
             (LegendPlace::Right, Some((w, _))) => w + 4.0,

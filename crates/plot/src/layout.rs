@@ -260,11 +260,11 @@ impl Chrome<'_> {
     }
 }
 
-/// Height of a legend row [px].
+/// Height of a legend row \[px\].
 pub(crate) const LEGEND_ROW: f64 = 19.0;
-/// Padding inside a legend's frame [px].
+/// Padding inside a legend's frame \[px\].
 pub(crate) const LEGEND_PAD: f64 = 6.0;
-/// Width of a legend row's key (line, marker) [px].
+/// Width of a legend row's key (line, marker) \[px\].
 pub(crate) const LEGEND_SWATCH: f64 = 22.0;
 
 /// The size `(w, h)` of a legend with these labels, one row each (`None`

@@ -218,13 +218,13 @@ impl Scene {
         self
     }
 
-    /// The legend box's size `(w, h)` [px], if there is a legend.
+    /// The legend box's size `(w, h)` \[px\], if there is a legend.
     pub fn legend_size(&self) -> Option<(f64, f64)> {
         let labels: Vec<String> = self.legend.iter().map(|e| e.0.clone()).collect();
         legend_size(&labels)
     }
 
-    /// Room kept right of the plot area for the legend [px]: its width and
+    /// Room kept right of the plot area for the legend \[px\]: its width and
     /// a gap, 0 without a legend or when it goes inside.
     fn legend_margin(&self, outer_w: f64) -> f64 {
         match self.legend_size() {
@@ -421,7 +421,7 @@ impl Scene {
     }
 }
 
-/// Gap between the plot area and an outside legend [px].
+/// Gap between the plot area and an outside legend \[px\].
 const LEGEND_GAP: f64 = 10.0;
 
 /// A time with two decimals (`0.50`), never `NaN` or `-0.00`.

@@ -7,7 +7,7 @@
 //! high-frequency part `h = x − y` with a zero-phase (symmetric, applied
 //! centred) truncated Gaussian FIR kernel:
 //!
-//! - `σ_t = √(ln 2) / (2π f_c)` [s], so that the continuous Gaussian's gain
+//! - `σ_t = √(ln 2) / (2π f_c)` \[s\], so that the continuous Gaussian's gain
 //!   `H(f) = exp(−2π² σ_t² f²)` is exactly `1/√2` at the cutoff `f_c`
 //!   (`−3 dB`); `H(2 f_c) = 1/4`, `H(5 f_c) ≈ 1.7e-4`.
 //! - In samples `σ = σ_t · rate`; half-width `H = ⌈3σ⌉`; weights
@@ -85,19 +85,19 @@ pub enum ChatterError {
     },
     /// The cutoff is not below the Nyquist frequency `rate_hz / 2`.
     AboveNyquist {
-        /// The rejected cutoff [Hz].
+        /// The rejected cutoff \[Hz\].
         cutoff_hz: f64,
-        /// The sample rate [Hz].
+        /// The sample rate \[Hz\].
         rate_hz: f64,
     },
     /// The cutoff is so low relative to the rate that the kernel's
     /// half-width exceeds [`ChatterMeter::MAX_HALF_WIDTH`].
     KernelTooLong {
-        /// The rejected cutoff [Hz].
+        /// The rejected cutoff \[Hz\].
         cutoff_hz: f64,
-        /// The sample rate [Hz].
+        /// The sample rate \[Hz\].
         rate_hz: f64,
-        /// The half-width it would need, `⌈3σ⌉` [samples] (may be infinite).
+        /// The half-width it would need, `⌈3σ⌉` \[samples\] (may be infinite).
         half_width: f64,
     },
     /// The hysteresis of a [`SwitchCounter`] is negative or not finite.
@@ -219,11 +219,11 @@ fn tv_ratio(tv: f64, tv_low: f64) -> f64 {
 /// allocate.
 #[derive(Debug, Clone)]
 pub struct ChatterMeter {
-    /// Sample rate [Hz].
+    /// Sample rate \[Hz\].
     rate_hz: f64,
-    /// Cutoff [Hz].
+    /// Cutoff \[Hz\].
     cutoff_hz: f64,
-    /// Kernel half-width `H` [samples].
+    /// Kernel half-width `H` \[samples\].
     half: usize,
     /// Kernel weights, index `i` ↔ offset `j = i − H`; symmetric, sum 1.
     weights: Vec<f64>,
@@ -246,7 +246,7 @@ pub struct ChatterMeter {
 }
 
 impl ChatterMeter {
-    /// Largest kernel half-width `H` [samples] a meter accepts.
+    /// Largest kernel half-width `H` \[samples\] a meter accepts.
     pub const MAX_HALF_WIDTH: usize = 100_000;
 
     /// A meter for a signal sampled at `rate_hz` with low-pass cutoff
@@ -365,20 +365,20 @@ impl ChatterMeter {
         }
     }
 
-    /// Kernel half-width `H` [samples]: a segment needs `2H + 1` samples to
+    /// Kernel half-width `H` \[samples\]: a segment needs `2H + 1` samples to
     /// contribute.
     #[must_use]
     pub fn half_width(&self) -> usize {
         self.half
     }
 
-    /// Low-pass cutoff `f_c` [Hz] (gain `1/√2`).
+    /// Low-pass cutoff `f_c` \[Hz\] (gain `1/√2`).
     #[must_use]
     pub fn cutoff_hz(&self) -> f64 {
         self.cutoff_hz
     }
 
-    /// Sample rate [Hz].
+    /// Sample rate \[Hz\].
     #[must_use]
     pub fn rate_hz(&self) -> f64 {
         self.rate_hz
@@ -462,7 +462,7 @@ impl SwitchCounter {
     }
 
     /// Switches per second, `switches / (samples · dt)` for a sample period
-    /// `dt > 0` [s]; 0 without samples.
+    /// `dt > 0` \[s\]; 0 without samples.
     #[must_use]
     pub fn rate(&self, dt: f64) -> f64 {
         if self.samples == 0 { 0.0 } else { self.switches as f64 / (self.samples as f64 * dt) }
@@ -473,7 +473,7 @@ impl SwitchCounter {
 mod tests {
     use super::*;
 
-    /// Gain of the meter's (zero-phase, real) kernel at `f` [Hz].
+    /// Gain of the meter's (zero-phase, real) kernel at `f` \[Hz\].
     fn gain(m: &ChatterMeter, f: f64) -> f64 {
         let h = m.half as f64;
         m.weights.iter().enumerate().map(|(i, w)| w * (2.0 * PI * f * (i as f64 - h) / m.rate_hz).cos()).sum()

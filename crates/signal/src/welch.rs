@@ -11,7 +11,7 @@
 //!
 //! `P_k = c_k |X_k|² / (f_s Σ_j w_j²)`, `X_k = Σ_j w_j x_j e^{−2πi jk/n}`,
 //! `k = 0 … n/2`, with `c_k = 2` except `c_0 = 1` and, for even `n`,
-//! `c_{n/2} = 1`; bin `k` is at `k f_s / n` [Hz], `Δf = f_s / n`.
+//! `c_{n/2} = 1`; bin `k` is at `k f_s / n` \[Hz\], `Δf = f_s / n`.
 //!
 //! With this scaling `Σ_k P_k Δf = Σ_j (w_j x_j)² / Σ_j w_j²`, the
 //! window-weighted mean square of the detrended window (Parseval): the
@@ -53,9 +53,9 @@ pub enum Detrend {
 /// Parameters of a [`Welch`] estimator.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct WelchSettings {
-    /// Sample rate `f_s` [Hz], finite and `> 0`.
+    /// Sample rate `f_s` \[Hz\], finite and `> 0`.
     pub rate_hz: f64,
-    /// Window length `n` [samples], `2 ≤ n ≤` [`Welch::MAX_SEGMENT`].
+    /// Window length `n` \[samples\], `2 ≤ n ≤` [`Welch::MAX_SEGMENT`].
     pub segment: usize,
     /// Samples shared by consecutive windows, `< n` (`n/2` is the usual).
     pub overlap: usize,
@@ -78,7 +78,7 @@ impl WelchSettings {
 pub enum WelchError {
     /// The sample rate is not finite and `> 0`.
     Rate {
-        /// The rejected rate [Hz].
+        /// The rejected rate \[Hz\].
         value: f64,
     },
     /// The window length is below 2 or above [`Welch::MAX_SEGMENT`].
@@ -126,7 +126,7 @@ impl std::error::Error for WelchError {}
 /// A one-sided power spectral density estimate.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Spectrum {
-    /// Bin spacing `Δf = f_s / n` [Hz]; bin `k` is at `k Δf`.
+    /// Bin spacing `Δf = f_s / n` \[Hz\]; bin `k` is at `k Δf`.
     pub df: f64,
     /// Density per bin, `k = 0 … n/2` [units²/Hz]; all 0 when no window
     /// was averaged.
@@ -136,13 +136,13 @@ pub struct Spectrum {
 }
 
 impl Spectrum {
-    /// The bins' frequencies [Hz].
+    /// The bins' frequencies \[Hz\].
     #[must_use]
     pub fn frequencies(&self) -> Vec<f64> {
         (0..self.psd.len()).map(|k| k as f64 * self.df).collect()
     }
 
-    /// Power in the bins whose frequency lies in `[lo, hi]` [units²]:
+    /// Power in the bins whose frequency lies in `[lo, hi]` \[units²\]:
     /// `Σ P_k Δf`.
     #[must_use]
     pub fn band_power(&self, lo: f64, hi: f64) -> f64 {
@@ -157,13 +157,13 @@ impl Spectrum {
             .sum()
     }
 
-    /// Power of every bin [units²].
+    /// Power of every bin \[units²\].
     #[must_use]
     pub fn total_power(&self) -> f64 {
         self.psd.iter().map(|p| p * self.df).sum()
     }
 
-    /// Power of the bins at or above `f` [units²].
+    /// Power of the bins at or above `f` \[units²\].
     #[must_use]
     pub fn power_above(&self, f: f64) -> f64 {
         self.band_power(f, f64::INFINITY)
@@ -207,7 +207,7 @@ impl fmt::Debug for Welch {
 }
 
 impl Welch {
-    /// The longest window accepted [samples].
+    /// The longest window accepted \[samples\].
     pub const MAX_SEGMENT: usize = 1 << 20;
 
     /// An estimator with nothing averaged yet.

@@ -31,7 +31,10 @@
 //! (Gauss's principle, the least change of the accelerations in the
 //! kinetic metric, `W = M⁻¹` in the single support) or `torque` (the least
 //! change of the torques). When nothing is violated the torque passes
-//! unchanged, and the cost is one forward-dynamics prediction.
+//! unchanged, and the cost is one prediction: in the single support the
+//! forward dynamics with the ankle moment from the foot's balance
+//! ([`biped_model::ChainState::ground_reaction_of_torque`]), in the double
+//! support the reduced model's ([`biped_model::DspPredictor`]).
 //!
 //! The guard does not know the real robot: under a model error, or a push
 //! the layer has not estimated yet, the real CoP differs from the
@@ -48,7 +51,7 @@ use serde::{Deserialize, Serialize};
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct SupportGuard {
-    /// The predicted CoP is kept this far inside the support [m] (default
+    /// The predicted CoP is kept this far inside the support \[m\] (default
     /// 0.01; in the double support at most 40 % of the support's length).
     pub margin: f64,
     /// The predicted friction ratio `|F_t| / F_n` of each contact is kept

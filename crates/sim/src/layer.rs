@@ -36,18 +36,18 @@ pub struct Replanning {
     /// (default 300; `K_o · control_dt ≤ 1`).
     pub bandwidth: f64,
     /// A re-plan is due when the estimated horizontal hip force differs
-    /// from the planned one by more than this [N] (default 3) ...
+    /// from the planned one by more than this \[N\] (default 3) ...
     pub threshold: f64,
-    /// ... for this long without interruption [s] (default 0.02).
+    /// ... for this long without interruption \[s\] (default 0.02).
     pub hold: f64,
-    /// The longest transition of a re-planned CoM [s] (default 2.0): the
+    /// The longest transition of a re-planned CoM \[s\] (default 2.0): the
     /// desired centre of pressure returns to the plan's within this time;
     /// of the fractions `biped_gait::TRANSITION_FRACTIONS` of it, the one
     /// that keeps the planned centre of pressure furthest inside the
     /// support is used (`GaitPlan::replanned_in_support`).
     pub transition: f64,
     /// After the observer restarts its estimate is not trusted for this
-    /// long [s] (default 0.02: six time constants at the default
+    /// long \[s\] (default 0.02: six time constants at the default
     /// bandwidth).
     pub settle: f64,
     /// What hip force is fed forward, `τ −= Jᵀ F` with `J` the hip's
@@ -103,14 +103,14 @@ pub const MIN_SCALE: f64 = 0.05;
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct Capture {
-    /// [m] (default 0.005).
+    /// \[m\] (default 0.005).
     pub threshold: f64,
-    /// [s] (default 0.02).
+    /// \[s\] (default 0.02).
     pub hold: f64,
-    /// At least this long between two capture re-plans [s] (default 0.05).
+    /// At least this long between two capture re-plans \[s\] (default 0.05).
     pub interval: f64,
     /// A capture re-plan is only accepted if its planned CoP stays this
-    /// far inside the support ([`biped_gait::ComReplan::margin`]) [m]
+    /// far inside the support ([`biped_gait::ComReplan::margin`]) \[m\]
     /// (default 0: inside); otherwise the state cannot be captured in
     /// place and the old plan stays.
     pub min_margin: f64,
@@ -155,10 +155,10 @@ impl Default for Capture {
 pub struct Stepping {
     /// Only when the capture-point error, grown as the pendulum's
     /// (`e^{ω (t_s − t)}`) to the planned heel strike `t_s`, is larger than
-    /// this [m] (default 0.05): late in a swing a small error is left to the
+    /// this \[m\] (default 0.05): late in a swing a small error is left to the
     /// planned landing.
     pub threshold: f64,
-    /// Earliest landing after the decision [s] (default 0.15).
+    /// Earliest landing after the decision \[s\] (default 0.15).
     pub earliest: f64,
     /// Fastest clock of a changed swing: candidates whose plan's clock
     /// would peak above this rate (`biped_gait::clock_peak_rate`: `1 + 15/8
@@ -168,13 +168,13 @@ pub struct Stepping {
     /// Number of landing times up to the planned heel strike (default 6;
     /// 1: the earliest only).
     pub landings: usize,
-    /// Latest landing after the planned heel strike [s] (default 0: none
+    /// Latest landing after the planned heel strike \[s\] (default 0: none
     /// later than planned).
     pub late: f64,
     /// Number of landing times after the planned heel strike, spread
     /// evenly up to `late` after it (default 0).
     pub late_landings: usize,
-    /// Largest change of the landing point [m] (default 0.25).
+    /// Largest change of the landing point \[m\] (default 0.25).
     pub max_shift: f64,
     /// Number of landing points, spread evenly from `−max_shift` to
     /// `max_shift` (default 11; 1: `−max_shift` only, so keep it odd to
@@ -186,7 +186,7 @@ pub struct Stepping {
     /// 0: the plan's own path).
     pub lift: f64,
     /// A step change is only taken if its planned centre of pressure
-    /// stays this far inside the support (`ComReplan::cop_margin`) [m]
+    /// stays this far inside the support (`ComReplan::cop_margin`) \[m\]
     /// (default 0.01: the support guard's margin).
     pub min_margin: f64,
     /// The changed plan's centre of pressure after the landing
@@ -201,7 +201,7 @@ pub struct Stepping {
     /// What makes a candidate acceptable ([`StepSelect`]; default `cop`).
     pub select: StepSelect,
     /// Re-anchoring of a landing: when the robot's heel strikes more than
-    /// this [m] along x from where the plan has the heel (early strikes
+    /// this \[m\] along x from where the plan has the heel (early strikes
     /// land short), the plan's front foot, every later step, the desired
     /// ZMP and the CoM move to where it landed
     /// (`biped_gait::GaitPlan::reanchored`; `None`, the default: the plan's
@@ -305,7 +305,7 @@ pub struct CaptureBound {
 
 impl Stepping {
     /// What the plan's pendulum could capture of a constant horizontal
-    /// force `force` [N] at `height` [m] from `onset` on, the centre of
+    /// force `force` \[N\] at `height` \[m\] from `onset` on, the centre of
     /// pressure anywhere in the support from the onset: in place, and with
     /// the best step change of this grid decided at the onset, or at the
     /// next lift-off if the onset is in a double support (the layer
@@ -429,9 +429,9 @@ pub enum Feedforward {
 /// A re-plan of a run.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct ReplanRecord {
-    /// When [s].
+    /// When \[s\].
     pub t: f64,
-    /// The estimated horizontal hip force planned for [N], on the model's
+    /// The estimated horizontal hip force planned for \[N\], on the model's
     /// mass (with [`Identify::ForceAndScale`] the estimated force over the
     /// estimated scale, `F̂/â`: the same force per mass).
     pub force: f64,
@@ -439,7 +439,7 @@ pub struct ReplanRecord {
     /// out of reach, e.g. the trunk cannot lean back far enough; the old
     /// plan stays).
     pub accepted: bool,
-    /// The capture-point error `Δx + Δẋ/ω` it started from [m] (0
+    /// The capture-point error `Δx + Δẋ/ω` it started from \[m\] (0
     /// without capture-point feedback).
     pub capture: f64,
     /// What called for it.
@@ -451,7 +451,7 @@ pub struct ReplanRecord {
     /// refused).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub search: Option<StepSearch>,
-    /// How much further than planned the heel landed [m] (a
+    /// How much further than planned the heel landed \[m\] (a
     /// [`ReplanTrigger::Landing`]).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub landed: Option<f64>,
@@ -480,7 +480,7 @@ impl ReplanRecord {
 }
 
 /// The margins of an accepted re-plan ([`ReplanRecord::margins`]), of its
-/// re-planned CoM (`biped_gait::ComReplan`) [m], negative outside.
+/// re-planned CoM (`biped_gait::ComReplan`) \[m\], negative outside.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct PlanMargins {
     /// The planned motion's full-model centre of pressure (its ZMP plus the
@@ -519,13 +519,13 @@ pub struct StepSearch {
 /// A step change of the layer ([`Stepping`]).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct StepTaken {
-    /// The new heel strike [s].
+    /// The new heel strike \[s\].
     pub landing: f64,
-    /// The heel strike the plan had [s].
+    /// The heel strike the plan had \[s\].
     pub planned: f64,
-    /// How much further the heel lands [m].
+    /// How much further the heel lands \[m\].
     pub shift: f64,
-    /// The candidate's margin [m] by the search's measure
+    /// The candidate's margin \[m\] by the search's measure
     /// ([`Stepping::select`]): `cop`, the re-planned walk's
     /// `ComReplan::cop_margin`; `viable`, how far the measured capture
     /// point is inside the shrunk viable interval.
@@ -577,7 +577,7 @@ pub(crate) struct PushEstimator {
     pending: Option<f64>,
     /// No re-plan before this time (after a refused one).
     quiet_until: f64,
-    /// The lagged planned force ([`Feedforward::Planned`]) [N].
+    /// The lagged planned force ([`Feedforward::Planned`]) \[N\].
     planned: f64,
     /// The measured CoM minus the reference's, `[Δx, Δẋ]`, at the last
     /// sample (capture-point feedback).
@@ -737,7 +737,7 @@ impl PushEstimator {
         }
     }
 
-    /// The last trusted estimate of the hip force `[F_x, F_z]` [N] (`â G`
+    /// The last trusted estimate of the hip force `[F_x, F_z]` \[N\] (`â G`
     /// with [`Identify::ForceAndScale`]).
     pub(crate) fn estimate(&self) -> [f64; 2] {
         let f = self.estimate * self.scale;
@@ -763,14 +763,14 @@ impl PushEstimator {
     }
 
     /// Whether a re-plan is due at `t` for a plan that accounts for
-    /// `planned` [N]: the force to plan for (on the model's mass).
+    /// `planned` \[N\]: the force to plan for (on the model's mass).
     pub(crate) fn due(&mut self, t: f64, planned: f64) -> Option<f64> {
         let fx = self.estimate.x;
         let over = t >= self.quiet_until && (fx - planned).abs() > self.settings.threshold;
         held(&mut self.pending, t, over, self.settings.hold).then_some(fx)
     }
 
-    /// The least margin of an accepted capture re-plan [m].
+    /// The least margin of an accepted capture re-plan \[m\].
     pub(crate) fn capture_margin(&self) -> f64 {
         self.settings.capture.map_or(f64::NEG_INFINITY, |c| c.min_margin)
     }
@@ -806,7 +806,7 @@ impl PushEstimator {
         if self.captures() { self.offset } else { [0.0; 2] }
     }
 
-    /// The capture-point error `Δx + Δẋ/ω` of the last sample [m] (`ω` the
+    /// The capture-point error `Δx + Δẋ/ω` of the last sample \[m\] (`ω` the
     /// plan's pendulum's).
     pub(crate) fn capture_error(&self) -> f64 {
         self.offset[0] + self.offset[1] / self.omega
@@ -854,7 +854,7 @@ impl PushEstimator {
         }
     }
 
-    /// Transition of a re-plan [s].
+    /// Transition of a re-plan \[s\].
     pub(crate) fn transition(&self) -> f64 {
         self.settings.transition
     }

@@ -150,11 +150,11 @@ pub enum SimError {
     Table {
         /// Samples in the table.
         samples: usize,
-        /// Its period [s].
+        /// Its period \[s\].
         dt: f64,
         /// Samples the run needs.
         needed: usize,
-        /// The run's control period [s].
+        /// The run's control period \[s\].
         control_dt: f64,
     },
 }

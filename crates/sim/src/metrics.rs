@@ -17,7 +17,7 @@ pub struct JointStats {
     pub samples: usize,
     /// Sum of squared errors (for the RMS).
     sum_sq: f64,
-    /// Max |error| [rad].
+    /// Max |error| \[rad\].
     pub max: f64,
 }
 
@@ -39,7 +39,7 @@ impl JointStats {
         self.max = self.max.max(e.abs());
     }
 
-    /// RMS error [rad].
+    /// RMS error \[rad\].
     #[must_use]
     pub fn rms(&self) -> f64 {
         if self.samples == 0 { 0.0 } else { (self.sum_sq / self.samples as f64).sqrt() }
@@ -104,7 +104,7 @@ pub struct TrackingMetrics {
     #[serde(serialize_with = "dsp_coordinates")]
     pub dsp: [JointStats; 5],
     /// Largest distance of the real front heel from where it struck during
-    /// the double supports (constraint drift of the integration) [m].
+    /// the double supports (constraint drift of the integration) \[m\].
     pub max_heel_drift: f64,
 }
 
@@ -116,13 +116,13 @@ impl TrackingMetrics {
         }
     }
 
-    /// Largest error over every joint and phase [rad].
+    /// Largest error over every joint and phase \[rad\].
     #[must_use]
     pub fn max(&self) -> f64 {
         self.ssp.iter().chain(&self.dsp).map(|s| s.max).fold(0.0, f64::max)
     }
 
-    /// RMS over every joint and sample of both phases [rad].
+    /// RMS over every joint and sample of both phases \[rad\].
     #[must_use]
     pub fn rms(&self) -> f64 {
         JointStats::pooled(self.ssp.iter().chain(&self.dsp)).rms()
@@ -176,9 +176,9 @@ pub struct BandPower {
 /// (docs/metrics.md).
 #[derive(Debug, Clone, Copy, PartialEq, Default, Serialize)]
 pub struct SpectralChatter {
-    /// Window length [s].
+    /// Window length \[s\].
     pub window: f64,
-    /// The cutoff `f_c` [Hz].
+    /// The cutoff `f_c` \[Hz\].
     pub cutoff_hz: f64,
     /// Per motor `[τ1..τ5, τ0]`.
     #[serde(serialize_with = "motors")]
@@ -238,14 +238,14 @@ impl ChatterMetrics {
 /// which includes the effect of pushes) against the plan and the support.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct ZmpMetrics {
-    /// Largest `|CoP − planned ZMP|` [m].
+    /// Largest `|CoP − planned ZMP|` \[m\].
     pub max_deviation: f64,
-    /// RMS of `CoP − planned ZMP` [m].
+    /// RMS of `CoP − planned ZMP` \[m\].
     pub rms_deviation: f64,
     /// Smallest signed distance of the CoP to the support polygon
-    /// (negative: outside) [m].
+    /// (negative: outside) \[m\].
     pub min_margin: f64,
-    /// Time with the CoP outside the support polygon [s].
+    /// Time with the CoP outside the support polygon \[s\].
     pub time_outside: f64,
 }
 
@@ -258,46 +258,46 @@ impl Default for ZmpMetrics {
 /// Ground contact and phase-switch impacts.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct ContactMetrics {
-    /// Smallest normal force over the contacts and samples [N].
+    /// Smallest normal force over the contacts and samples \[N\].
     pub min_normal: f64,
     /// Largest required friction coefficient `|F_t|/F_n`.
     pub max_friction: f64,
     /// Time with a non-positive normal force (only non-zero when the
-    /// contact policy records failures instead of ending the run) [s].
+    /// contact policy records failures instead of ending the run) \[s\].
     pub time_lift_off: f64,
     /// Heel strikes.
     pub heel_strikes: usize,
-    /// Kinetic energy lost in all heel strikes [J].
+    /// Kinetic energy lost in all heel strikes \[J\].
     pub heel_strike_energy_lost: f64,
     /// Largest heel-strike impulse magnitude [N·s].
     pub max_heel_impulse: f64,
     /// Toe-offs.
     pub toe_offs: usize,
     /// Largest front-foot angle error at a toe-off (the real foot is not
-    /// flat when the plan lands it; the map makes it flat) [rad].
+    /// flat when the plan lands it; the map makes it flat) \[rad\].
     pub max_toe_off_foot_angle: f64,
-    /// Largest front-ankle height error at a toe-off [m].
+    /// Largest front-ankle height error at a toe-off \[m\].
     pub max_toe_off_ankle_height: f64,
-    /// Kinetic energy lost in the toe-off landing impacts [J].
+    /// Kinetic energy lost in the toe-off landing impacts \[J\].
     pub toe_off_energy_lost: f64,
     /// Deepest point of either foot (heel, toe) below the floor over the
-    /// run, any phase, at the ends of the integration steps (0 when none) [m].
+    /// run, any phase, at the ends of the integration steps (0 when none) \[m\].
     pub max_penetration: f64,
     /// Time with a contact needing more friction than the floor's `μ` (only
-    /// non-zero when the contact policy records failures) [s].
+    /// non-zero when the contact policy records failures) \[s\].
     pub time_slip: f64,
     /// Swing-toe scuffs (only non-zero when the contact policy records
     /// failures).
     pub scuffs: usize,
     /// Time a held swing toe slid on the floor (its friction cone left, or
-    /// its sticking force pulling while its normal force alone pushed) [s].
+    /// its sticking force pulling while its normal force alone pushed) \[s\].
     pub time_toe_slide: f64,
     /// Farthest a sliding held toe moved along the floor from where it was
-    /// held [m].
+    /// held \[m\].
     pub max_toe_slide: f64,
     /// The contact events in time order.
     pub events: Vec<Event>,
-    /// Largest `|t − planned_t|` over the events with a planned instant [s].
+    /// Largest `|t − planned_t|` over the events with a planned instant \[s\].
     pub max_timing_offset: f64,
 }
 
@@ -331,7 +331,7 @@ pub struct EffortMetrics {
     /// Peak `|τ|` applied [N·m].
     #[serde(serialize_with = "motors")]
     pub peak: [f64; 6],
-    /// `∫ |τ_i q̇_i| dt` (positive and negative work, no regeneration) [J].
+    /// `∫ |τ_i q̇_i| dt` (positive and negative work, no regeneration) \[J\].
     #[serde(serialize_with = "motors")]
     pub work: [f64; 6],
 }
@@ -343,7 +343,7 @@ impl EffortMetrics {
         self.peak.iter().fold(0.0, |a, b| a.max(*b))
     }
 
-    /// Work summed over the motors [J].
+    /// Work summed over the motors \[J\].
     #[must_use]
     pub fn total_work(&self) -> f64 {
         self.work.iter().sum()
@@ -353,7 +353,7 @@ impl EffortMetrics {
 /// Everything a run measures.
 #[derive(Debug, Clone, PartialEq, Default, Serialize)]
 pub struct Metrics {
-    /// Simulated time (samples × control period) [s].
+    /// Simulated time (samples × control period) \[s\].
     pub duration: f64,
     /// Control samples.
     pub samples: usize,
@@ -383,7 +383,7 @@ pub struct Metrics {
 /// What the support guard did over a run.
 #[derive(Debug, Clone, Copy, PartialEq, Default, Serialize)]
 pub struct GuardMetrics {
-    /// Time during which it changed the commanded torque [s].
+    /// Time during which it changed the commanded torque \[s\].
     pub time_active: f64,
     /// Its largest change `|u − u_c|` [N·m].
     pub max_change: f64,
@@ -436,7 +436,7 @@ pub fn torque_spectra(
     Ok(std::array::from_fn(|i| w[i].spectrum()))
 }
 
-/// A spectrum's content at or above `f_c` [Hz].
+/// A spectrum's content at or above `f_c` \[Hz\].
 #[must_use]
 pub fn band_power(s: &Spectrum, f_c: f64) -> BandPower {
     BandPower { windows: s.windows, rms_above: s.power_above(f_c).sqrt(), share_above: s.share_above(f_c) }

@@ -13,14 +13,14 @@ pub enum FallReason {
     LiftOff {
         /// Which contact: `"stance foot"`, `"rear toe"` or `"front heel"`.
         contact: &'static str,
-        /// The normal force [N].
+        /// The normal force \[N\].
         normal_force: f64,
     },
     /// The centre of pressure left the support polygon: the foot tips.
     Tipping {
-        /// Centre of pressure [m].
+        /// Centre of pressure \[m\].
         cop: f64,
-        /// Support polygon `[lo, hi]` [m].
+        /// Support polygon `[lo, hi]` \[m\].
         support: [f64; 2],
     },
     /// A contact needs more friction than the floor has: the foot slips.
@@ -46,7 +46,7 @@ pub enum FallReason {
     Penetration {
         /// Which point: `"swing toe"`, `"swing heel"`, `"rear heel"`, `"front toe"`, ….
         point: &'static str,
-        /// How deep [m].
+        /// How deep \[m\].
         depth: f64,
     },
     /// The plan's phase ended and the expected contact did not come within
@@ -54,14 +54,14 @@ pub enum FallReason {
     MissedContact {
         /// What was expected: `"heel strike"` or `"toe touchdown"`.
         expected: &'static str,
-        /// How long the reference waited [s].
+        /// How long the reference waited \[s\].
         waited: f64,
     },
     /// A joint's tracking error exceeded the runaway limit.
     Runaway {
         /// Coordinate name (`theta1`, …, `phi1`).
         coordinate: &'static str,
-        /// Its error [rad].
+        /// Its error \[rad\].
         error: f64,
     },
     /// A commanded torque beyond `max_torque`: a numerical blow-up.
@@ -143,7 +143,7 @@ pub enum Outcome {
     Completed,
     /// It ended early at `t`.
     Fell {
-        /// When [s].
+        /// When \[s\].
         t: f64,
         /// Why.
         reason: FallReason,

@@ -26,7 +26,7 @@ pub(crate) enum Plant {
 /// A swing toe held on the floor.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub(crate) struct Hold {
-    /// Where [m].
+    /// Where \[m\].
     pub(crate) at: Vector2<f64>,
     /// Held by its normal force only (sliding, frictionless, an
     /// approximation): when the sticking contact would pull, or needs more
@@ -77,7 +77,7 @@ impl Forces {
 pub(crate) struct Held {
     qdd: Vector7,
     /// Force of the held contact (SSP: the swing toe; DSP: `(0, F_z)` at
-    /// the rear heel) [N]; `None` without a held contact.
+    /// the rear heel) \[N\]; `None` without a held contact.
     force: Option<Vector2<f64>>,
 }
 
@@ -131,7 +131,7 @@ impl Heights<'_> {
     }
 
     /// Height of a guard's point (`None` for `Release`, or a guard of the
-    /// other phase) [m].
+    /// other phase) \[m\].
     pub(crate) fn of(&self, g: Guard) -> Option<f64> {
         let lm = match g {
             Guard::Release => return None,
@@ -140,7 +140,7 @@ impl Heights<'_> {
         self.points().iter().position(|(l, _)| *l == lm).map(|i| self.z[i])
     }
 
-    /// The deepest point below the floor: depth (0 if none) [m] and name.
+    /// The deepest point below the floor: depth (0 if none) \[m\] and name.
     pub(crate) fn penetration(&self) -> (f64, &'static str) {
         self.points().iter().zip(&self.z).fold(
             (0.0, ""),
@@ -205,7 +205,7 @@ impl Plant {
         }
     }
 
-    /// Total mechanical energy of the real robot [J].
+    /// Total mechanical energy of the real robot \[J\].
     #[cfg(test)]
     pub(crate) fn energy(&self, robot: &Robot) -> f64 {
         match self {
@@ -261,7 +261,7 @@ impl Plant {
         }
     }
 
-    /// Height of a landmark above the floor [m].
+    /// Height of a landmark above the floor \[m\].
     fn height(&self, robot: &Robot, lm: Landmark) -> f64 {
         match self {
             Plant::Ssp { stance, origin, q, .. } => robot.ssp(*stance).landmark(lm, q, *origin).y,
@@ -302,8 +302,8 @@ impl Plant {
         Heights { phase: self.phase(), z: h, kin }
     }
 
-    /// The guard function: the point's height [m], or for `Release` the
-    /// held contact's margin under `u` [N]: its normal force, and for a
+    /// The guard function: the point's height \[m\], or for `Release` the
+    /// held contact's margin under `u` \[N\]: its normal force, and for a
     /// sticking toe also `μ F_n − |F_t|` (the friction cone), whichever is
     /// smaller.
     pub(crate) fn guard(
@@ -422,12 +422,12 @@ impl Plant {
         }
     }
 
-    /// The deepest foot point below the floor: depth (0 if none) [m] and name.
+    /// The deepest foot point below the floor: depth (0 if none) \[m\] and name.
     pub(crate) fn penetration(&self, robot: &Robot) -> (f64, &'static str) {
         self.heights(robot).penetration()
     }
 
-    /// How far a sliding held toe is from where it was held [m] (`None`
+    /// How far a sliding held toe is from where it was held \[m\] (`None`
     /// unless a toe slides).
     pub(crate) fn toe_slide(&self, robot: &Robot) -> Option<f64> {
         match self {
@@ -438,7 +438,7 @@ impl Plant {
         }
     }
 
-    /// Distance of the DSP front heel from where it struck [m] (0 in the SSP).
+    /// Distance of the DSP front heel from where it struck \[m\] (0 in the SSP).
     #[cfg(test)]
     pub(crate) fn heel_drift(&self, robot: &Robot) -> f64 {
         self.heel_drift_at(&self.kinematics(robot))

@@ -27,7 +27,7 @@ use biped_model::{
 use nalgebra::{Vector2, Vector6};
 
 /// Height the swing toe must reach after leaving the floor before touching
-/// it again counts as a scuff [m].
+/// it again counts as a scuff \[m\].
 pub(crate) const TOE_CLEARANCE: f64 = 1e-3;
 
 /// A closed-loop simulation: the real robot walking a plan under
@@ -237,7 +237,7 @@ pub struct Run<'s, S, D> {
     clock: i64,
     /// The plan's clock rate (`capture.hurry`; 1: the plan's pace).
     rate: f64,
-    /// What a hurried clock has gained within the phase [s] (folded into
+    /// What a hurried clock has gained within the phase \[s\] (folded into
     /// `clock` at the next switch).
     warp: f64,
     /// Whether this phase has tried a step change (`capture.step`).

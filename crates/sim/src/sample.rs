@@ -9,14 +9,14 @@ use serde::Serialize;
 /// The real robot's coordinates and rates at a sample, by phase.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum Coordinates {
-    /// SSP `[θ1..θ5, θ0]` [rad], [rad/s].
+    /// SSP `[θ1..θ5, θ0]` \[rad\], [rad/s].
     Ssp {
         /// Positions.
         q: [f64; 6],
         /// Rates.
         qd: [f64; 6],
     },
-    /// DSP `[φ1, θ1..θ5, θ0]` [rad], [rad/s].
+    /// DSP `[φ1, θ1..θ5, θ0]` \[rad\], [rad/s].
     Dsp {
         /// Positions.
         q: [f64; 7],
@@ -66,9 +66,9 @@ impl Coordinates {
 /// in its vector order.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Signals<const N: usize> {
-    /// Desired coordinates (the plan, or the re-timed plan) [rad].
+    /// Desired coordinates (the plan, or the re-timed plan) \[rad\].
     pub desired: [f64; N],
-    /// Tracking error, true state minus desired [rad].
+    /// Tracking error, true state minus desired \[rad\].
     pub error: [f64; N],
     /// Sliding variable (0 for computed torque) [rad/s].
     pub s: [f64; N],
@@ -140,7 +140,7 @@ impl ControlSignals {
         }
     }
 
-    /// Tracking errors over the controlled coordinates [rad].
+    /// Tracking errors over the controlled coordinates \[rad\].
     #[must_use]
     pub fn error(&self) -> &[f64] {
         self.signal(Signal::Error)
@@ -164,31 +164,31 @@ impl ControlSignals {
 /// The real robot's ground contact at one instant.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct ContactState {
-    /// ZMP by the model formula from the simulated accelerations [m]
+    /// ZMP by the model formula from the simulated accelerations \[m\]
     /// (ignores external forces).
     pub zmp: f64,
-    /// Centre of pressure of the ground reactions [m].
+    /// Centre of pressure of the ground reactions \[m\].
     pub cop: f64,
-    /// Support polygon `[lo, hi]` [m].
+    /// Support polygon `[lo, hi]` \[m\].
     pub support: [f64; 2],
     /// Ground forces `[F_x, F_z]` on the stance foot (SSP) or the rear toe
-    /// (DSP) [N].
+    /// (DSP) \[N\].
     pub rear: [f64; 2],
-    /// Ground force on the front heel (DSP; zero in SSP) [N].
+    /// Ground force on the front heel (DSP; zero in SSP) \[N\].
     pub front: [f64; 2],
-    /// Smallest normal force over the contacts [N].
+    /// Smallest normal force over the contacts \[N\].
     pub normal_min: f64,
     /// Largest required friction coefficient `|F_t| / F_n` over the
     /// contacts (not counting a held swing toe).
     pub friction: f64,
     /// Signed distance of the stance foot's own centre of pressure to its
-    /// sole (SSP; infinite in the DSP) [m]: negative, the foot tips.
+    /// sole (SSP; infinite in the DSP) \[m\]: negative, the foot tips.
     pub sole_margin: f64,
 }
 
 impl ContactState {
     /// Signed distance of the centre of pressure to the support polygon
-    /// (positive inside) [m].
+    /// (positive inside) \[m\].
     #[must_use]
     pub fn margin(&self) -> f64 {
         biped_model::SupportPolygon { lo: self.support[0], hi: self.support[1] }.margin(self.cop)
@@ -237,9 +237,9 @@ impl EventKind {
 pub struct Event {
     /// What.
     pub kind: EventKind,
-    /// When [s].
+    /// When \[s\].
     pub t: f64,
-    /// The plan's instant for it [s] (`None` where the plan has none, or in
+    /// The plan's instant for it \[s\] (`None` where the plan has none, or in
     /// the scheduled mode where events are the plan's instants).
     pub planned_t: Option<f64>,
 }
@@ -247,14 +247,14 @@ pub struct Event {
 /// What the loop reports for one control period `[t, t + dt)` (a trace row).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Sample {
-    /// Time at the start of the period [s].
+    /// Time at the start of the period \[s\].
     pub t: f64,
     /// Phase.
     pub phase: Phase,
     /// Stance (rear) leg.
     pub stance: Side,
     /// World x of the chain's root: the stance ankle (SSP) or the rear toe
-    /// (DSP), as the model's `origin` argument [m].
+    /// (DSP), as the model's `origin` argument \[m\].
     pub origin: f64,
     /// Real robot's coordinates and rates.
     pub state: Coordinates,
@@ -264,7 +264,7 @@ pub struct Sample {
     pub command: [f64; 6],
     /// Motor torques applied over the period (after delay and limits) [N·m].
     pub torque: [f64; 6],
-    /// The plan's ZMP [m].
+    /// The plan's ZMP \[m\].
     pub zmp_plan: f64,
     /// Ground contact of the real robot at `t`, under that torque.
     pub contact: ContactState,
@@ -273,17 +273,17 @@ pub struct Sample {
     /// contacts, scheduled switches), if any.
     pub event: Option<EventKind>,
     /// Deepest foot point below the floor at the end of the period (0 if
-    /// none) [m].
+    /// none) \[m\].
     pub penetration: f64,
     /// The push-response layer at this sample (`settings.replan`), if on.
     pub layer: Option<LayerSignals>,
     /// How much the support guard changed the commanded motor torques,
     /// `|u − u_c|` [N·m] (`settings.guard`; 0: nothing violated), if on.
     pub guard: Option<f64>,
-    /// The real robot's swing ankle `[x, z]` at `t` [m] (`None` in a double
+    /// The real robot's swing ankle `[x, z]` at `t` \[m\] (`None` in a double
     /// support).
     pub swing_ankle: Option<[f64; 2]>,
-    /// The reference's swing ankle `[x, z]` at `t` [m] (`None` unless both
+    /// The reference's swing ankle `[x, z]` at `t` \[m\] (`None` unless both
     /// the robot and the reference are in a single support).
     pub swing_ankle_plan: Option<[f64; 2]>,
 }
@@ -291,9 +291,9 @@ pub struct Sample {
 /// What the push-response layer had at a sample.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct LayerSignals {
-    /// The last trusted estimate of the hip force `[F_x, F_z]` [N].
+    /// The last trusted estimate of the hip force `[F_x, F_z]` \[N\].
     pub estimate: [f64; 2],
-    /// The horizontal force the plan accounts for [N] (on the model's
+    /// The horizontal force the plan accounts for \[N\] (on the model's
     /// mass: with `identify: force_and_scale` the robot's is `scale` times
     /// it).
     pub planned: f64,
@@ -310,7 +310,7 @@ impl Sample {
         self.torque[motor.index()]
     }
 
-    /// Tracking error of `c` if it is controlled in this phase [rad].
+    /// Tracking error of `c` if it is controlled in this phase \[rad\].
     #[must_use]
     pub fn error_of(&self, c: Coordinate) -> Option<f64> {
         self.control.get(Signal::Error, c)

@@ -5,7 +5,7 @@ use biped_core::{ParamError, Validate, check_positive, check_range};
 use biped_model::{Landmark, ToeOffProjection, TorqueSplit};
 use serde::{Deserialize, Serialize};
 
-/// Longest supported control delay [samples].
+/// Longest supported control delay \[samples\].
 pub const MAX_DELAY: usize = 64;
 
 /// How the real robot is integrated over one control period.
@@ -72,22 +72,22 @@ pub enum Switching {
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct EventSettings {
-    /// An event is located to within this time [s] (default 1e-10).
+    /// An event is located to within this time \[s\] (default 1e-10).
     pub time_tolerance: f64,
     /// A foot point deeper than this below the floor ends the run as a
-    /// missed guard, `Fell { penetration }` [m] (default 1e-6).
+    /// missed guard, `Fell { penetration }` \[m\] (default 1e-6).
     pub penetration: f64,
     /// When the robot is late (the plan's phase is over, the contact has
     /// not happened), the reference keeps moving the landing point (swing
     /// heel, front toe) down at this speed [m/s] (default 0.01).
     pub late_speed: f64,
     /// Waiting longer than this for a late contact ends the run as
-    /// `Fell { missed_contact }` [s] (default 0.1).
+    /// `Fell { missed_contact }` \[s\] (default 0.1).
     pub max_wait: f64,
     /// What the reference is while a contact is late (default `extend`).
     pub late: LateReference,
     /// A late landing point (swing heel, front toe) within this height of
-    /// the floor at a control sample has landed [m] (default 1e-6, the
+    /// the floor at a control sample has landed \[m\] (default 1e-6, the
     /// penetration tolerance mirrored): the plan lands each foot
     /// tangentially, so a robot that tracks it closely brings the point to
     /// rest on the floor without ever crossing it. The landing's reset
@@ -150,7 +150,7 @@ impl Validate for EventSettings {
 /// (deterministic: a seeded SplitMix64 stream with Box–Muller).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct Noise {
-    /// Standard deviation of every measured angle [rad].
+    /// Standard deviation of every measured angle \[rad\].
     pub position: f64,
     /// Standard deviation of every measured angular velocity [rad/s].
     pub velocity: f64,
@@ -163,15 +163,15 @@ pub struct Noise {
 #[serde(default)]
 pub struct MetricSettings {
     /// Cutoff of the zero-phase Gaussian low-pass that separates the
-    /// torque's high-frequency part [Hz] (default 20).
+    /// torque's high-frequency part \[Hz\] (default 20).
     pub cutoff_hz: f64,
     /// Hysteresis of the `sign(s)` switching counter [rad/s] (default 1e-3).
     pub hysteresis: f64,
-    /// Welch window of the torque spectra [s] (default 0.128: 128 samples
+    /// Welch window of the torque spectra \[s\] (default 0.128: 128 samples
     /// at 1 kHz, bins 7.8 Hz apart; rounded to whole samples, at least 8).
     pub spectrum_window: f64,
     /// The frequency at or above which the torque spectra's power counts
-    /// as chattering [Hz] (default 50: above the gait's content and the
+    /// as chattering \[Hz\] (default 50: above the gait's content and the
     /// Hann main lobe of content at `cutoff_hz`).
     pub spectrum_cutoff_hz: f64,
 }
@@ -195,7 +195,7 @@ impl MetricSettings {
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct SimSettings {
-    /// Control period [s] (default 1e-3: 1 kHz).
+    /// Control period \[s\] (default 1e-3: 1 kHz).
     pub control_dt: f64,
     /// Integrator of the real robot between samples (default one RK4 step
     /// per period).
@@ -206,12 +206,12 @@ pub struct SimSettings {
     pub split: TorqueSplit,
     /// What happens to controller integrals at phase switches.
     pub integral: IntegralPolicy,
-    /// A joint tracking error beyond this ends the run as a runaway [rad] (default 1).
+    /// A joint tracking error beyond this ends the run as a runaway \[rad\] (default 1).
     pub runaway: f64,
     /// Motor torque limits `[τ1..τ5, τ0]` [N·m]: the applied torque is
     /// clipped (the controller is not told). `None`: unlimited.
     pub torque_limit: Option<[f64; 6]>,
-    /// Control delay [samples]: the torque applied over period `k` is the
+    /// Control delay \[samples\]: the torque applied over period `k` is the
     /// one computed at `k − delay` (the first command before that). 0..=64.
     pub delay: usize,
     /// Measurement noise. `None`: exact measurements.
@@ -221,7 +221,7 @@ pub struct SimSettings {
     /// How toe-off puts a front foot that is not flat onto the ground
     /// (default `keep_body`: the foot turns, the body does not).
     pub toe_off: ToeOffProjection,
-    /// Setpoint re-initialisation after each phase switch [s]: the
+    /// Setpoint re-initialisation after each phase switch \[s\]: the
     /// controllers track the plan plus an offset that starts at the
     /// measured error (position and rate) and fades out over this time
     /// (quintic), instead of seeing the whole error at once. 0 (default):
@@ -348,11 +348,11 @@ impl Validate for SimSettings {
 pub struct Disturbance {
     /// Where it acts (e.g. `hip`).
     pub at: Landmark,
-    /// The force `[x, z]` [N] (world frame).
+    /// The force `[x, z]` \[N\] (world frame).
     pub force: [f64; 2],
-    /// Start [s].
+    /// Start \[s\].
     pub start: f64,
-    /// End [s]; `None`: it stays on.
+    /// End \[s\]; `None`: it stays on.
     #[serde(default)]
     pub end: Option<f64>,
 }

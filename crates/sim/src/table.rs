@@ -14,7 +14,7 @@ pub struct ReferenceTable {
 }
 
 impl ReferenceTable {
-    /// Tabulates `plan` at period `dt` [s].
+    /// Tabulates `plan` at period `dt` \[s\].
     pub fn new(plan: &GaitPlan, dt: f64) -> Result<Self, SimError> {
         biped_core::check_range("control_dt", dt, 1e-6, 0.1)?;
         let n = (plan.duration() / dt).round() as usize;
@@ -22,7 +22,7 @@ impl ReferenceTable {
         Ok(ReferenceTable { dt, refs })
     }
 
-    /// The control period [s].
+    /// The control period \[s\].
     #[must_use]
     pub fn dt(&self) -> f64 {
         self.dt

@@ -233,7 +233,7 @@ pub struct SweepDone {
     pub summary: biped_sweep::Summary,
     /// The summary plot written, if any.
     pub plot: Option<PathBuf>,
-    /// Wall time [s].
+    /// Wall time \[s\].
     pub secs: f64,
 }
 

@@ -17,7 +17,7 @@ pub const ELIMINATED_HF_RATIO: f64 = 2.0;
 /// "Chattering": an HF torque RMS at least this multiple of the
 /// boundary-layer SMC's (and "reduced" by at least this factor from sgn).
 pub const CHATTER_HF_RATIO: f64 = 10.0;
-/// "Tracking stays almost the same": the largest error below this [mrad].
+/// "Tracking stays almost the same": the largest error below this \[mrad\].
 pub const ALMOST_SAME_MRAD: f64 = 20.0;
 /// "Ordinary friction": the largest required |F_t|/F_n below this.
 pub const ORDINARY_FRICTION: f64 = 0.5;
@@ -118,11 +118,11 @@ pub enum Condition {
     ModelHeavy(f64),
     /// The robot heavier than the model by this fraction (`all > 0`).
     RealHeavy(f64),
-    /// A constant push of this horizontal force [N] from this time [s].
+    /// A constant push of this horizontal force \[N\] from this time \[s\].
     Push {
-        /// Force [N].
+        /// Force \[N\].
         force: f64,
-        /// Onset [s].
+        /// Onset \[s\].
         start: f64,
     },
     /// Anything else (non-uniform error, several pushes, both).

@@ -46,7 +46,7 @@ fn trace(c: &Cell, by: Label) -> RunTrace {
     run
 }
 
-/// The time between the stick figures of Fig. 10 [s].
+/// The time between the stick figures of Fig. 10 \[s\].
 const STICK_EVERY: f64 = 0.25;
 
 /// A condition in words, its numbers from the scenario.

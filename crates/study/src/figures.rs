@@ -46,7 +46,7 @@ pub use chattering::{
 /// About the most points a plotted series keeps (see [`decimate`]).
 pub const MAX_POINTS: usize = 1500;
 
-/// Length of the zoomed torque window of [`torque_figure`] [s].
+/// Length of the zoomed torque window of [`torque_figure`] \[s\].
 pub const ZOOM_WINDOW: f64 = 0.05;
 
 /// Most frames of a [`stick_figures`] overlay (a smaller `every` is widened).
@@ -143,7 +143,7 @@ impl RunTrace {
         self
     }
 
-    /// Marks the run as fallen at `t` [s] for `reason`.
+    /// Marks the run as fallen at `t` \[s\] for `reason`.
     #[must_use]
     pub fn with_fall(mut self, t: f64, reason: impl Into<String>) -> Self {
         self.fell = Some((t, reason.into()));
@@ -183,7 +183,7 @@ impl RunTrace {
         self
     }
 
-    /// The double-support intervals `[start, end)` [s] of the samples: each
+    /// The double-support intervals `[start, end)` \[s\] of the samples: each
     /// from its first DSP sample to the next SSP sample (the last one to one
     /// sample period after its last sample).
     #[must_use]
@@ -213,7 +213,7 @@ impl RunTrace {
 }
 
 /// The drawn points of the robot at one sample, world frame (x forward,
-/// z up) [m]. "Stance" is the rear leg in the double support.
+/// z up) \[m\]. "Stance" is the rear leg in the double support.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Skeleton {
     /// The stance (rear) leg's physical side.
@@ -616,7 +616,7 @@ pub fn walking_animation(robot: &Robot, run: &RunTrace, fps: f64) -> String {
     scene(title, frames.collect(), legend).animated_svg(1.0)
 }
 
-/// The ZMP panel, as deviations from the plan [mm]: every run's centre
+/// The ZMP panel, as deviations from the plan \[mm\]: every run's centre
 /// of pressure minus the planned ZMP, and the support polygon's ends minus
 /// the planned ZMP of the first run (the margin the centre of pressure
 /// has). The y range is the margin's, padded by a fifth each side, so a
@@ -686,12 +686,12 @@ fn error_panels(runs: &[&RunTrace], phase: Phase) -> Vec<Axes> {
         .collect()
 }
 
-/// Paper Fig. 11/12: the tracking error [mrad] of every coordinate, one
+/// Paper Fig. 11/12: the tracking error \[mrad\] of every coordinate, one
 /// series per run: six SSP panels (`θ1..θ5, θ0`, SSP samples only) and
 /// five DSP panels (`φ1, θ1, θ2, θ3, θ0`, DSP samples only; different
 /// coordinates, hence separate panels), each on its own phase's time
 /// range with the double support shaded, and a ZMP panel: the runs'
-/// centres of pressure against the planned ZMP and the support bounds [m].
+/// centres of pressure against the planned ZMP and the support bounds \[m\].
 #[must_use]
 pub fn tracking_figure(title: &str, runs: &[&RunTrace]) -> Figure {
     let mut panels = error_panels(runs, Phase::Ssp);
@@ -771,12 +771,12 @@ pub fn torque_figure(title: &str, runs: &[&RunTrace]) -> Figure {
     fig
 }
 
-/// Paper Fig. 13: (a) the total push `F_x, F_z` [N], (b) the SSP tracking
-/// errors [mrad], (c) the centre of pressure against the plan and the
-/// support bounds [m], (d) the ground reactions `F_x, F_z` on the stance
-/// (rear) foot and the front heel [N], and beyond the paper (e) the
+/// Paper Fig. 13: (a) the total push `F_x, F_z` \[N\], (b) the SSP tracking
+/// errors \[mrad\], (c) the centre of pressure against the plan and the
+/// support bounds \[m\], (d) the ground reactions `F_x, F_z` on the stance
+/// (rear) foot and the front heel \[N\], and beyond the paper (e) the
 /// required friction coefficient `|F_t|/F_n` and (f) the DSP tracking
-/// errors [mrad]. Double support shaded.
+/// errors \[mrad\]. Double support shaded.
 #[must_use]
 pub fn push_figure(run: &RunTrace) -> Figure {
     push_figure_titled(run, &run.label)

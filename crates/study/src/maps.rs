@@ -68,7 +68,7 @@ impl MapRun {
     }
 }
 
-/// Whether a scenario runs a layer beyond the paper (any of [`PIECES`]: the
+/// Whether a scenario runs a layer beyond the paper (any of the pieces it names: the
 /// push-response re-planning, its capture-point feedback and step
 /// adjustment, the support guard, the contact-timed clock,
 /// observer feedforward, model-scale adaptation), or a controller the paper

@@ -9,11 +9,11 @@ use serde::Serialize;
 pub struct Summary {
     /// 1 if the whole plan was walked, else 0.
     pub completed: f64,
-    /// Simulated time [s] (where it fell if it did).
+    /// Simulated time \[s\] (where it fell if it did).
     pub t_end_s: f64,
-    /// RMS tracking error over all coordinates and samples [mrad].
+    /// RMS tracking error over all coordinates and samples \[mrad\].
     pub rms_error_mrad: f64,
-    /// Largest tracking error [mrad].
+    /// Largest tracking error \[mrad\].
     pub max_error_mrad: f64,
     /// RMS of the commanded torque above the chattering cutoff [N·m].
     pub hf_torque_rms_nm: f64,
@@ -27,19 +27,19 @@ pub struct Summary {
     pub spectral_hf_rms_nm: f64,
     /// Largest share of a motor torque's power at or above that cutoff.
     pub spectral_hf_share: f64,
-    /// Largest CoP deviation from the planned ZMP [mm].
+    /// Largest CoP deviation from the planned ZMP \[mm\].
     pub zmp_max_dev_mm: f64,
-    /// Smallest CoP margin to the support polygon [mm].
+    /// Smallest CoP margin to the support polygon \[mm\].
     pub zmp_min_margin_mm: f64,
-    /// Smallest contact normal force [N].
+    /// Smallest contact normal force \[N\].
     pub min_normal_n: f64,
     /// Largest required friction coefficient.
     pub max_friction: f64,
     /// Largest applied motor torque [N·m].
     pub peak_torque_nm: f64,
-    /// Motor work `Σ ∫|τ_i q̇_i| dt` [J].
+    /// Motor work `Σ ∫|τ_i q̇_i| dt` \[J\].
     pub work_j: f64,
-    /// Largest front-foot angle error at a toe-off [mrad].
+    /// Largest front-foot angle error at a toe-off \[mrad\].
     pub toe_off_foot_angle_mrad: f64,
 }
 
@@ -135,14 +135,14 @@ pub struct StepSummary {
     /// Step changes taken.
     pub steps_taken: f64,
     /// Of the refused searches, the largest planned support margin any
-    /// candidate reached [mm] (below the search's `min_margin`; NaN: no
+    /// candidate reached \[mm\] (below the search's `min_margin`; NaN: no
     /// refused search re-planned a candidate).
     pub step_best_margin_mm: f64,
     /// In the refused search with that margin, the candidates out of the
     /// legs' (or the trunk's) reach (0: no such search).
     pub step_out_of_reach: f64,
     /// The least planned CoP margin of the run's accepted re-plans
-    /// (`biped_sim::PlanMargins::cop`) [mm] (negative: a plan that asked
+    /// (`biped_sim::PlanMargins::cop`) \[mm\] (negative: a plan that asked
     /// for a CoP outside the support; NaN: no accepted re-plan).
     pub replan_min_margin_mm: f64,
 }
@@ -202,17 +202,17 @@ impl StepSummary {
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct CaptureSummary {
     /// How far the plan's capture point at the onset is inside the viable
-    /// interval of the plan's supports [mm] (negative: out, no response
+    /// interval of the plan's supports \[mm\] (negative: out, no response
     /// without a step can capture the push).
     pub capture_mm: f64,
     /// The same for the best step change of the run's step grid
-    /// (`settings.replan.capture.step`) [mm] (NaN: no grid, or no heel
+    /// (`settings.replan.capture.step`) \[mm\] (NaN: no grid, or no heel
     /// strike left to change).
     pub step_capture_mm: f64,
     /// The same for the best single step within the legs' reach
     /// (`biped_gait::GaitPlan::capture_limit`: lifting at the onset,
     /// landing from the grid's `earliest` after it on, or the default
-    /// grid's; [`LIMIT_LANDINGS`] × [`LIMIT_SHIFTS`] candidates) [mm]
+    /// grid's; [`LIMIT_LANDINGS`] × [`LIMIT_SHIFTS`] candidates) \[mm\]
     /// (NaN: no heel strike left to change).
     pub reach_capture_mm: f64,
 }
@@ -316,7 +316,7 @@ fn step_grid(s: &crate::Scenario) -> Option<biped_sim::Stepping> {
 
 /// The earliest landing after the onset of the reach-limited bound
 /// ([`CaptureSummary::reach_capture_mm`]): the scenario's grid's, or the
-/// default grid's [s].
+/// default grid's \[s\].
 pub(crate) fn limit_earliest(s: &crate::Scenario) -> f64 {
     step_grid(s).unwrap_or_default().earliest
 }

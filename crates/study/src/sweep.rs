@@ -91,7 +91,7 @@ impl Sweep {
         Ok(())
     }
 
-    /// The base plan's duration [s].
+    /// The base plan's duration \[s\].
     pub(crate) fn horizon(&self) -> Result<f64, StudyError> {
         let plans = self.plans.lock().unwrap_or_else(std::sync::PoisonError::into_inner);
         match plans.first() {

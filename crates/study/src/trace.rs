@@ -56,7 +56,7 @@ pub fn trace_header() -> Vec<String> {
 
 /// The swing ankle's columns (empty in a double support; the reference's
 /// also where the reference is in a double support): the real robot's and
-/// the reference's `[x, z]` [m].
+/// the reference's `[x, z]` \[m\].
 const SWING: [&str; 4] = ["swing_ankle_x", "swing_ankle_z", "des_swing_ankle_x", "des_swing_ankle_z"];
 
 /// The support guard's column (empty without `settings.guard`): its
@@ -64,7 +64,7 @@ const SWING: [&str; 4] = ["swing_ankle_x", "swing_ankle_z", "des_swing_ankle_x",
 const GUARD: &str = "guard_dtau";
 
 /// The push-response layer's columns (empty without `settings.replan`):
-/// the hip-force estimate and the force the plan accounts for [N], and the
+/// the hip-force estimate and the force the plan accounts for \[N\], and the
 /// scale estimate `â` (empty unless `identify: force_and_scale`).
 const LAYER: [&str; 4] = ["layer_fx_est", "layer_fz_est", "layer_fx_plan", "layer_scale_est"];
 

@@ -89,7 +89,7 @@ pub enum Scale {
 /// `J = P Σ_fell (2 − t_fell/T) + max_walked e_max + w max_walked HF`
 ///
 /// with `T` the plan's duration, `e_max` the largest tracking error of a
-/// case [mrad] and `HF` its high-frequency torque RMS [N·m], both over the
+/// case \[mrad\] and `HF` its high-frequency torque RMS [N·m], both over the
 /// cases that walked. A fall costs between `P` and `2P` (less the later it
 /// happens), so with `P` larger than any walking error a candidate that
 /// walks more cases always ranks first; then tracking and chattering trade
@@ -97,7 +97,7 @@ pub enum Scale {
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct Objective {
-    /// `P` [mrad]: the cost of a fall (default 1000: 1 rad).
+    /// `P` \[mrad\]: the cost of a fall (default 1000: 1 rad).
     pub fall_penalty: f64,
     /// `w` [mrad per N·m] (default 10).
     pub chattering_weight: f64,
@@ -130,7 +130,7 @@ pub struct Score {
     pub fell: usize,
     /// Cases run.
     pub cases: usize,
-    /// Largest tracking error over the cases that walked [mrad] (0 if none).
+    /// Largest tracking error over the cases that walked \[mrad\] (0 if none).
     pub max_error_mrad: f64,
     /// Largest HF torque RMS over the cases that walked [N·m] (0 if none).
     pub hf_torque_rms_nm: f64,
@@ -144,7 +144,7 @@ pub struct CaseRecord {
     pub params: String,
     /// `completed` or why not.
     pub status: String,
-    /// Largest tracking error [mrad].
+    /// Largest tracking error \[mrad\].
     pub max_error_mrad: f64,
     /// HF torque RMS [N·m].
     pub hf_torque_rms_nm: f64,
@@ -313,7 +313,7 @@ pub struct Tuning {
     spec_hash: String,
     /// The base scenario and the robustness set's cases (the base gains).
     sweep: Sweep,
-    /// The base plan's duration [s].
+    /// The base plan's duration \[s\].
     horizon: f64,
 }
 

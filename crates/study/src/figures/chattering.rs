@@ -13,7 +13,7 @@ use biped_sim::{Sample, Signal, SimSettings, torque_spectra};
 /// hide the sliding regime (the axis labels say so).
 pub const PORTRAIT_QUANTILE: f64 = 0.99;
 
-/// Length of the single-support stretch of a phase portrait [s].
+/// Length of the single-support stretch of a phase portrait \[s\].
 pub const PORTRAIT_SSP_WINDOW: f64 = 1.0;
 
 /// The Welch spectra of the commanded torques `τ1..τ5, τ0`, one panel per
