@@ -203,16 +203,11 @@ impl<'a> crate::chain::ChainState<'a, 7> {
         for &d in &DEPENDENT {
             psi_dot_rate[d] = (reduced.psi_dot.row(d) * beta_dot)[0];
         }
-        // rows k of C_α α̇ (`Tree::coriolis_alpha`) and G_α, less J_αᵀF (the
+        // rows k of C_α α̇ and G_α, less J_αᵀF (the
         // dependent coordinates' indices are their segments': `α_k = α_parent + q_k`)
         let rows0 = Vector2::from_fn(|r, _| {
             let k = DEPENDENT[r];
-            let mut h = 0.0;
-            for l in (0..7).filter(|&l| l != k) {
-                let s = kin.sin[k] * kin.cos[l] - kin.cos[k] * kin.sin[l];
-                h += tree.c[(k, l)] * s * kin.rate[l] * kin.rate[l];
-            }
-            h + tree.gravity * tree.gamma[k] * kin.cos[k] - ext_alpha[k]
+            tree.coriolis_alpha_row(kin, k) + tree.gravity_alpha_row(kin, k) - ext_alpha[k]
         });
         let heel = c.coeffs(Landmark::SwingHeel);
         let lever = |r: usize| kin.e_perp(DEPENDENT[r]) * heel.r[DEPENDENT[r]];
@@ -445,7 +440,7 @@ impl DspPredictor<'_, '_> {
             // row k of D α̈ less the net motor torque on segment k (`Tree::segment_torques`)
             let mut s = tree.c[(k, k)] * add[k] - tau[k];
             for l in (0..7).filter(|&l| l != k) {
-                s += tree.c[(k, l)] * (kin.cos[k] * kin.cos[l] + kin.sin[k] * kin.sin[l]) * add[l];
+                s += tree.d_entry(kin, k, l) * add[l];
                 if tree.parent[l] == k {
                     s += tau[l];
                 }

@@ -220,13 +220,19 @@ impl<const N: usize> Tree<N> {
         Kin { sin, cos, rate: self.absolute(qd) }
     }
 
+    /// `D_kl = c_kl cos(α_k − α_l)` for `k ≠ l` (`D_kk = c_kk`).
+    #[inline]
+    pub(crate) fn d_entry(&self, kin: &Kin<N>, k: usize, l: usize) -> f64 {
+        self.c[(k, l)] * (kin.cos[k] * kin.cos[l] + kin.sin[k] * kin.sin[l])
+    }
+
     /// `D(α)`, the mass matrix in segment angles.
     pub(crate) fn d_matrix(&self, kin: &Kin<N>) -> SMatrix<f64, N, N> {
         let mut d = SMatrix::<f64, N, N>::zeros();
         for k in 0..N {
             d[(k, k)] = self.c[(k, k)];
             for l in 0..k {
-                let v = self.c[(k, l)] * (kin.cos[k] * kin.cos[l] + kin.sin[k] * kin.sin[l]);
+                let v = self.d_entry(kin, k, l);
                 d[(k, l)] = v;
                 d[(l, k)] = v;
             }
@@ -234,17 +240,32 @@ impl<const N: usize> Tree<N> {
         d
     }
 
+    /// `sin(α_k − α_l)`.
+    #[inline]
+    fn sin_diff(kin: &Kin<N>, k: usize, l: usize) -> f64 {
+        kin.sin[k] * kin.cos[l] - kin.cos[k] * kin.sin[l]
+    }
+
     /// Velocity-product terms in segment angles, `C_α(α, α̇) α̇`.
     pub(crate) fn coriolis_alpha(&self, kin: &Kin<N>) -> SVector<f64, N> {
         let mut h = SVector::<f64, N>::zeros();
         for k in 0..N {
             for l in 0..k {
-                // sin(α_k − α_l)
-                let s = kin.sin[k] * kin.cos[l] - kin.cos[k] * kin.sin[l];
+                let s = Self::sin_diff(kin, k, l);
                 let cs = self.c[(k, l)] * s;
                 h[k] += cs * kin.rate[l] * kin.rate[l];
                 h[l] -= cs * kin.rate[k] * kin.rate[k];
             }
+        }
+        h
+    }
+
+    /// Row `k` of [`Self::coriolis_alpha`] alone, `Σ_l c_kl sin(α_k − α_l) α̇_l²`
+    /// (summed over `l` in order, so not bit for bit that entry).
+    pub(crate) fn coriolis_alpha_row(&self, kin: &Kin<N>, k: usize) -> f64 {
+        let mut h = 0.0;
+        for l in (0..N).filter(|&l| l != k) {
+            h += self.c[(k, l)] * Self::sin_diff(kin, k, l) * kin.rate[l] * kin.rate[l];
         }
         h
     }
@@ -254,7 +275,7 @@ impl<const N: usize> Tree<N> {
         let mut cm = SMatrix::<f64, N, N>::zeros();
         for k in 0..N {
             for l in 0..k {
-                let s = kin.sin[k] * kin.cos[l] - kin.cos[k] * kin.sin[l];
+                let s = Self::sin_diff(kin, k, l);
                 let cs = self.c[(k, l)] * s;
                 cm[(k, l)] = cs * kin.rate[l];
                 cm[(l, k)] = -cs * kin.rate[k];
@@ -266,7 +287,13 @@ impl<const N: usize> Tree<N> {
     /// Gravity in segment angles.
     #[inline]
     pub(crate) fn gravity_alpha(&self, kin: &Kin<N>) -> SVector<f64, N> {
-        SVector::<f64, N>::from_fn(|k, _| self.gravity * self.gamma[k] * kin.cos[k])
+        SVector::<f64, N>::from_fn(|k, _| self.gravity_alpha_row(kin, k))
+    }
+
+    /// Entry `k` of [`Self::gravity_alpha`].
+    #[inline]
+    pub(crate) fn gravity_alpha_row(&self, kin: &Kin<N>, k: usize) -> f64 {
+        self.gravity * self.gamma[k] * kin.cos[k]
     }
 
     #[inline]

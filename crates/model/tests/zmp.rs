@@ -72,21 +72,13 @@ fn ssp_reaction_with_a_push_balances_momentum() {
         let of = ssp.at(&q, &qd).ground_reaction_of_torque(&tau, &qdd, &ext, 0.3);
         assert!((of.ankle_moment - r.ankle_moment).abs() < 1e-9, "{} vs {}", of.ankle_moment, r.ankle_moment);
         assert!((of.cop - r.cop).abs() < 1e-9 && (of.force - r.force).norm() < 1e-12);
+        if ext.len() == 2 {
+            assert!(
+                (r.ankle_moment - tau[0]).abs() > 1.0,
+                "a push on the foot moves the ground's moment off τ1"
+            );
+        }
     }
-    assert!(
-        (ssp.ground_reaction(
-            &q,
-            &qd,
-            &ssp.forward_dynamics(&q, &qd, &tau, &[push, foot]),
-            &[push, foot],
-            0.0
-        )
-        .ankle_moment
-            - tau[0])
-            .abs()
-            > 1.0,
-        "a push on the foot moves the ground's moment off τ1"
-    );
     let no_push = ssp.total_ground_force(&q, &qd, &qdd, &[]);
     assert!((no_push - r.force - push.force).norm() < 1e-12);
 }
