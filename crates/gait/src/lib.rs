@@ -64,7 +64,8 @@ pub use foot::{Contact, FootState};
 pub use params::{ComBoundary, ComPlan, GaitParams, Landing, ZmpCorrection, ZmpPlan, bounds};
 pub use plan::{GaitPlan, Joints, Reference};
 pub use replan::{
-    ComReplan, MARGIN_AFTER, MAX_COP_RATE, MAX_REPLAN_FORCE, MIN_TRANSITION, RISE, TRANSITION_FRACTIONS,
+    ComReplan, JUMP_SPAN, MARGIN_AFTER, MAX_COP_RATE, MAX_REPLAN_FORCE, MIN_TRANSITION, RISE,
+    TRANSITION_FRACTIONS,
 };
 pub use step::{
     MAX_STEP_CLEARANCE, MAX_STEP_SHIFT, MIN_STEP_RATE, MIN_STEP_TIME, StepChange, StepCop, StepRecord,

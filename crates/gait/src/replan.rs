@@ -174,10 +174,17 @@ pub const TRANSITION_FRACTIONS: [f64; 4] = [0.4, 0.6, 0.8, 1.0];
 /// still measured \[s\].
 pub const MARGIN_AFTER: f64 = 0.3;
 
-/// Fastest desired centre of pressure [m/s] whose support margin a
-/// re-plan measures ([`ComReplan::cop_margin`]): faster ones, and the 2 ms
-/// around them, are the jumps of a step change at a contact switch.
+/// Fastest desired centre of pressure \[m/s\] whose support margin a
+/// re-plan measures ([`ComReplan::cop_margin`]) in a burst: a burst this
+/// fast that is over within [`JUMP_SPAN`] (the jumps of a step change at a
+/// contact switch), and the 2 ms around it, is not measured; a centre of
+/// pressure this fast for longer is.
 pub const MAX_COP_RATE: f64 = 10.0;
+
+/// The longest burst faster than [`MAX_COP_RATE`] taken for a jump of the
+/// centre of pressure \[s\]: fast at both `s − JUMP_SPAN/2` and
+/// `s + JUMP_SPAN/2`, the sample `s` is on a slope, and measured.
+pub const JUMP_SPAN: f64 = 0.01;
 
 /// Shortest transition \[s\] a re-plan accepts.
 pub const MIN_TRANSITION: f64 = 1e-2;
@@ -383,6 +390,7 @@ impl GaitPlan {
         });
         let n = ((end - t) / 0.01).floor() as usize;
         let (mut margin, mut cop_margin) = (f64::INFINITY, f64::INFINITY);
+        let mut measured = false;
         let horizon = t + tau + MARGIN_AFTER;
         for i in 0..=n {
             let s = t + i as f64 * 0.01;
@@ -391,13 +399,24 @@ impl GaitPlan {
                 let support = plan.support(&r);
                 margin = margin.min(support.margin(plan.multibody_zmp(&r) + shift));
                 // (a step change's jumps of the CoP at a contact switch are not measured)
-                let jumping = (-4..=4).any(|k| plan.zmp_rate(s + f64::from(k) * 5e-4).abs() > MAX_COP_RATE);
-                if s >= t + eps && !jumping {
+                let fast = |s: f64| plan.zmp_rate(s).abs() > MAX_COP_RATE;
+                let burst = (-4..=4).any(|k| fast(s + f64::from(k) * 5e-4));
+                let slope = fast(s - 0.5 * JUMP_SPAN) && fast(s + 0.5 * JUMP_SPAN);
+                if s >= t + eps && (!burst || slope) {
                     cop_margin = cop_margin.min(support.margin(r.zmp));
+                    measured = true;
                 }
             }
         }
         plan.reference(end)?;
+        if !measured {
+            return Err(GaitError::Infeasible {
+                t,
+                what:
+                    "no sample of the re-planned centre of pressure to measure: too close to the walk's end"
+                        .into(),
+            });
+        }
         if let Some(last) = plan.replans.last_mut() {
             last.margin = margin;
             last.cop_margin = cop_margin;

@@ -342,7 +342,9 @@ impl GaitPlan {
     /// (later, for a later landing).
     ///
     /// # Errors
-    /// `t` not in a single support, a landing not in
+    /// `t` not in a single support or in the walk's last one (the walk
+    /// ends at that landing: nothing after it would show the change
+    /// holds), a landing not in
     /// `[t + MIN_STEP_TIME, latest_landing(t, planned landing)]`, a shift beyond
     /// ±[`MAX_STEP_SHIFT`], a force, height or offset out of range (the
     /// field named), or a pose the legs or the trunk cannot reach on the
@@ -387,6 +389,14 @@ impl GaitPlan {
         check_range("clearance", change.clearance, 0.0, MAX_STEP_CLEARANCE)?;
         let p = *self.params();
         let (k, _) = self.phase_at(t);
+        if k + 1 >= self.cycles() {
+            return Err(GaitError::Infeasible {
+                t,
+                what: "the walk's last step cannot be changed: the walk ends at its landing, with no \
+                       support after it to judge the change by"
+                    .into(),
+            });
+        }
         let tc = p.cycle;
         // base-plan times: now, the heel strike, the end of the next double
         // support, the next swing's lift-off and strike

@@ -192,3 +192,38 @@ fn a_replan_from_an_offset_starts_at_the_offset_state() {
     let err = plan.replanned_from(0.8, PUSH, h, 1.0, [f64::NAN, 0.0]).unwrap_err();
     assert!(matches!(err, GaitError::InvalidParameter(ref p) if p.field == "offset[0]"), "{err:?}");
 }
+
+/// `ComReplan::cop_margin` skips only the brief jumps of the centre of
+/// pressure (`MAX_COP_RATE` for less than `JUMP_SPAN`): a re-plan 30 ms
+/// before the walk's end has a CoP sweeping back from its plateau at
+/// thousands of m/s for longer than that, and those samples are measured
+/// (the margin is the least over the 10 ms samples after the rise, every
+/// one of them on the slope or the plateau). With no sample to measure
+/// (15 ms before the end) the re-plan is refused, not given an infinite
+/// margin.
+#[test]
+fn a_sustained_fast_cop_is_measured_and_an_empty_window_refused() {
+    let plan = forward(1);
+    let h = plan.params().hip_height;
+    let end = plan.duration();
+    let t = end - 0.03;
+    let p = plan.replanned(t, PUSH, h, 2.0).unwrap();
+    let r = p.replans().last().unwrap();
+    let eps = biped_gait::RISE.min(0.25 * (end - t));
+    let samples: Vec<f64> = (1..=3).map(|i| t + 0.01 * f64::from(i)).filter(|&s| s >= t + eps).collect();
+    assert!(samples.len() >= 2, "{samples:?}");
+    // the CoP sweeps: faster than MAX_COP_RATE half a jump span either side
+    let fast = |s: f64| p.zmp_rate(s).abs() > biped_gait::MAX_COP_RATE;
+    assert!(samples.iter().skip(1).all(|&s| fast(s - 0.5 * biped_gait::JUMP_SPAN) && fast(s)), "{samples:?}");
+    let least = samples
+        .iter()
+        .map(|&s| {
+            let rf = p.reference(s).unwrap();
+            p.support(&rf).margin(rf.zmp)
+        })
+        .fold(f64::INFINITY, f64::min);
+    assert!(r.cop_margin().is_finite() && r.cop_margin() < -1.0, "{}", r.cop_margin());
+    assert_eq!(r.cop_margin(), least);
+    let e = plan.replanned(end - 0.015, PUSH, h, 2.0).unwrap_err();
+    assert!(matches!(&e, GaitError::Infeasible { what, .. } if what.contains("to measure")), "{e:?}");
+}

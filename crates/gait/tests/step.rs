@@ -198,6 +198,14 @@ fn bad_changes_are_typed_errors() {
     // a step the legs cannot reach is refused, not planned
     let reach = StepChange { shift: 0.9, ..CHANGE };
     assert!(plan.stepped_from(T, reach, 0.0, h, [0.0; 2]).is_err());
+    // the walk's last step: the walk would end at its landing, with no
+    // support after it to judge the change by (the same change one cycle
+    // earlier, in the walk's first step, is planned)
+    let tc = plan.params().cycle;
+    let last = StepChange { landing: CHANGE.landing + tc, ..CHANGE };
+    assert!(plan.stepped_from(T, CHANGE, 0.0, h, [0.0; 2]).is_ok());
+    let e = plan.stepped_from(T + tc, last, 0.0, h, [0.0; 2]).unwrap_err();
+    assert!(matches!(&e, GaitError::Infeasible { what, .. } if what.contains("last step")), "{e:?}");
 }
 
 /// `StepChange::clearance`: a step lengthened late in the swing, when the

@@ -150,6 +150,9 @@ impl Default for Capture {
 /// keeps `min_margin` inside the support (`ComReplan::cop_margin`) the
 /// least change is taken: the smallest `|shift|/max_shift` plus
 /// `|planned − landing|/(planned − now)`, ties to the earlier candidate.
+/// The walk's last step is not changed (the walk ends at its landing:
+/// `GaitPlan::stepped_from`), so no step is searched in its last single
+/// support.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct Stepping {

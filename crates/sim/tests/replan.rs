@@ -211,6 +211,26 @@ fn a_step_search_records_its_best_candidate_and_the_candidates_out_of_reach() {
     assert!((rate - d.max_rate).abs() < 1e-6, "{rate} at {b:?}");
 }
 
+/// The walk's last step is not changed: the walk would end at the changed
+/// landing, and the run be called walked with nothing after it to show the
+/// change holds (a one-cycle walk pushed at 20 N from 0.2 s once changed
+/// its only step to land at 0.90 s and "completed" there, its capture
+/// point 0.78 m off). In two cycles the same push has its first step
+/// searched; in one no step is searched, and the run reaches no end
+/// before the plan's.
+#[test]
+fn the_walks_last_step_is_not_changed() {
+    let step =
+        biped_sim::Capture { step: Some(biped_sim::Stepping::default()), ..biped_sim::Capture::default() };
+    let searched = |m: &Metrics| m.replans.iter().any(|r| r.trigger == biped_sim::ReplanTrigger::Step);
+    let (_, two) = common::simulate_with("fuzzy", 2, full_layer(Some(step)), push(20.0, 0.2), |_| {});
+    assert!(searched(&two), "{:?}", two.replans);
+    let (o, one) = common::simulate_with("fuzzy", 1, full_layer(Some(step)), push(20.0, 0.2), |_| {});
+    assert!(!searched(&one), "{:?}", one.replans);
+    let plan = common::plan(&common::robot(), 1);
+    assert!(!o.walked() || one.duration >= plan.duration() - 1e-9, "{o}: {} s", one.duration);
+}
+
 /// With step adjustment on but no push the walk is the one without it,
 /// bit for bit: no capture error reaches the step's threshold.
 #[test]
