@@ -579,6 +579,9 @@ pub fn map_text(run: &MapRun) -> String {
     if let Some(steps) = steps_text(run) {
         let _ = write!(o, "; {steps}");
     }
+    if let Some(zmp) = step_zmp_text(run) {
+        let _ = write!(o, "; {zmp}");
+    }
     if let Some(outside) = outside_text(run) {
         let _ = write!(o, "; {outside}");
     }
@@ -683,9 +686,10 @@ fn outside_text(run: &MapRun) -> Option<String> {
     Some(match outside.iter().copied().reduce(f64::min) {
         None => "every walk's re-plans kept the planned CoP inside the support".to_string(),
         Some(least) => format!(
-            "{} of the {} walks were re-planned with the planned CoP outside the support (by up to {} mm)",
+            "{} of the {} walks {} re-planned with the planned CoP outside the support (by up to {} mm)",
             outside.len(),
             walks.len(),
+            if outside.len() == 1 { "was" } else { "were" },
             sig(-least)
         ),
     })
@@ -741,6 +745,45 @@ fn steps_text(run: &MapRun) -> Option<String> {
     }
     let _ = write!(o, ", {after_step} after a step taken");
     Some(o)
+}
+
+/// What the steps a step-adjustment map took asked of the whole body (the
+/// `step_zmp_margin_mm` column): the planned full-model centre of
+/// pressure's margin, over the cases with a step taken, walks and falls
+/// apart. The search judged those steps by the pendulum's centre of
+/// pressure (`min_margin` inside), which does not see the swing leg's
+/// inertia. `None` for a map without step adjustment or without a step
+/// taken.
+fn step_zmp_text(run: &MapRun) -> Option<String> {
+    let step = run.sweep.base.settings.replan.as_ref()?.capture.as_ref()?.step.as_ref()?;
+    let t = &run.table;
+    let (status, zmp) = (t.column("status")?, t.column("step_zmp_margin_mm")?);
+    let num = |r: &Vec<String>| r[zmp].parse::<f64>().unwrap_or(f64::NAN);
+    let stepped: Vec<&Vec<String>> = t.rows.iter().filter(|r| num(r).is_finite()).collect();
+    if stepped.is_empty() {
+        return None;
+    }
+    let range = |rows: &[&&Vec<String>]| {
+        let lo = rows.iter().map(|r| num(r)).reduce(f64::min)?;
+        let hi = rows.iter().map(|r| num(r)).reduce(f64::max)?;
+        Some(if lo == hi { sig(lo) } else { format!("from {} to {}", sig(lo), sig(hi)) })
+    };
+    let (walks, falls): (Vec<&&Vec<String>>, Vec<&&Vec<String>>) =
+        stepped.iter().partition(|r| r[status] == biped_sweep::COMPLETED);
+    let mut parts = Vec::new();
+    for (rows, what) in [(&walks, "walk"), (&falls, "fall")] {
+        if let Some(r) = range(rows) {
+            let what = if rows.len() == 1 { what.to_string() } else { format!("{what}s") };
+            parts.push(format!("{} {what} {r} mm", rows.len()));
+        }
+    }
+    Some(format!(
+        "the steps taken planned a full-model centre of pressure (the reference's multibody ZMP and the \
+         push's shift) whose least margin in the support was, in the cases with a step, {} (negative: \
+         outside), where the search asked the pendulum's centre of pressure for {} mm inside",
+        parts.join("; "),
+        sig(step.min_margin * 1e3)
+    ))
 }
 
 /// The map's falls by kind (the fall reason of each case's status, without

@@ -145,12 +145,26 @@ pub struct StepSummary {
     /// (`biped_sim::PlanMargins::cop`) \[mm\] (negative: a plan that asked
     /// for a CoP outside the support; NaN: no accepted re-plan).
     pub replan_min_margin_mm: f64,
+    /// The least margin of the full-model centre of pressure (the
+    /// reference's multibody ZMP plus the push's shift,
+    /// `biped_sim::PlanMargins::zmp`) that the run's step changes planned
+    /// \[mm\] (negative: outside the support; NaN: no step taken). The
+    /// search judges a candidate by the pendulum's centre of pressure, which
+    /// does not see the swing leg's inertia; this is what the whole body
+    /// was asked for.
+    pub step_zmp_margin_mm: f64,
 }
 
 impl StepSummary {
     /// Column names, in the order of [`StepSummary::values`].
-    pub const COLUMNS: [&'static str; 5] =
-        ["step_searches", "steps_taken", "step_best_margin_mm", "step_out_of_reach", "replan_min_margin_mm"];
+    pub const COLUMNS: [&'static str; 6] = [
+        "step_searches",
+        "steps_taken",
+        "step_best_margin_mm",
+        "step_out_of_reach",
+        "replan_min_margin_mm",
+        "step_zmp_margin_mm",
+    ];
 
     /// The step searches of a run.
     #[must_use]
@@ -175,18 +189,27 @@ impl StepSummary {
                 .filter_map(|p| p.margins.map(|m| m.cop * 1e3))
                 .reduce(f64::min)
                 .unwrap_or(f64::NAN),
+            step_zmp_margin_mm: r
+                .metrics
+                .replans
+                .iter()
+                .filter(|p| p.step.is_some())
+                .filter_map(|p| p.margins.map(|m| m.zmp * 1e3))
+                .reduce(f64::min)
+                .unwrap_or(f64::NAN),
         }
     }
 
     /// The values, in the order of [`StepSummary::COLUMNS`].
     #[must_use]
-    pub fn values(&self) -> [f64; 5] {
+    pub fn values(&self) -> [f64; 6] {
         [
             self.step_searches,
             self.steps_taken,
             self.step_best_margin_mm,
             self.step_out_of_reach,
             self.replan_min_margin_mm,
+            self.step_zmp_margin_mm,
         ]
     }
 }

@@ -238,6 +238,54 @@ fn a_step_maps_text_says_why_its_steps_were_lost() {
     assert!(!map_text(&run(load("capture-push-fuzzy.ron"), table)).contains("step search"));
 }
 
+/// A step-adjustment map says what its steps asked of the whole body, from
+/// the results' `step_zmp_margin_mm` (walks and falls apart) and its base's
+/// `min_margin`: a changed table or fixture changes the text; a map
+/// without a step taken, or without step adjustment, says nothing of it.
+#[test]
+fn a_step_maps_text_says_what_its_steps_asked_of_the_whole_body() {
+    use biped_study::sweep::Sweep;
+    let maps = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../fixtures/maps");
+    let load = |name: &str| Sweep::load(&maps.join(name)).unwrap();
+    // (status, least full-model margin of the steps taken [mm])
+    let cases: [&[&str]; 5] = [
+        &["completed", "-5976"],
+        &["completed", "-120"],
+        &["completed", "NaN"],
+        &["fell at 1.6 s: missed contact", "-3220"],
+        &["fell at 1.1 s: tipping", "NaN"],
+    ];
+    let table = pushed_table("20", &["status", "step_zmp_margin_mm"], &cases);
+    let col = |name: &str| table.column(name).unwrap();
+    let dir = tempfile::tempdir().unwrap();
+    let run = |sweep: Sweep, table: biped_sweep::Table| {
+        map_run(sweep, table, dir.path().join("step-push-fuzzy.csv"))
+    };
+    let text = map_text(&run(load("step-push-fuzzy.ron"), table.clone()));
+    let want = "the steps taken planned a full-model centre of pressure (the reference's multibody ZMP and the \
+                push's shift) whose least margin in the support was, in the cases with a step, 2 walks from \
+                -5976 to -120 mm; 1 fall -3220 mm (negative: outside), where the search asked the pendulum's \
+                centre of pressure for 10.0 mm inside";
+    assert!(text.contains(want), "{text}");
+    // the results change the text
+    let mut other = table.clone();
+    other.rows[1][col("step_zmp_margin_mm")] = "NaN".into();
+    assert!(map_text(&run(load("step-push-fuzzy.ron"), other)).contains("1 walk -5976 mm; 1 fall -3220 mm"));
+    // the fixture changes the text
+    let mut changed = load("step-push-fuzzy.ron");
+    let step =
+        changed.base.settings.replan.as_mut().and_then(|r| r.capture.as_mut()).and_then(|c| c.step.as_mut());
+    step.unwrap().min_margin = 0.02;
+    assert!(map_text(&run(changed, table.clone())).contains("centre of pressure for 20.0 mm inside"));
+    // no step taken, or no step adjustment: nothing said
+    let mut none = table.clone();
+    for r in &mut none.rows {
+        r[col("step_zmp_margin_mm")] = "NaN".into();
+    }
+    assert!(!map_text(&run(load("step-push-fuzzy.ron"), none)).contains("full-model centre of pressure"));
+    assert!(!map_text(&run(load("capture-push-fuzzy.ron"), table)).contains("full-model centre of pressure"));
+}
+
 /// A map with re-planning says which walks were re-planned with the
 /// planned CoP outside the support, from the results' `replan_min_margin_mm`:
 /// a changed table changes the text; a map without re-planning says nothing.
@@ -263,6 +311,10 @@ fn a_layered_maps_text_says_which_walks_were_planned_outside_the_support() {
     let text = map_text(&run(load("layer-push-fuzzy.ron"), table.clone()));
     let want = "2 of the 4 walks were re-planned with the planned CoP outside the support (by up to 49.5 mm)";
     assert!(text.contains(want), "{text}");
+    let mut one = table.clone();
+    one.rows[3][col("replan_min_margin_mm")] = "3".into();
+    let text = map_text(&run(load("layer-push-fuzzy.ron"), one));
+    assert!(text.contains("1 of the 4 walks was re-planned with the planned CoP outside"), "{text}");
     let mut inside = table.clone();
     for r in &mut inside.rows {
         r[col("replan_min_margin_mm")] = "3".into();
@@ -490,7 +542,8 @@ fn a_pushed_maps_text_says_which_falls_the_pendulum_cannot_capture() {
         r[col("step_capture_mm")] = "NaN".into();
         r[col("reach_capture_mm")] = "NaN".into();
     }
-    assert!(!map_text(&run(load("step-push-fuzzy.ron"), none)).contains("pendulum"));
+    // (the steps' text names the pendulum's centre of pressure; the bound's starts so)
+    assert!(!map_text(&run(load("step-push-fuzzy.ron"), none)).contains("the plan's pendulum"));
 }
 
 /// The sweep's capture columns come from the case's plan, push and grid:
