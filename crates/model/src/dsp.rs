@@ -196,18 +196,16 @@ impl<'a> crate::chain::ChainState<'a, 7> {
         let mass = SmallCholesky::new(&reduced.mass)?;
         let qd = tree.relative(&kin.rate);
         let beta_dot = Vector5::from_fn(|i, _| qd[INDEPENDENT[i]]);
-        let ext_alpha = c.external_alpha(kin, external);
-        let ext = psi_t_mul(&reduced.psi, &tree.subtree_sum(&ext_alpha));
-        let rhs0 = ext - reduced.bias(&beta_dot);
+        let bias = reduced.bias(&beta_dot);
         let mut psi_dot_rate = Vector7::zeros();
         for &d in &DEPENDENT {
             psi_dot_rate[d] = (reduced.psi_dot.row(d) * beta_dot)[0];
         }
-        // rows k of C_α α̇ and G_α, less J_αᵀF (the
-        // dependent coordinates' indices are their segments': `α_k = α_parent + q_k`)
-        let rows0 = Vector2::from_fn(|r, _| {
+        // rows k of C_α α̇ and G_α (the dependent coordinates' indices are
+        // their segments': `α_k = α_parent + q_k`)
+        let bias_rows = Vector2::from_fn(|r, _| {
             let k = DEPENDENT[r];
-            tree.coriolis_alpha_row(kin, k) + tree.gravity_alpha_row(kin, k) - ext_alpha[k]
+            tree.coriolis_alpha_row(kin, k) + tree.gravity_alpha_row(kin, k)
         });
         let heel = c.coeffs(Landmark::SwingHeel);
         let lever = |r: usize| kin.e_perp(DEPENDENT[r]) * heel.r[DEPENDENT[r]];
@@ -220,22 +218,21 @@ impl<'a> crate::chain::ChainState<'a, 7> {
             return None;
         }
         let levers = Matrix2::new(l1.y, -l0.y, -l1.x, l0.x) / det;
-        let mut force0 = Vector2::new(0.0, tree.total_mass * tree.gravity);
-        for e in external {
-            force0 -= e.force;
-        }
-        Some(DspPredictor {
+        let free = DspPredictor {
             state: self,
             reduced,
             mass,
-            rhs0,
+            bias,
+            bias_rows,
+            rhs0: Vector5::zeros(),
             psi_dot_rate,
-            rows0,
+            rows0: Vector2::zeros(),
             levers,
-            force0,
+            force0: Vector2::zeros(),
             heel: self.landmark(Landmark::SwingHeel, origin),
             origin,
-        })
+        };
+        Some(free.with_external(external))
     }
 
     /// Motor torques `u` with `ΨᵀS u = τ̂` (`reduced` at this state), split
@@ -254,35 +251,7 @@ impl<'a> crate::chain::ChainState<'a, 7> {
         if *split != TorqueSplit::FrictionBalanced {
             return split_torque(&reduced.input, tau_hat, split);
         }
-        let b = &reduced.input;
-        let u0 = split_torque(b, tau_hat, &TorqueSplit::default())?;
-        // the split's free direction: the null space of ΨᵀS, the column of
-        // I − Bᵀ(BBᵀ)⁻¹B with the largest norm, normalised
-        let ch = SmallCholesky::new(&(b * b.transpose()))?;
-        let mut best = SVector::<f64, 6>::zeros();
-        for k in 0..6 {
-            let e = SVector::<f64, 6>::from_fn(|i, _| if i == k { 1.0 } else { 0.0 });
-            let n = e - b.transpose() * ch.solve(&b.column(k).into_owned());
-            if n.norm() > best.norm() {
-                best = n;
-            }
-        }
-        let norm = best.norm();
-        if !(norm > 1e-9) {
-            return Some(u0);
-        }
-        let n = best / norm;
-        let Some(p) = self.predictor(reduced, &[], origin) else { return Some(u0) };
-        let (r0, r1) = (p.reactions(&u0), p.reactions(&(u0 + n)));
-        let (toe_z, heel_z) = (r0.toe.y, r0.heel.y);
-        let slope = r1.heel.x - r0.heel.x;
-        if !(toe_z > 0.0 && heel_z > 0.0 && slope.abs() > 1e-12 && slope.is_finite()) {
-            return Some(u0);
-        }
-        // the pair's horizontal force is fixed; share it in proportion to the normal forces
-        let total = r0.toe.x + r0.heel.x;
-        let heel_x = total * heel_z / (toe_z + heel_z);
-        Some(u0 + n * ((heel_x - r0.heel.x) / slope))
+        friction_balanced(&reduced.input, tau_hat, || self.predictor(reduced, &[], origin))
     }
 
     /// Constrained dynamics at this state (see [`DspModel::constrained_dynamics`]).
@@ -388,6 +357,10 @@ pub struct DspPredictor<'s, 'c> {
     state: &'s crate::chain::ChainState<'c, 7>,
     reduced: &'s Reduced,
     mass: SmallCholesky<5>,
+    /// `Ĉβ̇ + Ĝ`.
+    bias: Vector5,
+    /// `(C_α α̇ + G_α)_k` at the dependent segments.
+    bias_rows: Vector2<f64>,
     /// `ΨᵀΣJᵀF − Ĉβ̇ − Ĝ` (`M̂ β̈` at `u = 0`).
     rhs0: Vector5,
     /// `Ψ̇β̇` (zero at the independent coordinates).
@@ -404,11 +377,61 @@ pub struct DspPredictor<'s, 'c> {
     origin: f64,
 }
 
-impl DspPredictor<'_, '_> {
+impl<'s, 'c> DspPredictor<'s, 'c> {
+    /// This predictor with the external forces `external` instead of its
+    /// own: the same as [`ChainState::predictor`] with them, bit for bit,
+    /// without factoring `M̂` or forming the heel's rows again.
+    ///
+    /// [`ChainState::predictor`]: crate::chain::ChainState::predictor
+    #[must_use]
+    pub fn with_external(&self, external: &[PointForce]) -> DspPredictor<'s, 'c> {
+        let (c, kin) = (self.state.chain, &self.state.kin);
+        let ext_alpha = c.external_alpha(kin, external);
+        let ext = psi_t_mul(&self.reduced.psi, &c.tree.subtree_sum(&ext_alpha));
+        let mut force0 = Vector2::new(0.0, c.tree.total_mass * c.tree.gravity);
+        for e in external {
+            force0 -= e.force;
+        }
+        DspPredictor {
+            rhs0: ext - self.bias,
+            rows0: Vector2::from_fn(|r, _| self.bias_rows[r] - ext_alpha[DEPENDENT[r]]),
+            force0,
+            ..*self
+        }
+    }
+
+    /// The state it predicts at.
+    #[must_use]
+    pub fn state(&self) -> &'s crate::chain::ChainState<'c, 7> {
+        self.state
+    }
+
+    /// The reduced model it predicts with.
+    #[must_use]
+    pub fn reduced(&self) -> &'s Reduced {
+        self.reduced
+    }
+
+    /// The rear toe's `x` (world frame).
+    #[must_use]
+    pub fn origin(&self) -> f64 {
+        self.origin
+    }
+
     /// The front heel's position (world frame).
     #[must_use]
     pub fn heel(&self) -> Vector2<f64> {
         self.heel
+    }
+
+    /// The friction-balanced split of `τ̂` ([`TorqueSplit::FrictionBalanced`])
+    /// predicted with this predictor's external forces: from one without
+    /// any, [`ChainState::split_torque_at`]'s, bit for bit.
+    ///
+    /// [`ChainState::split_torque_at`]: crate::chain::ChainState::split_torque_at
+    #[must_use]
+    pub fn balanced_split(&self, tau_hat: &Vector5) -> Option<SVector<f64, 6>> {
+        friction_balanced(&self.reduced.input, tau_hat, || Some(*self))
     }
 
     /// `q̈` with the motor torques `u = [τ1..τ5, τ0]`.
@@ -453,6 +476,46 @@ impl DspPredictor<'_, '_> {
         let cop = (self.origin * toe.y + p.x * lam.y - p.y * lam.x) / total.y;
         DspReaction { toe, heel: lam, cop }
     }
+}
+
+/// The friction-balanced split of `τ̂` with the input map `b` (`ΨᵀS`):
+/// the minimum-norm split moved along the split's free direction until the
+/// predicted heel force carries its share of the pair's horizontal force
+/// ([`TorqueSplit::FrictionBalanced`]); the predictor asked for only once
+/// the direction is known (the minimum-norm split where there is none).
+fn friction_balanced<'s, 'c: 's>(
+    b: &SMatrix<f64, 5, 6>,
+    tau_hat: &Vector5,
+    predictor: impl FnOnce() -> Option<DspPredictor<'s, 'c>>,
+) -> Option<SVector<f64, 6>> {
+    let u0 = split_torque(b, tau_hat, &TorqueSplit::default())?;
+    // the split's free direction: the null space of ΨᵀS, the column of
+    // I − Bᵀ(BBᵀ)⁻¹B with the largest norm, normalised
+    let ch = SmallCholesky::new(&(b * b.transpose()))?;
+    let mut best = SVector::<f64, 6>::zeros();
+    for k in 0..6 {
+        let e = SVector::<f64, 6>::from_fn(|i, _| if i == k { 1.0 } else { 0.0 });
+        let n = e - b.transpose() * ch.solve(&b.column(k).into_owned());
+        if n.norm() > best.norm() {
+            best = n;
+        }
+    }
+    let norm = best.norm();
+    if !(norm > 1e-9) {
+        return Some(u0);
+    }
+    let n = best / norm;
+    let Some(p) = predictor() else { return Some(u0) };
+    let (r0, r1) = (p.reactions(&u0), p.reactions(&(u0 + n)));
+    let (toe_z, heel_z) = (r0.toe.y, r0.heel.y);
+    let slope = r1.heel.x - r0.heel.x;
+    if !(toe_z > 0.0 && heel_z > 0.0 && slope.abs() > 1e-12 && slope.is_finite()) {
+        return Some(u0);
+    }
+    // the pair's horizontal force is fixed; share it in proportion to the normal forces
+    let total = r0.toe.x + r0.heel.x;
+    let heel_x = total * heel_z / (toe_z + heel_z);
+    Some(u0 + n * ((heel_x - r0.heel.x) / slope))
 }
 
 /// Ground reactions in the DSP.

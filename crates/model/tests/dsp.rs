@@ -123,6 +123,46 @@ fn the_reduced_predictor_agrees_with_the_kkt_dynamics_and_reactions() {
     }
 }
 
+/// One predictor serves the split and the guard: a predictor made without
+/// external forces and then given them (`DspPredictor::with_external`)
+/// predicts bit for bit what one made with them does, and its
+/// friction-balanced split (`balanced_split`) is `split_torque_at`'s.
+#[test]
+fn a_predictor_given_forces_later_is_the_one_made_with_them_bit_for_bit() {
+    let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+    let mut rng = Rng::new(26);
+    for robot in [paper(), asymmetric()] {
+        let dsp = robot.dsp(Side::Left);
+        for _ in 0..30 {
+            let toe = rng.uniform(-1.0, 1.0);
+            let q = common::dsp_q_on_ground(&mut rng, &robot, Side::Left, toe);
+            let qd = feasible_velocity(dsp, &q, &mut rng);
+            let st = dsp.at(&q, &qd);
+            let red = st.reduced().unwrap();
+            let pushes = [
+                PointForce { at: Landmark::Hip, force: rng.vec::<2>(-40.0, 40.0) },
+                PointForce { at: Landmark::SwingAnkle, force: rng.vec::<2>(-20.0, 20.0) },
+            ];
+            let free = st.predictor(&red, &[], toe).expect("a regular state");
+            let made = st.predictor(&red, &pushes, toe).unwrap();
+            let given = free.with_external(&pushes);
+            let u = rng.vec::<6>(-30.0, 30.0);
+            assert_eq!(bits(made.accelerations(&u).as_slice()), bits(given.accelerations(&u).as_slice()));
+            let (a, b) = (made.reactions(&u), given.reactions(&u));
+            assert_eq!(
+                bits(&[a.toe.x, a.toe.y, a.heel.x, a.heel.y, a.cop]),
+                bits(&[b.toe.x, b.toe.y, b.heel.x, b.heel.y, b.cop])
+            );
+            // and the forces matter: without them the prediction differs
+            assert_ne!(free.reactions(&u).cop.to_bits(), a.cop.to_bits());
+            // the split
+            let tau_hat = rng.vec::<5>(-10.0, 10.0);
+            let at = st.split_torque_at(&red, &tau_hat, &TorqueSplit::FrictionBalanced, toe).unwrap();
+            assert_eq!(bits(free.balanced_split(&tau_hat).unwrap().as_slice()), bits(at.as_slice()));
+        }
+    }
+}
+
 fn biped_model_motor(u: &SVector<f64, 6>) -> Vector7 {
     Vector7::from_fn(|i, _| if i == 0 { 0.0 } else { u[i - 1] })
 }

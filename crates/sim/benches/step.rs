@@ -10,7 +10,9 @@
 //! estimator, the hip Jacobian and the feedforward); `+guard`: the layer
 //! with the support guard and the contact-timed clock (`settings.guard`,
 //! `events.retime`; no push, so the guard only predicts and passes the
-//! torque). `+layer+scale`: the layer whose estimator identifies a mass
+//! torque). `+layer+guard+fb`: that with the friction-balanced split of
+//! the double support (`split: FrictionBalanced`, which predicts the
+//! contact forces as the guard does). `+layer+scale`: the layer whose estimator identifies a mass
 //! scale beside the force (`identify: force_and_scale`: the torque's lag
 //! and a three-column least-squares fit per step). `support_guard/*`: the
 //! guard alone on a planned state, with a
@@ -20,6 +22,7 @@ mod common;
 use biped_control::ControllerParams;
 use biped_core::Side;
 use biped_gait::Joints;
+use biped_model::TorqueSplit;
 use biped_sim::{Identify, ReferenceTable, Replanning, SimSettings, Simulation, SupportGuard};
 use criterion::{Criterion, criterion_group, criterion_main};
 use nalgebra::Vector6;
@@ -48,6 +51,9 @@ fn bench(c: &mut Criterion) {
     full.events.retime = true;
     let guarded =
         Simulation::new(&plan, &robot, &robot, full, vec![]).unwrap().with_references(&table).unwrap();
+    let balanced = SimSettings { split: TorqueSplit::FrictionBalanced, ..full };
+    let balanced =
+        Simulation::new(&plan, &robot, &robot, balanced, vec![]).unwrap().with_references(&table).unwrap();
     let mut group = c.benchmark_group("closed_loop_step");
     // (phase, samples to skip first, at most this many steps in the phase)
     let cases = [("dsp", 5usize, 690u64), ("ssp", 800, 2600)];
@@ -57,6 +63,7 @@ fn bench(c: &mut Criterion) {
             (c, (&layered, "+layer")),
             (c, (&scaled, "+layer+scale")),
             (c, (&guarded, "+layer+guard")),
+            (c, (&balanced, "+layer+guard+fb")),
         ]
     }) {
         // the steps this simulation spends in the phase after the skip (with

@@ -42,7 +42,7 @@
 
 use biped_core::linalg::{SmallCholesky, SmallLu};
 use biped_core::{ParamError, check_range};
-use biped_model::{ChainState, PointForce, Reduced, SupportPolygon};
+use biped_model::{ChainState, DspPredictor, PointForce, Reduced, SupportPolygon};
 use nalgebra::{SMatrix, SVector, Vector6};
 use serde::{Deserialize, Serialize};
 
@@ -192,7 +192,18 @@ impl SupportGuard {
         external: &[PointForce],
         origin: f64,
     ) -> Guarded {
-        let Some(prediction) = st.predictor(reduced, external, origin) else { return unchanged(u) };
+        match st.predictor(reduced, external, origin) {
+            Some(prediction) => self.dsp_predicted(&prediction, u),
+            None => unchanged(u),
+        }
+    }
+
+    /// [`SupportGuard::dsp`] with the model's predictor at the measured
+    /// state already made, with the forces the guard should expect
+    /// (`DspPredictor::with_external`): the same torques, bit for bit.
+    #[must_use]
+    pub fn dsp_predicted(&self, prediction: &DspPredictor<'_, '_>, u: &Vector6<f64>) -> Guarded {
+        let (st, reduced, origin) = (prediction.state(), prediction.reduced(), prediction.origin());
         let heel_x = prediction.heel().x;
         let (lo, hi) = (origin.min(heel_x), origin.max(heel_x));
         let m = self.margin.min(0.4 * (hi - lo));

@@ -797,10 +797,20 @@ impl<S: Controller<6>, D: Controller<5>> Run<'_, S, D> {
                 if let (Some(push), Some(j)) = (&self.push, &hip) {
                     tau_hat -= push.feedforward(j);
                 }
-                let u = if split == TorqueSplit::FrictionBalanced {
+                // the model's predictor at this state, once, for the
+                // friction-balanced split (without external forces) and the
+                // guard (with the estimated push)
+                let balanced = split == TorqueSplit::FrictionBalanced;
+                let predictor =
+                    if balanced || guard.is_some() { at.predictor(&red, &[], origin) } else { None };
+                let u = if balanced {
                     // (on a robot â times the model, as the guard: see `guard_scale`)
                     let a = self.guard_scale();
-                    at.split_torque_at(&red, &(tau_hat / a), &split, origin).map(|u| u * a)
+                    match &predictor {
+                        Some(p) => p.balanced_split(&(tau_hat / a)),
+                        None => at.split_torque_at(&red, &(tau_hat / a), &split, origin),
+                    }
+                    .map(|u| u * a)
                 } else {
                     m.split_torque(&red, &tau_hat, &split)
                 }
@@ -809,7 +819,12 @@ impl<S: Controller<6>, D: Controller<5>> Run<'_, S, D> {
                     Some(g) => {
                         let ext = self.estimated_push();
                         let a = self.guard_scale();
-                        let r = g.dsp(&at, &red, &(u / a), ext.as_slice(), origin).scaled(a);
+                        let r = match &predictor {
+                            Some(p) if ext.as_slice().is_empty() => g.dsp_predicted(p, &(u / a)),
+                            Some(p) => g.dsp_predicted(&p.with_external(ext.as_slice()), &(u / a)),
+                            None => g.dsp(&at, &red, &(u / a), ext.as_slice(), origin),
+                        }
+                        .scaled(a);
                         (r.u, Some(r.change))
                     }
                     None => (u, None),
