@@ -390,8 +390,8 @@ impl GaitPlan {
         });
         let n = ((end - t) / 0.01).floor() as usize;
         let (mut margin, mut cop_margin) = (f64::INFINITY, f64::INFINITY);
-        let mut measured = false;
         let horizon = t + tau + MARGIN_AFTER;
+        let fast = |plan: &GaitPlan, s: f64| plan.zmp_rate(s).abs() > MAX_COP_RATE;
         for i in 0..=n {
             let s = t + i as f64 * 0.01;
             let r = plan.reference(s)?;
@@ -399,17 +399,16 @@ impl GaitPlan {
                 let support = plan.support(&r);
                 margin = margin.min(support.margin(plan.multibody_zmp(&r) + shift));
                 // (a step change's jumps of the CoP at a contact switch are not measured)
-                let fast = |s: f64| plan.zmp_rate(s).abs() > MAX_COP_RATE;
-                let burst = (-4..=4).any(|k| fast(s + f64::from(k) * 5e-4));
-                let slope = fast(s - 0.5 * JUMP_SPAN) && fast(s + 0.5 * JUMP_SPAN);
+                let burst = (-4..=4).any(|k| fast(&plan, s + f64::from(k) * 5e-4));
+                let slope = fast(&plan, s - 0.5 * JUMP_SPAN) && fast(&plan, s + 0.5 * JUMP_SPAN);
                 if s >= t + eps && (!burst || slope) {
                     cop_margin = cop_margin.min(support.margin(r.zmp));
-                    measured = true;
                 }
             }
         }
         plan.reference(end)?;
-        if !measured {
+        // (no sample measured: the margin is still the loop's start)
+        if cop_margin == f64::INFINITY {
             return Err(GaitError::Infeasible {
                 t,
                 what:

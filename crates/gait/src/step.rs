@@ -330,6 +330,15 @@ impl GaitPlan {
         (phase == Phase::Ssp).then(|| self.plan_time((k + 1) as f64 * self.params().cycle))
     }
 
+    /// Whether `t` is in the walk's last single support, whose step
+    /// [`GaitPlan::stepped_from`] does not change: the walk ends at its
+    /// landing, with no support after it to judge a change by.
+    #[must_use]
+    pub fn in_last_swing(&self, t: f64) -> bool {
+        let (k, phase) = self.phase_at(t);
+        phase == Phase::Ssp && k + 1 >= self.cycles()
+    }
+
     /// This plan with the swing of the single support running at `t`
     /// landing at `change.landing` and `change.shift` further along x, the
     /// rest of the walk following (docs/robust.md, section 7), and the CoM
@@ -389,7 +398,7 @@ impl GaitPlan {
         check_range("clearance", change.clearance, 0.0, MAX_STEP_CLEARANCE)?;
         let p = *self.params();
         let (k, _) = self.phase_at(t);
-        if k + 1 >= self.cycles() {
+        if self.in_last_swing(t) {
             return Err(GaitError::Infeasible {
                 t,
                 what: "the walk's last step cannot be changed: the walk ends at its landing, with no \

@@ -528,11 +528,9 @@ impl<S: Controller<6>, D: Controller<5>> Run<'_, S, D> {
         }
         // not capturable in place: a step change, or hurry to the next step
         // the capture-point error grows like e^{ω t} until the planned landing
-        let landing = base.landing_after(t);
-        let ahead = landing.map_or(0.0, |l| error.abs() * (push.omega() * (l - t)).exp());
-        // (the walk's last step is not changed: the walk ends at its
-        // landing, `GaitPlan::stepped_from`)
-        let last = landing.is_some_and(|l| l >= base.duration() - 1e-9);
+        let ahead = base.landing_after(t).map_or(0.0, |l| error.abs() * (push.omega() * (l - t)).exp());
+        // (the walk's last step is not changed: `GaitPlan::stepped_from`)
+        let last = base.in_last_swing(t);
         if let Some(stepping) = push.stepping().filter(|s| !self.stepped && !last && ahead > s.threshold) {
             let (step, search) = best_step(base, &stepping, t, force, height, offset);
             let accepted = step.is_some();

@@ -729,7 +729,7 @@ fn steps_text(run: &MapRun) -> Option<String> {
     if let (Some(lo), Some(hi)) =
         (margins.iter().copied().reduce(f64::min), margins.iter().copied().reduce(f64::max))
     {
-        let range = if lo == hi { sig(lo) } else { format!("from {} to {}", sig(lo), sig(hi)) };
+        let range = span(lo, hi);
         let _ = write!(
             o,
             " (their best candidate's planned CoP {range} mm inside the support, short of the {} mm asked",
@@ -766,7 +766,7 @@ fn step_zmp_text(run: &MapRun) -> Option<String> {
     let range = |rows: &[&&Vec<String>]| {
         let lo = rows.iter().map(|r| num(r)).reduce(f64::min)?;
         let hi = rows.iter().map(|r| num(r)).reduce(f64::max)?;
-        Some(if lo == hi { sig(lo) } else { format!("from {} to {}", sig(lo), sig(hi)) })
+        Some(span(lo, hi))
     };
     let (walks, falls): (Vec<&&Vec<String>>, Vec<&&Vec<String>>) =
         stepped.iter().partition(|r| r[status] == biped_sweep::COMPLETED);
@@ -784,6 +784,11 @@ fn step_zmp_text(run: &MapRun) -> Option<String> {
         parts.join("; "),
         sig(step.min_margin * 1e3)
     ))
+}
+
+/// A range of values in the report's words: `lo`, or `from lo to hi`.
+fn span(lo: f64, hi: f64) -> String {
+    if lo == hi { sig(lo) } else { format!("from {} to {}", sig(lo), sig(hi)) }
 }
 
 /// The map's falls by kind (the fall reason of each case's status, without
