@@ -268,13 +268,15 @@ pub fn beyond_summary(runs: &[MapRun]) -> String {
 
 /// Whether `other` is a map of `run`'s controller and gains over the same
 /// parameters on the same robot, `robot` being `run`'s
-/// [`fixed_uncertainty`] (the two compare case by case).
+/// [`fixed_uncertainty`], with a case in common (the two compare case by
+/// case).
 fn comparable(run: &MapRun, robot: &biped_sim::Uncertainty, other: &MapRun) -> bool {
     let paths = |r: &MapRun| r.sweep.spec.axes.iter().map(|a| a.path.clone()).collect::<Vec<_>>();
     other.gains == run.gains
         && other.sweep.base.controller == run.sweep.base.controller
         && paths(other) == paths(run)
         && fixed_uncertainty(other) == *robot
+        && paired(run, other).common > 0
 }
 
 /// The map of `run`'s controller without any layer, if one was run
@@ -571,6 +573,9 @@ pub fn map_text(run: &MapRun) -> String {
         }
         None => {}
     }
+    if let Some(envelope) = envelope_text(run) {
+        let _ = write!(o, "; {envelope}");
+    }
     let falls = falls(run);
     if !falls.is_empty() {
         let list: Vec<String> = falls.iter().map(|(kind, n)| format!("{n} {kind}")).collect();
@@ -784,6 +789,67 @@ fn step_zmp_text(run: &MapRun) -> Option<String> {
         parts.join("; "),
         sig(step.min_margin * 1e3)
     ))
+}
+
+/// Where a push map's claim holds, for a map over a horizontal push force
+/// (an axis `disturbances[i].force[0]`) and one other parameter (the
+/// onset): for each direction of the push, the largest force up to which
+/// every force of that direction walked at every value of the other
+/// parameter, the next force of the map and where it did not walk, and the
+/// largest force walked anywhere and where. `None` for a map without such
+/// a force axis or with more or fewer than two axes.
+fn envelope_text(run: &MapRun) -> Option<String> {
+    let axes = &run.sweep.spec.axes;
+    let names = run.sweep.spec.param_columns();
+    let is_force = |p: &str| p.starts_with("disturbances[") && p.ends_with("].force[0]");
+    let fi = axes.iter().position(|a| is_force(&a.path)).filter(|_| axes.len() == 2)?;
+    let other = [names[1 - fi].clone()];
+    let t = &run.table;
+    let (fc, status) = (t.column(&names[fi])?, t.column("status")?);
+    let force = |r: &Vec<String>| r[fc].parse::<f64>().ok();
+    let walked = |r: &Vec<String>| r[status] == biped_sweep::COMPLETED;
+    let mut parts = Vec::new();
+    for (dir, sign) in [("forward", 1.0), ("backward", -1.0)] {
+        let mut mags: Vec<f64> =
+            t.rows.iter().filter_map(force).filter(|f| f * sign > 0.0).map(|f| f * sign).collect();
+        mags.sort_by(f64::total_cmp);
+        mags.dedup();
+        let at = |m: f64| move |r: &Vec<String>| force(r) == Some(sign * m);
+        let everywhere = |m: f64| t.rows.iter().filter(|r| at(m)(r)).all(walked);
+        let k = mags.iter().take_while(|m| everywhere(**m)).count();
+        let Some(&largest) = mags.last() else { continue };
+        let mut o = match k {
+            0 => format!("{dir} pushes: none walked at every {} of the map", other[0]),
+            _ if k == mags.len() => {
+                parts.push(format!(
+                    "{dir} pushes: every one (up to {} N) walked at every {} of the map",
+                    sig(largest),
+                    other[0]
+                ));
+                continue;
+            }
+            _ => format!(
+                "{dir} pushes: every one up to {} N walked at every {} of the map",
+                sig(mags[k - 1]),
+                other[0]
+            ),
+        };
+        let next = mags[k];
+        if let Some(g) = grouped(t, &other, &|r| at(next)(r) && !walked(r)) {
+            let _ = write!(o, ", {} N not at {g}", sig(next));
+        }
+        match mags.iter().rev().copied().find(|&m| t.rows.iter().any(|r| at(m)(r) && walked(r))) {
+            Some(top) if top > next => {
+                if let Some(g) = grouped(t, &other, &|r| at(top)(r) && walked(r)) {
+                    let _ = write!(o, "; the largest walked, {} N, at {g}", sig(top));
+                }
+            }
+            Some(_) => {}
+            None => o = format!("{dir} pushes: none walked"),
+        }
+        parts.push(o);
+    }
+    (!parts.is_empty()).then(|| parts.join("; "))
 }
 
 /// A range of values in the report's words: `lo`, or `from lo to hi`.

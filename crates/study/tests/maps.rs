@@ -353,12 +353,25 @@ fn maps_on_another_robot_are_not_compared_case_by_case() {
         "{line}"
     );
     // an axis over the model error: the base's value does not matter
-    let model = |name: &str| {
-        let t = biped_sweep::Table { header: results_header(&["uncertainty_all"]), rows: vec![] };
+    let header = results_header(&["uncertainty_all"]);
+    let model = |name: &str, value: &str| {
+        let mut r = vec!["0".to_owned(); header.len()];
+        r[2] = value.into();
+        r[3] = "completed".into();
+        let t = biped_sweep::Table { header: header.clone(), rows: vec![r] };
         map_run(load(&format!("{name}.ron")), t, dir.path().join(format!("{name}.csv")))
     };
-    let text = biped_study::maps::beyond_text(&[model("layer-model-fuzzy"), model("model-error-fuzzy")]);
+    let text = biped_study::maps::beyond_text(&[
+        model("layer-model-fuzzy", "0.5"),
+        model("model-error-fuzzy", "0.5"),
+    ]);
     assert!(text.contains("Without the layer (`model-error-fuzzy`)"), "{text}");
+    // maps without a case in common are not compared
+    let text = biped_study::maps::beyond_text(&[
+        model("layer-model-fuzzy", "0.5"),
+        model("model-error-fuzzy", "0.25"),
+    ]);
+    assert!(!text.contains("(`model-error-fuzzy`)"), "{text}");
 }
 
 /// The table of the layered maps follows the runs: each map's walks and,
@@ -653,4 +666,78 @@ fn map_run(
 fn results_header(params: &[&str]) -> Vec<String> {
     let head = ["case", "id"].iter().chain(params).chain(&["status"]).map(|s| (*s).to_owned());
     head.chain(biped_study::sweep::Sweep::columns()).collect()
+}
+
+/// A push map over force × onset says, per direction, up to which force
+/// every onset walked, the next force and where it did not, and the
+/// largest force walked anywhere: a changed table or a changed fixture
+/// changes the text; a map over another parameter, or over three, says
+/// nothing of it.
+#[test]
+fn a_push_maps_text_says_up_to_which_force_every_onset_walked() {
+    use biped_study::sweep::Sweep;
+    let maps = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../fixtures/maps");
+    let load = |name: &str| Sweep::load(&maps.join(name)).unwrap();
+    let header = results_header(&["force_n", "onset_s"]);
+    let col = |name: &str| header.iter().position(|h| h == name).unwrap();
+    // what falls: (force, onset)
+    let falls = [("-5", "0.1"), ("-5", "3.1"), ("10", "3.1"), ("20", "0.1"), ("20", "3.1")];
+    let mut rows = Vec::new();
+    for force in ["-5", "-2.5", "2.5", "5", "10", "20"] {
+        for onset in ["0.1", "1.1", "3.1"] {
+            let mut r = vec!["0".to_owned(); header.len()];
+            r[col("force_n")] = force.into();
+            r[col("onset_s")] = onset.into();
+            let fell = falls.contains(&(force, onset));
+            r[col("status")] = if fell { "fell at 3.6 s: tipping".into() } else { "completed".into() };
+            rows.push(r);
+        }
+    }
+    let table = biped_sweep::Table { header: header.clone(), rows };
+    let dir = tempfile::tempdir().unwrap();
+    let run = |sweep: Sweep, table: biped_sweep::Table| {
+        map_run(sweep, table, dir.path().join("envelope-push-fuzzy.csv"))
+    };
+    let text = map_text(&run(load("envelope-push-fuzzy.ron"), table.clone()));
+    let want = "forward pushes: every one up to 5.00 N walked at every onset_s of the map, 10.0 N not at \
+                onset_s = 3.10; the largest walked, 20.0 N, at onset_s = 1.10; backward pushes: every one up \
+                to 2.50 N walked at every onset_s of the map, 5.00 N not at onset_s = 0.100, 3.10";
+    assert!(text.contains(want), "{text}");
+    // the results change the text: 2.5 N now falls at 1.1 s, 10 N walks everywhere
+    let mut other = table.clone();
+    let at = |t: &biped_sweep::Table, f: &str, o: &str| {
+        t.rows.iter().position(|r| r[col("force_n")] == f && r[col("onset_s")] == o).unwrap()
+    };
+    let (i, j) = (at(&other, "2.5", "1.1"), at(&other, "10", "3.1"));
+    other.rows[i][col("status")] = "fell at 2 s: runaway of theta4".into();
+    other.rows[j][col("status")] = "completed".into();
+    let text = map_text(&run(load("envelope-push-fuzzy.ron"), other.clone()));
+    assert!(
+        text.contains(
+            "forward pushes: none walked at every onset_s of the map, 2.50 N not at onset_s = 1.10; the \
+             largest walked, 20.0 N, at onset_s = 1.10"
+        ),
+        "{text}"
+    );
+    // every force of a direction walked everywhere
+    for r in &mut other.rows {
+        r[col("status")] = "completed".into();
+    }
+    let text = map_text(&run(load("envelope-push-fuzzy.ron"), other.clone()));
+    assert!(
+        text.contains("forward pushes: every one (up to 20.0 N) walked at every onset_s of the map"),
+        "{text}"
+    );
+    // nothing walked
+    for r in &mut other.rows {
+        r[col("status")] = "fell at 1 s: tipping".into();
+    }
+    let text = map_text(&run(load("envelope-push-fuzzy.ron"), other));
+    assert!(text.contains("forward pushes: none walked; backward pushes: none walked"), "{text}");
+    // the fixture changes the text: an axis that is not the push force
+    let mut changed = load("envelope-push-fuzzy.ron");
+    changed.spec.axes[0].path = "disturbances[0].force[1]".into();
+    assert!(!map_text(&run(changed, table.clone())).contains("pushes:"));
+    // and a map over other parameters says nothing of it
+    assert!(!map_text(&run(load("sgn-rate.ron"), table)).contains("pushes:"));
 }
