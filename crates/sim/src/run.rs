@@ -397,21 +397,27 @@ impl<S: Controller<6>, D: Controller<5>> Run<'_, S, D> {
         } else {
             (plan.duration() / set.control_dt).round() as usize
         };
-        if j >= samples || (self.warp != 0.0 && j as f64 * set.control_dt + self.warp > plan.duration()) {
+        let (phase, stance) = (self.plant.phase(), self.plant.stance());
+        let end =
+            j >= samples || (self.warp != 0.0 && j as f64 * set.control_dt + self.warp > plan.duration());
+        // the walk's last step lands before it is walked (`events.land_last`):
+        // at the plan's end a robot in the air waits for its heel strike
+        let landing = set.switching == Switching::Events && set.events.land_last && phase == Phase::Ssp;
+        if end && !landing {
             return Ok(None);
         }
-        let r = self.plan_sample(j).map_err(fall)?;
-        let (phase, stance) = (self.plant.phase(), self.plant.stance());
-        if set.switching == Switching::Scheduled || matches(&r, phase, stance) {
+        let r = self.plan_sample(if end { samples.saturating_sub(1) } else { j }).map_err(fall)?;
+        if !end && (set.switching == Switching::Scheduled || matches(&r, phase, stance)) {
             self.mismatch = None;
             return Ok(Some((r, r.joints)));
         }
-        // the robot late: the plan is in the phase after the robot's
-        let late = match (phase, r.phase) {
-            (Phase::Ssp, Phase::Dsp) => stance == r.stance,
-            (Phase::Dsp, Phase::Ssp) => stance != r.stance,
-            _ => false,
-        };
+        // the robot late: the plan is in the phase after the robot's (or over)
+        let late = end
+            || match (phase, r.phase) {
+                (Phase::Ssp, Phase::Dsp) => stance == r.stance,
+                (Phase::Dsp, Phase::Ssp) => stance != r.stance,
+                _ => false,
+            };
         // a late landing point resting on the floor has landed (`events.touch`)
         if late {
             let guard = if phase == Phase::Ssp { Guard::SwingHeel } else { Guard::FrontToe };
@@ -437,8 +443,10 @@ impl<S: Controller<6>, D: Controller<5>> Run<'_, S, D> {
         // how long the landing point has been lowered, including this period
         let pushed = waited + set.control_dt;
         // the plan's last sample of the robot's phase (the one before the mismatch began)
-        let last = match (late, set.events.late) {
-            (true, LateReference::Extend) => {
+        // (at the plan's end there is no next phase to map to)
+        let extend = end || set.events.late == LateReference::Extend;
+        let last = match (late, extend) {
+            (true, true) => {
                 let k0 = self.plan_index(((since / set.control_dt).round() as usize).saturating_sub(1));
                 // evaluated once per mismatch (a live plan costs a reference evaluation)
                 let r0 = match self.last_planned {

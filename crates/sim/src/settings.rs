@@ -102,6 +102,15 @@ pub struct EventSettings {
     /// into the robot's configuration). Beyond the paper: the timing half
     /// of a step adjustment (docs/robust.md).
     pub retime: bool,
+    /// A walk is walked only once its last step has landed (default
+    /// `true`): at the plan's end a robot whose swing heel has not struck
+    /// waits for it as for any late contact (the reference extended,
+    /// [`LateReference::Extend`]), up to `max_wait`, and the run ends
+    /// `Fell { missed_contact }` if it does not come. `false`: the run
+    /// ends at the plan's last sample whatever the robot's phase, so a
+    /// robot falling with its swing foot in the air at that instant is
+    /// counted as walked (the behaviour before 2026-12-24).
+    pub land_last: bool,
 }
 
 /// The reference while the robot waits for a late contact (the plan's
@@ -132,6 +141,7 @@ impl Default for EventSettings {
             late: LateReference::Extend,
             touch: 1e-6,
             retime: false,
+            land_last: true,
         }
     }
 }

@@ -23,27 +23,45 @@ fn real(u: Uncertainty) -> Robot {
     Robot::new(u.apply(common::robot().params())).unwrap()
 }
 
-/// A two-cycle walk of the forward gait, default settings.
-fn walk<S: Controller<6>, D: Controller<5>>(real: &Robot, ssp: S, dsp: D) -> (Outcome, Metrics) {
+/// A two-cycle walk of the forward gait, default settings, and the
+/// estimate `scale` holds at the plan's end. (The run then waits for the
+/// last heel strike, `events.land_last`, a few milliseconds; the impact's
+/// jump of the velocities moves the estimate by about 1 % in the one
+/// sample after it (a three- or four-cycle walk ends with the same
+/// estimate after its last impact: it converges again after each of the
+/// walk's heel strikes); the estimate the walk found is the one before.)
+fn walk<S: Controller<6>, D: Controller<5>>(
+    real: &Robot,
+    ssp: S,
+    dsp: D,
+    scale: &SharedScale,
+) -> (Outcome, Metrics, f64) {
     let robot = common::robot();
     let plan = common::plan(&robot, 2);
-    Simulation::new(&plan, real, &robot, SimSettings::default(), vec![]).unwrap().run(ssp, dsp, |_| {})
+    let end = plan.duration();
+    let mut found = scale.get();
+    let (o, m) =
+        Simulation::new(&plan, real, &robot, SimSettings::default(), vec![]).unwrap().run(ssp, dsp, |s| {
+            if s.t < end - 1e-9 {
+                found = scale.get();
+            }
+        });
+    (o, m, found)
 }
 
 /// Controller fixture `name` in `Adaptive` (one shared estimate), in an
 /// observer of bandwidth `k` if given (`Compensated(Adaptive(..))`, the
-/// scenarios' order): outcome, metrics and the final estimate.
+/// scenarios' order): outcome, metrics and the estimate at the plan's end.
 fn adapted(name: &str, real: &Robot, k: Option<f64>) -> (Outcome, Metrics, f64) {
     let (ssp, dsp) = common::controllers(name);
     let scale = SharedScale::new(LAW.initial);
     let l = PerJoint::All(LAMBDA);
     let ssp = Adaptive::new(ssp, &LAW, &l, scale.clone()).unwrap();
     let dsp = Adaptive::new(dsp, &LAW, &l, scale.clone()).unwrap();
-    let (o, m) = match k {
-        None => walk(real, ssp, dsp),
-        Some(k) => walk(real, Compensated::new(ssp, k).unwrap(), Compensated::new(dsp, k).unwrap()),
-    };
-    (o, m, scale.get())
+    match k {
+        None => walk(real, ssp, dsp, &scale),
+        Some(k) => walk(real, Compensated::new(ssp, k).unwrap(), Compensated::new(dsp, k).unwrap(), &scale),
+    }
 }
 
 /// The target: two cycles, contacts from the robot, max tracking
@@ -69,7 +87,7 @@ fn with_a_uniform_model_error_the_adapted_fuzzy_smc_walks_and_finds_the_scale() 
     for error in [-0.5, 1.0] {
         let r = real(Uncertainty::uniform(error));
         let (ssp, dsp): (AnyController<6>, AnyController<5>) = common::controllers("fuzzy");
-        let (plain, _) = walk(&r, ssp, dsp);
+        let (plain, ..) = walk(&r, ssp, dsp, &SharedScale::new(1.0));
         assert!(matches!(plain, Outcome::Fell { .. }), "all = {error}: {plain}");
         let (o, m, a) = adapted("fuzzy", &r, None);
         assert_walks_and_finds_the_scale(error, &o, &m, a);
@@ -84,8 +102,8 @@ fn the_slotine_li_controller_walks_with_the_model_or_the_robot_twice_as_heavy() 
         dsp.share_scale(&ssp);
         let scale = ssp.scale().unwrap().clone();
         assert!(dsp.scale().unwrap().shares(&scale));
-        let (o, m) = walk(&r, ssp, dsp);
-        assert_walks_and_finds_the_scale(error, &o, &m, scale.get());
+        let (o, m, a) = walk(&r, ssp, dsp, &scale);
+        assert_walks_and_finds_the_scale(error, &o, &m, a);
     }
 }
 
@@ -114,7 +132,7 @@ fn the_observer_goes_outside_the_adaptation() {
     let scale = SharedScale::new(LAW.initial);
     let l = PerJoint::All(LAMBDA);
     let ssp = Adaptive::new(Compensated::new(ssp, 300.0).unwrap(), &LAW, &l, scale.clone()).unwrap();
-    let dsp = Adaptive::new(Compensated::new(dsp, 300.0).unwrap(), &LAW, &l, scale).unwrap();
-    let (o, _) = walk(&r, ssp, dsp);
+    let dsp = Adaptive::new(Compensated::new(dsp, 300.0).unwrap(), &LAW, &l, scale.clone()).unwrap();
+    let (o, ..) = walk(&r, ssp, dsp, &scale);
     assert!(matches!(o, Outcome::Fell { t, .. } if t < 0.1), "{o}");
 }

@@ -447,3 +447,51 @@ fn an_accepted_replan_records_its_margins_even_outside_the_support() {
     }
     assert!(m.replans.iter().any(|r| r.step.is_some()), "{:?}", m.replans);
 }
+
+/// A walk is walked only once its last step has landed
+/// (`events.land_last`). Under 15 N from 6.1 s, which the layer cannot take
+/// in the walk's last single support (its step is not changed), the robot
+/// is falling with its swing foot in the air at the plan's end: without
+/// the rule the run ends there, `completed`; with it the run goes on past
+/// the plan's end and falls. A walk whose last heel strike is late (CTM,
+/// one cycle, no push) completes with that heel strike, after the plan's
+/// end; without the rule it ends before it, in the single support.
+#[test]
+fn a_walk_is_walked_only_once_its_last_step_has_landed() {
+    use biped_core::Phase;
+    use biped_sim::EventKind;
+    let step =
+        biped_sim::Capture { step: Some(biped_sim::Stepping::default()), ..biped_sim::Capture::default() };
+    let with = |mut s: SimSettings, land_last: bool| {
+        s.events.land_last = land_last;
+        s
+    };
+    let mut last = None;
+    let (o, _) =
+        common::simulate_with("fuzzy", 2, with(full_layer(Some(step)), false), push(15.0, 6.1), |s| {
+            last = Some((s.t, s.phase));
+        });
+    assert_eq!(o, Outcome::Completed, "{o}");
+    let (t, phase) = last.unwrap();
+    assert!(phase == Phase::Ssp && t < 7.0, "{t} {phase:?}");
+    let (o, _) =
+        common::simulate_with("fuzzy", 2, with(full_layer(Some(step)), true), push(15.0, 6.1), |_| {});
+    assert!(matches!(o, Outcome::Fell { t, .. } if t > 7.0), "{o}");
+    // a late last heel strike: the walk ends with it
+    let plain = SimSettings::default();
+    assert!(plain.events.land_last);
+    let strikes = |m: &Metrics| m.contact.events.iter().filter(|e| e.kind == EventKind::HeelStrike).count();
+    let mut last = None;
+    let (o, m) = common::simulate_with("ctm", 1, plain, vec![], |s| last = Some((s.t, s.phase)));
+    assert_eq!(o, Outcome::Completed, "{o}");
+    let strike = m.contact.events.iter().rfind(|e| e.kind == EventKind::HeelStrike).expect("a heel strike");
+    assert!(strike.t > 3.5 && strike.planned_t == Some(3.5), "{strike:?}");
+    assert!(last.unwrap().0 >= strike.t - 1e-3, "{last:?}");
+    let mut last = None;
+    let (o, m0) =
+        common::simulate_with("ctm", 1, with(plain, false), vec![], |s| last = Some((s.t, s.phase)));
+    assert_eq!(o, Outcome::Completed, "{o}");
+    assert_eq!(strikes(&m0), 0);
+    assert!(last.is_some_and(|(t, p)| p == Phase::Ssp && t < 3.5), "{last:?}");
+    assert_eq!(strikes(&m), 1);
+}
