@@ -5,7 +5,7 @@
 //! a clean error (exit 1, a message, no panic) or a result in which every
 //! number is finite.
 
-mod mutate;
+use crate::mutate;
 
 use proptest::prelude::*;
 use std::io::Read;

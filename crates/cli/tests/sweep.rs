@@ -248,8 +248,19 @@ fn reproduce_writes_what_the_library_writes() {
     // `cargo xtask reproduce` is `biped_study::batch::reproduce` too
     let dir = tempfile::tempdir().unwrap();
     let f = root().join("fixtures").canonicalize().unwrap();
-    let (scenarios, tuned, maps) = (f.join("scenarios"), f.join("control/tuned"), f.join("maps"));
-    let beyond = f.join("beyond");
+    let (scenarios, tuned, beyond) = (f.join("scenarios"), f.join("control/tuned"), f.join("beyond"));
+    // two of the shipped maps (a push map and the same map with the layer,
+    // which the report compares case by case), their bases made absolute:
+    // the whole folder is `cargo xtask reproduce`'s test and would double
+    // this test's time for no more of the binary's code
+    let maps = dir.path().join("maps");
+    std::fs::create_dir(&maps).unwrap();
+    for name in ["push-fuzzy.ron", "layer-push-fuzzy.ron"] {
+        let text = std::fs::read_to_string(f.join("maps").join(name)).unwrap();
+        let absolute = text.replace("base: \"../", &format!("base: \"{}/", f.display()));
+        assert_ne!(absolute, text, "{name} names its base relative to the maps folder");
+        std::fs::write(maps.join(name), absolute).unwrap();
+    }
     let extras =
         biped_study::reproduce::Extras { tuned: Some(&tuned), maps: Some(&maps), beyond: Some(&beyond) };
     let lib = dir.path().join("lib");
@@ -276,6 +287,11 @@ fn reproduce_writes_what_the_library_writes() {
     assert!(stderr(&out).contains("open bin/report.md"), "{}", stderr(&out));
     let (a, b) = (tree(&lib), tree(&dir.path().join("bin")));
     assert!(a.iter().any(|(p, _)| p == Path::new("report.md")) && a.len() > 10, "{:?}", a.len());
+    assert!(
+        a.iter().any(|(p, _)| p == Path::new("maps/layer-push-fuzzy.csv")),
+        "{:?}",
+        a.iter().map(|(p, _)| p).collect::<Vec<_>>()
+    );
     assert_eq!(a.iter().map(|(p, _)| p).collect::<Vec<_>>(), b.iter().map(|(p, _)| p).collect::<Vec<_>>());
     for ((p, x), (_, y)) in a.iter().zip(&b) {
         assert!(x == y, "{} differs", p.display());

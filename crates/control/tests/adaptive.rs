@@ -5,14 +5,13 @@
 //! reference; `V = ½ sᵀ M s + (a − â)²/(2γ)` does not increase (up to the
 //! sampling); the projection keeps `â` in its bounds; the estimate is one
 //! handle shared by controllers of different sizes.
-mod common;
 
+use crate::common::{Arm, reference, rk4};
 use biped_control::{
     Adaptive, ComputedTorque, ComputedTorqueParams, ControlError, Controller, ControllerParams, Dynamics,
     PerJoint, ScaleAdaptation, SharedScale, SlotineLi, SlotineLiParams, State,
 };
 use biped_core::Validate;
-use common::{Arm, reference, rk4};
 use nalgebra::{SVector, Vector2};
 
 fn params(gain: f64, eta: f64, min: f64, max: f64) -> SlotineLiParams {

@@ -4,14 +4,13 @@
 //! the boundary layer under a bounded matched disturbance; the Lyapunov
 //! condition of Eq. 51 holds along a trajectory when `F` bounds the model
 //! error; the fuzzy rule behaves as documented.
-mod common;
 
+use crate::common::{Arm, reference, rk4};
 use biped_control::{
     ComputedTorque, ComputedTorqueParams, ControlError, Controller, Dynamics, EtaRule, FuzzyScope,
     ModelBound, PerJoint, SlidingMode, SlidingModeParams, State, Switching,
 };
 use biped_fuzzy::PaperEtaParams;
-use common::{Arm, reference, rk4};
 use nalgebra::Vector2;
 
 fn smc(switching: Switching, eta_rule: EtaRule, bound: ModelBound, eta: f64) -> SlidingModeParams {

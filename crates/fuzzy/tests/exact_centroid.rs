@@ -1,13 +1,11 @@
 //! The exact (piecewise-linear) centroid, bisector and area against a
 //! dense-grid numerical integral of the aggregate recomputed by definition.
 
-mod common;
-
+use crate::common::{grid, reference_mu, reference_strengths};
 use biped_fuzzy::{
     AndOperator, Defuzzifier, Engine, FuzzySet, Implication, InferenceConfig, LinguisticVariable, Membership,
     PaperEtaParams, Rule, paper_eta_regulator,
 };
-use common::{grid, reference_mu, reference_strengths};
 use proptest::prelude::*;
 
 const GRID_CELLS: usize = 200_000;

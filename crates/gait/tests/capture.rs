@@ -3,7 +3,7 @@
 //! a push moves the viable interval by its ZMP shift, and the supports of
 //! a moved heel strike are those of the stepped plan itself.
 
-mod common;
+use crate::common;
 
 use biped_gait::{GaitError, GaitPlan, StepChange, SupportSpan};
 

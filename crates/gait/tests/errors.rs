@@ -1,6 +1,6 @@
 //! Invalid gait parameters and infeasible plans are typed errors that say
 //! what and when; none panics.
-mod common;
+use crate::common;
 
 use biped_gait::{GaitError, GaitPlan};
 

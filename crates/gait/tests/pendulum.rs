@@ -2,7 +2,7 @@
 //! per-cycle linear shooting from the plan's cycle-boundary CoM values
 //! reproduces the closed-form plan to RK4 accuracy, and one sparse finite-
 //! difference system over the whole horizon (faer) agrees with both.
-mod common;
+use crate::common;
 
 use biped_gait::ComBoundary;
 

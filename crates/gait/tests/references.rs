@@ -3,7 +3,7 @@
 //! reference satisfies the heel constraint, the whole-body CoM of `q_d` is
 //! the inverted pendulum's (Eq. 32), and the references pass through the
 //! model's heel-strike and toe-off maps continuously, without impact.
-mod common;
+use crate::common;
 
 use biped_core::{Phase, wrap_near};
 use biped_gait::{ComBoundary, GaitPlan, Joints};

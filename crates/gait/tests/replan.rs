@@ -3,7 +3,7 @@
 //! the force, the feet and hip are kept, and the desired centre of pressure
 //! returns to the plan's after the transition.
 
-mod common;
+use crate::common;
 
 use biped_gait::{GaitError, GaitPlan, Joints, Reference};
 

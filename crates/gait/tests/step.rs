@@ -3,7 +3,7 @@
 //! and where the change says, the later steps are the old ones translated,
 //! and the re-planned CoM obeys the pendulum on its own driving ZMP.
 
-mod common;
+use crate::common;
 
 use biped_core::Phase;
 use biped_gait::{Contact, GaitError, GaitPlan, Joints, Reference, StepChange, StepStyle, SwingPath};

@@ -4,7 +4,7 @@
 //! (across knots, phase joins and cycles), pivoting feet roll on their toe
 //! or heel without slip or penetration, and the swing foot neither moves
 //! backwards, nor dips into the ground, nor over-rotates.
-mod common;
+use crate::common;
 
 use biped_core::Side;
 use biped_gait::{Contact, GaitPlan, break_points};

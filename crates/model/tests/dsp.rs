@@ -2,11 +2,11 @@
 //! the KKT and natural-orthogonal-complement forward dynamics agree, the
 //! heel constraint holds, torque splits reproduce `τ̂`, and unactuated
 //! constrained motion conserves energy with bounded constraint drift.
-mod common;
+use crate::common;
 
+use crate::common::{Rng, asymmetric, paper};
 use biped_core::Side;
 use biped_model::{Baumgarte, DspModel, Landmark, PointForce, TorqueSplit, Vector5, Vector7};
-use common::{Rng, asymmetric, paper};
 use nalgebra::{SVector, Vector2};
 
 /// A DSP velocity on the constraint manifold.

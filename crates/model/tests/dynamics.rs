@@ -2,11 +2,10 @@
 //! `Ṁ − 2C` skew-symmetric, agreement with an independent recursive
 //! Newton–Euler formulation to 1e-10, forward/inverse dynamics round trips,
 //! external forces as `JᵀF`, and energy conservation of unactuated motion.
-mod common;
 
+use crate::common::{Rng, asymmetric, paper};
 use biped_core::Side;
 use biped_model::{Chain, Landmark, PointForce, Robot, rnea};
-use common::{Rng, asymmetric, paper};
 use nalgebra::{SMatrix, SVector, Vector2, Vector6};
 
 const SIDES: [Side; 2] = [Side::Left, Side::Right];

@@ -1,11 +1,10 @@
 //! Kinematics: landmarks equal MODEL.md's explicit point formulas, Jacobians
 //! and `J̇q̇` equal finite differences, and closed-form IK round-trips with
 //! forward kinematics over the reachable workspace (property tests).
-mod common;
 
+use crate::common::{Rng, asymmetric, paper};
 use biped_core::{Side, e};
 use biped_model::{Body, DspTarget, IkTarget, KneeBend, Landmark, ModelError, SspTarget, Vector7};
-use common::{Rng, asymmetric, paper};
 use nalgebra::{Vector2, Vector6};
 use proptest::prelude::*;
 

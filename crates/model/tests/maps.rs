@@ -2,11 +2,11 @@
 //! preserves every point and velocity; heel strike's plastic impact leaves
 //! `A q̇⁺ = 0`, never adds kinetic energy, and its impulse is the momentum
 //! jump `M (q̇⁺ − q̇⁻) = Jᵀ Λ`.
-mod common;
+use crate::common;
 
+use crate::common::{Rng, asymmetric, paper};
 use biped_core::{Side, wrap_near};
 use biped_model::{Body, ImpactModel, Landmark, Vector7, relabel, relabel_torque, relabel_velocity};
-use common::{Rng, asymmetric, paper};
 use nalgebra::{Vector2, Vector6};
 
 fn swapped(lm: Landmark) -> Landmark {

@@ -1,9 +1,8 @@
 //! Parameter validation: every non-physical value is rejected with the
 //! field path, the value and what is allowed; the shipped fixture is valid.
-mod common;
 
+use crate::common::paper_params;
 use biped_model::{ModelError, Robot, RobotParams};
-use common::paper_params;
 
 fn check(mutate: impl Fn(&mut RobotParams), field: &str, allowed: &str) {
     let mut p = paper_params();

@@ -2,11 +2,11 @@
 //! reaction, in both phases: in the SSP against the stance-ankle torque and
 //! the joint force of the independent Newton–Euler pass (`x_A + τ1 / F_z`),
 //! in the DSP against the toe and heel forces of the constrained dynamics.
-mod common;
+use crate::common;
 
+use crate::common::{Rng, asymmetric, paper};
 use biped_core::Side;
 use biped_model::{Body, Landmark, PointForce, SupportPolygon, rnea};
-use common::{Rng, asymmetric, paper};
 use nalgebra::{Vector2, Vector6};
 
 #[test]

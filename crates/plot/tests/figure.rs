@@ -1,10 +1,8 @@
 //! Figures of line plots: well-formed, escaped, deterministic SVG; ticks;
 //! the data→pixel transform; gaps and degenerate data.
 
-mod common;
-
+use crate::common::{attr, check_svg, check_xml, elements, num};
 use biped_plot::{Axes, Figure, PALETTE, Rgb, Series, Style, nice_ticks, pad_range};
-use common::{attr, check_svg, check_xml, elements, num};
 
 fn close(a: (f64, f64, f64, f64), b: (f64, f64, f64, f64)) -> bool {
     [a.0 - b.0, a.1 - b.1, a.2 - b.2, a.3 - b.3].iter().all(|d| d.abs() < 1e-12)

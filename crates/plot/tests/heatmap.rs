@@ -1,9 +1,7 @@
 //! Heatmaps: colour-map ends at the extreme cells, "n/a" cells, degenerate grids.
 
-mod common;
-
+use crate::common::{attr, check_svg, elements};
 use biped_plot::{Figure, Heatmap, viridis};
-use common::{attr, check_svg, elements};
 
 /// The fills of the cell rectangles, row by row.
 fn cell_fills(svg: &str) -> Vec<String> {

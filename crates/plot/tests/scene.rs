@@ -1,9 +1,7 @@
 //! Stick-figure scenes: the overlay strip and the SMIL animation's timing.
 
-mod common;
-
+use crate::common::{attr, check_svg, elements, num};
 use biped_plot::{Frame, MAX_ANIMATION_FRAMES, Marker, MarkerShape, PALETTE, Scene, Stroke};
-use common::{attr, check_svg, elements, num};
 
 fn walker(n: usize, dt: f64) -> Scene {
     let link = Stroke::new(PALETTE[0], 2.0);

@@ -7,7 +7,7 @@
 //! non-uniform error one scale is not enough: the adapted fuzzy SMC falls,
 //! and walks with the momentum observer outside the adaptation.
 
-mod common;
+use crate::common;
 
 use biped_control::{
     Adaptive, AnyController, Compensated, Controller, PerJoint, ScaleAdaptation, SharedScale,

@@ -3,10 +3,9 @@
 //! tracks it closely (the only error is the sample-and-hold), the
 //! boundary-layer and fuzzy sliding modes walk a cycle, and a run (outcome,
 //! metrics, peak torque) is bit-for-bit repeatable.
-mod common;
 
+use crate::common::{scheduled, simulate_with};
 use biped_sim::{Integrator, Metrics, Outcome, SimSettings};
-use common::{scheduled, simulate_with};
 
 fn simulate(
     name: &str,

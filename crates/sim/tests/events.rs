@@ -3,10 +3,10 @@
 //! no foot point below the floor beyond the tolerance, friction within μ,
 //! every planned contact happening within a few tens of milliseconds of
 //! its planned instant; the scheduled mode keeps the plan's instants.
-mod common;
+use crate::common;
 
+use crate::common::{samples, scheduled};
 use biped_sim::{EventKind, Outcome, SimSettings, Simulation};
-use common::{samples, scheduled};
 
 #[test]
 fn nominal_runs_walk_without_sinking_or_slipping() {

@@ -5,7 +5,7 @@
 //! push is the run without the guard, and pushes whose onset tipped the
 //! robot at once are walked.
 
-mod common;
+use crate::common;
 
 use biped_core::{Phase, Side};
 use biped_gait::Joints;

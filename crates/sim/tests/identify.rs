@@ -8,7 +8,7 @@
 //! force alone takes the model error for a push and falls (the fixtures
 //! `fixtures/beyond/robust-push-{real,model}-heavy.ron`).
 
-mod common;
+use crate::common;
 
 use biped_control::{Adaptive, PerJoint, ScaleAdaptation, SharedScale};
 use biped_model::{Landmark, Robot};

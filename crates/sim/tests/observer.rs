@@ -3,7 +3,7 @@
 //! real robot twice as heavy as the controllers' model it turns a fall into
 //! a walk with a small tracking error.
 
-mod common;
+use crate::common;
 
 use biped_control::{AnyController, Compensated};
 use biped_model::Robot;

@@ -4,13 +4,13 @@
 //! contact policy `record` keeps a failing run going and counts the time,
 //! the streamed metrics equal their recomputation from the samples, and the
 //! chattering metrics separate `sgn` from the smooth sliding modes.
-mod common;
+use crate::common;
 
+use crate::common::scheduled;
 use biped_control::{AnyController, ControllerParams};
 use biped_gait::{GaitParams, GaitPlan};
 use biped_model::{Robot, relabel_torque};
 use biped_sim::{ContactPolicy, Integrator, Metrics, Noise, Outcome, Sample, SimSettings, Simulation};
-use common::scheduled;
 
 fn simulate(name: &str, settings: SimSettings) -> (Outcome, Metrics, Vec<Sample>) {
     common::samples(name, 1, settings)

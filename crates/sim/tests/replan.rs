@@ -4,7 +4,7 @@
 //! the first single support into a walk, and it stops working where the
 //! in-place recovery does (late onsets, large forces): measured here.
 
-mod common;
+use crate::common;
 
 use biped_control::AnyController;
 use biped_model::Landmark;

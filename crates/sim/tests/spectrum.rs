@@ -1,7 +1,7 @@
 //! The run's torque spectra against a Welch estimate of its own samples,
 //! and what they show of the sgn SMC's chattering.
 
-mod common;
+use crate::common;
 
 use biped_core::Validate;
 use biped_sim::{SimSettings, band_power, torque_spectra};

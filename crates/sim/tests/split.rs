@@ -3,7 +3,7 @@
 //! friction coefficient, the least the pair can need, and the motion is
 //! the minimum-norm split's.
 
-mod common;
+use crate::common;
 
 use biped_core::Phase;
 use biped_model::TorqueSplit;

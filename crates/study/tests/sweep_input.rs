@@ -5,8 +5,7 @@
 //! `error` with finite metrics when it completed. A sweep over `cycles` or
 //! the control period cannot skip the scenario's limits.
 
-#[path = "../../cli/tests/mutate/mod.rs"]
-mod mutate;
+use crate::mutate;
 
 use biped_study::sweep::Sweep;
 use proptest::prelude::*;
