@@ -522,9 +522,7 @@ impl<S: Controller<6>, D: Controller<5>> Run<'_, S, D> {
         let error = if push.captures() { push.capture_error() } else { 0.0 };
         let record = |accepted, margins| ReplanRecord::new(t, force, accepted, error, trigger, margins);
         if let Some(p) = plan {
-            let margins = PlanMargins::of(&p);
-            self.plan = Some(p);
-            self.last_planned = None;
+            let margins = install(&mut self.plan, &mut self.last_planned, p);
             push.replanned(t);
             self.recorder.metrics.replans.push(record(true, margins));
             return;
@@ -544,10 +542,8 @@ impl<S: Controller<6>, D: Controller<5>> Run<'_, S, D> {
             let accepted = step.is_some();
             let mut margins = None;
             let taken = step.map(|(p, s)| {
-                margins = PlanMargins::of(&p);
+                margins = install(&mut self.plan, &mut self.last_planned, p);
                 self.stepped = true;
-                self.plan = Some(p);
-                self.last_planned = None;
                 s
             });
             if accepted {
@@ -1083,9 +1079,7 @@ impl<S: Controller<6>, D: Controller<5>> Run<'_, S, D> {
         let accepted = plan.is_ok();
         let mut margins = None;
         if let Ok(p) = plan {
-            margins = PlanMargins::of(&p);
-            self.plan = Some(p);
-            self.last_planned = None;
+            margins = install(&mut self.plan, &mut self.last_planned, p);
             push.replanned(te);
         }
         let capture = if push.captures() { push.capture_error() } else { 0.0 };
@@ -1249,6 +1243,19 @@ fn com_offset<const N: usize>(
     let dx = measured.com(0.0).x - reference.com(0.0).x;
     let dv = (measured.com_jacobian() * qd).x - (reference.com_jacobian() * rqd).x;
     [dx, dv]
+}
+
+/// Makes `p` the run's plan and returns its margins for the record. The
+/// cached extended sample of a late contact was the old plan's: dropped.
+fn install(
+    plan: &mut Option<GaitPlan>,
+    last_planned: &mut Option<(usize, Reference)>,
+    p: GaitPlan,
+) -> Option<PlanMargins> {
+    let margins = PlanMargins::of(&p);
+    *plan = Some(p);
+    *last_planned = None;
+    margins
 }
 
 /// Whether two vectors are equal bit for bit.
