@@ -54,13 +54,13 @@ fn every_test_file_is_a_target_or_a_module_of_one() {
         }
         let targets = test_targets(&manifest);
         assert!(!targets.is_empty(), "{}: autotests = false and no [[test]]", dir.display());
+        let tests = dir.join("tests");
         let mut built = BTreeSet::new();
         for t in &targets {
             let file = dir.join(t);
             assert!(file.is_file(), "{}: [[test]] path {t} is not a file", dir.display());
             built.insert(file.file_name().unwrap().to_string_lossy().into_owned());
             for m in modules(&file) {
-                let tests = dir.join("tests");
                 let folder = tests.join(m.trim_end_matches(".rs")).join("mod.rs");
                 assert!(
                     tests.join(&m).is_file() || folder.is_file(),
@@ -69,7 +69,7 @@ fn every_test_file_is_a_target_or_a_module_of_one() {
                 built.insert(m);
             }
         }
-        for e in std::fs::read_dir(dir.join("tests")).unwrap() {
+        for e in std::fs::read_dir(&tests).unwrap() {
             let p = e.unwrap().path();
             if p.extension().is_some_and(|x| x == "rs") {
                 let name = p.file_name().unwrap().to_string_lossy().into_owned();
