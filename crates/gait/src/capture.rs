@@ -14,7 +14,9 @@
 //! U(t) = ω ∫ₜ^∞ e^{−ω (s − t)} (hi(s) − δ) ds,   L(t) likewise with lo,
 //! ```
 //!
-//! the last support held forever (the walk ends standing). Above `U` even
+//! the last support held forever: the walk ends with its stop, the last
+//! step's double support and then both feet flat
+//! ([`GaitPlan::support_spans`]). Above `U` even
 //! the centre of pressure at the front edge all the time cannot stop `ξ`,
 //! below `L` the rear edge cannot; in between, the edge the nearer bound
 //! asks for keeps it inside. On supports constant over spans the integral
@@ -32,7 +34,7 @@
 //! the centre of pressure the pendulum sees beyond the support.
 
 use crate::{GaitError, GaitPlan, StepChange};
-use biped_core::{Phase, check_range};
+use biped_core::{Phase, Side, check_range};
 
 /// The support over one span of time: the centre of pressure can be
 /// anywhere in `[lo, hi]` \[m\] from `start` to `end` \[s\].
@@ -112,13 +114,22 @@ struct PhaseSupport {
     span: SupportSpan,
     phase: Phase,
     rear: f64,
+    /// The walk's stop (the last span, held for ever): both feet flat,
+    /// `[rear heel, rear toe, front heel, front toe]` \[m\]; `rear` is then
+    /// the front ankle (where the last step landed).
+    stand: Option<[f64; 4]>,
 }
 
 impl GaitPlan {
     /// The plan's supports, one span per phase from 0 to the plan's end: a
     /// single support's stance foot, a double support's polygon between
     /// the rear toe and the front heel ([`GaitPlan::support`] halfway
-    /// through the phase; the supports are constant over a phase).
+    /// through the phase; the supports are constant over a phase); then
+    /// the walk's stop, as a simulated walk's end is judged
+    /// (`events.end_capture` of `biped_sim`): the double support's polygon
+    /// at the last heel strike for the plan's double-support time, and
+    /// from then on both feet flat, from the rear heel to the front toe
+    /// (an empty span at `duration + double_support`, held for ever).
     ///
     /// # Errors
     /// A reference that cannot be computed (as [`GaitPlan::reference`]).
@@ -139,8 +150,34 @@ impl GaitPlan {
                 span: SupportSpan { start, end: stop, lo: poly.lo, hi: poly.hi },
                 phase,
                 rear: r.origin,
+                stand: None,
             });
         }
+        // the stop: the last step's double support, then both feet flat
+        let r = self.reference(end)?;
+        let (p, td) = (self.robot().params(), self.params().double_support);
+        let foot = |side: Side| match side {
+            Side::Left => p.left.foot,
+            Side::Right => p.right.foot,
+        };
+        let (rf, ff) = (foot(r.stance), foot(r.stance.other()));
+        let front = self.swings[self.cycles()].x_end;
+        let (rear_toe, front_heel) = (r.origin + rf.toe, front - ff.heel);
+        let (lo, hi) = (rear_toe.min(front_heel), rear_toe.max(front_heel));
+        let stand = [r.origin - rf.heel, rear_toe, front_heel, front + ff.toe];
+        out.push(PhaseSupport {
+            span: SupportSpan { start: end, end: end + td, lo, hi },
+            phase: Phase::Dsp,
+            rear: rear_toe,
+            stand: None,
+        });
+        let (lo, hi) = (stand[0].min(stand[2]), stand[1].max(stand[3]));
+        out.push(PhaseSupport {
+            span: SupportSpan { start: end + td, end: end + td, lo, hi },
+            phase: Phase::Ssp,
+            rear: front,
+            stand: Some(stand),
+        });
         Ok(out)
     }
 
@@ -397,6 +434,9 @@ fn spans_with_step(
             // the rear toe stays, the front heel moves
             let front = if (s.lo - p.rear).abs() <= (s.hi - p.rear).abs() { s.hi } else { s.lo };
             (p.rear.min(front + dx), p.rear.max(front + dx))
+        } else if let (1, Some([rh, rt, fh, ft])) = (i, p.stand) {
+            // the walk's stop after its last step: the rear foot stays
+            (rh.min(fh + dx), rt.max(ft + dx))
         } else {
             (s.lo + dx, s.hi + dx)
         };

@@ -398,14 +398,7 @@ impl GaitPlan {
         check_range("clearance", change.clearance, 0.0, MAX_STEP_CLEARANCE)?;
         let p = *self.params();
         let (k, _) = self.phase_at(t);
-        if self.in_last_swing(t) {
-            return Err(GaitError::Infeasible {
-                t,
-                what: "the walk's last step cannot be changed: the walk ends at its landing, with no \
-                       support after it to judge the change by"
-                    .into(),
-            });
-        }
+        let last_step = self.in_last_swing(t);
         let tc = p.cycle;
         // base-plan times: now, the heel strike, the end of the next double
         // support, the next swing's lift-off and strike
@@ -469,7 +462,8 @@ impl GaitPlan {
         for &(u, _) in self.drive_profile().knots() {
             let s = plan.plan_time(u);
             if s > t + eps + 1e-9 && !jumps.iter().any(|j| (j - s).abs() < 1e-9) {
-                at.push((s, u, s < landing - 1e-9));
+                // (the walk's last step: the plateau is held to its end, the landing)
+                at.push((s, u, s < landing - 1e-9 || last_step));
             }
         }
         // the balanced offset's ramp: 1 from the landing to the end of the

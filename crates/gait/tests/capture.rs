@@ -23,11 +23,13 @@ fn assert_spans_eq(a: &[SupportSpan], b: &[SupportSpan], tol: f64) {
 #[test]
 fn the_supports_are_one_span_per_phase_and_hold_the_plans_zmp() {
     let plan = forward(2);
-    let spans = plan.support_spans().unwrap();
-    assert_eq!(spans.len(), 1 + plan.switches().len());
+    let all = plan.support_spans().unwrap();
+    // one per phase, then the walk's stop (two spans)
+    assert_eq!(all.len(), 3 + plan.switches().len());
+    let spans = &all[..all.len() - 2];
     assert_eq!(spans[0].start, 0.0);
     assert_eq!(spans.last().unwrap().end, plan.duration());
-    for w in spans.windows(2) {
+    for w in all.windows(2) {
         assert_eq!(w[0].end, w[1].start);
     }
     // the support at every 10 ms sample is its span's (away from the
@@ -40,6 +42,35 @@ fn the_supports_are_one_span_per_phase_and_hold_the_plans_zmp() {
         assert!((poly.lo - s.lo).abs() < 1e-9 && (poly.hi - s.hi).abs() < 1e-9, "{t}: {poly:?} {s:?}");
         t += 0.01;
     }
+}
+
+/// The walk's stop after its last heel strike: that double support's
+/// polygon (the rear toe to the front heel) for the plan's double-support
+/// time, then both feet flat from the rear heel to the front toe, held for
+/// ever. Against a second formulation: a plan one cycle longer has that
+/// double support after the same heel strike, and in its next single
+/// support the front foot flat; the rear foot is the last single
+/// support's.
+#[test]
+fn the_walk_ends_with_its_stop_on_both_feet() {
+    let (two, three) = (forward(2), forward(3));
+    let (a, b) = (two.support_spans().unwrap(), three.support_spans().unwrap());
+    let (n, td, end) = (a.len(), two.params().double_support, two.duration());
+    let (dsp, stand, last) = (a[n - 2], a[n - 1], a[n - 3]);
+    assert_eq!((dsp.start, dsp.end, stand.start, stand.end), (end, end + td, end + td, end + td));
+    // the longer plan's spans over the same times: its double support, its
+    // next stance foot
+    let at = |s: f64| *b.iter().find(|x| s >= x.start && s < x.end).unwrap();
+    let (next_dsp, next_ssp) = (at(end + 0.5 * td), at(end + td + 0.1));
+    assert!(
+        (dsp.lo - next_dsp.lo).abs() < 1e-9 && (dsp.hi - next_dsp.hi).abs() < 1e-9,
+        "{dsp:?} {next_dsp:?}"
+    );
+    assert!((stand.lo - last.lo).abs() < 1e-12, "{stand:?} {last:?}");
+    assert!((stand.hi - next_ssp.hi).abs() < 1e-9, "{stand:?} {next_ssp:?}");
+    // the unpushed walk can stop: its capture point at the end is inside
+    let h = two.params().hip_height;
+    assert!(two.capture_region(end, 0.0, h, None).unwrap().margin() > 0.01);
 }
 
 #[test]
@@ -100,6 +131,9 @@ fn a_moved_heel_strike_gives_the_stepped_plans_supports() {
         (1.466, StepChange { landing: 2.2, shift: 0.1, clearance: 0.0 }),
         (1.466, StepChange { landing: 2.6, shift: -0.05, clearance: 0.0 }),
         (1.466, StepChange { landing: 3.9, shift: -0.05, clearance: 0.0 }),
+        // the walk's last step: its stop moves with it
+        (4.966, StepChange { landing: 5.7, shift: 0.1, clearance: 0.0 }),
+        (4.966, StepChange { landing: 7.4, shift: -0.05, clearance: 0.0 }),
     ] {
         let stepped = plan.stepped_from(t, change, 0.0, h, [0.0, 0.0]).unwrap();
         assert_spans_eq(&plan.stepped_spans(t, change).unwrap(), &stepped.support_spans().unwrap(), 1e-9);
@@ -124,9 +158,11 @@ fn a_longer_step_captures_a_forward_push_the_plan_cannot() {
 #[test]
 fn a_step_that_cannot_be_changed_is_refused_by_name() {
     let plan = forward(2);
-    let late = plan.duration() - 0.5; // the last single support: no heel strike after it
-    let change = StepChange { landing: late + 0.2, shift: 0.0, clearance: 0.0 };
-    assert!(matches!(plan.stepped_spans(late, change), Err(GaitError::Infeasible { .. })));
+    // past the walk's end: no heel strike after it (the last single
+    // support's is the walk's end, whose stop follows it)
+    let change = StepChange { landing: plan.duration() + 0.2, shift: 0.0, clearance: 0.0 };
+    let e = plan.stepped_spans(plan.duration() + 0.1, change).unwrap_err();
+    assert!(matches!(e, GaitError::Infeasible { .. }), "{e:?}");
     // a landing before the swing's lift-off (0.7 s) or after the latest
     let early = StepChange { landing: 0.6, shift: 0.0, clearance: 0.0 };
     assert_eq!(common::field(plan.stepped_spans(0.2, early).unwrap_err()), "landing");
@@ -161,8 +197,11 @@ fn the_legs_reach_bounds_a_step_and_the_limit_is_the_best_step_within_it() {
     // a later earliest landing can only do worse
     let later = plan.capture_limit(1.3, 30.0, h, 0.6, 12, 21).unwrap().unwrap().1;
     assert!(later.margin() < region.margin());
-    // nothing left to change in the last single support
-    assert!(plan.capture_limit(plan.duration() - 0.5, 30.0, h, 0.15, 12, 21).unwrap().is_none());
+    // the last single support's step too: the walk's stop comes after it
+    let late = plan.duration() - 0.5;
+    let (last, region) = plan.capture_limit(late, 30.0, h, 0.15, 12, 21).unwrap().unwrap();
+    assert!(last.landing >= late + 0.15 - 1e-12 && last.landing <= plan.duration() + 1e-12, "{last:?}");
+    assert!(region.margin() > plan.capture_region(late, 30.0, h, None).unwrap().margin(), "{region:?}");
 }
 
 #[test]

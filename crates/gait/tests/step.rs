@@ -198,14 +198,45 @@ fn bad_changes_are_typed_errors() {
     // a step the legs cannot reach is refused, not planned
     let reach = StepChange { shift: 0.9, ..CHANGE };
     assert!(plan.stepped_from(T, reach, 0.0, h, [0.0; 2]).is_err());
-    // the walk's last step: the walk would end at its landing, with no
-    // support after it to judge the change by (the same change one cycle
-    // earlier, in the walk's first step, is planned)
+    // not in a single support
+    let e = plan.stepped_from(0.3, CHANGE, 0.0, h, [0.0; 2]).unwrap_err();
+    assert!(matches!(&e, GaitError::Infeasible { what, .. } if what.contains("single support")), "{e:?}");
+}
+
+/// The walk's last step is changed as any other (its stop is judged after
+/// it: `GaitPlan::support_spans`, `events.end_capture` of `biped_sim`):
+/// the walk ends at the changed landing, the swing heel there `shift`
+/// further than the old plan's last heel strike and as high, the
+/// reference C² at the change, the planned CoP the plateau to the end.
+#[test]
+fn the_walks_last_step_lands_when_and_where_the_change_says() {
+    let plan = forward(2);
     let tc = plan.params().cycle;
-    let last = StepChange { landing: CHANGE.landing + tc, ..CHANGE };
-    assert!(plan.stepped_from(T, CHANGE, 0.0, h, [0.0; 2]).is_ok());
-    let e = plan.stepped_from(T + tc, last, 0.0, h, [0.0; 2]).unwrap_err();
-    assert!(matches!(&e, GaitError::Infeasible { what, .. } if what.contains("last step")), "{e:?}");
+    let (t, planned) = (T + tc, plan.duration());
+    assert!(plan.in_last_swing(t) && plan.landing_after(t) == Some(planned));
+    let old = plan.reference(planned).unwrap();
+    for base in [CHANGE, LATER] {
+        let change = StepChange { landing: base.landing + tc, ..base };
+        for path in PATHS {
+            let new = stepped(&plan, t, change, path);
+            assert!((new.duration() - change.landing).abs() < 1e-12, "{}", new.duration());
+            let end = new.reference(new.duration()).unwrap();
+            let (x_new, x_old) = (end.swing_foot.ankle[0].x, old.swing_foot.ankle[0].x);
+            assert!((x_new - x_old - change.shift).abs() < 1e-9, "{x_new} vs {x_old}");
+            assert!((end.swing_foot.ankle[0].y - old.swing_foot.ankle[0].y).abs() < 1e-9);
+            let (a, b) = (joints(&plan.reference(t).unwrap()), joints(&new.reference(t).unwrap()));
+            for d in 0..3 {
+                for (x, y) in a[d].iter().zip(&b[d]) {
+                    assert!((x - y).abs() < 1e-8 * (1.0 + x.abs()), "derivative {d}: {x} vs {y}");
+                }
+            }
+            // the CoP is held from the rise to the landing
+            let c = new.replans().last().unwrap().plateau();
+            for s in [t + 0.06, 0.5 * (t + change.landing), change.landing] {
+                assert!((new.zmp(s) - c).abs() < 1e-9, "{s}: {} vs {c}", new.zmp(s));
+            }
+        }
+    }
 }
 
 /// `StepChange::clearance`: a step lengthened late in the swing, when the

@@ -117,7 +117,7 @@ pub use layer::{
     ReplanRecord, ReplanTrigger, Replanning, StepSearch, StepSelect, StepTaken, Stepping,
 };
 pub use metrics::{
-    BandPower, ChatterMetrics, ContactMetrics, EffortMetrics, GuardMetrics, JointStats, Metrics,
+    BandPower, ChatterMetrics, ContactMetrics, EffortMetrics, EndCapture, GuardMetrics, JointStats, Metrics,
     PhaseChatter, SpectralChatter, TrackingMetrics, ZmpMetrics, band_power, spectrum_settings,
     torque_spectra,
 };

@@ -378,6 +378,35 @@ pub struct Metrics {
     /// force_and_scale`; `None` otherwise).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub layer_scale: Option<f64>,
+    /// Whether the pendulum could stop at the walk's end
+    /// (`events.end_capture`; `None` for a run that fell before its end or
+    /// with `switching: scheduled`).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub end_capture: Option<EndCapture>,
+}
+
+/// The pendulum of the real robot at the walk's end (`events.end_capture`):
+/// its capture point and the interval from which the support can hold it.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct EndCapture {
+    /// The measured capture point `x + ẋ/ω` \[m\].
+    pub capture_point: f64,
+    /// The viable interval `[L, U]` \[m\] (`biped_gait::capture::viable_dcm`).
+    pub viable: [f64; 2],
+    /// The ZMP shift of the external forces acting at the end,
+    /// `Σ F_x z / (m g)` \[m\].
+    pub shift: f64,
+    /// `ω = √(g/z)` at the CoM's height \[1/s\].
+    pub omega: f64,
+}
+
+impl EndCapture {
+    /// How far the capture point is inside the viable interval \[m\]
+    /// (negative: outside by that much; the pendulum cannot stop).
+    #[must_use]
+    pub fn margin(&self) -> f64 {
+        (self.capture_point - self.viable[0]).min(self.viable[1] - self.capture_point)
+    }
 }
 
 /// What the support guard did over a run.

@@ -77,6 +77,16 @@ pub enum FallReason {
     StepFailure,
     /// The plan could not be evaluated or disagrees with the plant's phase.
     Plan,
+    /// At the walk's end the pendulum could not stop on the feet
+    /// (`events.end_capture`): the measured capture point is outside the
+    /// interval from which the centre of pressure, anywhere in the
+    /// support, can hold it under the forces acting then.
+    CannotStop {
+        /// The measured capture point `x + ẋ/ω` \[m\].
+        capture_point: f64,
+        /// The viable interval `[L, U]` \[m\].
+        viable: [f64; 2],
+    },
 }
 
 impl FallReason {
@@ -96,6 +106,7 @@ impl FallReason {
             FallReason::Singular => "singular".into(),
             FallReason::StepFailure => "step failure".into(),
             FallReason::Plan => "plan".into(),
+            FallReason::CannotStop { .. } => "cannot stop".into(),
         }
     }
 }
@@ -131,6 +142,12 @@ impl std::fmt::Display for FallReason {
             FallReason::Singular => write!(f, "singular reduced model or torque split"),
             FallReason::StepFailure => write!(f, "adaptive integrator exceeded its step budget"),
             FallReason::Plan => write!(f, "plan could not be evaluated"),
+            FallReason::CannotStop { capture_point, viable } => write!(
+                f,
+                "cannot stop at the walk's end (capture point {capture_point:.4} m outside the viable \
+                 [{:.4}, {:.4}] m)",
+                viable[0], viable[1]
+            ),
         }
     }
 }

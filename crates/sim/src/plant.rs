@@ -6,6 +6,7 @@ use crate::integrate::{Dopri, step};
 use crate::outcome::FallReason;
 use crate::sample::{ContactState, Coordinates};
 use biped_core::{Phase, Side};
+use biped_gait::capture::{SupportSpan, viable_dcm};
 use biped_model::{Baumgarte, ChainState, Landmark, PointForce, Robot, Vector7};
 use nalgebra::{Vector2, Vector6};
 
@@ -275,6 +276,56 @@ impl Plant {
             Plant::Ssp { stance, q, qd, .. } => Kinematics::Ssp(robot.ssp(*stance).at(q, qd)),
             Plant::Dsp { rear, q, qd, .. } => Kinematics::Dsp(robot.dsp(*rear).at(q, qd)),
         }
+    }
+
+    /// The real robot's pendulum at this state, for its stop at the walk's
+    /// end (`events.end_capture`, docs/simulation.md): the capture point
+    /// `x + ẋ/ω` of its CoM, and the interval from which a centre of
+    /// pressure anywhere in the support holds it under the external forces
+    /// `ext` held for ever. The support: the double support's pivots (the
+    /// rear toe and the front heel; in a single support the flat stance
+    /// foot) for `settle` seconds, then both feet flat (in a single
+    /// support the stance foot), as `biped_gait::GaitPlan::support_spans`
+    /// ends a plan.
+    pub(crate) fn end_capture(&self, robot: &Robot, ext: &Forces, settle: f64) -> crate::EndCapture {
+        let origin = self.origin();
+        let g = robot.params().gravity;
+        let m = robot.params().total_mass();
+        let kin = self.kinematics(robot);
+        let at = |lm: Landmark| match &kin {
+            Kinematics::Ssp(st) => st.landmark(lm, origin),
+            Kinematics::Dsp(st) => st.landmark(lm, origin),
+        };
+        let (com, vel) = match (&kin, self) {
+            (Kinematics::Ssp(st), Plant::Ssp { qd, .. }) => (st.com(origin), st.com_jacobian() * qd),
+            (Kinematics::Dsp(st), Plant::Dsp { qd, .. }) => (st.com(origin), st.com_jacobian() * qd),
+            _ => unreachable!("a plant's kinematics are of its phase"),
+        };
+        let omega = (g / com.y).sqrt();
+        let shift = ext.as_slice().iter().map(|f| f.force.x * at(f.at).y).sum::<f64>() / (m * g);
+        let x = |lm| at(lm).x;
+        let hull = |points: &[Landmark]| {
+            points
+                .iter()
+                .fold([f64::INFINITY, f64::NEG_INFINITY], |[lo, hi], &lm| [lo.min(x(lm)), hi.max(x(lm))])
+        };
+        let (now, flat) = match self {
+            Plant::Ssp { .. } => {
+                let stance = hull(&[Landmark::StanceHeel, Landmark::StanceToe]);
+                (stance, stance)
+            }
+            Plant::Dsp { .. } => {
+                let feet =
+                    [Landmark::StanceHeel, Landmark::StanceToe, Landmark::SwingHeel, Landmark::SwingToe];
+                (hull(&[Landmark::StanceToe, Landmark::SwingHeel]), hull(&feet))
+            }
+        };
+        let spans = [
+            SupportSpan { start: 0.0, end: settle, lo: now[0], hi: now[1] },
+            SupportSpan { start: settle, end: settle, lo: flat[0], hi: flat[1] },
+        ];
+        let viable = viable_dcm(&spans, omega, shift, 0.0);
+        crate::EndCapture { capture_point: com.x + vel.x / omega, viable, shift, omega }
     }
 
     /// Heights of the phase's foot points (SSP: swing heel, swing toe; DSP:

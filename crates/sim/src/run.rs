@@ -255,7 +255,7 @@ impl<S: Controller<6>, D: Controller<5>> Run<'_, S, D> {
         match self.advance() {
             Ok(Some(s)) => Some(s),
             Ok(None) => {
-                self.done = Some(Outcome::Completed);
+                self.done = Some(self.end());
                 None
             }
             Err(f) => {
@@ -263,6 +263,24 @@ impl<S: Controller<6>, D: Controller<5>> Run<'_, S, D> {
                 None
             }
         }
+    }
+
+    /// The outcome of a run that reached the plan's end: walked, unless
+    /// the pendulum cannot stop there (`events.end_capture`).
+    fn end(&mut self) -> Outcome {
+        let sim = self.sim;
+        let set = &sim.settings;
+        if set.switching != Switching::Events {
+            return Outcome::Completed;
+        }
+        let settle = sim.plan.params().double_support;
+        let end = self.plant.end_capture(sim.real, &self.active, settle);
+        self.recorder.metrics.end_capture = Some(end);
+        if set.events.end_capture && !(end.margin() >= 0.0) {
+            let reason = FallReason::CannotStop { capture_point: end.capture_point, viable: end.viable };
+            return Fall::at(self.k as f64 * set.control_dt, reason).into();
+        }
+        Outcome::Completed
     }
 
     /// How the run ended, once it has.
@@ -535,9 +553,7 @@ impl<S: Controller<6>, D: Controller<5>> Run<'_, S, D> {
         // not capturable in place: a step change, or hurry to the next step
         // the capture-point error grows like e^{ω t} until the planned landing
         let ahead = base.landing_after(t).map_or(0.0, |l| error.abs() * (push.omega() * (l - t)).exp());
-        // (the walk's last step is not changed: `GaitPlan::stepped_from`)
-        let last = base.in_last_swing(t);
-        if let Some(stepping) = push.stepping().filter(|s| !self.stepped && !last && ahead > s.threshold) {
+        if let Some(stepping) = push.stepping().filter(|s| !self.stepped && ahead > s.threshold) {
             let (step, search) = best_step(base, &stepping, t, force, height, offset);
             let accepted = step.is_some();
             let mut margins = None;

@@ -111,6 +111,20 @@ pub struct EventSettings {
     /// robot falling with its swing foot in the air at that instant is
     /// counted as walked (the behaviour before 2026-12-24).
     pub land_last: bool,
+    /// A walk is walked only if, at its end, the pendulum could stop on
+    /// its feet (default `true`; docs/simulation.md): the real robot's
+    /// capture point `x + ẋ/ω` (its CoM, `ω = √(g/z)` at the CoM's height)
+    /// must lie in the interval from which a centre of pressure anywhere in
+    /// the support holds it, under the external forces acting at the end
+    /// held for ever (their ZMP shift `Σ F_x z / (m g)`). The support is
+    /// the contacts the robot has at the end for the plan's double-support
+    /// time (the time its gait takes to bring a foot flat), then both feet
+    /// flat (in a single support: the stance foot). Otherwise the run ends
+    /// `Fell { cannot_stop }` at its end. Measured in
+    /// `Metrics::end_capture` either way. `false`: the behaviour before
+    /// 2026-12-24 (a run that lands its last step is walked, however fast
+    /// it is falling then).
+    pub end_capture: bool,
 }
 
 /// The reference while the robot waits for a late contact (the plan's
@@ -142,6 +156,7 @@ impl Default for EventSettings {
             touch: 1e-6,
             retime: false,
             land_last: true,
+            end_capture: true,
         }
     }
 }

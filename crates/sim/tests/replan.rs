@@ -211,24 +211,77 @@ fn a_step_search_records_its_best_candidate_and_the_candidates_out_of_reach() {
     assert!((rate - d.max_rate).abs() < 1e-6, "{rate} at {b:?}");
 }
 
-/// The walk's last step is not changed: the walk would end at the changed
-/// landing, and the run be called walked with nothing after it to show the
-/// change holds (a one-cycle walk pushed at 20 N from 0.2 s once changed
-/// its only step to land at 0.90 s and "completed" there, its capture
-/// point 0.78 m off). In two cycles the same push has its first step
-/// searched; in one no step is searched, and the run reaches no end
-/// before the plan's.
+/// The walk's last step is changed as any other, and the walk's end is
+/// judged by its stop (`events.end_capture`). Under 20 N from 0.2 s a
+/// one-cycle walk once changed its only step to land at 0.90 s and was
+/// called walked there with its capture point 0.78 m off, before the last
+/// step was left unchanged for that reason; now the step is searched, and
+/// the end is walked only if the pendulum can stop there.
 #[test]
-fn the_walks_last_step_is_not_changed() {
+fn the_walks_last_step_is_changed_and_its_end_judged_by_its_stop() {
     let step =
         biped_sim::Capture { step: Some(biped_sim::Stepping::default()), ..biped_sim::Capture::default() };
-    let searched = |m: &Metrics| m.replans.iter().any(|r| r.trigger == biped_sim::ReplanTrigger::Step);
-    let (_, two) = common::simulate_with("fuzzy", 2, full_layer(Some(step)), push(20.0, 0.2), |_| {});
-    assert!(searched(&two), "{:?}", two.replans);
+    let stepped_after = |m: &Metrics, t: f64| m.replans.iter().any(|r| r.step.is_some() && r.t > t);
+    // one cycle, 20 N from 0.2 s: the step is taken, and not called walked
     let (o, one) = common::simulate_with("fuzzy", 1, full_layer(Some(step)), push(20.0, 0.2), |_| {});
-    assert!(!searched(&one), "{:?}", one.replans);
-    let plan = common::plan(&common::robot(), 1);
-    assert!(!o.walked() || one.duration >= plan.duration() - 1e-9, "{o}: {} s", one.duration);
+    assert!(stepped_after(&one, 0.0), "{:?}", one.replans);
+    assert!(!o.walked(), "{o}");
+    // two cycles, 20 N from 5.1 s: a step in the last single support
+    // (4.2–7.0 s) walks, its end viable; without the step the robot falls
+    let (o, m) = common::simulate_with("fuzzy", 2, full_layer(Some(step)), push(20.0, 5.1), |_| {});
+    assert_eq!(o, Outcome::Completed, "{o}");
+    honest(&m);
+    assert!(stepped_after(&m, 4.2), "{:?}", m.replans);
+    let end = m.end_capture.expect("a walk's end is judged");
+    assert!(end.margin() >= 0.0 && m.duration < 7.0, "{end:?} {}", m.duration);
+    let capture = biped_sim::Capture::default();
+    let (o, _) = common::simulate_with("fuzzy", 2, full_layer(Some(capture)), push(20.0, 5.1), |_| {});
+    assert!(!o.walked(), "{o}");
+}
+
+/// A walk whose pendulum cannot stop at its end is not walked
+/// (`events.end_capture`): −10 N from 6.1 s, the capture point 6 mm ahead
+/// of what the feet can hold; `end_capture: false` calls the same run
+/// walked and records the same measurement. The measurement against a
+/// second formulation, the plan's own pendulum (`GaitPlan::capture_region`
+/// at its end, the stop's supports from the plan's feet): an unpushed walk
+/// ends where its plan does, within millimetres, and a push's ZMP shift
+/// is the plan's for the hip's height.
+#[test]
+fn a_walk_whose_pendulum_cannot_stop_is_not_walked() {
+    use biped_sim::FallReason;
+    let step =
+        biped_sim::Capture { step: Some(biped_sim::Stepping::default()), ..biped_sim::Capture::default() };
+    let (o, m) = common::simulate_with("fuzzy", 2, full_layer(Some(step)), push(-10.0, 6.1), |_| {});
+    let end = m.end_capture.expect("the end is measured");
+    assert!(end.margin() < 0.0, "{end:?}");
+    let Outcome::Fell { t, reason: FallReason::CannotStop { capture_point, viable } } = o else {
+        panic!("{o}")
+    };
+    assert_eq!((capture_point, viable), (end.capture_point, end.viable));
+    assert!((t - m.duration).abs() < 1e-9 && t > 6.9, "{t} {}", m.duration);
+    let mut off = full_layer(Some(step));
+    off.events.end_capture = false;
+    let (o, m_off) = common::simulate_with("fuzzy", 2, off, push(-10.0, 6.1), |_| {});
+    assert_eq!(o, Outcome::Completed);
+    assert_eq!(m_off.end_capture, Some(end));
+    // the plan's pendulum at its end
+    let robot = common::robot();
+    let plan = common::plan(&robot, 2);
+    let h = plan.params().hip_height;
+    let (o, m) = common::simulate_with("fuzzy", 2, SimSettings::default(), vec![], |_| {});
+    assert_eq!(o, Outcome::Completed);
+    let (end, planned) =
+        (m.end_capture.unwrap(), plan.capture_region(plan.duration(), 0.0, h, None).unwrap());
+    assert!(end.shift == 0.0 && end.margin() > 0.02, "{end:?}");
+    assert!((end.capture_point - planned.dcm).abs() < 5e-3, "{end:?} {planned:?}");
+    assert!(
+        (end.viable[0] - planned.lo).abs() < 5e-3 && (end.viable[1] - planned.hi).abs() < 5e-3,
+        "{end:?} {planned:?}"
+    );
+    let d = plan.zmp_shift(-10.0, h);
+    let pushed = m_off.end_capture.unwrap();
+    assert!((pushed.shift / d - 1.0).abs() < 0.03, "{} vs {d}", pushed.shift);
 }
 
 /// With step adjustment on but no push the walk is the one without it,
@@ -332,8 +385,9 @@ fn the_pendulums_bound_takes_the_best_step_of_the_grid() {
     assert!(change.landing >= 0.7 + grid.earliest && region.margin() < 0.0, "{dsp:?}");
     let back = bound(-10.0, 1.3);
     assert!(back.step.unwrap().0.shift < 0.0 && back.step.unwrap().1.margin() > 0.0, "{back:?}");
-    // no heel strike left: in place only
-    assert!(bound(10.0, plan.duration() - 0.5).step.is_none());
+    // the walk's last step too: its stop comes after it
+    let last = bound(10.0, plan.duration() - 0.5);
+    assert!(last.step.unwrap().1.margin() > last.in_place.margin(), "{last:?}");
 }
 
 /// `step.select`: 10 N backwards from 1.3 s. The support guard holds the
@@ -460,20 +514,26 @@ fn an_accepted_replan_records_its_margins_even_outside_the_support() {
 fn a_walk_is_walked_only_once_its_last_step_has_landed() {
     use biped_core::Phase;
     use biped_sim::EventKind;
-    let step =
-        biped_sim::Capture { step: Some(biped_sim::Stepping::default()), ..biped_sim::Capture::default() };
     let with = |mut s: SimSettings, land_last: bool| {
         s.events.land_last = land_last;
         s
     };
+    // (the layer without its step adjustment, which now changes the last step too)
+    let step = biped_sim::Capture::default();
     let mut last = None;
-    let (o, _) =
-        common::simulate_with("fuzzy", 2, with(full_layer(Some(step)), false), push(15.0, 6.1), |s| {
-            last = Some((s.t, s.phase));
-        });
+    let mut no_stop = full_layer(Some(step));
+    no_stop.events.end_capture = false;
+    let (o, _) = common::simulate_with("fuzzy", 2, with(no_stop, false), push(15.0, 6.1), |s| {
+        last = Some((s.t, s.phase));
+    });
     assert_eq!(o, Outcome::Completed, "{o}");
     let (t, phase) = last.unwrap();
     assert!(phase == Phase::Ssp && t < 7.0, "{t} {phase:?}");
+    // (the stop at the walk's end, `events.end_capture`, does not call it
+    // walked either: its capture point is far ahead of the stance foot)
+    let (o, _) =
+        common::simulate_with("fuzzy", 2, with(full_layer(Some(step)), false), push(15.0, 6.1), |_| {});
+    assert!(matches!(o, Outcome::Fell { reason: biped_sim::FallReason::CannotStop { .. }, .. }), "{o}");
     let (o, _) =
         common::simulate_with("fuzzy", 2, with(full_layer(Some(step)), true), push(15.0, 6.1), |_| {});
     assert!(matches!(o, Outcome::Fell { t, .. } if t > 7.0), "{o}");

@@ -217,6 +217,17 @@ pub fn metrics_table(r: &RunReport) -> String {
              robot's force over â)"
         );
     }
+    if let Some(e) = &m.end_capture {
+        let _ = writeln!(
+            o,
+            "stop at the end (events.end_capture: the pendulum on the feet, the forces then held)  capture \
+             point {:.4} m, viable [{:.4}, {:.4}] m, margin {:+.1} mm",
+            e.capture_point,
+            e.viable[0],
+            e.viable[1],
+            e.margin() * 1e3
+        );
+    }
     let _ = writeln!(o, "integration  max heel drift {:.2e} m", t.max_heel_drift);
     o
 }
