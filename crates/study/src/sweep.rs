@@ -296,7 +296,7 @@ pub fn summary_figure(sweep: &Sweep, table: &Table) -> Option<Figure> {
                 col(name).is_some_and(|c| table.rows.iter().any(|r| num(r, c).is_some_and(f64::is_finite)))
             };
             if finite("step_capture_mm") {
-                metrics.push(("step_capture_mm", "capture bound, best grid step [mm]"));
+                metrics.push(("step_capture_mm", "capture bound, grid step [mm]"));
             } else if finite("capture_mm") {
                 metrics.push(("capture_mm", "capture bound in place [mm]"));
             }

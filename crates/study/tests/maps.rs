@@ -618,7 +618,7 @@ fn a_pushed_maps_figure_shows_the_capture_bound() {
     }
     let table = biped_sweep::Table { header: header.clone(), rows };
     let svg = summary_figure(&sweep, &table).unwrap().to_svg();
-    assert!(svg.contains("capture bound, best grid step [mm]"), "no bound panel");
+    assert!(svg.contains("capture bound, grid step [mm]"), "no bound panel");
     let mut in_place = table.clone();
     for r in &mut in_place.rows {
         r[col("step_capture_mm")] = "NaN".into();
