@@ -188,6 +188,15 @@ pub struct Stepping {
     /// landing height (`biped_gait::StepChange::clearance`; default 0.15,
     /// 0: the plan's own path).
     pub lift: f64,
+    /// Late in a swing a force re-plan that plans its centre of pressure
+    /// outside the support (`ComReplan::cop_margin` < 0) searches a step
+    /// at once, when the planned heel strike is less than this \[s\] away
+    /// (default 1.0; 0: never): the capture-point error the other trigger
+    /// waits for is measured against that re-plan, which already asks for
+    /// the CoP the support cannot give, and grows as `e^{ω (t_s − t)}`,
+    /// too little before a near landing. A found step replaces the force
+    /// re-plan; otherwise the force re-plan is taken as without this.
+    pub force_horizon: f64,
     /// A step change is only taken if its planned centre of pressure
     /// stays this far inside the support (`ComReplan::cop_margin`) \[m\]
     /// (default 0.01: the support guard's margin).
@@ -246,6 +255,7 @@ impl Default for Stepping {
             max_shift: 0.25,
             shifts: 11,
             lift: 0.15,
+            force_horizon: 1.0,
             min_margin: 0.01,
             cop: biped_gait::StepCop::Plan,
             swing: biped_gait::SwingPath::Shifted,
@@ -392,6 +402,7 @@ impl Replanning {
                 let most_lift = biped_gait::MAX_STEP_CLEARANCE / st.max_shift.max(f64::MIN_POSITIVE);
                 check_range("capture.step.lift", st.lift, 0.0, most_lift.min(10.0))?;
                 check_range("capture.step.min_margin", st.min_margin, -1.0, 1.0)?;
+                check_range("capture.step.force_horizon", st.force_horizon, 0.0, 10.0)?;
                 if let Some(r) = st.reanchor {
                     check_range("capture.step.reanchor", r, 0.0, biped_gait::MAX_STEP_SHIFT)?;
                 }

@@ -540,6 +540,37 @@ impl<S: Controller<6>, D: Controller<5>> Run<'_, S, D> {
         let error = if push.captures() { push.capture_error() } else { 0.0 };
         let record = |accepted, margins| ReplanRecord::new(t, force, accepted, error, trigger, margins);
         if let Some(p) = plan {
+            // a force re-plan asking for a CoP outside the support late in a
+            // swing: a step at once (`capture.step.force_horizon`)
+            let outside = !capture && p.replans().last().is_some_and(|r| r.cop_margin() < 0.0);
+            let left = base.landing_after(t).map_or(f64::INFINITY, |l| l - t);
+            let stepping = push.stepping().filter(|s| outside && !self.stepped && left < s.force_horizon);
+            if let Some(stepping) = stepping.filter(|_| self.plant.phase() == Phase::Ssp) {
+                let (step, search) = best_step(base, &stepping, t, force, height, offset);
+                let taken = step.map(|(sp, s)| {
+                    let margins = install(&mut self.plan, &mut self.last_planned, sp);
+                    self.stepped = true;
+                    (s, margins)
+                });
+                let accepted = taken.is_some();
+                let record = ReplanRecord {
+                    step: taken.map(|(s, _)| s),
+                    search: Some(search),
+                    ..ReplanRecord::new(
+                        t,
+                        force,
+                        accepted,
+                        error,
+                        ReplanTrigger::Step,
+                        taken.and_then(|(_, m)| m),
+                    )
+                };
+                self.recorder.metrics.replans.push(record);
+                if accepted {
+                    push.replanned(t);
+                    return;
+                }
+            }
             let margins = install(&mut self.plan, &mut self.last_planned, p);
             push.replanned(t);
             self.recorder.metrics.replans.push(record(true, margins));

@@ -239,6 +239,31 @@ fn the_walks_last_step_is_changed_and_its_end_judged_by_its_stop() {
     assert!(!o.walked(), "{o}");
 }
 
+/// `capture.step.force_horizon`: 7.5 N from 3.1 s, 0.4 s before the
+/// planned heel strike. The force re-plan plans the CoP outside the
+/// support, and the capture-point error measured against it stays under
+/// the step's threshold to the landing: without the horizon no step is
+/// searched and the robot falls; with it (the default, 1 s) the step is
+/// searched at that re-plan, taken, and the walk is walked, its end
+/// viable and its contacts honest.
+#[test]
+fn late_in_a_swing_a_force_replan_outside_the_support_steps_at_once() {
+    let step =
+        biped_sim::Capture { step: Some(biped_sim::Stepping::default()), ..biped_sim::Capture::default() };
+    let (o, m) = common::simulate_with("fuzzy", 2, full_layer(Some(step)), push(7.5, 3.1), |_| {});
+    assert_eq!(o, Outcome::Completed, "{o}");
+    honest(&m);
+    let first =
+        m.replans.iter().find(|r| r.trigger == biped_sim::ReplanTrigger::Step).expect("a step search");
+    assert!(first.accepted && first.step.is_some() && first.t < 3.2, "{first:?}");
+    assert!(m.end_capture.is_some_and(|e| e.margin() >= 0.0), "{:?}", m.end_capture);
+    let never = biped_sim::Stepping { force_horizon: 0.0, ..biped_sim::Stepping::default() };
+    let off = biped_sim::Capture { step: Some(never), ..biped_sim::Capture::default() };
+    let (o, m) = common::simulate_with("fuzzy", 2, full_layer(Some(off)), push(7.5, 3.1), |_| {});
+    assert!(!o.walked(), "{o}");
+    assert!(m.replans.iter().all(|r| r.trigger != biped_sim::ReplanTrigger::Step), "{:?}", m.replans);
+}
+
 /// A walk whose pendulum cannot stop at its end is not walked
 /// (`events.end_capture`): −10 N from 6.1 s, the capture point 6 mm ahead
 /// of what the feet can hold; `end_capture: false` calls the same run
@@ -312,6 +337,7 @@ fn bad_step_settings_are_refused_by_name() {
     assert_eq!(bad(biped_sim::Stepping { earliest: 0.0, ..d }), "replan.capture.step.earliest");
     assert_eq!(bad(biped_sim::Stepping { threshold: f64::NAN, ..d }), "replan.capture.step.threshold");
     assert_eq!(bad(biped_sim::Stepping { late: -0.1, ..d }), "replan.capture.step.late");
+    assert_eq!(bad(biped_sim::Stepping { force_horizon: -1.0, ..d }), "replan.capture.step.force_horizon");
     assert_eq!(bad(biped_sim::Stepping { late_landings: 6, ..d }), "replan.capture.step.shifts");
     assert_eq!(bad(biped_sim::Stepping { lift: -0.1, ..d }), "replan.capture.step.lift");
     // a clearance beyond the gait's limit at the largest shift

@@ -133,9 +133,18 @@ pub fn layer_text(s: &crate::Scenario) -> String {
             } else {
                 String::new()
             };
+            let at_once = if st.force_horizon > 0.0 {
+                format!(
+                    ", or at once when a force re-plan plans the CoP outside the support less than {} s before the \
+                     planned landing",
+                    sig(st.force_horizon)
+                )
+            } else {
+                String::new()
+            };
             parts.push(format!(
                 "step adjustment (when a capture re-plan is refused in a single support with the capture-point error, \
-                 grown as the pendulum's to the planned landing, over {} mm: the least change of {} landing times from {} s on{} × {} landing points within ±{} mm \
+                 grown as the pendulum's to the planned landing, over {} mm{at_once}: the least change of {} landing times from {} s on{} × {} landing points within ±{} mm \
                  whose planned CoP keeps {} mm inside the support{})",
                 sig(st.threshold * 1e3),
                 st.landings,
