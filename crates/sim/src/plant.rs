@@ -288,44 +288,19 @@ impl Plant {
     /// support the stance foot), as `biped_gait::GaitPlan::support_spans`
     /// ends a plan.
     pub(crate) fn end_capture(&self, robot: &Robot, ext: &Forces, settle: f64) -> crate::EndCapture {
-        let origin = self.origin();
-        let g = robot.params().gravity;
-        let m = robot.params().total_mass();
-        let kin = self.kinematics(robot);
-        let at = |lm: Landmark| match &kin {
-            Kinematics::Ssp(st) => st.landmark(lm, origin),
-            Kinematics::Dsp(st) => st.landmark(lm, origin),
-        };
-        let (com, vel) = match (&kin, self) {
-            (Kinematics::Ssp(st), Plant::Ssp { qd, .. }) => (st.com(origin), st.com_jacobian() * qd),
-            (Kinematics::Dsp(st), Plant::Dsp { qd, .. }) => (st.com(origin), st.com_jacobian() * qd),
-            _ => unreachable!("a plant's kinematics are of its phase"),
-        };
-        let omega = (g / com.y).sqrt();
-        let shift = ext.as_slice().iter().map(|f| f.force.x * at(f.at).y).sum::<f64>() / (m * g);
-        let x = |lm| at(lm).x;
-        let hull = |points: &[Landmark]| {
-            points
-                .iter()
-                .fold([f64::INFINITY, f64::NEG_INFINITY], |[lo, hi], &lm| [lo.min(x(lm)), hi.max(x(lm))])
-        };
-        let (now, flat) = match self {
-            Plant::Ssp { .. } => {
-                let stance = hull(&[Landmark::StanceHeel, Landmark::StanceToe]);
-                (stance, stance)
+        const STANCE: [Landmark; 2] = [Landmark::StanceHeel, Landmark::StanceToe];
+        const PIVOTS: [Landmark; 2] = [Landmark::StanceToe, Landmark::SwingHeel];
+        const FEET: [Landmark; 4] =
+            [Landmark::StanceHeel, Landmark::StanceToe, Landmark::SwingHeel, Landmark::SwingToe];
+        let pendulum = Pendulum { origin: self.origin(), ext, robot, settle };
+        match self {
+            Plant::Ssp { stance, q, qd, .. } => {
+                pendulum.capture(&robot.ssp(*stance).at(q, qd), qd, &STANCE, &STANCE)
             }
-            Plant::Dsp { .. } => {
-                let feet =
-                    [Landmark::StanceHeel, Landmark::StanceToe, Landmark::SwingHeel, Landmark::SwingToe];
-                (hull(&[Landmark::StanceToe, Landmark::SwingHeel]), hull(&feet))
+            Plant::Dsp { rear, q, qd, .. } => {
+                pendulum.capture(&robot.dsp(*rear).at(q, qd), qd, &PIVOTS, &FEET)
             }
-        };
-        let spans = [
-            SupportSpan { start: 0.0, end: settle, lo: now[0], hi: now[1] },
-            SupportSpan { start: settle, end: settle, lo: flat[0], hi: flat[1] },
-        ];
-        let viable = viable_dcm(&spans, omega, shift, 0.0);
-        crate::EndCapture { capture_point: com.x + vel.x / omega, viable, shift, omega }
+        }
     }
 
     /// Heights of the phase's foot points (SSP: swing heel, swing toe; DSP:
@@ -690,6 +665,47 @@ pub(crate) fn check_contact(phase: Phase, c: &ContactState, mu: f64) -> Result<(
         }
     }
     Ok(())
+}
+
+/// The real robot's pendulum at the walk's end ([`Plant::end_capture`]).
+struct Pendulum<'a> {
+    origin: f64,
+    ext: &'a Forces,
+    robot: &'a Robot,
+    settle: f64,
+}
+
+impl Pendulum<'_> {
+    /// The capture point of the chain state `st` (rates `qd`) and its
+    /// viable interval: the points `now` on the floor for `settle`, then
+    /// the points `flat` held for ever.
+    fn capture<const N: usize>(
+        &self,
+        st: &ChainState<'_, N>,
+        qd: &nalgebra::SVector<f64, N>,
+        now: &[Landmark],
+        flat: &[Landmark],
+    ) -> crate::EndCapture {
+        let (g, m) = (self.robot.params().gravity, self.robot.params().total_mass());
+        let com = st.com(self.origin);
+        let vel = st.com_jacobian() * qd;
+        let omega = (g / com.y).sqrt();
+        let at = |lm: Landmark| st.landmark(lm, self.origin);
+        let shift = self.ext.as_slice().iter().map(|f| f.force.x * at(f.at).y).sum::<f64>() / (m * g);
+        let hull = |points: &[Landmark]| {
+            points.iter().fold([f64::INFINITY, f64::NEG_INFINITY], |[lo, hi], &lm| {
+                let x = at(lm).x;
+                [lo.min(x), hi.max(x)]
+            })
+        };
+        let (now, flat) = (hull(now), hull(flat));
+        let spans = [
+            SupportSpan { start: 0.0, end: self.settle, lo: now[0], hi: now[1] },
+            SupportSpan { start: self.settle, end: self.settle, lo: flat[0], hi: flat[1] },
+        ];
+        let viable = viable_dcm(&spans, omega, shift, 0.0);
+        crate::EndCapture { capture_point: com.x + vel.x / omega, viable, shift, omega }
+    }
 }
 
 #[cfg(test)]
