@@ -34,7 +34,7 @@
 //! the centre of pressure the pendulum sees beyond the support.
 
 use crate::{GaitError, GaitPlan, StepChange};
-use biped_core::{Phase, Side, check_range};
+use biped_core::{Phase, check_range};
 
 /// The support over one span of time: the centre of pressure can be
 /// anywhere in `[lo, hi]` \[m\] from `start` to `end` \[s\].
@@ -156,11 +156,7 @@ impl GaitPlan {
         // the stop: the last step's double support, then both feet flat
         let r = self.reference(end)?;
         let (p, td) = (self.robot().params(), self.params().double_support);
-        let foot = |side: Side| match side {
-            Side::Left => p.left.foot,
-            Side::Right => p.right.foot,
-        };
-        let (rf, ff) = (foot(r.stance), foot(r.stance.other()));
+        let (rf, ff) = (p.leg(r.stance).foot, p.leg(r.stance.other()).foot);
         let front = self.swings[self.cycles()].x_end;
         let (rear_toe, front_heel) = (r.origin + rf.toe, front - ff.heel);
         let (lo, hi) = (rear_toe.min(front_heel), rear_toe.max(front_heel));

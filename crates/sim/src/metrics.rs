@@ -405,7 +405,8 @@ impl EndCapture {
     /// (negative: outside by that much; the pendulum cannot stop).
     #[must_use]
     pub fn margin(&self) -> f64 {
-        (self.capture_point - self.viable[0]).min(self.viable[1] - self.capture_point)
+        let [lo, hi] = self.viable;
+        biped_gait::CaptureRegion { dcm: self.capture_point, lo, hi }.margin()
     }
 }
 

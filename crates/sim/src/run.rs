@@ -539,52 +539,37 @@ impl<S: Controller<6>, D: Controller<5>> Run<'_, S, D> {
         let trigger = if capture { ReplanTrigger::Capture } else { ReplanTrigger::Force };
         let error = if push.captures() { push.capture_error() } else { 0.0 };
         let record = |accepted, margins| ReplanRecord::new(t, force, accepted, error, trigger, margins);
-        if let Some(p) = plan {
-            // a force re-plan asking for a CoP outside the support late in a
-            // swing: a step at once (`capture.step.force_horizon`)
-            let outside = !capture && p.replans().last().is_some_and(|r| r.cop_margin() < 0.0);
-            let left = base.landing_after(t).map_or(f64::INFINITY, |l| l - t);
-            let stepping = push.stepping().filter(|s| outside && !self.stepped && left < s.force_horizon);
-            if let Some(stepping) = stepping.filter(|_| self.plant.phase() == Phase::Ssp) {
-                let (step, search) = best_step(base, &stepping, t, force, height, offset);
-                let taken = step.map(|(sp, s)| {
-                    let margins = install(&mut self.plan, &mut self.last_planned, sp);
-                    self.stepped = true;
-                    (s, margins)
-                });
-                let accepted = taken.is_some();
-                let record = ReplanRecord {
-                    step: taken.map(|(s, _)| s),
-                    search: Some(search),
-                    ..ReplanRecord::new(
-                        t,
-                        force,
-                        accepted,
-                        error,
-                        ReplanTrigger::Step,
-                        taken.and_then(|(_, m)| m),
-                    )
-                };
-                self.recorder.metrics.replans.push(record);
-                if accepted {
-                    push.replanned(t);
+        // a force re-plan asking for a CoP outside the support late in a
+        // swing: a step at once, the re-plan kept if none is found
+        // (`capture.step.force_horizon`)
+        let left = base.landing_after(t).map_or(f64::INFINITY, |l| l - t);
+        let at_once = plan
+            .as_ref()
+            .filter(|p| !capture && p.replans().last().is_some_and(|r| r.cop_margin() < 0.0))
+            .and_then(|_| push.stepping())
+            .filter(|s| !self.stepped && self.plant.phase() == Phase::Ssp && left < s.force_horizon);
+        let (stepping, fallback) = match plan {
+            Some(p) if at_once.is_some() => (at_once, Some(p)),
+            Some(p) => {
+                let margins = install(&mut self.plan, &mut self.last_planned, p);
+                push.replanned(t);
+                self.recorder.metrics.replans.push(record(true, margins));
+                return;
+            }
+            None => {
+                push.refused(t);
+                self.recorder.metrics.replans.push(record(false, None));
+                if !capture || self.plant.phase() != Phase::Ssp {
                     return;
                 }
+                // not capturable in place: a step change, or hurry to the next step
+                // the capture-point error grows like e^{ω t} until the planned landing
+                let ahead =
+                    base.landing_after(t).map_or(0.0, |l| error.abs() * (push.omega() * (l - t)).exp());
+                (push.stepping().filter(|s| !self.stepped && ahead > s.threshold), None)
             }
-            let margins = install(&mut self.plan, &mut self.last_planned, p);
-            push.replanned(t);
-            self.recorder.metrics.replans.push(record(true, margins));
-            return;
-        }
-        push.refused(t);
-        self.recorder.metrics.replans.push(record(false, None));
-        if !capture || self.plant.phase() != Phase::Ssp {
-            return;
-        }
-        // not capturable in place: a step change, or hurry to the next step
-        // the capture-point error grows like e^{ω t} until the planned landing
-        let ahead = base.landing_after(t).map_or(0.0, |l| error.abs() * (push.omega() * (l - t)).exp());
-        if let Some(stepping) = push.stepping().filter(|s| !self.stepped && ahead > s.threshold) {
+        };
+        if let Some(stepping) = stepping {
             let (step, search) = best_step(base, &stepping, t, force, height, offset);
             let accepted = step.is_some();
             let mut margins = None;
@@ -605,6 +590,12 @@ impl<S: Controller<6>, D: Controller<5>> Run<'_, S, D> {
             if accepted {
                 return;
             }
+        }
+        if let Some(p) = fallback {
+            let margins = install(&mut self.plan, &mut self.last_planned, p);
+            push.replanned(t);
+            self.recorder.metrics.replans.push(record(true, margins));
+            return;
         }
         if error > 0.0 {
             self.rate = self.push.as_ref().map_or(1.0, PushEstimator::hurry);

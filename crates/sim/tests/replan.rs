@@ -103,6 +103,11 @@ fn bad_settings_are_refused_by_name() {
     assert_eq!(bad(Replanning { hold: -1.0, ..d }), "replan.hold");
 }
 
+/// Capture-point feedback with the default step adjustment.
+fn with_step() -> biped_sim::Capture {
+    biped_sim::Capture { step: Some(biped_sim::Stepping::default()), ..biped_sim::Capture::default() }
+}
+
 fn full_layer(capture: Option<biped_sim::Capture>) -> SimSettings {
     common::layer(Some(Replanning { capture, ..Replanning::default() }), true, true)
 }
@@ -158,8 +163,7 @@ fn a_hurried_clock_lands_the_swing_foot_early() {
 /// ahead, the rest of the walk follows, and the contacts stay honest.
 #[test]
 fn a_step_change_walks_the_push_in_place_capture_cannot_take() {
-    let step =
-        biped_sim::Capture { step: Some(biped_sim::Stepping::default()), ..biped_sim::Capture::default() };
+    let step = with_step();
     let (o, m) = common::simulate_with("fuzzy", 2, full_layer(Some(step)), push(20.0, 1.3), |_| {});
     assert_eq!(o, Outcome::Completed, "{o}");
     honest(&m);
@@ -219,8 +223,7 @@ fn a_step_search_records_its_best_candidate_and_the_candidates_out_of_reach() {
 /// the end is walked only if the pendulum can stop there.
 #[test]
 fn the_walks_last_step_is_changed_and_its_end_judged_by_its_stop() {
-    let step =
-        biped_sim::Capture { step: Some(biped_sim::Stepping::default()), ..biped_sim::Capture::default() };
+    let step = with_step();
     let stepped_after = |m: &Metrics, t: f64| m.replans.iter().any(|r| r.step.is_some() && r.t > t);
     // one cycle, 20 N from 0.2 s: the step is taken, and not called walked
     let (o, one) = common::simulate_with("fuzzy", 1, full_layer(Some(step)), push(20.0, 0.2), |_| {});
@@ -248,8 +251,7 @@ fn the_walks_last_step_is_changed_and_its_end_judged_by_its_stop() {
 /// viable and its contacts honest.
 #[test]
 fn late_in_a_swing_a_force_replan_outside_the_support_steps_at_once() {
-    let step =
-        biped_sim::Capture { step: Some(biped_sim::Stepping::default()), ..biped_sim::Capture::default() };
+    let step = with_step();
     let (o, m) = common::simulate_with("fuzzy", 2, full_layer(Some(step)), push(7.5, 3.1), |_| {});
     assert_eq!(o, Outcome::Completed, "{o}");
     honest(&m);
@@ -275,8 +277,7 @@ fn late_in_a_swing_a_force_replan_outside_the_support_steps_at_once() {
 #[test]
 fn a_walk_whose_pendulum_cannot_stop_is_not_walked() {
     use biped_sim::FallReason;
-    let step =
-        biped_sim::Capture { step: Some(biped_sim::Stepping::default()), ..biped_sim::Capture::default() };
+    let step = with_step();
     let (o, m) = common::simulate_with("fuzzy", 2, full_layer(Some(step)), push(-10.0, 6.1), |_| {});
     let end = m.end_capture.expect("the end is measured");
     assert!(end.margin() < 0.0, "{end:?}");
@@ -313,8 +314,7 @@ fn a_walk_whose_pendulum_cannot_stop_is_not_walked() {
 /// bit for bit: no capture error reaches the step's threshold.
 #[test]
 fn without_a_push_step_adjustment_changes_nothing() {
-    let step =
-        biped_sim::Capture { step: Some(biped_sim::Stepping::default()), ..biped_sim::Capture::default() };
+    let step = with_step();
     let capture = biped_sim::Capture::default();
     let (o0, m0) = common::simulate_with("fuzzy", 2, full_layer(Some(capture)), vec![], |_| {});
     let (o, m) = common::simulate_with("fuzzy", 2, full_layer(Some(step)), vec![], |_| {});
@@ -514,8 +514,7 @@ fn an_accepted_replan_records_its_margins_even_outside_the_support() {
     assert!(mg.cop < -0.05, "the planned CoP {} m inside", mg.cop);
     // with capture feedback and steps (20 N from 2.0 s): refused capture
     // re-plans have no margins, the accepted step its search's margin
-    let step =
-        biped_sim::Capture { step: Some(biped_sim::Stepping::default()), ..biped_sim::Capture::default() };
+    let step = with_step();
     let (_, m) = common::simulate_with("fuzzy", 2, full_layer(Some(step)), push(20.0, 2.0), |_| {});
     let refused = m.replans.iter().filter(|r| !r.accepted).count();
     assert!(refused > 0, "{:?}", m.replans);
