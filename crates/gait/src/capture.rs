@@ -194,6 +194,28 @@ impl GaitPlan {
         spans_with_step(&phases, k, from, change)
     }
 
+    /// [`GaitPlan::stepped_spans`] for a change made at `t` in a double
+    /// support whose rear foot lifts at `lift` ([`GaitPlan::lifted_from`]):
+    /// the double support ends at `lift`, the front foot stands alone,
+    /// flat, until the landing.
+    ///
+    /// # Errors
+    /// `t` not in a double support followed by a heel strike, `lift` not
+    /// in `[t, planned toe-off)`, and as [`GaitPlan::stepped_spans`].
+    pub fn lifted_spans(&self, t: f64, lift: f64, change: StepChange) -> Result<Vec<SupportSpan>, GaitError> {
+        let phases = self.phase_supports()?;
+        let (k, from) = next_strike(&phases, t, true)?;
+        let toe_off = phases[k - 1].span.start;
+        if from >= toe_off {
+            return Err(GaitError::Infeasible {
+                t,
+                what: "a lift-off can only be hurried in a double support".into(),
+            });
+        }
+        check_range("lift", lift, t, toe_off - 1e-9)?;
+        spans_with_step(&phases, k, lift, change)
+    }
+
     /// The most an ankle can land from the other's (either way along x)
     /// with the hip at the plan's height above both \[m\]: `2 √(L² − h²)`,
     /// `L` the shorter leg (thigh plus shank) and `h` the hip height (0

@@ -68,8 +68,8 @@ pub use replan::{
     TRANSITION_FRACTIONS,
 };
 pub use step::{
-    MAX_STEP_CLEARANCE, MAX_STEP_SHIFT, MIN_STEP_RATE, MIN_STEP_TIME, StepChange, StepCop, StepRecord,
-    StepStyle, SwingPath, clock_peak_rate, earliest_landing, latest_landing,
+    MAX_STEP_CLEARANCE, MAX_STEP_SHIFT, MIN_LIFT_TIME, MIN_STEP_RATE, MIN_STEP_TIME, StepChange, StepCop,
+    StepRecord, StepStyle, SwingPath, clock_peak_rate, earliest_landing, latest_landing,
 };
 pub use summary::{BreakPoint, PhaseStats, PlanSummary, break_points, summarize};
 

@@ -263,11 +263,30 @@ pub struct StepRecord {
     pub planned_landing: f64,
     /// The change.
     pub change: StepChange,
+    /// The hurried lift-off of a change made in a double support
+    /// ([`GaitPlan::lifted_from`]; `None`: made in the single support).
+    pub lift: Option<f64>,
     /// The heel strike and the end of the following double support, in the
     /// plan's time before any step change \[s\].
     pub(crate) strike: f64,
     pub(crate) next_dsp: f64,
 }
+
+/// What the desired centre of pressure of a step change is at a knot
+/// ([`GaitPlan::stepped_from_with`], [`GaitPlan::lifted_from`]).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Cop {
+    /// The plateau `c` that keeps `ẋ` continuous.
+    Plateau,
+    /// Held in the double support's polygon until the hurried lift-off.
+    Dsp,
+    /// The plan's own, moved with the support.
+    Plan,
+}
+
+/// Shortest time \[s\] from a change in a double support to its hurried
+/// lift-off ([`GaitPlan::lifted_from`]).
+pub const MIN_LIFT_TIME: f64 = 0.02;
 
 /// How long after a changed heel strike (and the end of its double
 /// support) the desired ZMP takes to jump to the new support \[s\].
@@ -384,39 +403,120 @@ impl GaitPlan {
         offset: [f64; 2],
         style: StepStyle,
     ) -> Result<GaitPlan, GaitError> {
+        self.step_core(t, None, change, force, height, offset, style)
+    }
+
+    /// This plan with the double support running at `t` ending at `lift`
+    /// (its clock hurried: the warp from `t` to `lift` that brings the
+    /// planned toe-off there, everything after it that much earlier), and
+    /// then the step of the single support that follows changed as
+    /// [`GaitPlan::stepped_from_with`] changes it, decided at `t`: the
+    /// swing (the rear foot) lifts at `lift` and lands at `change.landing`,
+    /// `change.shift` further (docs/robust.md, section 7, "In a double
+    /// support"). The desired centre of pressure goes from the old plan's
+    /// at `t` (plus the new force's shift) to that value clamped to the
+    /// double support's polygon less a quarter of its length at each end
+    /// by `t + ε`, is held there to `lift`, and then goes to the plateau
+    /// `c` over `ε` (`ε` = [`crate::RISE`], at most half the time), held to
+    /// the landing as in a single support's change. Recorded with
+    /// [`StepRecord::lift`].
+    ///
+    /// # Errors
+    /// `t` not in a double support, `lift` not in `[t + MIN_LIFT_TIME,
+    /// planned toe-off)`, and otherwise as [`GaitPlan::stepped_from`] with
+    /// the landing's range taken from `lift` and the hurried plan's
+    /// heel strike.
+    #[allow(clippy::too_many_arguments)]
+    pub fn lifted_from(
+        &self,
+        t: f64,
+        lift: f64,
+        change: StepChange,
+        force: f64,
+        height: f64,
+        offset: [f64; 2],
+        style: StepStyle,
+    ) -> Result<GaitPlan, GaitError> {
+        self.step_core(t, Some(lift), change, force, height, offset, style)
+    }
+
+    /// When the double support running at `t` ends, in the plan's time
+    /// (`None` if `t` is not in a double support).
+    #[must_use]
+    pub fn toe_off_after(&self, t: f64) -> Option<f64> {
+        let (k, phase) = self.phase_at(t);
+        (phase == Phase::Dsp)
+            .then(|| self.plan_time(k as f64 * self.params().cycle + self.params().double_support))
+    }
+
+    /// [`GaitPlan::stepped_from_with`] (`lift` `None`) and
+    /// [`GaitPlan::lifted_from`].
+    #[allow(clippy::too_many_arguments)]
+    fn step_core(
+        &self,
+        t: f64,
+        lift: Option<f64>,
+        change: StepChange,
+        force: f64,
+        height: f64,
+        offset: [f64; 2],
+        style: StepStyle,
+    ) -> Result<GaitPlan, GaitError> {
         let cop = style.cop;
         check_range("t", t, 0.0, self.duration())?;
         crate::replan::check_offset(offset)?;
-        let Some(planned) = self.landing_after(t) else {
-            return Err(GaitError::Infeasible {
-                t,
-                what: "a step can only be changed in a single support".into(),
-            });
-        };
-        check_range("landing", change.landing, t + MIN_STEP_TIME, latest_landing(t, planned))?;
-        check_range("shift", change.shift, -MAX_STEP_SHIFT, MAX_STEP_SHIFT)?;
-        check_range("clearance", change.clearance, 0.0, MAX_STEP_CLEARANCE)?;
         let p = *self.params();
         let (k, _) = self.phase_at(t);
-        let last_step = self.in_last_swing(t);
         let tc = p.cycle;
-        // base-plan times: now, the heel strike, the end of the next double
-        // support, the next swing's lift-off and strike
-        let now = self.base_time(t)[0];
+        // the plan's time the swing starts from (`t`, or the hurried toe-off),
+        // the heel strike planned then, and the double support's hurry
+        let (from, planned, hurry) = match lift {
+            None => match self.landing_after(t) {
+                Some(planned) => (t, planned, None),
+                None => {
+                    return Err(GaitError::Infeasible {
+                        t,
+                        what: "a step can only be changed in a single support".into(),
+                    });
+                }
+            },
+            Some(lift) => {
+                let Some(toe_off) = self.toe_off_after(t) else {
+                    return Err(GaitError::Infeasible {
+                        t,
+                        what: "a lift-off can only be hurried in a double support".into(),
+                    });
+                };
+                check_range("lift", lift, t + MIN_LIFT_TIME, toe_off - 1e-6)?;
+                let warp = Warp { a: t, b: lift, gain: toe_off - lift };
+                (lift, self.plan_time((k + 1) as f64 * tc) - warp.gain, Some(warp))
+            }
+        };
+        check_range("landing", change.landing, from + MIN_STEP_TIME, latest_landing(from, planned))?;
+        check_range("shift", change.shift, -MAX_STEP_SHIFT, MAX_STEP_SHIFT)?;
+        check_range("clearance", change.clearance, 0.0, MAX_STEP_CLEARANCE)?;
+        let last_step = k + 1 >= self.cycles();
+        // base-plan times: the swing's start (now, or the planned toe-off),
+        // the heel strike, the end of the next double support
+        let now = match lift {
+            None => self.base_time(t)[0],
+            Some(_) => k as f64 * tc + p.double_support,
+        };
         let strike = (k + 1) as f64 * tc;
         let next_dsp = strike + p.double_support;
         let delta = change.shift;
-        // the swing ankle's x now (a re-targeted path starts there)
+        let mut plan = self.clone();
+        plan.warps.extend(hurry);
+        // the swing ankle's x when it starts (a re-targeted path starts there)
         let start_x = {
-            let f = self.foot(self.swings[k + 1].side, t);
+            let f = plan.foot(plan.swings[k + 1].side, from);
             [f.ankle[0].x, f.ankle[1].x, f.ankle[2].x]
         };
-        let mut plan = self.clone();
-        plan.warps.push(Warp { a: t, b: change.landing, gain: planned - change.landing });
+        plan.warps.push(Warp { a: from, b: change.landing, gain: planned - change.landing });
         // swings[i] moves in cycle i − 1: swings[k + 1] is the changed swing
         let swing = &mut plan.swings[k + 1];
         match style.swing {
-            SwingPath::Retargeted => swing.retarget(t, change.landing, start_x, delta)?,
+            SwingPath::Retargeted => swing.retarget(from, change.landing, start_x, delta)?,
             SwingPath::Shifted => {
                 swing.x_end += delta;
                 swing.shifts.push(Ramp { a: now, b: strike, delta });
@@ -430,7 +530,8 @@ impl GaitPlan {
             swing.raises.push(Bump { a: now, b: strike, height });
         }
         translate_later(&mut plan.swings, k + 2, (next_dsp, strike + tc), delta);
-        plan.steps.push(StepRecord { at: t, planned_landing: planned, change, strike, next_dsp });
+        let planned_landing = planned + hurry.map_or(0.0, |w| w.gain);
+        plan.steps.push(StepRecord { at: t, planned_landing, change, lift, strike, next_dsp });
         // The desired centre of pressure: from the old plan's at `t` (plus
         // the new force's shift, which the push moved it by before it was
         // known) to a constant `c` by `t + ε`, held to the landing; from the landing on the plan's own,
@@ -443,34 +544,55 @@ impl GaitPlan {
         let (old_drive, _, old_com) = self.pendulum_at(t);
         let shift = self.zmp_shift(force, height);
         let landing = change.landing;
-        let eps = crate::replan::RISE.min(0.5 * (landing - t));
         let start = old_drive.eval(t).0 + shift;
-        // knots: (time, base time to evaluate at, whether `c` applies)
-        let mut at: Vec<(f64, f64, bool)> = vec![(t + eps, plan.base_time(t + eps)[0], true)];
+        // in a double support: the CoP held in its polygon, a quarter of
+        // its length inside, until the hurried lift-off
+        let dsp_cop = match lift {
+            None => start,
+            Some(_) => {
+                let poly = self.support(&self.reference(t)?);
+                let q = 0.25 * (poly.hi - poly.lo);
+                start.clamp(poly.lo + q, poly.hi - q)
+            }
+        };
+        let eps_dsp = crate::replan::RISE.min(0.5 * (from - t));
+        let eps = crate::replan::RISE.min(0.5 * (landing - from));
+        // (the CoP's first rise: in a single support the plateau's)
+        let rise = if lift.is_some() { eps_dsp } else { eps };
+        // the plateau from here on
+        let held_from = from + eps;
+        // knots: (time, base time to evaluate at, what the CoP is there)
+        let mut at: Vec<(f64, f64, Cop)> = vec![(held_from, plan.base_time(held_from)[0], Cop::Plateau)];
+        if lift.is_some() {
+            at.push((t + eps_dsp, 0.0, Cop::Dsp));
+            at.push((from, 0.0, Cop::Dsp));
+        }
         let mut jumps = Vec::new();
         for st in &plan.steps {
             for j in [st.strike, st.next_dsp] {
                 let s = plan.plan_time(j);
-                if s > t + eps + 1e-9 && s + JUMP < plan.duration() {
+                if s > held_from + 1e-9 && s + JUMP < plan.duration() {
                     // the jump, over a millisecond after the switch
                     jumps.push(s);
-                    at.push((s, j - 1e-9, (s - landing).abs() < 1e-9));
-                    at.push((s + JUMP, plan.base_time(s + JUMP)[0], false));
+                    let held = if (s - landing).abs() < 1e-9 { Cop::Plateau } else { Cop::Plan };
+                    at.push((s, j - 1e-9, held));
+                    at.push((s + JUMP, plan.base_time(s + JUMP)[0], Cop::Plan));
                 }
             }
         }
         for &(u, _) in self.drive_profile().knots() {
             let s = plan.plan_time(u);
-            if s > t + eps + 1e-9 && !jumps.iter().any(|j| (j - s).abs() < 1e-9) {
+            if s > held_from + 1e-9 && !jumps.iter().any(|j| (j - s).abs() < 1e-9) {
                 // (the walk's last step: the plateau is held to its end, the landing)
-                at.push((s, u, s < landing - 1e-9 || last_step));
+                let held = if s < landing - 1e-9 || last_step { Cop::Plateau } else { Cop::Plan };
+                at.push((s, u, held));
             }
         }
         // the balanced offset's ramp: 1 from the landing to the end of the
         // next double support, down to 0 at the next heel strike
         let (dsp_end, next_strike) = (plan.plan_time(next_dsp), plan.plan_time(strike + tc));
         if cop == StepCop::Balanced && next_strike < plan.duration() - 1e-9 {
-            at.push((next_strike, strike + tc, false));
+            at.push((next_strike, strike + tc, Cop::Plan));
         }
         at.sort_by(|a, b| a.0.total_cmp(&b.0));
         at.dedup_by(|a, b| (a.0 - b.0).abs() < 1e-9);
@@ -487,7 +609,11 @@ impl GaitPlan {
         let profile = |c: f64, b: f64| {
             let mut knots = vec![(t, start - shift)];
             knots.extend(at.iter().map(|&(s, u, held)| {
-                let cop = if held { c } else { base.eval(u).0 + plan.moved(u) + b * ramp(s) };
+                let cop = match held {
+                    Cop::Plateau => c,
+                    Cop::Dsp => dsp_cop,
+                    Cop::Plan => base.eval(u).0 + plan.moved(u) + b * ramp(s),
+                };
                 (s, cop - shift)
             }));
             crate::lipm::ZmpProfile::new(knots)
@@ -503,13 +629,16 @@ impl GaitPlan {
                 // it, and the supports of the changed steps the margins
                 let c_of = |b: f64| plan.continuous(t, x0, x_end, |c| Ok(profile(c, b)?)).map(|r| r.0);
                 let (c0, c1) = (c_of(0.0)?, c_of(1.0)?);
-                let spans = self.stepped_spans(t, change)?;
+                let spans = match lift {
+                    None => self.stepped_spans(t, change)?,
+                    Some(lift) => self.lifted_spans(t, lift, change)?,
+                };
                 let horizon = landing + p.double_support + crate::replan::MARGIN_AFTER;
                 let margin = |b: f64| {
                     let c = c0 + (c1 - c0) * b;
                     let Ok(prof) = profile(c, b) else { return f64::NEG_INFINITY };
                     let mut m = f64::INFINITY;
-                    let mut s = t + eps;
+                    let mut s = t + rise;
                     while s <= horizon {
                         // (not within 2 ms of a support switch: the jumps)
                         if let Some(sp) = spans.iter().find(|sp| s >= sp.start + 2e-3 && s < sp.end - 2e-3) {
@@ -534,7 +663,7 @@ impl GaitPlan {
         let solved = crate::replan::Solved {
             t,
             transition: landing - t + p.double_support,
-            rise: eps,
+            rise,
             force,
             height,
             shift,
@@ -604,7 +733,7 @@ impl GaitPlan {
         }
         translate_later(&mut plan.swings, c + 1, (next_dsp, strike + tc), shift);
         let change = StepChange { landing: t, shift, clearance: 0.0 };
-        plan.steps.push(StepRecord { at: t, planned_landing: t, change, strike, next_dsp });
+        plan.steps.push(StepRecord { at: t, planned_landing: t, change, lift: None, strike, next_dsp });
         // the driving ZMP in force, moved with the supports from `t` on
         let (old_drive, old_shift, old_com) = self.pendulum_at(t);
         let moved = |s: f64| {

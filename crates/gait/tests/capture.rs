@@ -292,3 +292,27 @@ fn a_margin_shrinks_every_support_before_the_viable_interval_is_found() {
     let e = plan.capture_region_within(1.3, 20.0, h, None, -0.01).unwrap_err();
     assert_eq!(common::field(e), "margin");
 }
+
+#[test]
+fn a_hurried_lift_off_gives_the_lifted_plans_supports() {
+    // the schedule built from the plan's supports against the supports of
+    // the re-planned walk itself (GaitPlan::lifted_from)
+    let plan = forward(2);
+    let h = plan.params().hip_height;
+    for (t, lift, change) in [
+        (0.2, 0.3, StepChange { landing: 1.2, shift: 0.1, clearance: 0.0 }),
+        (0.05, 0.6, StepChange { landing: 3.0, shift: -0.05, clearance: 0.0 }),
+        // the last step's double support: its stop moves with it
+        (3.6, 3.7, StepChange { landing: 4.5, shift: 0.15, clearance: 0.0 }),
+    ] {
+        let style = biped_gait::StepStyle::default();
+        let lifted = plan.lifted_from(t, lift, change, 0.0, h, [0.0, 0.0], style).unwrap();
+        assert_spans_eq(&plan.lifted_spans(t, lift, change).unwrap(), &lifted.support_spans().unwrap(), 1e-9);
+    }
+    // lifted at its start, the spans are the bound's that lift at once
+    let change = StepChange { landing: 1.2, shift: 0.1, clearance: 0.0 };
+    let spans = plan.lifted_spans(0.2, 0.2, change).unwrap();
+    assert!(spans.iter().any(|s| s.start == 0.2 && s.end == 1.2), "{spans:?}");
+    // in a single support nothing is lifted
+    assert!(matches!(plan.lifted_spans(1.0, 1.0, change).unwrap_err(), GaitError::Infeasible { .. }));
+}

@@ -438,3 +438,107 @@ fn a_reanchored_landing_moves_the_front_foot_and_the_rest_of_the_walk() {
     assert!(matches!(plan.reanchored(2.0, shift, 0.0, h, 2.0, [0.0; 2]), Err(GaitError::Infeasible { .. })));
     assert_eq!(common::field(plan.reanchored(t, 2.0, 0.0, h, 2.0, [0.0; 2]).unwrap_err()), "shift");
 }
+
+/// A change in the first double support: the rear foot lifts at 0.3 s
+/// instead of 0.7 s and lands 0.1 m further at 1.2 s.
+const IN_DSP: (f64, f64, StepChange) = (0.2, 0.3, StepChange { landing: 1.2, shift: 0.1, clearance: 0.0 });
+
+#[test]
+fn a_double_support_hurried_to_its_lift_off_switches_when_the_change_says() {
+    let plan = forward(2);
+    let h = plan.params().hip_height;
+    let (t, lift, change) = IN_DSP;
+    let (toe_off, planned) = (plan.toe_off_after(t).unwrap(), plan.landing_after(1.0).unwrap());
+    assert_eq!((toe_off, planned), (0.7, 3.5));
+    for path in PATHS {
+        let style = StepStyle { swing: path, ..StepStyle::default() };
+        let new = plan.lifted_from(t, lift, change, 0.0, h, [0.0, 0.0], style).unwrap();
+        // unchanged before the change, C² at it
+        for s in [0.0, 0.1, t] {
+            let (a, b) = (joints(&plan.reference(s).unwrap()), joints(&new.reference(s).unwrap()));
+            for d in 0..3 {
+                for (x, y) in a[d].iter().zip(&b[d]) {
+                    assert!(
+                        (x - y).abs() < 1e-8 * (1.0 + x.abs()),
+                        "{path:?} t = {s}, derivative {d}: {x} vs {y}"
+                    );
+                }
+            }
+        }
+        // and smooth after it, through the hurried double support and the swing
+        for s in [t + 0.01, 0.25, lift - 0.01, lift + 0.01, 0.6, 1.0, change.landing - 0.01] {
+            let e = 1e-5;
+            let (m, p) = (new.reference(s - e).unwrap(), new.reference(s + e).unwrap());
+            let c = new.reference(s).unwrap();
+            let (jm, jc, jp) = (joints(&m), joints(&c), joints(&p));
+            for i in 0..jc[0].len() {
+                let v = (jp[0][i] - jm[0][i]) / (2.0 * e);
+                let a = (jp[1][i] - jm[1][i]) / (2.0 * e);
+                assert!(
+                    (v - jc[1][i]).abs() < 1e-4 * (1.0 + v.abs()),
+                    "{path:?} t = {s}, q̇[{i}]: {v} vs {}",
+                    jc[1][i]
+                );
+                assert!(
+                    (a - jc[2][i]).abs() < 1e-2 * (1.0 + a.abs()),
+                    "{path:?} t = {s}, q̈[{i}]: {a} vs {}",
+                    jc[2][i]
+                );
+            }
+        }
+        // the toe-off at the hurried lift-off, the heel strike at the landing
+        let sw = new.switches();
+        assert!(sw.iter().any(|&(s, p)| p == Phase::Ssp && (s - lift).abs() < 1e-9), "{sw:?}");
+        assert!(sw.iter().any(|&(s, p)| p == Phase::Dsp && (s - change.landing).abs() < 1e-9), "{sw:?}");
+        assert_eq!(new.phase_at(lift - 1e-6).1, Phase::Dsp);
+        assert_eq!(new.phase_at(lift + 1e-6).1, Phase::Ssp);
+        assert!((new.duration() - (plan.duration() - (planned - change.landing))).abs() < 1e-12);
+        // the heel lands `shift` further than the old plan's heel strike
+        let (after, old) = (new.reference(change.landing).unwrap(), plan.reference(planned).unwrap());
+        assert_eq!(after.swing_foot.contact, Contact::Heel);
+        let (x_new, x_old) = (after.swing_foot.ankle[0].x, old.swing_foot.ankle[0].x);
+        assert!((x_new - x_old - change.shift).abs() < 1e-9, "{x_new} vs {x_old}");
+        // the front foot is flat at the lift-off, as at the planned toe-off
+        let at_lift = new.reference(lift).unwrap();
+        assert_eq!(at_lift.phase, Phase::Ssp);
+        // recorded with its lift-off and the heel strike the plan had
+        let rec = new.step_changes();
+        assert_eq!((rec.len(), rec[0].at, rec[0].lift, rec[0].planned_landing), (1, t, Some(lift), planned));
+        // the desired CoP: in the double support's polygon, a quarter of its
+        // length inside (the push asks for more: here nothing, so it stays),
+        // to the lift-off
+        let poly = plan.support(&plan.reference(t).unwrap());
+        let q = 0.25 * (poly.hi - poly.lo);
+        for s in [t + 0.05, 0.27, lift - 1e-3] {
+            let z = new.zmp(s);
+            assert!(z >= poly.lo + q - 1e-9 && z <= poly.hi - q + 1e-9, "{s}: {z} in {poly:?}");
+        }
+        assert!(new.replans().last().unwrap().cop_margin() > 0.0);
+    }
+    // a forward push's CoP is held at the polygon's front quarter
+    let pushed = plan.lifted_from(t, lift, change, 20.0, h, [0.0, 0.0], StepStyle::default()).unwrap();
+    let poly = plan.support(&plan.reference(t).unwrap());
+    let front = poly.hi - 0.25 * (poly.hi - poly.lo);
+    assert!((pushed.zmp(0.27) - front).abs() < 1e-9, "{} vs {front}", pushed.zmp(0.27));
+}
+
+#[test]
+fn a_lift_off_that_cannot_be_hurried_is_refused_by_name() {
+    let plan = forward(2);
+    let h = plan.params().hip_height;
+    let (t, lift, change) = IN_DSP;
+    let style = StepStyle::default();
+    let field = |r: Result<GaitPlan, GaitError>| common::field(r.unwrap_err());
+    // in a single support there is no double support to hurry
+    let e = plan.lifted_from(1.0, 1.1, change, 0.0, h, [0.0; 2], style).unwrap_err();
+    assert!(matches!(e, GaitError::Infeasible { .. }), "{e:?}");
+    // a lift-off too soon, after the planned toe-off, or never
+    for bad in [t, t + 0.5 * biped_gait::MIN_LIFT_TIME, 0.7, 0.9, f64::NAN] {
+        assert_eq!(field(plan.lifted_from(t, bad, change, 0.0, h, [0.0; 2], style)), "lift", "{bad}");
+    }
+    // a landing before the hurried lift-off (plus MIN_STEP_TIME) or after the latest
+    for landing in [lift, lift + 0.01, 20.0] {
+        let c = StepChange { landing, ..change };
+        assert_eq!(field(plan.lifted_from(t, lift, c, 0.0, h, [0.0; 2], style)), "landing", "{landing}");
+    }
+}

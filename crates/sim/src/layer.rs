@@ -119,9 +119,9 @@ pub struct Capture {
     /// the next contact (the swing foot lands sooner; default 1: off).
     pub hurry: f64,
     /// Step adjustment: when a capture re-plan is refused in a single
-    /// support, the swing lands earlier and elsewhere
-    /// (`GaitPlan::stepped_from`; `None`, the default: off). Tried before
-    /// `hurry`.
+    /// support (or, with [`Stepping::lift_after`], in a double support),
+    /// the swing lands earlier and elsewhere (`GaitPlan::stepped_from`;
+    /// `None`, the default: off). Tried before `hurry`.
     pub step: Option<Stepping>,
 }
 
@@ -150,9 +150,11 @@ impl Default for Capture {
 /// keeps `min_margin` inside the support (`ComReplan::cop_margin`) the
 /// least change is taken: the smallest `|shift|/max_shift` plus
 /// `|planned − landing|/(planned − now)`, ties to the earlier candidate.
-/// The walk's last step is not changed (the walk ends at its landing:
-/// `GaitPlan::stepped_from`), so no step is searched in its last single
-/// support.
+/// The walk's last step is changed like any other; the walk's stop then
+/// judges its end (`events.end_capture`). With `lift_after`, a double
+/// support's refused capture re-plan whose capture point the pendulum
+/// cannot capture in place searches a step that lifts the rear foot early
+/// (`GaitPlan::lifted_from`).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct Stepping {
@@ -197,6 +199,16 @@ pub struct Stepping {
     /// too little before a near landing. A found step replaces the force
     /// re-plan; otherwise the force re-plan is taken as without this.
     pub force_horizon: f64,
+    /// In a double support, a refused capture re-plan (capture point over
+    /// `threshold` grown to the heel strike after the double support)
+    /// searches a step whose rear foot lifts this long after the decision
+    /// \[s\]: the double support hurried to end then
+    /// (`biped_gait::GaitPlan::lifted_from`), the grid laid out from that
+    /// lift-off to the hurried plan's heel strike, the single support
+    /// after it counted as stepped (default 0: no step in a double
+    /// support; a lift-off later than [`biped_gait::MIN_LIFT_TIME`] before
+    /// the planned toe-off is not tried).
+    pub lift_after: f64,
     /// A step change is only taken if its planned centre of pressure
     /// stays this far inside the support (`ComReplan::cop_margin`) \[m\]
     /// (default 0.01: the support guard's margin).
@@ -256,6 +268,7 @@ impl Default for Stepping {
             shifts: 11,
             lift: 0.15,
             force_horizon: 1.0,
+            lift_after: 0.0,
             min_margin: 0.01,
             cop: biped_gait::StepCop::Plan,
             swing: biped_gait::SwingPath::Shifted,
@@ -321,8 +334,9 @@ impl Stepping {
     /// force `force` \[N\] at `height` \[m\] from `onset` on, the centre of
     /// pressure anywhere in the support from the onset: in place, and with
     /// the best step change of this grid decided at the onset, or at the
-    /// next lift-off if the onset is in a double support (the layer
-    /// changes a step in a single support only). The layer decides later
+    /// next lift-off if the onset is in a double support (and, with
+    /// `lift_after`, lifting `lift_after` after the onset, as the layer
+    /// may change it there). The layer decides later
     /// (its estimate takes time) and keeps `min_margin`, so what this
     /// cannot capture the layer cannot either.
     ///
@@ -351,7 +365,51 @@ impl Stepping {
             }
             None => None,
         };
+        // with `lift_after`, a double support's change lifting at once too
+        let lifted = match (plan.toe_off_after(onset), decision) {
+            (Some(toe_off), Some(d)) if self.lift_after > 0.0 => {
+                let lift = onset + self.lift_after;
+                match plan.landing_after(d) {
+                    Some(planned) if lift < toe_off - biped_gait::MIN_LIFT_TIME => {
+                        self.lifted_capture(plan, onset, lift, planned - (toe_off - lift), force, height)?
+                    }
+                    _ => None,
+                }
+            }
+            _ => None,
+        };
+        let step = match (step, lifted) {
+            (Some(a), Some(b)) => Some(if b.1.margin() > a.1.margin() { b } else { a }),
+            (a, b) => a.or(b),
+        };
         Ok(CaptureBound { in_place, step })
+    }
+
+    /// The best change of this grid decided at `onset` in a double support
+    /// whose rear foot lifts at `lift` (`GaitPlan::lifted_spans`), the
+    /// hurried plan's heel strike at `planned`: the candidate whose capture
+    /// point is furthest inside its viable interval.
+    fn lifted_capture(
+        &self,
+        plan: &GaitPlan,
+        onset: f64,
+        lift: f64,
+        planned: f64,
+        force: f64,
+        height: f64,
+    ) -> Result<Option<(StepChange, biped_gait::CaptureRegion)>, biped_gait::GaitError> {
+        let (dcm, omega, shift) = (plan.dcm(onset)?, plan.pendulum()?.omega(), plan.zmp_shift(force, height));
+        let mut best: Option<(StepChange, biped_gait::CaptureRegion)> = None;
+        for (landing, s) in self.candidates(lift, planned) {
+            let change = StepChange { landing, shift: s, clearance: self.lift * s.abs() };
+            let Ok(spans) = plan.lifted_spans(onset, lift, change) else { continue };
+            let [lo, hi] = biped_gait::capture::viable_dcm(&spans, omega, shift, onset);
+            let region = biped_gait::CaptureRegion { dcm, lo, hi };
+            if best.is_none_or(|(_, b)| region.margin() > b.margin()) {
+                best = Some((change, region));
+            }
+        }
+        Ok(best)
     }
 }
 
@@ -403,6 +461,7 @@ impl Replanning {
                 check_range("capture.step.lift", st.lift, 0.0, most_lift.min(10.0))?;
                 check_range("capture.step.min_margin", st.min_margin, -1.0, 1.0)?;
                 check_range("capture.step.force_horizon", st.force_horizon, 0.0, 10.0)?;
+                check_range("capture.step.lift_after", st.lift_after, 0.0, 10.0)?;
                 if let Some(r) = st.reanchor {
                     check_range("capture.step.reanchor", r, 0.0, biped_gait::MAX_STEP_SHIFT)?;
                 }
@@ -539,6 +598,9 @@ pub struct StepTaken {
     pub planned: f64,
     /// How much further the heel lands \[m\].
     pub shift: f64,
+    /// The hurried lift-off of a change made in a double support
+    /// ([`Stepping::lift_after`]; `None`: made in the single support) \[s\].
+    pub lift: Option<f64>,
     /// The candidate's margin \[m\] by the search's measure
     /// ([`Stepping::select`]): `cop`, the re-planned walk's
     /// `ComReplan::cop_margin`; `viable`, how far the measured capture

@@ -153,6 +153,7 @@ impl<'a> Simulation<'a> {
             rate: 1.0,
             warp: 0.0,
             stepped: false,
+            lifted: false,
         };
         run.recorder.reserve_events(2 * self.plan.cycles() + 8);
         let initial = self.plan.reference(0.0).ok().and_then(|r0| match r0.joints {
@@ -242,6 +243,10 @@ pub struct Run<'s, S, D> {
     warp: f64,
     /// Whether this phase has tried a step change (`capture.step`).
     stepped: bool,
+    /// Whether a change in this double support already changed the next
+    /// single support's step (`capture.step.lift_after`): that single
+    /// support starts as stepped.
+    lifted: bool,
 }
 
 impl<S: Controller<6>, D: Controller<5>> Run<'_, S, D> {
@@ -559,23 +564,33 @@ impl<S: Controller<6>, D: Controller<5>> Run<'_, S, D> {
             None => {
                 push.refused(t);
                 self.recorder.metrics.replans.push(record(false, None));
-                if !capture || self.plant.phase() != Phase::Ssp {
+                // in a double support, a step only with a hurried lift-off
+                // (`capture.step.lift_after`), when the robot is in it too
+                let in_dsp = self.plant.phase() == Phase::Dsp && base.toe_off_after(t).is_some();
+                let lifts = push.stepping().is_some_and(|s| s.lift_after > 0.0);
+                if !capture || !(self.plant.phase() == Phase::Ssp || in_dsp && lifts) {
                     return;
                 }
                 // not capturable in place: a step change, or hurry to the next step
                 // the capture-point error grows like e^{ω t} until the planned landing
-                let ahead =
-                    base.landing_after(t).map_or(0.0, |l| error.abs() * (push.omega() * (l - t)).exp());
-                (push.stepping().filter(|s| !self.stepped && ahead > s.threshold), None)
+                let landing = if in_dsp { next_landing(base, t) } else { base.landing_after(t) };
+                let ahead = landing.map_or(0.0, |l| error.abs() * (push.omega() * (l - t)).exp());
+                // (in a double support only what the pendulum cannot capture in place)
+                let in_place = |s: &Stepping| {
+                    in_dsp && viable_margin(base, t, None, None, force, height, offset, s.min_margin) >= 0.0
+                };
+                (push.stepping().filter(|s| !self.stepped && ahead > s.threshold && !in_place(s)), None)
             }
         };
         if let Some(stepping) = stepping {
-            let (step, search) = best_step(base, &stepping, t, force, height, offset);
+            let lift = self.plant.phase() == Phase::Dsp;
+            let (step, search) = best_step(base, &stepping, t, lift, force, height, offset);
             let accepted = step.is_some();
             let mut margins = None;
             let taken = step.map(|(p, s)| {
                 margins = install(&mut self.plan, &mut self.last_planned, p);
                 self.stepped = true;
+                self.lifted = s.lift.is_some();
                 s
             });
             if accepted {
@@ -668,7 +683,7 @@ impl<S: Controller<6>, D: Controller<5>> Run<'_, S, D> {
         self.clock += (self.warp / dt).round() as i64;
         self.warp = 0.0;
         self.rate = 1.0;
-        self.stepped = false;
+        self.stepped = std::mem::take(&mut self.lifted) && self.plant.phase() == Phase::Ssp;
         self.toe_cleared = false;
         self.heights = None;
         self.recorder.phase_switch();
@@ -1204,28 +1219,50 @@ impl<S: Controller<6>, D: Controller<5>> Run<'_, S, D> {
 /// `stepping.min_margin`; `viable`: the measured capture point is viable on
 /// the changed supports shrunk by it), the least change
 /// ([`Stepping::cost`]; ties to the earlier candidate), `None` if none is
-/// accepted; and what the search found.
+/// accepted; and what the search found. With `in_dsp` (the robot in a
+/// double support) and the plan in one, the change lifts the rear foot
+/// early (`GaitPlan::lifted_from`, [`Stepping::lift_after`]).
 #[allow(clippy::too_many_arguments)]
 fn best_step(
     plan: &GaitPlan,
     stepping: &Stepping,
     t: f64,
+    in_dsp: bool,
     force: f64,
     height: f64,
     offset: [f64; 2],
 ) -> (Option<(GaitPlan, StepTaken)>, StepSearch) {
     let mut search = StepSearch { tried: 0, out_of_reach: 0, best: None };
-    let Some(planned) = plan.landing_after(t) else { return (None, search) };
+    // in a double support the rear foot lifts `lift_after` from now, the
+    // grid laid out from that lift-off to the hurried plan's heel strike
+    let (from, lift, planned) = match plan.toe_off_after(t).filter(|_| in_dsp) {
+        Some(toe_off) => {
+            let lift = t + stepping.lift_after;
+            let Some(planned) = next_landing(plan, t) else { return (None, search) };
+            if stepping.lift_after <= 0.0 || lift >= toe_off - biped_gait::MIN_LIFT_TIME {
+                return (None, search);
+            }
+            (lift, Some(lift), planned - (toe_off - lift))
+        }
+        None => match plan.landing_after(t) {
+            Some(planned) => (t, None, planned),
+            None => return (None, search),
+        },
+    };
     let mut best: Option<(GaitPlan, StepTaken, f64)> = None;
-    for (landing, shift) in stepping.candidates(t, planned) {
-        let cost = stepping.cost(t, planned, landing, shift);
+    for (landing, shift) in stepping.candidates(from, planned) {
+        let cost = stepping.cost(from, planned, landing, shift);
         if best.as_ref().is_some_and(|(_, _, c)| cost >= *c) {
             continue;
         }
         search.tried += 1;
         let change = StepChange { landing, shift, clearance: stepping.lift * shift.abs() };
         let style = StepStyle { cop: stepping.cop, swing: stepping.swing };
-        let Ok(p) = plan.stepped_from_with(t, change, force, height, offset, style) else {
+        let changed = match lift {
+            None => plan.stepped_from_with(t, change, force, height, offset, style),
+            Some(lift) => plan.lifted_from(t, lift, change, force, height, offset, style),
+        };
+        let Ok(p) = changed else {
             search.out_of_reach += 1;
             continue;
         };
@@ -1234,10 +1271,10 @@ fn best_step(
                 (p.replans().last().map_or(f64::NEG_INFINITY, |r| r.cop_margin()), stepping.min_margin)
             }
             StepSelect::Viable => {
-                (viable_margin(plan, t, change, force, height, offset, stepping.min_margin), 0.0)
+                (viable_margin(plan, t, lift, Some(change), force, height, offset, stepping.min_margin), 0.0)
             }
         };
-        let candidate = StepTaken { landing, planned, shift, margin };
+        let candidate = StepTaken { landing, planned, shift, lift, margin };
         if search.best.is_none_or(|b| margin > b.margin) {
             search.best = Some(candidate);
         }
@@ -1248,22 +1285,41 @@ fn best_step(
     (best.map(|(p, s, _)| (p, s)), search)
 }
 
+/// The heel strike that ends the single support running at `t`, or in a
+/// double support the one after its toe-off.
+fn next_landing(plan: &GaitPlan, t: f64) -> Option<f64> {
+    // (the walk's last single support ends with the walk, no switch)
+    plan.landing_after(t).or_else(|| plan.landing_after(plan.toe_off_after(t)? + 1e-9))
+}
+
 /// How far the capture point `offset` (`[Δx, Δẋ]` of the CoM) off the
 /// plan's at `t` is inside the viable interval of the supports `change`
 /// makes, shrunk by `margin` ([`StepSelect::Viable`]); −∞ if the plan
 /// cannot say.
+#[allow(clippy::too_many_arguments)]
 fn viable_margin(
     plan: &GaitPlan,
     t: f64,
-    change: StepChange,
+    lift: Option<f64>,
+    change: Option<StepChange>,
     force: f64,
     height: f64,
     offset: [f64; 2],
     margin: f64,
 ) -> f64 {
-    let (Ok(region), Ok(lipm)) =
-        (plan.capture_region_within(t, force, height, Some(change), margin), plan.pendulum())
-    else {
+    let region = match (lift, change) {
+        (Some(lift), Some(change)) => plan.lifted_spans(t, lift, change).and_then(|mut spans| {
+            for s in &mut spans {
+                let mid = 0.5 * (s.lo + s.hi);
+                (s.lo, s.hi) = ((s.lo + margin).min(mid), (s.hi - margin).max(mid));
+            }
+            let omega = plan.pendulum()?.omega();
+            let [lo, hi] = biped_gait::capture::viable_dcm(&spans, omega, plan.zmp_shift(force, height), t);
+            Ok(biped_gait::CaptureRegion { dcm: plan.dcm(t)?, lo, hi })
+        }),
+        _ => plan.capture_region_within(t, force, height, change, margin),
+    };
+    let (Ok(region), Ok(lipm)) = (region, plan.pendulum()) else {
         return f64::NEG_INFINITY;
     };
     let dcm = region.dcm + offset[0] + offset[1] / lipm.omega();

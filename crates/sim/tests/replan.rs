@@ -338,6 +338,8 @@ fn bad_step_settings_are_refused_by_name() {
     assert_eq!(bad(biped_sim::Stepping { threshold: f64::NAN, ..d }), "replan.capture.step.threshold");
     assert_eq!(bad(biped_sim::Stepping { late: -0.1, ..d }), "replan.capture.step.late");
     assert_eq!(bad(biped_sim::Stepping { force_horizon: -1.0, ..d }), "replan.capture.step.force_horizon");
+    assert_eq!(bad(biped_sim::Stepping { lift_after: f64::NAN, ..d }), "replan.capture.step.lift_after");
+    assert_eq!(bad(biped_sim::Stepping { lift_after: 11.0, ..d }), "replan.capture.step.lift_after");
     assert_eq!(bad(biped_sim::Stepping { late_landings: 6, ..d }), "replan.capture.step.shifts");
     assert_eq!(bad(biped_sim::Stepping { lift: -0.1, ..d }), "replan.capture.step.lift");
     // a clearance beyond the gait's limit at the largest shift
@@ -579,4 +581,108 @@ fn a_walk_is_walked_only_once_its_last_step_has_landed() {
     assert_eq!(strikes(&m0), 0);
     assert!(last.is_some_and(|(t, p)| p == Phase::Ssp && t < 3.5), "{last:?}");
     assert_eq!(strikes(&m), 1);
+}
+
+/// `capture.step.lift_after`: a step decided in a double support lifts the
+/// rear foot early (`GaitPlan::lifted_from`). Under 10 N from 0.1 s the
+/// layer takes one, lifting `lift_after` after its decision, once the
+/// pendulum cannot capture the push in place; the robot does not carry the
+/// hurried double support and falls before the lift-off (measured:
+/// docs/robust.md, section 7, "In a double support"). A push the pendulum
+/// captures in place (2.5 N) takes no such step, and without a push the
+/// option changes nothing, bit for bit.
+#[test]
+fn a_double_support_step_lifts_the_rear_foot_early_and_the_robot_does_not_carry_it() {
+    let lifting = |lift_after: f64| biped_sim::Capture {
+        step: Some(biped_sim::Stepping { lift_after, ..biped_sim::Stepping::default() }),
+        ..biped_sim::Capture::default()
+    };
+    let (o, m) = common::simulate_with("fuzzy", 2, full_layer(Some(lifting(0.1))), push(10.0, 0.1), |_| {});
+    let lifted: Vec<_> = m.replans.iter().filter(|r| r.step.is_some_and(|s| s.lift.is_some())).collect();
+    assert_eq!(lifted.len(), 1, "{:?}", m.replans);
+    let (r, step) = (lifted[0], lifted[0].step.unwrap());
+    assert!(r.accepted && r.t > 0.1 && r.t < 0.7, "{r:?}");
+    assert_eq!(step.lift, Some(r.t + 0.1));
+    assert!(step.landing >= r.t + 0.1 + biped_gait::MIN_STEP_TIME && step.landing < step.planned, "{step:?}");
+    let Outcome::Fell { t, .. } = o else { panic!("{o}") };
+    assert!(t > r.t && t < r.t + 0.1, "fell at {t} s, lifted at {:?}", step.lift);
+    // the same run without the option does not fall before the planned toe-off
+    let (o0, _) = common::simulate_with("fuzzy", 2, full_layer(Some(lifting(0.0))), push(10.0, 0.1), |_| {});
+    assert!(matches!(o0, Outcome::Fell { t, .. } if t > 0.7), "{o0}");
+    // what the pendulum captures in place is left in place
+    let (o, m) = common::simulate_with("fuzzy", 2, full_layer(Some(lifting(0.1))), push(2.5, 0.1), |_| {});
+    assert_eq!(o, Outcome::Completed, "{o}");
+    assert!(m.replans.iter().all(|r| r.step.is_none_or(|s| s.lift.is_none())), "{:?}", m.replans);
+    // and without a push nothing changes
+    let runs = [0.0, 0.1].map(|lift_after| {
+        let mut v = Vec::new();
+        let (o, _) = common::simulate_with("fuzzy", 1, full_layer(Some(lifting(lift_after))), vec![], |s| {
+            v.push(s.torque)
+        });
+        (o, v)
+    });
+    assert_eq!(runs[0], runs[1]);
+}
+
+/// Why: the paper's double support cannot be hurried. Its front foot
+/// carries ≈ 28 N on its heel at 0.2 s; the unpushed walk with the double
+/// support's rest (0.5 s) done in 0.1 s (`GaitPlan::lifted_from`, no
+/// shift, a late landing) pulls that heel off the floor within 10 ms
+/// without the support guard, and blows the torques up with it; the same
+/// change with the toe-off hurried by 10 ms is walked (with the guard).
+#[test]
+fn a_hurried_double_support_is_more_than_the_front_heel_can_carry() {
+    use biped_gait::{StepChange, StepStyle};
+    let robot = common::robot();
+    let plan = common::plan(&robot, 2);
+    let h = plan.params().hip_height;
+    let change = StepChange { landing: 3.0, shift: 0.0, clearance: 0.0 };
+    let walk = |lift: f64, guard: bool| {
+        let p = plan.lifted_from(0.2, lift, change, 0.0, h, [0.0; 2], StepStyle::default()).unwrap();
+        let (ssp, dsp) = common::controllers("fuzzy");
+        Simulation::new(&p, &robot, &robot, common::layer(None, guard, true), vec![]).unwrap().run(
+            ssp,
+            dsp,
+            |_| {},
+        )
+    };
+    let (o, _) = walk(0.3, false);
+    match o {
+        Outcome::Fell { t, reason: biped_sim::FallReason::LiftOff { contact, .. } } => {
+            assert!(t < 0.21 && contact == "front heel", "{o}");
+        }
+        _ => panic!("{o}"),
+    }
+    let (o, _) = walk(0.3, true);
+    assert!(
+        matches!(o, Outcome::Fell { t, reason: biped_sim::FallReason::Torque { .. } } if t < 0.21),
+        "{o}"
+    );
+    let (o, m) = walk(0.69, true);
+    assert_eq!(o, Outcome::Completed, "{o}");
+    honest(&m);
+}
+
+/// With `lift_after` the capture bound of a double-support onset also
+/// tries the lifted grid (`Stepping::capture_bound`): never worse than the
+/// toe-off's grid, better where lifting early helps the pendulum (20 N
+/// from 0.1 s), and the same in a single support.
+#[test]
+fn the_capture_bound_of_a_double_support_tries_the_lifted_grid() {
+    let robot = common::robot();
+    let plan = common::plan(&robot, 2);
+    let h = plan.params().hip_height;
+    let d = biped_sim::Stepping::default();
+    let lifting = biped_sim::Stepping { lift_after: 0.05, ..d };
+    let margin = |s: &biped_sim::Stepping, onset: f64, force: f64| {
+        s.capture_bound(&plan, onset, force, h).unwrap().step.map_or(f64::NEG_INFINITY, |(_, r)| r.margin())
+    };
+    for (onset, force) in [(0.1, 20.0), (0.1, 10.0), (0.4, 15.0), (3.6, 12.5)] {
+        assert!(margin(&lifting, onset, force) >= margin(&d, onset, force), "{onset} {force}");
+    }
+    assert!(margin(&lifting, 0.1, 20.0) > margin(&d, 0.1, 20.0) + 1e-3);
+    // the lifted change lands after its lift-off, 0.15 s at the earliest
+    let (change, _) = lifting.capture_bound(&plan, 0.1, 20.0, h).unwrap().step.unwrap();
+    assert!(change.landing >= 0.15 + d.earliest - 1e-9, "{change:?}");
+    assert_eq!(margin(&lifting, 1.6, 20.0), margin(&d, 1.6, 20.0));
 }
