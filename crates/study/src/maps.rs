@@ -142,10 +142,19 @@ pub fn layer_text(s: &crate::Scenario) -> String {
             } else {
                 String::new()
             };
+            let in_dsp = if st.lift_after > 0.0 {
+                format!(
+                    "; in a double support, where the pendulum cannot capture the measured capture point in place, \
+                     the rear foot lifting {} s after the decision",
+                    sig(st.lift_after)
+                )
+            } else {
+                String::new()
+            };
             parts.push(format!(
                 "step adjustment (when a capture re-plan is refused in a single support with the capture-point error, \
                  grown as the pendulum's to the planned landing, over {} mm{at_once}: the least change of {} landing times from {} s on{} × {} landing points within ±{} mm \
-                 whose planned CoP keeps {} mm inside the support{})",
+                 whose planned CoP keeps {} mm inside the support{}{in_dsp})",
                 sig(st.threshold * 1e3),
                 st.landings,
                 sig(st.earliest),
@@ -554,7 +563,8 @@ fn grouped(t: &Table, names: &[String], pick: &dyn Fn(&Vec<String>) -> bool) -> 
 
 /// What a map shows, in words: cases walked, and for two numeric axes,
 /// the values of the second axis walked at each value of the first; for
-/// one axis, the values walked; the largest error over the walked cases.
+/// one axis, the values walked; the largest error and the largest applied
+/// motor torque over the walked cases.
 #[must_use]
 pub fn map_text(run: &MapRun) -> String {
     let t = &run.table;
@@ -564,14 +574,26 @@ pub fn map_text(run: &MapRun) -> String {
     let num = |r: &Vec<String>, name: &str| t.column(name).and_then(|c| r[c].parse::<f64>().ok());
     let walked = t.rows.iter().filter(|r| walked_row(r)).count();
     let mut o = format!("walks {walked} of {} cases", t.rows.len());
-    let max_err = t
-        .rows
-        .iter()
-        .filter(|r| walked_row(r))
-        .filter_map(|r| num(r, "max_error_mrad"))
-        .fold(None::<f64>, |m, e| Some(m.map_or(e, |m| m.max(e))));
-    if let Some(e) = max_err {
-        let _ = write!(o, " (largest error of those {} mrad)", sig(e));
+    let largest = |name: &str| {
+        t.rows
+            .iter()
+            .filter(|r| walked_row(r))
+            .filter_map(|r| num(r, name))
+            .fold(None::<f64>, |m, e| Some(m.map_or(e, |m| m.max(e))))
+    };
+    match (largest("max_error_mrad"), largest("peak_torque_nm")) {
+        (Some(e), Some(tau)) => {
+            let _ = write!(
+                o,
+                " (largest error of those {} mrad, largest applied torque {} N m)",
+                sig(e),
+                sig(tau)
+            );
+        }
+        (Some(e), None) => {
+            let _ = write!(o, " (largest error of those {} mrad)", sig(e));
+        }
+        _ => {}
     }
     match grouped(t, &names, &walked_row) {
         Some(g) if names.len() == 1 => {

@@ -13,6 +13,18 @@ fn a_maps_text_follows_its_results() {
     let walked: Vec<&Vec<String>> = run.table.rows.iter().filter(|r| r[status] == "completed").collect();
     let text = map_text(&run);
     assert!(text.starts_with(&format!("walks {} of {} cases", walked.len(), run.table.rows.len())), "{text}");
+    // the largest error and applied torque of the walks are the table's
+    let largest = |name: &str| {
+        let c = run.table.column(name).unwrap();
+        walked.iter().map(|r| r[c].parse::<f64>().unwrap()).fold(f64::NEG_INFINITY, f64::max)
+    };
+    if !walked.is_empty() {
+        let (e, tau) = (largest("max_error_mrad"), largest("peak_torque_nm"));
+        let sig = biped_study::reproduce::sig;
+        let expected =
+            format!("(largest error of those {} mrad, largest applied torque {} N m)", sig(e), sig(tau));
+        assert!(text.contains(&expected), "{expected}: {text}");
+    }
     // every walked control period is named, and a period where nothing walked is not
     let dt = run.table.column("control_dt").unwrap();
     for r in &run.table.rows {
@@ -740,4 +752,26 @@ fn a_push_maps_text_says_up_to_which_force_every_onset_walked() {
     assert!(!map_text(&run(changed, table.clone())).contains("pushes:"));
     // and a map over other parameters says nothing of it
     assert!(!map_text(&run(load("sgn-rate.ron"), table)).contains("pushes:"));
+}
+
+/// The layer's words follow the step settings of the file: the at-once
+/// horizon and the double support's lift-off are named with their values,
+/// and only when they are on.
+#[test]
+fn the_layer_text_names_the_step_triggers_with_their_values() {
+    use biped_study::Scenario;
+    use biped_study::maps::layer_text;
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../fixtures/layer/fuzzy-push-step.ron");
+    let s = Scenario::load(&path).unwrap();
+    let text = layer_text(&s);
+    assert!(text.contains("less than 1.00 s before the planned landing"), "{text}");
+    assert!(!text.contains("in a double support"), "{text}");
+    let mut changed = s.clone();
+    let st = changed.settings.replan.as_mut().and_then(|r| r.capture.as_mut()).and_then(|c| c.step.as_mut());
+    let st = st.expect("a step adjustment");
+    st.force_horizon = 0.0;
+    st.lift_after = 0.12;
+    let text = layer_text(&changed);
+    assert!(!text.contains("at once"), "{text}");
+    assert!(text.contains("the rear foot lifting 0.120 s after the decision"), "{text}");
 }
