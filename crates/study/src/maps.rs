@@ -648,10 +648,16 @@ fn capture_text(run: &MapRun) -> Option<String> {
     let walked = |r: &Vec<String>| r[status] == biped_sweep::COMPLETED;
     let count = |keep: &dyn Fn(&Vec<String>) -> bool| rows.iter().filter(|r| keep(r)).count();
     let (falls, lost, done) = (count(&fell), count(&|r| fell(r) && out(r)), count(&|r| walked(r) && out(r)));
-    let how = if stepping.is_some() {
-        "and one step of the grid decided at the onset (at the lift-off in a double support)"
-    } else {
-        "and the plan's footholds and timing"
+    let how = match stepping {
+        Some(st) if st.lift_after > 0.0 => format!(
+            "and one step of the grid decided at the onset (in a double support at the lift-off, or lifting {} s \
+             after the onset)",
+            sig(st.lift_after)
+        ),
+        Some(_) => {
+            "and one step of the grid decided at the onset (at the lift-off in a double support)".into()
+        }
+        None => "and the plan's footholds and timing".into(),
     };
     let mut o = format!(
         "the plan's pendulum, its centre of pressure anywhere in the support from the onset on {how}, "

@@ -560,6 +560,14 @@ fn a_pushed_maps_text_says_which_falls_the_pendulum_cannot_capture() {
         later.base.settings.replan.as_mut().and_then(|r| r.capture.as_mut()).and_then(|c| c.step.as_mut());
     grid.unwrap().earliest = 0.2;
     assert!(map_text(&run(later, table.clone())).contains("landing from 0.200 s after it on"));
+    // a grid that lifts early in a double support says so
+    let mut lifting = load("step-push-fuzzy.ron");
+    let grid =
+        lifting.base.settings.replan.as_mut().and_then(|r| r.capture.as_mut()).and_then(|c| c.step.as_mut());
+    grid.unwrap().lift_after = 0.05;
+    assert!(map_text(&run(lifting, table.clone())).contains(
+        "(in a double support at the lift-off, or lifting 0.0500 s after the onset), cannot capture"
+    ));
     // without the bound's values (no push of the kind) nothing is said
     let mut none = table;
     for r in &mut none.rows {
