@@ -556,8 +556,10 @@ pub fn beyond_table(runs: &[Cell]) -> String {
         // the step changes made, each in full
         replans.extend(m.replans.iter().filter_map(|r| {
             r.step.map(|st| {
+                let lift =
+                    st.lift.map_or(String::new(), |l| format!(", the rear foot lifting at {} s", sig(l)));
                 format!(
-                    "a step change at {} s: the heel lands at {} s (plan {} s), {} mm further",
+                    "a step change at {} s{lift}: the heel lands at {} s (plan {} s), {} mm further",
                     sig(r.t),
                     sig(st.landing),
                     sig(st.planned),

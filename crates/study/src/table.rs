@@ -170,8 +170,9 @@ pub fn metrics_table(r: &RunReport) -> String {
         .iter()
         .filter_map(|r| {
             r.step.map(|s| {
+                let lift = s.lift.map_or(String::new(), |l| format!("lift-off hurried to {l:.3} s, "));
                 format!(
-                    "at {:.3} s: heel strike at {:.3} s (plan {:.3} s), {:+.1} mm along x, margin {:.1} mm",
+                    "at {:.3} s: {lift}heel strike at {:.3} s (plan {:.3} s), {:+.1} mm along x, margin {:.1} mm",
                     r.t,
                     s.landing,
                     s.planned,
