@@ -594,7 +594,9 @@ pub struct StepSearch {
 pub struct StepTaken {
     /// The new heel strike \[s\].
     pub landing: f64,
-    /// The heel strike the plan had \[s\].
+    /// The heel strike the plan had \[s\] (for a change in a double
+    /// support, the hurried plan's: that much earlier than before, as the
+    /// lift-off).
     pub planned: f64,
     /// How much further the heel lands \[m\].
     pub shift: f64,
