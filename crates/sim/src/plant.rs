@@ -588,6 +588,7 @@ impl Plant {
                     support: [sp.lo, sp.hi],
                     rear: r.force.into(),
                     front: [0.0; 2],
+                    rear_heel: 0.0,
                     normal_min: r.force.y,
                     friction: ratio(r.force),
                     sole_margin,
@@ -624,16 +625,21 @@ impl Plant {
                     support: [sp.lo, sp.hi],
                     rear: r.toe.into(),
                     front: r.heel.into(),
+                    rear_heel: 0.0,
                     normal_min: r.toe.y.min(r.heel.y),
                     friction: ratio(r.toe).max(ratio(r.heel)),
                     sole_margin: f64::INFINITY,
                 };
                 if let Some(fz) = rear_heel {
-                    // the rear heel on the floor too: a third contact
+                    // the rear heel on the floor too: a third contact, held
+                    // along the normal; the flat rear foot's friction is the
+                    // whole foot's (its tangential force over toe and heel)
                     let x = st.landmark(Landmark::StanceHeel, *origin).x;
                     let n = r.toe.y + r.heel.y;
                     state.cop = (r.cop * n + x * fz) / (n + fz);
                     state.normal_min = state.normal_min.min(fz);
+                    state.rear_heel = fz;
+                    state.friction = (r.toe.x / (r.toe.y + fz)).abs().max(ratio(r.heel));
                 }
                 Ok((state, qdd))
             }
@@ -658,8 +664,10 @@ pub(crate) fn check_contact(phase: Phase, c: &ContactState, mu: f64) -> Result<(
     if phase == Phase::Ssp && !(c.sole_margin >= 0.0) {
         return Err(FallReason::Tipping { cop: c.cop, support: c.support });
     }
-    for (name, f) in contacts {
-        let ratio = (f[0] / f[1]).abs();
+    for (i, (name, f)) in contacts.iter().enumerate() {
+        // (a flat rear foot in the DSP: its normal force is toe and heel's)
+        let normal = if i == 0 && phase == Phase::Dsp { f[1] + c.rear_heel } else { f[1] };
+        let ratio = (f[0] / normal).abs();
         if !(ratio <= mu) {
             return Err(FallReason::Slip { contact: name, ratio, mu });
         }
@@ -714,6 +722,34 @@ mod tests {
 
     fn robot() -> Robot {
         Robot::new(ron::from_str(include_str!("../../../fixtures/robot/paper.ron")).unwrap()).unwrap()
+    }
+
+    /// A flat rear foot in the double support slips when its tangential
+    /// force exceeds μ times the whole foot's normal force (toe and heel),
+    /// not the toe's alone; its toe still lifts off on its own.
+    #[test]
+    fn a_flat_rear_foot_slips_as_one_foot() {
+        let state = |rear: [f64; 2], rear_heel: f64| ContactState {
+            zmp: 0.0,
+            cop: 0.0,
+            support: [-0.1, 0.1],
+            rear,
+            front: [0.0, 50.0],
+            rear_heel,
+            normal_min: rear[1].min(rear_heel),
+            friction: 0.0,
+            sole_margin: f64::INFINITY,
+        };
+        // 20 N along the floor on 10 N at the toe and 40 N at the heel: 0.4 ≤ 0.6
+        assert_eq!(check_contact(Phase::Dsp, &state([20.0, 10.0], 40.0), 0.6), Ok(()));
+        // the same on the toe alone slips, and so does more than the foot holds
+        for (rear, heel) in [([20.0, 10.0], 0.0), ([31.0, 10.0], 40.0)] {
+            let e = check_contact(Phase::Dsp, &state(rear, heel), 0.6).unwrap_err();
+            assert!(matches!(e, FallReason::Slip { contact: "rear toe", .. }), "{e:?}");
+        }
+        // a pulling toe is a lift-off whatever the heel carries
+        let e = check_contact(Phase::Dsp, &state([0.0, -1.0], 60.0), 0.6).unwrap_err();
+        assert!(matches!(e, FallReason::LiftOff { contact: "rear toe", .. }), "{e:?}");
     }
 
     /// A plastic touchdown stops the point (both components in the SSP, the

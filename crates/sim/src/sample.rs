@@ -176,6 +176,13 @@ pub struct ContactState {
     pub rear: [f64; 2],
     /// Ground force on the front heel (DSP; zero in SSP) \[N\].
     pub front: [f64; 2],
+    /// Normal force on the rear heel while the rear foot is flat in the
+    /// DSP (zero otherwise) \[N\]. The heel is held along the normal only:
+    /// the rear foot's tangential force is all in `rear`, and the foot
+    /// slips when it exceeds `μ` times the foot's normal force, toe and
+    /// heel together (a rigid foot on two points sticks while any split of
+    /// its tangential force fits both cones).
+    pub rear_heel: f64,
     /// Smallest normal force over the contacts \[N\].
     pub normal_min: f64,
     /// Largest required friction coefficient `|F_t| / F_n` over the

@@ -136,3 +136,41 @@ fn feet_that_arrive_at_a_small_speed_touch_down_within_a_few_milliseconds_of_the
         assert_eq!(p0.reference(t).unwrap(), p1.reference(t).unwrap(), "t = {t}");
     }
 }
+
+/// A gait whose rear foot stays flat through the double support
+/// (`lift_angle: 0`): while the rear heel is held, the sample's friction is
+/// the flat rear foot's, its tangential force over toe and heel's normal
+/// forces, and under −5 N from 0.1 s with the push-response layer the rear
+/// foot does not slip (it did while the toe's normal force alone was
+/// counted: docs/simulation.md).
+#[test]
+fn a_flat_rear_foot_is_judged_as_one_foot() {
+    let robot = common::robot();
+    let mut p: biped_gait::GaitParams =
+        ron::from_str(include_str!("../../../fixtures/gait/forward.ron")).unwrap();
+    p.lift_angle = 0.0;
+    let plan = biped_gait::GaitPlan::new(&robot, &p, 1).unwrap();
+    let capture = biped_sim::Capture { step: Some(biped_sim::Stepping::default()), ..Default::default() };
+    let layer = biped_sim::Replanning { capture: Some(capture), ..Default::default() };
+    let settings = common::layer(Some(layer), true, true);
+    let push = vec![biped_sim::Disturbance {
+        at: biped_model::Landmark::Hip,
+        force: [-5.0, 0.0],
+        start: 0.1,
+        end: None,
+    }];
+    let (ssp, dsp) = common::controllers("fuzzy");
+    let mut flat = 0;
+    let (o, _) = Simulation::new(&plan, &robot, &robot, settings, push).unwrap().run(ssp, dsp, |s| {
+        let c = &s.contact;
+        if c.rear_heel > 0.0 {
+            flat += 1;
+            let foot = (c.rear[0] / (c.rear[1] + c.rear_heel)).abs();
+            let front = (c.front[0] / c.front[1]).abs();
+            assert!((c.friction - foot.max(front)).abs() < 1e-15, "{c:?}");
+            assert!(foot < (c.rear[0] / c.rear[1]).abs());
+        }
+    });
+    assert!(flat > 100, "{flat} samples with the rear heel held");
+    assert!(!matches!(o, Outcome::Fell { reason: biped_sim::FallReason::Slip { .. }, .. }), "{o}");
+}
