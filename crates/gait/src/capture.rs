@@ -204,16 +204,39 @@ impl GaitPlan {
     /// in `[t, planned toe-off)`, and as [`GaitPlan::stepped_spans`].
     pub fn lifted_spans(&self, t: f64, lift: f64, change: StepChange) -> Result<Vec<SupportSpan>, GaitError> {
         let phases = self.phase_supports()?;
-        let (k, from) = next_strike(&phases, t, true)?;
-        let toe_off = phases[k - 1].span.start;
-        if from >= toe_off {
-            return Err(GaitError::Infeasible {
-                t,
-                what: "a lift-off can only be hurried in a double support".into(),
-            });
-        }
-        check_range("lift", lift, t, toe_off - 1e-9)?;
+        let k = lifted_strike(&phases, t, lift)?;
         spans_with_step(&phases, k, lift, change)
+    }
+
+    /// [`GaitPlan::best_step_capture`] for changes made at `t` in a double
+    /// support whose rear foot lifts at `lift` ([`GaitPlan::lifted_spans`]).
+    ///
+    /// # Errors
+    /// As [`GaitPlan::best_step_capture`]; `t` not in a double support
+    /// followed by a heel strike, or `lift` not in `[t, planned toe-off)`.
+    pub fn best_lifted_capture(
+        &self,
+        t: f64,
+        lift: f64,
+        force: f64,
+        height: f64,
+        changes: impl IntoIterator<Item = StepChange>,
+    ) -> Result<Option<(StepChange, CaptureRegion)>, GaitError> {
+        self.check_push(t, force, height)?;
+        let phases = self.phase_supports()?;
+        let k = lifted_strike(&phases, t, lift)?;
+        self.best_of(&phases, (k, lift), t, force, height, changes)
+    }
+
+    /// The heel strike after the double support running at `t` with its
+    /// toe-off hurried to `lift` ([`GaitPlan::lifted_from`]; `lift` at the
+    /// planned toe-off: the plan's own), in the plan's time; `None` if `t`
+    /// is not in a double support.
+    #[must_use]
+    pub fn lifted_landing(&self, t: f64, lift: f64) -> Option<f64> {
+        let toe_off = self.toe_off_after(t)?;
+        let (k, _) = self.phase_at(t);
+        Some(self.plan_time((k + 1) as f64 * self.params().cycle) - (toe_off - lift))
     }
 
     /// The most an ankle can land from the other's (either way along x)
@@ -389,10 +412,45 @@ impl GaitPlan {
     ) -> Result<CaptureRegion, GaitError> {
         self.check_push(t, force, height)?;
         check_range("margin", margin, 0.0, 1.0)?;
-        let mut spans = match step {
+        let spans = match step {
             Some(change) => self.stepped_spans(t, change)?,
             None => self.support_spans()?,
         };
+        self.region_within(t, force, height, spans, margin)
+    }
+
+    /// [`GaitPlan::capture_region_within`] for a change made at `t` in a
+    /// double support whose rear foot lifts at `lift`
+    /// ([`GaitPlan::lifted_spans`]).
+    ///
+    /// # Errors
+    /// As [`GaitPlan::capture_region_within`] and
+    /// [`GaitPlan::lifted_spans`].
+    pub fn lifted_capture_region_within(
+        &self,
+        t: f64,
+        lift: f64,
+        force: f64,
+        height: f64,
+        change: StepChange,
+        margin: f64,
+    ) -> Result<CaptureRegion, GaitError> {
+        self.check_push(t, force, height)?;
+        check_range("margin", margin, 0.0, 1.0)?;
+        let spans = self.lifted_spans(t, lift, change)?;
+        self.region_within(t, force, height, spans, margin)
+    }
+
+    /// The plan's capture point at `t` against the viable interval on
+    /// `spans` shrunk by `margin` ([`GaitPlan::capture_region_within`]).
+    fn region_within(
+        &self,
+        t: f64,
+        force: f64,
+        height: f64,
+        mut spans: Vec<SupportSpan>,
+        margin: f64,
+    ) -> Result<CaptureRegion, GaitError> {
         for s in &mut spans {
             let mid = 0.5 * (s.lo + s.hi);
             (s.lo, s.hi) = ((s.lo + margin).min(mid), (s.hi - margin).max(mid));
@@ -415,6 +473,23 @@ fn next_strike(phases: &[PhaseSupport], t: f64, lift_now: bool) -> Result<(usize
     };
     let swing = phases[k - 1].span.start;
     Ok((k, if lift_now { t } else { swing.max(t) }))
+}
+
+/// The heel strike a change in the double support running at `t` moves,
+/// its rear foot lifting at `lift`: the phase index `k` of
+/// [`next_strike`], checked that `t` is in a double support and `lift` in
+/// `[t, planned toe-off)`.
+fn lifted_strike(phases: &[PhaseSupport], t: f64, lift: f64) -> Result<usize, GaitError> {
+    let (k, from) = next_strike(phases, t, true)?;
+    let toe_off = phases[k - 1].span.start;
+    if from >= toe_off {
+        return Err(GaitError::Infeasible {
+            t,
+            what: "a lift-off can only be hurried in a double support".into(),
+        });
+    }
+    check_range("lift", lift, t, toe_off - 1e-9)?;
+    Ok(k)
 }
 
 /// The supports of `phases` with the heel strike `phases[k]` moved by

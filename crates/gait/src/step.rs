@@ -481,15 +481,15 @@ impl GaitPlan {
                 }
             },
             Some(lift) => {
-                let Some(toe_off) = self.toe_off_after(t) else {
+                let (Some(toe_off), Some(planned)) = (self.toe_off_after(t), self.lifted_landing(t, lift))
+                else {
                     return Err(GaitError::Infeasible {
                         t,
                         what: "a lift-off can only be hurried in a double support".into(),
                     });
                 };
                 check_range("lift", lift, t + MIN_LIFT_TIME, toe_off - 1e-6)?;
-                let warp = Warp { a: t, b: lift, gain: toe_off - lift };
-                (lift, self.plan_time((k + 1) as f64 * tc) - warp.gain, Some(warp))
+                (lift, planned, Some(Warp { a: t, b: lift, gain: toe_off - lift }))
             }
         };
         check_range("landing", change.landing, from + MIN_STEP_TIME, latest_landing(from, planned))?;

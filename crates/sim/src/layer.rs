@@ -354,24 +354,25 @@ impl Stepping {
             Phase::Ssp => Some(onset),
             Phase::Dsp => plan.switch_times().find(|&(s, p)| s > onset && p == Phase::Ssp).map(|(s, _)| s),
         };
+        // the grid of a swing starting at `from`, its heel strike planned at `planned`
+        let changes = |from: f64, planned: f64| {
+            self.candidates(from, planned).map(|(landing, shift)| StepChange {
+                landing,
+                shift,
+                clearance: self.lift * shift.abs(),
+            })
+        };
         let step = match decision.and_then(|d| plan.landing_after(d).map(|l| (d, l))) {
-            Some((d, planned)) => {
-                let changes = self.candidates(d, planned).map(|(landing, shift)| StepChange {
-                    landing,
-                    shift,
-                    clearance: self.lift * shift.abs(),
-                });
-                plan.best_step_capture(onset, force, height, changes)?
-            }
+            Some((d, planned)) => plan.best_step_capture(onset, force, height, changes(d, planned))?,
             None => None,
         };
         // with `lift_after`, a double support's change lifting at once too
-        let lifted = match (plan.toe_off_after(onset), decision) {
-            (Some(toe_off), Some(d)) if self.lift_after > 0.0 => {
+        let lifted = match plan.toe_off_after(onset) {
+            Some(toe_off) if self.lift_after > 0.0 && decision.is_some() => {
                 let lift = onset + self.lift_after;
-                match plan.landing_after(d) {
+                match plan.lifted_landing(onset, lift) {
                     Some(planned) if lift < toe_off - biped_gait::MIN_LIFT_TIME => {
-                        self.lifted_capture(plan, onset, lift, planned - (toe_off - lift), force, height)?
+                        plan.best_lifted_capture(onset, lift, force, height, changes(lift, planned))?
                     }
                     _ => None,
                 }
@@ -383,33 +384,6 @@ impl Stepping {
             (a, b) => a.or(b),
         };
         Ok(CaptureBound { in_place, step })
-    }
-
-    /// The best change of this grid decided at `onset` in a double support
-    /// whose rear foot lifts at `lift` (`GaitPlan::lifted_spans`), the
-    /// hurried plan's heel strike at `planned`: the candidate whose capture
-    /// point is furthest inside its viable interval.
-    fn lifted_capture(
-        &self,
-        plan: &GaitPlan,
-        onset: f64,
-        lift: f64,
-        planned: f64,
-        force: f64,
-        height: f64,
-    ) -> Result<Option<(StepChange, biped_gait::CaptureRegion)>, biped_gait::GaitError> {
-        let (dcm, omega, shift) = (plan.dcm(onset)?, plan.pendulum()?.omega(), plan.zmp_shift(force, height));
-        let mut best: Option<(StepChange, biped_gait::CaptureRegion)> = None;
-        for (landing, s) in self.candidates(lift, planned) {
-            let change = StepChange { landing, shift: s, clearance: self.lift * s.abs() };
-            let Ok(spans) = plan.lifted_spans(onset, lift, change) else { continue };
-            let [lo, hi] = biped_gait::capture::viable_dcm(&spans, omega, shift, onset);
-            let region = biped_gait::CaptureRegion { dcm, lo, hi };
-            if best.is_none_or(|(_, b)| region.margin() > b.margin()) {
-                best = Some((change, region));
-            }
-        }
-        Ok(best)
     }
 }
 

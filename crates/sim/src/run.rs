@@ -573,7 +573,10 @@ impl<S: Controller<6>, D: Controller<5>> Run<'_, S, D> {
                 }
                 // not capturable in place: a step change, or hurry to the next step
                 // the capture-point error grows like e^{ω t} until the planned landing
-                let landing = if in_dsp { next_landing(base, t) } else { base.landing_after(t) };
+                let landing = match base.toe_off_after(t) {
+                    Some(toe_off) if in_dsp => base.lifted_landing(t, toe_off),
+                    _ => base.landing_after(t),
+                };
                 let ahead = landing.map_or(0.0, |l| error.abs() * (push.omega() * (l - t)).exp());
                 // (in a double support only what the pendulum cannot capture in place)
                 let in_place = |s: &Stepping| {
@@ -1238,11 +1241,11 @@ fn best_step(
     let (from, lift, planned) = match plan.toe_off_after(t).filter(|_| in_dsp) {
         Some(toe_off) => {
             let lift = t + stepping.lift_after;
-            let Some(planned) = next_landing(plan, t) else { return (None, search) };
+            let Some(planned) = plan.lifted_landing(t, lift) else { return (None, search) };
             if stepping.lift_after <= 0.0 || lift >= toe_off - biped_gait::MIN_LIFT_TIME {
                 return (None, search);
             }
-            (lift, Some(lift), planned - (toe_off - lift))
+            (lift, Some(lift), planned)
         }
         None => match plan.landing_after(t) {
             Some(planned) => (t, None, planned),
@@ -1285,13 +1288,6 @@ fn best_step(
     (best.map(|(p, s, _)| (p, s)), search)
 }
 
-/// The heel strike that ends the single support running at `t`, or in a
-/// double support the one after its toe-off.
-fn next_landing(plan: &GaitPlan, t: f64) -> Option<f64> {
-    // (the walk's last single support ends with the walk, no switch)
-    plan.landing_after(t).or_else(|| plan.landing_after(plan.toe_off_after(t)? + 1e-9))
-}
-
 /// How far the capture point `offset` (`[Δx, Δẋ]` of the CoM) off the
 /// plan's at `t` is inside the viable interval of the supports `change`
 /// makes, shrunk by `margin` ([`StepSelect::Viable`]); −∞ if the plan
@@ -1308,15 +1304,9 @@ fn viable_margin(
     margin: f64,
 ) -> f64 {
     let region = match (lift, change) {
-        (Some(lift), Some(change)) => plan.lifted_spans(t, lift, change).and_then(|mut spans| {
-            for s in &mut spans {
-                let mid = 0.5 * (s.lo + s.hi);
-                (s.lo, s.hi) = ((s.lo + margin).min(mid), (s.hi - margin).max(mid));
-            }
-            let omega = plan.pendulum()?.omega();
-            let [lo, hi] = biped_gait::capture::viable_dcm(&spans, omega, plan.zmp_shift(force, height), t);
-            Ok(biped_gait::CaptureRegion { dcm: plan.dcm(t)?, lo, hi })
-        }),
+        (Some(lift), Some(change)) => {
+            plan.lifted_capture_region_within(t, lift, force, height, change, margin)
+        }
         _ => plan.capture_region_within(t, force, height, change, margin),
     };
     let (Ok(region), Ok(lipm)) = (region, plan.pendulum()) else {
