@@ -13,7 +13,14 @@ fn robot() -> Robot {
         shank: link(1.0, 0.5, 0.021),
         foot: Foot { heel: 0.05, toe: 0.15, mass: 0.2, inertia: 1e-3 },
     };
-    Robot::new(RobotParams { gravity: 9.81, trunk: link(10.0, 0.5, 0.208), left: leg, right: leg }).unwrap()
+    Robot::new(RobotParams {
+        gravity: 9.81,
+        trunk: link(10.0, 0.5, 0.208),
+        left: leg,
+        right: leg,
+        motors: None,
+    })
+    .unwrap()
 }
 
 fn bench(c: &mut Criterion) {

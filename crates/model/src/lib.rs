@@ -13,7 +13,7 @@
 //! let link = |m: f64, l: f64| Link { length: l, mass: m, inertia: m * l * l / 12.0, com: l / 2.0 };
 //! let leg = Leg { thigh: link(1.0, 0.5), shank: link(1.0, 0.5),
 //!                 foot: Foot { heel: 0.05, toe: 0.15, mass: 0.2, inertia: 1e-3 } };
-//! let robot = Robot::new(RobotParams { gravity: 9.81, trunk: link(10.0, 0.5), left: leg, right: leg })?;
+//! let robot = Robot::new(RobotParams { gravity: 9.81, trunk: link(10.0, 0.5), left: leg, right: leg, motors: None })?;
 //! let ssp = robot.ssp(Side::Left);
 //! let q = Vector6::new(1.5, 0.2, 3.0, -0.3, 1.7, 0.1);
 //! let qd = Vector6::zeros();
@@ -56,7 +56,7 @@ pub use maps::{
     relabel_velocity,
 };
 pub use params::bounds;
-pub use params::{Foot, Leg, Link, RobotParams};
+pub use params::{Foot, Leg, Link, MotorLimits, RobotParams, clip_motors, joint_torques, motor_torques};
 pub use signals::{
     Coordinate, DSP_COORDINATES, DSP_INDEPENDENT, Motor, SSP_COORDINATES, controlled, coordinates,
 };

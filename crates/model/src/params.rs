@@ -54,6 +54,79 @@ pub struct Leg {
     pub foot: Foot,
 }
 
+/// The peak torques of the robot's six motors [N·m]: an ankle, a knee and
+/// a hip (between the trunk and the thigh) on each leg, both legs alike.
+///
+/// MODEL.md's torques `u = [τ1..τ5, τ0]` act on its relative coordinates;
+/// they are the motors' torques `m` ([`motor_torques`]): `τ1`, `τ2` the
+/// stance ankle and knee, `τ4`, `τ5` the swing knee and ankle, `τ3` the
+/// swing hip (`θ3 − θ0` is the swing thigh's angle to the trunk) and
+/// `τ0 = −(m_stance hip + m_swing hip)` (the trunk feels both hips). A
+/// limit on the hips therefore bounds `τ3` and `τ3 + τ0`, not `τ0`; so
+/// bounded, the limit does not depend on which leg stands.
+#[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(deny_unknown_fields))]
+pub struct MotorLimits {
+    /// Each ankle motor's peak torque [N·m].
+    pub ankle: f64,
+    /// Each knee motor's peak torque [N·m].
+    pub knee: f64,
+    /// Each hip motor's peak torque (trunk to thigh) [N·m].
+    pub hip: f64,
+}
+
+impl MotorLimits {
+    /// The same limit on every motor [N·m].
+    #[must_use]
+    pub fn uniform(limit: f64) -> Self {
+        MotorLimits { ankle: limit, knee: limit, hip: limit }
+    }
+
+    /// The limits in the order of [`motor_torques`]: stance ankle, knee,
+    /// hip, then swing hip, knee, ankle.
+    #[must_use]
+    pub fn per_motor(&self) -> [f64; 6] {
+        [self.ankle, self.knee, self.hip, self.hip, self.knee, self.ankle]
+    }
+
+    /// `tau` (`[τ1..τ5, τ0]`) with every motor's torque clipped to its
+    /// limit, each motor on its own (a motor that saturates does not change
+    /// the others'). Unchanged when no motor is over its limit.
+    #[must_use]
+    pub fn clip(&self, tau: &[f64; 6]) -> [f64; 6] {
+        clip_motors(tau, &self.per_motor())
+    }
+}
+
+/// `tau` (`[τ1..τ5, τ0]`) with each motor's torque ([`motor_torques`]
+/// order) clipped to `limit`; unchanged, bit for bit, when none is over.
+#[must_use]
+pub fn clip_motors(tau: &[f64; 6], limit: &[f64; 6]) -> [f64; 6] {
+    let m = motor_torques(tau);
+    if m.iter().zip(limit).all(|(m, l)| m.abs() <= *l) {
+        return *tau;
+    }
+    let c: [f64; 6] = std::array::from_fn(|i| m[i].clamp(-limit[i], limit[i]));
+    joint_torques(&c)
+}
+
+/// The six motors' torques of MODEL.md's `u = [τ1..τ5, τ0]`: stance ankle
+/// `τ1`, stance knee `τ2`, stance hip `−τ3 − τ0`, swing hip `τ3`, swing
+/// knee `τ4`, swing ankle `τ5` (a hip motor's torque acts on its thigh,
+/// the reaction on the trunk). The power is kept: `m · ω = τ · θ̇` with
+/// the motors' rates `ω = [θ̇1, θ̇2, −θ̇0, θ̇3 − θ̇0, θ̇4, θ̇5]`.
+#[must_use]
+pub fn motor_torques(tau: &[f64; 6]) -> [f64; 6] {
+    [tau[0], tau[1], -tau[2] - tau[5], tau[2], tau[3], tau[4]]
+}
+
+/// The inverse of [`motor_torques`].
+#[must_use]
+pub fn joint_torques(m: &[f64; 6]) -> [f64; 6] {
+    [m[0], m[1], m[3], m[4], m[5], -m[2] - m[3]]
+}
+
 /// The whole robot: trunk, two legs, and gravity.
 #[derive(Debug, Clone, Copy, PartialEq)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
@@ -67,6 +140,10 @@ pub struct RobotParams {
     pub left: Leg,
     /// Right leg.
     pub right: Leg,
+    /// The motors' peak torques; `None` (the default when the field is
+    /// left out): unlimited.
+    #[cfg_attr(feature = "serde", serde(default))]
+    pub motors: Option<MotorLimits>,
 }
 
 impl RobotParams {
@@ -107,6 +184,8 @@ pub mod bounds {
     /// Foot moment of inertia about the ankle [kg·m²] (must be positive:
     /// the swing-foot coordinate needs inertia).
     pub const FOOT_INERTIA: (f64, f64) = (1e-6, 1e4);
+    /// A motor's peak torque [N·m].
+    pub const MOTOR_TORQUE: (f64, f64) = (1e-6, 1e6);
 }
 
 fn within(field: &str, value: f64, (lo, hi): (f64, f64)) -> Result<(), ParamError> {
@@ -156,6 +235,18 @@ impl Validate for RobotParams {
             ));
         }
         self.left.validate().map_err(|e| e.within("left"))?;
-        self.right.validate().map_err(|e| e.within("right"))
+        self.right.validate().map_err(|e| e.within("right"))?;
+        if let Some(m) = &self.motors {
+            m.validate().map_err(|e| e.within("motors"))?;
+        }
+        Ok(())
+    }
+}
+
+impl Validate for MotorLimits {
+    fn validate(&self) -> Result<(), ParamError> {
+        within("ankle", self.ankle, bounds::MOTOR_TORQUE)?;
+        within("knee", self.knee, bounds::MOTOR_TORQUE)?;
+        within("hip", self.hip, bounds::MOTOR_TORQUE)
     }
 }

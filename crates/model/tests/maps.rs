@@ -6,7 +6,10 @@ use crate::common;
 
 use crate::common::{Rng, asymmetric, paper};
 use biped_core::{Side, wrap_near};
-use biped_model::{Body, ImpactModel, Landmark, Vector7, relabel, relabel_torque, relabel_velocity};
+use biped_model::{
+    Body, ImpactModel, Landmark, MotorLimits, Vector7, joint_torques, motor_torques, relabel, relabel_torque,
+    relabel_velocity,
+};
 use nalgebra::{Vector2, Vector6};
 
 fn swapped(lm: Landmark) -> Landmark {
@@ -49,6 +52,70 @@ fn relabelled_torques_keep_the_power() {
         assert!((p - p2).abs() < 1e-12 * (1.0 + p.abs()), "{p} vs {p2}");
         assert!((relabel_torque(&relabel_torque(&tau)) - tau).abs().max() < 1e-13);
     }
+}
+
+/// The motors' torques deliver the coordinates' power on the motors' own
+/// rates (ankle and knee rates are their coordinates', a hip's is its
+/// thigh's rate against the trunk), the map round-trips, and after a
+/// relabelling the same physical motors carry the same torques (the legs'
+/// order reversed; a knee or an ankle turns the other way in the other
+/// labelling, the hips do not).
+#[test]
+fn motor_torques_are_the_physical_motors() {
+    let mut rng = Rng::new(43);
+    for _ in 0..200 {
+        let (tau, v) = (rng.vec::<6>(-50.0, 50.0), rng.vec::<6>(-3.0, 3.0));
+        let m = motor_torques(&tau.into());
+        // rates: stance ankle, knee; stance hip = rate of (α2 − α0) = −θ̇0;
+        // swing hip = rate of (α3 − α0) = θ̇3 − θ̇0; swing knee, ankle
+        let w = [v[0], v[1], -v[5], v[2] - v[5], v[3], v[4]];
+        let p: f64 = m.iter().zip(&w).map(|(m, w)| m * w).sum();
+        assert!((p - tau.dot(&v)).abs() < 1e-12 * (1.0 + p.abs()), "{p} vs {}", tau.dot(&v));
+        assert!((Vector6::from(joint_torques(&m)) - tau).abs().max() < 1e-12);
+        let r = motor_torques(&relabel_torque(&tau).into());
+        for (a, b) in r.iter().zip(m.iter().rev()) {
+            assert!((a.abs() - b.abs()).abs() < 1e-12, "{r:?} vs {m:?}");
+        }
+        assert!((r[2] - m[3]).abs() < 1e-12);
+        assert!((r[3] - m[2]).abs() < 1e-12);
+    }
+}
+
+/// Clipping saturates each motor on its own, leaves torques within the
+/// limits bit for bit, and does not depend on the labelling: clipping in
+/// either leg's labelling gives the same physical torques.
+#[test]
+fn motor_limits_clip_each_motor_in_either_labelling() {
+    let limits = MotorLimits { ankle: 20.0, knee: 35.0, hip: 30.0 };
+    let mut rng = Rng::new(44);
+    let mut clipped = 0;
+    for _ in 0..500 {
+        let tau: [f64; 6] = rng.vec::<6>(-60.0, 60.0).into();
+        let c = limits.clip(&tau);
+        let (m, mc) = (motor_torques(&tau), motor_torques(&c));
+        for i in 0..6 {
+            let l = limits.per_motor()[i];
+            assert!(mc[i].abs() <= l * (1.0 + 1e-15), "motor {i}: {} over {l}", mc[i]);
+            if m[i].abs() <= l {
+                assert!((mc[i] - m[i]).abs() < 1e-12, "motor {i} within its limit was changed");
+            } else {
+                assert!((mc[i].abs() - l).abs() < 1e-12 && mc[i] * m[i] > 0.0, "motor {i} not saturated");
+                clipped += 1;
+            }
+        }
+        let other = relabel_torque(&Vector6::from(limits.clip(&relabel_torque(&tau.into()).into())));
+        assert!((other - Vector6::from(c)).abs().max() < 1e-12, "{other} vs {c:?}");
+        // the trunk coordinate feels both hips: it may exceed a hip's limit
+        let small: [f64; 6] = std::array::from_fn(|i| tau[i] * 0.1);
+        if motor_torques(&small).iter().zip(limits.per_motor()).all(|(m, l)| m.abs() <= l) {
+            assert_eq!(limits.clip(&small), small);
+        }
+    }
+    assert!(clipped > 100, "the sample saturates motors ({clipped})");
+    // both hips at +30 N m put 60 N m on the trunk coordinate, within the limits
+    let both = joint_torques(&[0.0, 0.0, 30.0, 30.0, 0.0, 0.0]);
+    assert_eq!(both[5], -60.0);
+    assert_eq!(limits.clip(&both), both);
 }
 
 /// A DSP configuration on the ground with the front foot flat.

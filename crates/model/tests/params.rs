@@ -35,6 +35,22 @@ fn non_physical_values_are_rejected() {
     check(|p| p.trunk.inertia = 1e300, "trunk.inertia", "[0, 10000]");
     check(|p| p.gravity = f64::NAN, "gravity", "[0, 1000]");
     check(|p| p.left.thigh.mass = f64::INFINITY, "left.thigh.mass", "finite");
+    let motors = biped_model::MotorLimits::uniform(100.0);
+    check(
+        |p| p.motors = Some(biped_model::MotorLimits { knee: 0.0, ..motors }),
+        "motors.knee",
+        "[1e-6, 1000000]",
+    );
+    check(
+        |p| p.motors = Some(biped_model::MotorLimits { hip: f64::NAN, ..motors }),
+        "motors.hip",
+        "[1e-6, 1000000]",
+    );
+    check(
+        |p| p.motors = Some(biped_model::MotorLimits { ankle: -5.0, ..motors }),
+        "motors.ankle",
+        "[1e-6, 1000000]",
+    );
     check(
         |p| {
             p.trunk.com = 0.0;
@@ -56,7 +72,15 @@ fn the_shipped_robot_is_table_2() {
         assert_eq!((leg.thigh.inertia, leg.shank.inertia), (0.021, 0.021));
         assert_eq!((leg.foot.heel, leg.foot.toe), (0.05, 0.15));
     }
+    // the motors are not the paper's (it gives none): docs/model.md
+    assert_eq!(p.motors, Some(biped_model::MotorLimits::uniform(100.0)));
     assert!(Robot::new(p).is_ok());
+    // a robot file without `motors` has unlimited motors
+    let text = include_str!("../../../fixtures/robot/paper.ron");
+    let start = text.find("    motors:").expect("paper.ron states its motors");
+    let end = start + text[start..].find('\n').unwrap() + 1;
+    let without: RobotParams = ron::from_str(&format!("{}{}", &text[..start], &text[end..])).unwrap();
+    assert_eq!(without, RobotParams { motors: None, ..p });
 }
 
 #[test]

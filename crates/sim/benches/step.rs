@@ -112,8 +112,10 @@ fn phase_room(sim: &Simulation<'_>, params: &ControllerParams, skip: usize, max:
     n
 }
 
-/// The support guard alone on planned states: a torque it passes (one
-/// prediction) and one it must correct (gradient and projection).
+/// The support guard alone on planned states, with the robot's motor
+/// limits: a torque it passes (one prediction), one it must correct
+/// (gradient and projection) and, in the single support, one whose knee
+/// is over its limit (the motor bounds' active set).
 fn guard(c: &mut Criterion) {
     let (robot, plan) = common::robot_and_plan();
     let g = SupportGuard::default();
@@ -123,13 +125,19 @@ fn guard(c: &mut Criterion) {
     let m = robot.ssp(Side::Left);
     let (st, mass, sole) = (m.at(&q, &qd), m.mass_matrix(&q), m.support_polygon(0.0));
     let tau = m.inverse_dynamics(&q, &qd, &qdd);
+    let limits = robot.params().motors.map(|m| m.per_motor());
+    let lim = limits.as_ref();
+    assert!(lim.is_some(), "the shipped robot has motors");
     let mut push = tau;
     push[0] += 40.0;
-    for (name, u) in [("ssp_pass", tau), ("ssp_act", push)] {
-        let acts = g.ssp(&st, &mass, &u, &[], 0.0, sole).change > 0.0;
+    let mut knee = tau;
+    knee[1] += 150.0;
+    for (name, u) in [("ssp_pass", tau), ("ssp_act", push), ("ssp_motor_act", knee)] {
+        let acts = g.ssp(&st, &mass, &u, &[], 0.0, sole, lim).change > 0.0;
         assert_eq!(acts, name.ends_with("act"), "{name}");
-        group
-            .bench_function(name, |b| b.iter(|| black_box(g.ssp(&st, &mass, black_box(&u), &[], 0.0, sole))));
+        group.bench_function(name, |b| {
+            b.iter(|| black_box(g.ssp(&st, &mass, black_box(&u), &[], 0.0, sole, lim)))
+        });
     }
     let r = plan.reference(0.35).unwrap();
     let Joints::Dsp { q, qd, .. } = r.joints else { panic!("0.35 s is in the double support") };
@@ -139,9 +147,11 @@ fn guard(c: &mut Criterion) {
     let pass = Vector6::new(10.0, -5.0, 2.0, 5.0, 1.0, 5.0);
     let act = Vector6::new(40.0, -5.0, 2.0, 5.0, 1.0, 5.0);
     for (name, u) in [("dsp_pass", pass), ("dsp_act", act)] {
-        let acts = g.dsp(&st, &red, &u, &[], r.origin).change > 0.0;
+        let acts = g.dsp(&st, &red, &u, &[], r.origin, lim).change > 0.0;
         assert_eq!(acts, name.ends_with("act"), "{name}");
-        group.bench_function(name, |b| b.iter(|| black_box(g.dsp(&st, &red, black_box(&u), &[], r.origin))));
+        group.bench_function(name, |b| {
+            b.iter(|| black_box(g.dsp(&st, &red, black_box(&u), &[], r.origin, lim)))
+        });
     }
     group.finish();
 }

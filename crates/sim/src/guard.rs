@@ -63,11 +63,23 @@ pub struct SupportGuard {
     pub min_normal: f64,
     /// What gives way when a condition is active (default `gauss`).
     pub metric: GuardMetric,
+    /// Keep every motor within its limit too (the robot's motors,
+    /// docs/model.md "Motors"; default true): the guarded torque is then
+    /// the nearest one that the motors can give *and* whose predicted
+    /// contact meets the conditions, so the actuator's clip does not undo
+    /// the guard. `false`: the conditions alone (the clip comes after).
+    pub motors: bool,
 }
 
 impl Default for SupportGuard {
     fn default() -> Self {
-        SupportGuard { margin: 0.01, friction: 0.5, min_normal: 0.5, metric: GuardMetric::Gauss }
+        SupportGuard {
+            margin: 0.01,
+            friction: 0.5,
+            min_normal: 0.5,
+            metric: GuardMetric::Gauss,
+            motors: true,
+        }
     }
 }
 
@@ -101,9 +113,13 @@ pub enum GuardMetric {
 /// stance ankle's with [`GuardMetric::Ankle`].
 pub const ANKLE_RATIO: f64 = 100.0;
 
-/// Conditions per phase: two CoP bounds and two friction bounds per contact.
+/// Conditions per phase: two CoP bounds and two friction bounds per
+/// contact, and the total normal force; then (`…_M`) two rows per motor
+/// for its limits, each in play once the motor is over it.
 const K_SSP: usize = 5;
 const K_DSP: usize = 7;
+const K_SSP_M: usize = K_SSP + 12;
+const K_DSP_M: usize = K_DSP + 12;
 /// Sweeps of Hildreth's iteration.
 const SWEEPS: usize = 60;
 /// A condition is met when it is at most this times `1 + max |y(u_c)|`
@@ -137,8 +153,11 @@ impl SupportGuard {
     /// The single-support guard: `tau` commanded (`[τ1..τ5, τ0]`), `st`
     /// the model at the measured state with the stance ankle at `origin`,
     /// `mass` its mass matrix, `external` the forces it should expect,
-    /// `support` the stance foot's sole.
+    /// `support` the stance foot's sole, `limits` the motors' limits
+    /// ([`biped_model::MotorLimits::per_motor`] order; used when
+    /// [`SupportGuard::motors`] is on).
     #[must_use]
+    #[allow(clippy::too_many_arguments)]
     pub fn ssp(
         &self,
         st: &ChainState<'_, 6>,
@@ -147,6 +166,7 @@ impl SupportGuard {
         external: &[PointForce],
         origin: f64,
         support: SupportPolygon,
+        limits: Option<&[f64; 6]>,
     ) -> Guarded {
         let (lo, hi) = (support.lo, support.hi);
         let (m, f) = (self.margin, self.friction);
@@ -176,13 +196,18 @@ impl SupportGuard {
                 }
             })
         };
-        project(tau, conditions, w_inv)
+        project::<K_SSP, K_SSP_M>(tau, conditions, w_inv, self.limits(limits))
+    }
+
+    fn limits<'a>(&self, limits: Option<&'a [f64; 6]>) -> Option<&'a [f64; 6]> {
+        limits.filter(|_| self.motors)
     }
 
     /// The double-support guard: `u` commanded (the six motor torques
     /// after the split), `st` the model at the measured state with the rear
     /// toe at `origin` (the front heel where `st` puts it), `reduced` its
-    /// reduced model, `external` the forces it should expect.
+    /// reduced model, `external` the forces it should expect, `limits` the
+    /// motors' limits as for [`SupportGuard::ssp`].
     #[must_use]
     pub fn dsp(
         &self,
@@ -191,9 +216,10 @@ impl SupportGuard {
         u: &Vector6<f64>,
         external: &[PointForce],
         origin: f64,
+        limits: Option<&[f64; 6]>,
     ) -> Guarded {
         match st.predictor(reduced, external, origin) {
-            Some(prediction) => self.dsp_predicted(&prediction, u),
+            Some(prediction) => self.dsp_predicted(&prediction, u, limits),
             None => unchanged(u),
         }
     }
@@ -202,7 +228,12 @@ impl SupportGuard {
     /// state already made, with the forces the guard should expect
     /// (`DspPredictor::with_external`): the same torques, bit for bit.
     #[must_use]
-    pub fn dsp_predicted(&self, prediction: &DspPredictor<'_, '_>, u: &Vector6<f64>) -> Guarded {
+    pub fn dsp_predicted(
+        &self,
+        prediction: &DspPredictor<'_, '_>,
+        u: &Vector6<f64>,
+        limits: Option<&[f64; 6]>,
+    ) -> Guarded {
         let (st, reduced, origin) = (prediction.state(), prediction.reduced(), prediction.origin());
         let heel_x = prediction.heel().x;
         let (lo, hi) = (origin.min(heel_x), origin.max(heel_x));
@@ -239,7 +270,7 @@ impl SupportGuard {
             }
             GuardMetric::Torque => Some(SMatrix::identity()),
         };
-        project(u, conditions, w_inv)
+        project::<K_DSP, K_DSP_M>(u, conditions, w_inv, self.limits(limits))
     }
 }
 
@@ -249,16 +280,44 @@ fn unchanged(u: &Vector6<f64>) -> Guarded {
 
 /// The torque nearest to `u` in the metric `W` (`w_inv` gives `W⁻¹`, asked
 /// for only when a condition is violated) with the affine `conditions`
-/// non-positive; `u` itself if they already are, or if the prediction or
-/// the metric is not available.
-fn project<const K: usize>(
+/// non-positive and, with `limits`, every motor's torque
+/// ([`biped_model::motor_torques`]) within its limit; `u` itself if it
+/// already meets them all, or if the prediction or the metric is not
+/// available.
+///
+/// The motors' limits enter as an active set: a motor's bound on one side
+/// (`±m_j − L_j ≤ 0`) is put in play when the torque of the last solve had
+/// the motor over it, and the problem is solved again from `u`, at most
+/// once per bound. A solve meets the bounds in play at least cost, so
+/// when it meets the others too it is the optimum of them all. `KM` is
+/// `K + 12`.
+fn project<const K: usize, const KM: usize>(
     u: &Vector6<f64>,
     conditions: impl Fn(&Vector6<f64>) -> SVector<f64, K>,
     w_inv: impl FnOnce() -> Option<SMatrix<f64, 6, 6>>,
+    limits: Option<&[f64; 6]>,
 ) -> Guarded {
+    debug_assert_eq!(KM, K + 12);
     let y0 = conditions(u);
-    if !y0.iter().all(|v| v.is_finite()) || y0.max() <= 0.0 {
+    if !y0.iter().all(|v| v.is_finite()) {
         return unchanged(u);
+    }
+    // the first bound not in play that `v` is over (row 2j: m_j ≤ L_j,
+    // row 2j + 1: −m_j ≤ L_j)
+    let over = |v: &Vector6<f64>, play: &[bool; 12]| -> Option<usize> {
+        let limits = limits?;
+        let m = biped_model::motor_torques(&(*v).into());
+        (0..12).find(|&r| {
+            let (j, side) = (r / 2, if r % 2 == 0 { 1.0 } else { -1.0 });
+            !play[r] && side * m[j] > limits[j]
+        })
+    };
+    let mut play = [false; 12];
+    if y0.max() <= 0.0 {
+        match over(u, &play) {
+            None => return unchanged(u),
+            Some(r) => play[r] = true,
+        }
     }
     let Some(w_inv) = w_inv() else { return unchanged(u) };
     let mut g = SMatrix::<f64, K, 6>::zeros();
@@ -270,13 +329,58 @@ fn project<const K: usize>(
     if !g.iter().all(|v| v.is_finite()) {
         return unchanged(u);
     }
+    // ∂m_j/∂u_i: the motor map is linear
+    let motor_row = |j: usize, i: usize| {
+        let mut e = [0.0; 6];
+        e[i] = 1.0;
+        biped_model::motor_torques(&e)[j]
+    };
+    let mut result = unchanged(u);
+    for _ in 0..=12 {
+        // the conditions in play: the contact's and the motors' bounds in
+        // play; a bound not in play is a row that is always met and has no
+        // gradient
+        let mut yk = SVector::<f64, KM>::from_element(-1.0);
+        let mut gk = SMatrix::<f64, KM, 6>::zeros();
+        yk.fixed_rows_mut::<K>(0).copy_from(&y0);
+        gk.fixed_rows_mut::<K>(0).copy_from(&g);
+        if let Some(limits) = limits {
+            let m = biped_model::motor_torques(&(*u).into());
+            for r in (0..12).filter(|&r| play[r]) {
+                let (j, side) = (r / 2, if r % 2 == 0 { 1.0 } else { -1.0 });
+                yk[K + r] = side * m[j] - limits[j];
+                for i in 0..6 {
+                    gk[(K + r, i)] = side * motor_row(j, i);
+                }
+            }
+        }
+        let Some(du) = solve(&yk, &gk, &w_inv) else { return result };
+        result = Guarded { u: u + du, change: du.norm() };
+        match over(&result.u, &play) {
+            Some(r) => play[r] = true,
+            None => break,
+        }
+    }
+    result
+}
+
+/// The least `½ Δuᵀ W Δu` with `y0 + G Δu ≤ 0` (`W⁻¹` given), by
+/// Hildreth's dual coordinate ascent and, where its iterate misses a
+/// condition by more than [`TOLERANCE`], exactly among the active sets of
+/// the conditions that can be active (those with a gradient); `None` if
+/// it is not finite.
+fn solve<const N: usize>(
+    y0: &SVector<f64, N>,
+    g: &SMatrix<f64, N, 6>,
+    w_inv: &SMatrix<f64, 6, 6>,
+) -> Option<Vector6<f64>> {
     // dual: max −½ λᵀHλ − λᵀb, λ ≥ 0, H = G W⁻¹ Gᵀ, b = −y0; Δu = −W⁻¹Gᵀλ
     let gw = g * w_inv;
-    let h: SMatrix<f64, K, K> = gw * g.transpose();
+    let h: SMatrix<f64, N, N> = gw * g.transpose();
     let b = -y0;
-    let mut lambda = SVector::<f64, K>::zeros();
+    let mut lambda = SVector::<f64, N>::zeros();
     for _ in 0..SWEEPS {
-        for i in 0..K {
+        for i in 0..N {
             if !(h[(i, i)] > 1e-12) {
                 continue;
             }
@@ -288,16 +392,18 @@ fn project<const K: usize>(
     // tolerance; otherwise the exact optimum among the active sets (the
     // KKT point of least cost: multipliers ≥ 0, every condition met)
     let tol = TOLERANCE * (1.0 + y0.amax());
-    let met = |l: &SVector<f64, K>| (y0 - h * l).iter().all(|v| *v <= tol);
+    let met = |l: &SVector<f64, N>| (y0 - h * l).iter().all(|v| *v <= tol);
     if !met(&lambda) {
-        let mut best: Option<(f64, SVector<f64, K>)> = None;
-        for mask in 1u32..(1 << K) {
+        // rows without a gradient (a motor not in play) are never active
+        let idle = (0..N).filter(|&i| g.row(i).iter().all(|v| *v == 0.0)).fold(0u32, |m, i| m | (1 << i));
+        let mut best: Option<(f64, SVector<f64, N>)> = None;
+        for mask in (1u32..(1 << N)).filter(|m| m & idle == 0) {
             let on = |i: usize| mask & (1 << i) != 0;
-            let mut ha = SMatrix::<f64, K, K>::identity();
-            let mut ya = SVector::<f64, K>::zeros();
-            for i in (0..K).filter(|&i| on(i)) {
+            let mut ha = SMatrix::<f64, N, N>::identity();
+            let mut ya = SVector::<f64, N>::zeros();
+            for i in (0..N).filter(|&i| on(i)) {
                 ya[i] = y0[i];
-                for j in (0..K).filter(|&j| on(j)) {
+                for j in (0..N).filter(|&j| on(j)) {
                     ha[(i, j)] = h[(i, j)];
                 }
             }
@@ -315,10 +421,7 @@ fn project<const K: usize>(
         }
     }
     let du = -(gw.transpose() * lambda);
-    if !du.iter().all(|v| v.is_finite()) {
-        return unchanged(u);
-    }
-    Guarded { u: u + du, change: du.norm() }
+    du.iter().all(|v| v.is_finite()).then_some(du)
 }
 
 #[cfg(test)]
@@ -332,18 +435,21 @@ mod tests {
         let u = Vector6::new(1.0, 2.0, 0.0, 0.0, 0.0, 0.0);
         let id = SMatrix::<f64, 6, 6>::identity();
         // x0 ≤ 0.5
-        let one = project(&u, |v: &Vector6<f64>| SVector::<f64, 1>::new(v[0] - 0.5), || Some(id));
+        let one =
+            project::<1, 13>(&u, |v: &Vector6<f64>| SVector::<f64, 1>::new(v[0] - 0.5), || Some(id), None);
         assert!((one.u - Vector6::new(0.5, 2.0, 0.0, 0.0, 0.0, 0.0)).norm() < 1e-12);
         assert!((one.change - 0.5).abs() < 1e-12);
         // x0 + x1 ≤ 1 and x1 ≤ 0.2: the corner (0.8, 0.2)
-        let two = project(
+        let two = project::<2, 14>(
             &u,
             |v: &Vector6<f64>| SVector::<f64, 2>::new(v[0] + v[1] - 1.0, v[1] - 0.2),
             || Some(id),
+            None,
         );
         assert!((two.u - Vector6::new(0.8, 0.2, 0.0, 0.0, 0.0, 0.0)).norm() < 1e-9, "{}", two.u);
         // inside: unchanged
-        let none = project(&u, |v: &Vector6<f64>| SVector::<f64, 1>::new(v[0] - 5.0), || Some(id));
+        let none =
+            project::<1, 13>(&u, |v: &Vector6<f64>| SVector::<f64, 1>::new(v[0] - 5.0), || Some(id), None);
         assert_eq!(none.u, u);
         assert_eq!(none.change, 0.0);
     }
@@ -355,7 +461,7 @@ mod tests {
         let mut w_inv = SMatrix::<f64, 6, 6>::identity();
         w_inv[(0, 1)] = 0.5;
         w_inv[(1, 0)] = 0.5;
-        let r = project(&u, |v: &Vector6<f64>| SVector::<f64, 1>::new(v[0]), || Some(w_inv));
+        let r = project::<1, 13>(&u, |v: &Vector6<f64>| SVector::<f64, 1>::new(v[0]), || Some(w_inv), None);
         // Δu ∥ W⁻¹ e0 = (1, 0.5, 0, ...), with Δu0 = −1
         assert!((r.u - Vector6::new(0.0, -0.5, 0.0, 0.0, 0.0, 0.0)).norm() < 1e-12, "{}", r.u);
     }

@@ -126,6 +126,7 @@ pub use run::{Run, Simulation};
 pub use sample::{
     ContactState, ControlSignals, Coordinates, Event, EventKind, LayerSignals, Sample, Signal, Signals,
 };
+pub use sensing::AT_LIMIT;
 pub use settings::{
     ContactPolicy, Disturbance, EventSettings, Integrator, LateReference, MAX_DELAY, MetricSettings, Noise,
     SimSettings, Switching,

@@ -325,7 +325,7 @@ impl Default for ContactMetrics {
     }
 }
 
-/// Actuator effort per motor `[τ1..τ5, τ0]`.
+/// Actuator effort per torque `[τ1..τ5, τ0]`, and of the six motors.
 #[derive(Debug, Clone, Copy, PartialEq, Default, Serialize)]
 pub struct EffortMetrics {
     /// Peak `|τ|` applied [N·m].
@@ -334,6 +334,14 @@ pub struct EffortMetrics {
     /// `∫ |τ_i q̇_i| dt` (positive and negative work, no regeneration) \[J\].
     #[serde(serialize_with = "motors")]
     pub work: [f64; 6],
+    /// The largest torque applied by one of the six motors (ankles, knees
+    /// and hips, [`biped_model::motor_torques`]: a hip's is `τ3` or
+    /// `−τ3 − τ0`) [N·m].
+    pub motor_peak: f64,
+    /// Time with a motor at its limit (`RobotParams::motors` or
+    /// `settings.torque_limit`): clipped by the actuator, or held there by
+    /// the support guard (within [`crate::AT_LIMIT`]) \[s\].
+    pub time_at_limit: f64,
 }
 
 impl EffortMetrics {
@@ -502,7 +510,7 @@ impl Recorder {
         })
     }
 
-    pub(crate) fn sample(&mut self, s: &Sample, motor_rates: &[f64; 6], dt: f64, mu: f64) {
+    pub(crate) fn sample(&mut self, s: &Sample, motor_rates: &[f64; 6], at_limit: bool, dt: f64, mu: f64) {
         let m = &mut self.metrics;
         m.samples += 1;
         if let Some(a) = s.layer.and_then(|l| l.scale) {
@@ -543,6 +551,11 @@ impl Recorder {
         for i in 0..6 {
             m.effort.peak[i] = m.effort.peak[i].max(s.torque[i].abs());
             m.effort.work[i] += (s.torque[i] * motor_rates[i]).abs() * dt;
+        }
+        let motors = biped_model::motor_torques(&s.torque);
+        m.effort.motor_peak = motors.iter().fold(m.effort.motor_peak, |a, b| a.max(b.abs()));
+        if at_limit {
+            m.effort.time_at_limit += dt;
         }
     }
 

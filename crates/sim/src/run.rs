@@ -21,8 +21,8 @@ use biped_control::{Controller, DynamicsTerms, IntegralPolicy, Setpoint, State};
 use biped_core::{Phase, Validate, wrap_near};
 use biped_gait::{GaitPlan, Joints, Reference, StepChange, StepStyle};
 use biped_model::{
-    INDEPENDENT, ImpactModel, Landmark, Motor, PointForce, Robot, TorqueSplit, Vector5, Vector7, controlled,
-    relabel_torque,
+    INDEPENDENT, ImpactModel, Landmark, Motor, MotorLimits, PointForce, Robot, TorqueSplit, Vector5, Vector7,
+    controlled, relabel_torque,
 };
 use nalgebra::{Vector2, Vector6};
 
@@ -134,7 +134,12 @@ impl<'a> Simulation<'a> {
                 toe: None,
             },
             sensor: Sensor::new(s.noise),
-            actuator: Actuator::new(s.delay, s.torque_limit),
+            actuator: Actuator::new(
+                s.delay,
+                s.torque_limit
+                    .map(|[ankle, knee, hip]| MotorLimits { ankle, knee, hip })
+                    .or(self.real.params().motors),
+            ),
             blend: Blend::default(),
             mismatch: None,
             last_planned: None,
@@ -381,7 +386,7 @@ impl<S: Controller<6>, D: Controller<5>> Run<'_, S, D> {
             swing_ankle_plan: (phase == Phase::Ssp && r.phase == Phase::Ssp)
                 .then(|| r.swing_foot.ankle[0].into()),
         };
-        self.recorder.sample(&sample, &self.plant.motor_rates(), dt, set.friction);
+        self.recorder.sample(&sample, &self.plant.motor_rates(), self.actuator.at_limit, dt, set.friction);
         let errors = sample.control.error();
         if let Some((i, e)) = errors.iter().enumerate().find(|(_, e)| e.abs() > set.runaway) {
             let coordinate = controlled(phase)[i].name();
@@ -802,7 +807,10 @@ impl<S: Controller<6>, D: Controller<5>> Run<'_, S, D> {
                     let sp = nominal.support_polygon(origin);
                     let ext = self.estimated_push();
                     let a = self.guard_scale();
-                    let r = g.ssp(&at, &terms.mass, &(tau / a), ext.as_slice(), origin, sp).scaled(a);
+                    let limits = self.actuator.limits_over(a);
+                    let r = g
+                        .ssp(&at, &terms.mass, &(tau / a), ext.as_slice(), origin, sp, limits.as_ref())
+                        .scaled(a);
                     tau = r.u;
                     r.change
                 });
@@ -877,10 +885,12 @@ impl<S: Controller<6>, D: Controller<5>> Run<'_, S, D> {
                     Some(g) => {
                         let ext = self.estimated_push();
                         let a = self.guard_scale();
+                        let limits = self.actuator.limits_over(a);
+                        let limits = limits.as_ref();
                         let r = match &predictor {
-                            Some(p) if ext.as_slice().is_empty() => g.dsp_predicted(p, &(u / a)),
-                            Some(p) => g.dsp_predicted(&p.with_external(ext.as_slice()), &(u / a)),
-                            None => g.dsp(&at, &red, &(u / a), ext.as_slice(), origin),
+                            Some(p) if ext.as_slice().is_empty() => g.dsp_predicted(p, &(u / a), limits),
+                            Some(p) => g.dsp_predicted(&p.with_external(ext.as_slice()), &(u / a), limits),
+                            None => g.dsp(&at, &red, &(u / a), ext.as_slice(), origin, limits),
                         }
                         .scaled(a);
                         (r.u, Some(r.change))

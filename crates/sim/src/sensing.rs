@@ -6,7 +6,7 @@ use crate::noise::Gaussian;
 use crate::settings::{MAX_DELAY, Noise};
 use biped_control::{Setpoint, State};
 use biped_core::Side;
-use biped_model::relabel_torque;
+use biped_model::{MotorLimits, relabel_torque};
 use nalgebra::Vector6;
 
 /// Measurement noise on angles and rates.
@@ -29,6 +29,10 @@ impl Sensor {
     }
 }
 
+/// A motor is at its limit when its torque is within this fraction of it
+/// (a guard that saturates a motor puts it there up to rounding).
+pub const AT_LIMIT: f64 = 1e-9;
+
 /// The motors: a delay line of commands and the torque limits. Commands
 /// are stored with the stance leg they were computed for, so that a delayed
 /// command applied after the legs swapped drives the same physical motors
@@ -39,17 +43,26 @@ pub(crate) struct Actuator {
     line: [(Side, [f64; 6]); MAX_DELAY + 1],
     commands: usize,
     delay: usize,
-    limit: Option<[f64; 6]>,
+    limit: Option<MotorLimits>,
+    /// Whether the last applied torque had a motor at its limit (clipped,
+    /// or within [`AT_LIMIT`] of it).
+    pub(crate) at_limit: bool,
 }
 
 impl Actuator {
-    pub(crate) fn new(delay: usize, limit: Option<[f64; 6]>) -> Self {
-        Actuator { line: [(Side::Left, [0.0; 6]); MAX_DELAY + 1], commands: 0, delay, limit }
+    pub(crate) fn new(delay: usize, limit: Option<MotorLimits>) -> Self {
+        Actuator { line: [(Side::Left, [0.0; 6]); MAX_DELAY + 1], commands: 0, delay, limit, at_limit: false }
+    }
+
+    /// The motors' limits ([`MotorLimits::per_motor`] order) divided by
+    /// `a` (for a guard that judges `u/a` on a model `1/a` times the robot).
+    pub(crate) fn limits_over(&self, a: f64) -> Option<[f64; 6]> {
+        self.limit.map(|l| l.per_motor().map(|x| x / a))
     }
 
     /// The torque applied over this period for a robot standing on
     /// `stance`: the command of `delay` samples ago (the first one before
-    /// that), in this stance's labelling, clipped to the limits.
+    /// that), in this stance's labelling, each motor clipped to its limit.
     pub(crate) fn apply(&mut self, stance: Side, command: [f64; 6]) -> [f64; 6] {
         let len = MAX_DELAY + 1;
         self.line[self.commands % len] = (stance, command);
@@ -59,10 +72,11 @@ impl Actuator {
         if side != stance {
             u = relabel_torque(&Vector6::from(u)).into();
         }
+        self.at_limit = false;
         if let Some(limit) = &self.limit {
-            for (u, l) in u.iter_mut().zip(limit) {
-                *u = u.clamp(-l, *l);
-            }
+            u = limit.clip(&u);
+            let m = biped_model::motor_torques(&u);
+            self.at_limit = m.iter().zip(limit.per_motor()).any(|(m, l)| m.abs() >= l * (1.0 - AT_LIMIT));
         }
         u
     }

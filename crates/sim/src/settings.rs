@@ -233,9 +233,11 @@ pub struct SimSettings {
     pub integral: IntegralPolicy,
     /// A joint tracking error beyond this ends the run as a runaway \[rad\] (default 1).
     pub runaway: f64,
-    /// Motor torque limits `[τ1..τ5, τ0]` [N·m]: the applied torque is
-    /// clipped (the controller is not told). `None`: unlimited.
-    pub torque_limit: Option<[f64; 6]>,
+    /// Motor torque limits `[ankle, knee, hip]` [N·m], each leg's motors
+    /// alike, in place of the real robot's (`RobotParams::motors`): every
+    /// motor's applied torque is clipped ([`biped_model::MotorLimits`];
+    /// the controller is not told). `None` (default): the robot's motors.
+    pub torque_limit: Option<[f64; 3]>,
     /// Control delay \[samples\]: the torque applied over period `k` is the
     /// one computed at `k − delay` (the first command before that). 0..=64.
     pub delay: usize,

@@ -78,7 +78,7 @@ fn the_guarded_torque_keeps_the_predicted_contact_inside_its_bounds() {
             // around the torque that holds the planned motion, plus a kick
             let qdd = m.inverse_dynamics(&q, &qd, &Vector6::zeros());
             let tau = qdd + Vector6::from_fn(|_, _| 15.0 * rng.next());
-            let out = g.ssp(&st, &mass, &tau, &ext, 0.0, sole);
+            let out = g.ssp(&st, &mass, &tau, &ext, 0.0, sole, None);
             let before = ssp_conditions(&st, &g, &tau, &ext, (sole.lo, sole.hi));
             let after = ssp_conditions(&st, &g, &out.u, &ext, (sole.lo, sole.hi));
             let worst = after.iter().cloned().fold(f64::NEG_INFINITY, f64::max);
@@ -140,7 +140,7 @@ fn a_single_active_condition_gives_the_metrics_projection() {
             };
             let step = w_inv * grad * (affine(&tau) / (grad.transpose() * w_inv * grad)[0]);
             let expected = tau - step;
-            let out = g.ssp(&st, &mass, &tau, &[], 0.0, sole);
+            let out = g.ssp(&st, &mass, &tau, &[], 0.0, sole, None);
             let after = c(&out.u);
             assert!(after[1..].iter().all(|v| *v < 0.0), "{t}: another condition became active");
             let d = (out.u - expected).norm();
@@ -153,6 +153,90 @@ fn a_single_active_condition_gives_the_metrics_projection() {
     assert_eq!(checked, 8);
 }
 
+/// With the motors' limits the guarded torque meets the contact's
+/// conditions *and* keeps every motor ([`biped_model::motor_torques`])
+/// within its limit, in every metric; a torque that met both passes bit
+/// for bit; `motors: false` is the guard without limits. A second,
+/// closed-form check: with the `torque` metric, a knee or an ankle alone
+/// over its limit whose clipped torque meets the contact's conditions is
+/// clipped (the Euclidean projection onto `|u_j| ≤ L`).
+#[test]
+fn the_guard_keeps_the_motors_within_their_limits() {
+    let robot = common::robot();
+    let plan = common::plan(&robot, 1);
+    let limits = biped_model::MotorLimits::uniform(40.0).per_motor();
+    let motors = |u: &Vector6<f64>| biped_model::motor_torques(&(*u).into());
+    let mut rng = Stream(9);
+    let (mut acted, mut passed, mut motor_only) = (0, 0, 0);
+    let m = robot.ssp(Side::Left);
+    let sole = m.support_polygon(0.0);
+    for metric in [GuardMetric::Gauss, GuardMetric::Torque, GuardMetric::Ankle] {
+        let g = SupportGuard { metric, ..SupportGuard::default() };
+        for k in 0..60 {
+            let t = 0.75 + 2.7 * k as f64 / 60.0;
+            let r = plan.reference(t).unwrap();
+            let Joints::Ssp { q, qd, qdd } = r.joints else { panic!("{t} s is in the single support") };
+            let st = m.at(&q, &qd);
+            let mass = m.mass_matrix(&q);
+            let tau = m.inverse_dynamics(&q, &qd, &qdd) + Vector6::from_fn(|_, _| 45.0 * rng.next());
+            let out = g.ssp(&st, &mass, &tau, &[], 0.0, sole, Some(&limits));
+            let before = ssp_conditions(&st, &g, &tau, &[], (sole.lo, sole.hi));
+            let after = ssp_conditions(&st, &g, &out.u, &[], (sole.lo, sole.hi));
+            let over = |u: &Vector6<f64>| {
+                motors(u).iter().zip(&limits).map(|(m, l)| m.abs() - l).fold(f64::MIN, f64::max)
+            };
+            if before.iter().all(|c| *c <= 0.0) && over(&tau) <= 0.0 {
+                assert_eq!(out.u, tau, "{metric:?} {t}: a torque inside every bound is changed");
+                passed += 1;
+                continue;
+            }
+            acted += 1;
+            if before.iter().all(|c| *c <= 0.0) {
+                motor_only += 1;
+            }
+            let worst = after.iter().cloned().fold(f64::NEG_INFINITY, f64::max);
+            assert!(
+                worst <= biped_sim::GUARD_TOLERANCE * (1.0 + 1e3),
+                "{metric:?} at {t} s: a condition is {worst} after the guard"
+            );
+            // met as the guard meets its conditions: to GUARD_TOLERANCE × (1 + the
+            // largest condition at the command, here < 1e3 N or N m)
+            let tol = biped_sim::GUARD_TOLERANCE * (1.0 + 1e3);
+            assert!(over(&out.u) <= tol, "{metric:?} at {t} s: a motor is {} over its limit", over(&out.u));
+            // without the limits' rows: the guard of the conditions alone
+            let free =
+                SupportGuard { motors: false, ..g }.ssp(&st, &mass, &tau, &[], 0.0, sole, Some(&limits));
+            assert_eq!(free, g.ssp(&st, &mass, &tau, &[], 0.0, sole, None));
+        }
+    }
+    assert!(
+        acted > 40 && passed > 5 && motor_only > 5,
+        "acted {acted}, passed {passed}, motors only {motor_only}"
+    );
+    // the closed form: the torque metric clips a knee or an ankle alone
+    let g = SupportGuard { metric: GuardMetric::Torque, ..SupportGuard::default() };
+    let mut clipped = 0;
+    for (k, t) in [1.0, 1.6, 2.2, 2.9].into_iter().enumerate() {
+        let r = plan.reference(t).unwrap();
+        let Joints::Ssp { q, qd, qdd } = r.joints else { panic!() };
+        let st = m.at(&q, &qd);
+        let mass = m.mass_matrix(&q);
+        for j in [1, 3, 4] {
+            let mut tau = m.inverse_dynamics(&q, &qd, &qdd);
+            tau[j] += if k % 2 == 0 { 70.0 } else { -70.0 };
+            let mut expected = tau;
+            expected[j] = tau[j].clamp(-limits[1], limits[1]);
+            if ssp_conditions(&st, &g, &expected, &[], (sole.lo, sole.hi)).iter().any(|c| *c > 0.0) {
+                continue;
+            }
+            let out = g.ssp(&st, &mass, &tau, &[], 0.0, sole, Some(&limits));
+            assert!((out.u - expected).norm() < 1e-9, "{t} s, torque {j}: {} against {}", out.u, expected);
+            clipped += 1;
+        }
+    }
+    assert!(clipped >= 6, "{clipped} closed-form cases");
+}
+
 /// On the plan's double-support states with random rates and torques, the
 /// guarded torque keeps both contacts pressed, the pair's CoP `margin`
 /// inside (at most 40 % of the support) and the friction of each in bounds.
@@ -162,7 +246,7 @@ fn the_double_support_guard_keeps_both_contacts() {
     let plan = common::plan(&robot, 2);
     let g = SupportGuard::default();
     let mut rng = Stream(11);
-    let mut acted = 0;
+    let (mut acted, mut limited) = (0, 0);
     for k in 0..40 {
         let t = 3.52 + 0.66 * k as f64 / 40.0;
         let r = plan.reference(t).unwrap();
@@ -172,7 +256,7 @@ fn the_double_support_guard_keeps_both_contacts() {
         let st = m.at(&q, &qd);
         let red = st.reduced().unwrap();
         let u = Vector6::from_fn(|_, _| 20.0 * rng.next());
-        let out = g.dsp(&st, &red, &u, &[], r.origin);
+        let out = g.dsp(&st, &red, &u, &[], r.origin, None);
         let check = |u: &Vector6<f64>| {
             let acc = st.constrained_dynamics(u, &[], None, r.origin);
             let rr = st.ground_reactions(&acc, &[], r.origin);
@@ -200,8 +284,22 @@ fn the_double_support_guard_keeps_both_contacts() {
         // violation of the commanded torque, here < 1e3 N)
         assert!(before.iter().all(|v| v.abs() < 1e3), "{before:?}");
         assert!(worst <= biped_sim::GUARD_TOLERANCE * 1e3, "{t} s: {after:?} (before {before:?})");
+        // with the motors' limits (the commands are up to 60 N m): the
+        // conditions and every motor's limit
+        let limits = biped_model::MotorLimits::uniform(25.0).per_motor();
+        let big = u * 3.0;
+        let out = g.dsp(&st, &red, &big, &[], r.origin, Some(&limits));
+        let after = check(&out.u);
+        let worst = after.iter().cloned().fold(f64::NEG_INFINITY, f64::max);
+        let m = biped_model::motor_torques(&out.u.into());
+        let over = m.iter().zip(&limits).map(|(m, l)| m.abs() - l).fold(f64::MIN, f64::max);
+        let tol = biped_sim::GUARD_TOLERANCE * (1.0 + 3e3);
+        assert!(worst <= tol && over <= tol, "{t} s: {after:?}, motors {m:?}");
+        if biped_model::motor_torques(&big.into()).iter().zip(&limits).any(|(m, l)| m.abs() > *l) {
+            limited += 1;
+        }
     }
-    assert!(acted > 10, "acted {acted}");
+    assert!(acted > 10 && limited > 10, "acted {acted}, limited {limited}");
 }
 
 fn settings(guard: bool, retime: bool, replan: bool) -> SimSettings {

@@ -35,13 +35,18 @@ fn adaptive_integrator_agrees_with_rk4() {
 #[test]
 fn torque_limits_clip_and_the_delay_shifts_the_commands() {
     let limit = 8.0;
-    let (_, m, samples) = simulate("fuzzy", SimSettings { torque_limit: Some([limit; 6]), ..scheduled() });
-    assert!(samples.iter().all(|s| s.torque.iter().all(|t| t.abs() <= limit)));
-    assert!(samples.iter().any(|s| s.command.iter().any(|t| t.abs() > limit)), "limit never reached");
-    assert_eq!(m.effort.max_peak(), limit);
-    for (s, c) in samples.iter().flat_map(|s| s.torque.iter().zip(&s.command)) {
-        assert_eq!(*s, c.clamp(-limit, limit));
+    let (_, m, samples) = simulate("fuzzy", SimSettings { torque_limit: Some([limit; 3]), ..scheduled() });
+    let motors = |t: &[f64; 6]| biped_model::motor_torques(t);
+    assert!(samples.iter().all(|s| motors(&s.torque).iter().all(|t| t.abs() <= limit * (1.0 + 1e-15))));
+    let over = samples.iter().filter(|s| motors(&s.command).iter().any(|t| t.abs() > limit)).count();
+    assert!(over > 0, "limit never reached");
+    assert_eq!(m.effort.time_at_limit, over as f64 * scheduled().control_dt);
+    assert!((m.effort.motor_peak - limit).abs() < 1e-12, "{}", m.effort.motor_peak);
+    for s in &samples {
+        assert_eq!(s.torque, biped_model::MotorLimits::uniform(limit).clip(&s.command));
     }
+    // the trunk's torque feels both hips: it goes past one hip's limit
+    assert!(m.effort.peak[5] > limit, "{:?}", m.effort.peak);
     let d = 3;
     let (_, _, samples) = simulate("ctm", SimSettings { delay: d, ..scheduled() });
     let mut swapped = 0;

@@ -167,12 +167,14 @@ pub fn layer_text(s: &crate::Scenario) -> String {
         }
     }
     if let Some(g) = &s.settings.guard {
+        let limited = s.settings.torque_limit.is_some() || s.robot.motors.is_some();
         parts.push(format!(
             "the support guard (predicted CoP {} mm inside the support, friction ratio ≤ {}, normal force ≥ {} of the \
-             weight; {} metric)",
+             weight{}; {} metric)",
             sig(g.margin * 1e3),
             sig(g.friction),
             sig(g.min_normal),
+            if g.motors && limited { ", every motor within its limit" } else { "" },
             match g.metric {
                 biped_sim::GuardMetric::Gauss => "Gauss",
                 biped_sim::GuardMetric::Torque => "torque",
@@ -564,7 +566,8 @@ fn grouped(t: &Table, names: &[String], pick: &dyn Fn(&Vec<String>) -> bool) -> 
 /// What a map shows, in words: cases walked, and for two numeric axes,
 /// the values of the second axis walked at each value of the first; for
 /// one axis, the values walked; the largest error and the largest applied
-/// motor torque over the walked cases.
+/// motor torque over the walked cases, and how many of them had a motor
+/// clipped at its limit.
 #[must_use]
 pub fn map_text(run: &MapRun) -> String {
     let t = &run.table;
@@ -581,11 +584,28 @@ pub fn map_text(run: &MapRun) -> String {
             .filter_map(|r| num(r, name))
             .fold(None::<f64>, |m, e| Some(m.map_or(e, |m| m.max(e))))
     };
+    // walks with a motor held at its limit, and the longest such time
+    let clipped: Vec<f64> = t
+        .rows
+        .iter()
+        .filter(|r| walked_row(r))
+        .filter_map(|r| num(r, "at_limit_s"))
+        .filter(|c| *c > 0.0)
+        .collect();
+    let clip_text = match clipped.iter().copied().reduce(f64::max) {
+        Some(longest) => {
+            format!(", {} of them with a motor at its limit for up to {} s", clipped.len(), sig(longest))
+        }
+        None if t.column("at_limit_s").is_some() && walked > 0 => {
+            ", none with a motor at its limit".to_string()
+        }
+        None => String::new(),
+    };
     match (largest("max_error_mrad"), largest("peak_torque_nm")) {
         (Some(e), Some(tau)) => {
             let _ = write!(
                 o,
-                " (largest error of those {} mrad, largest applied torque {} N m)",
+                " (largest error of those {} mrad, largest applied motor torque {} N m{clip_text})",
                 sig(e),
                 sig(tau)
             );

@@ -108,12 +108,39 @@ pub fn contact_model(cells: &[Cell]) -> String {
                     "feet glued, contact failures only counted (`contact: record`)"
                 }
             };
-            format!("{switching}, {contact}, friction μ = {}", s.friction)
+            format!("{switching}, {contact}, friction μ = {}, {}", s.friction, motors_text(&c.scenario))
         })
         .collect();
     kinds.sort();
     kinds.dedup();
     kinds.join("; ")
+}
+
+/// The motors' limits a scenario's runs have, in words: the settings'
+/// `torque_limit` or the robot's `motors` (docs/model.md, "Motors").
+#[must_use]
+pub fn motors_text(s: &Scenario) -> String {
+    let limits = s
+        .settings
+        .torque_limit
+        .map(|[ankle, knee, hip]| (ankle, knee, hip, "`settings.torque_limit`"))
+        .or(s.robot.motors.map(|m| (m.ankle, m.knee, m.hip, "the robot's `motors`")));
+    match limits {
+        Some((a, k, h, from)) if a == k && k == h => {
+            format!(
+                "every motor limited to {} N m ({from}; the applied torque clipped, the controllers not told)",
+                sig(a)
+            )
+        }
+        Some((a, k, h, from)) => format!(
+            "motors limited to {} N m (ankles), {} N m (knees), {} N m (hips) ({from}; the applied torque clipped, \
+             the controllers not told)",
+            sig(a),
+            sig(k),
+            sig(h)
+        ),
+        None => "motors unlimited".to_string(),
+    }
 }
 
 /// Runs the scenarios (in parallel; each run is independent and

@@ -35,8 +35,11 @@ pub struct Summary {
     pub min_normal_n: f64,
     /// Largest required friction coefficient.
     pub max_friction: f64,
-    /// Largest applied motor torque [N·m].
+    /// Largest torque applied by one of the six motors (ankles, knees,
+    /// hips: `EffortMetrics::motor_peak`) [N·m].
     pub peak_torque_nm: f64,
+    /// Time with a motor at its limit \[s\].
+    pub at_limit_s: f64,
     /// Motor work `Σ ∫|τ_i q̇_i| dt` \[J\].
     pub work_j: f64,
     /// Largest front-foot angle error at a toe-off \[mrad\].
@@ -45,7 +48,7 @@ pub struct Summary {
 
 impl Summary {
     /// Column names, in the order of [`Summary::values`].
-    pub const COLUMNS: [&'static str; 16] = [
+    pub const COLUMNS: [&'static str; 17] = [
         "completed",
         "t_end_s",
         "rms_error_mrad",
@@ -60,6 +63,7 @@ impl Summary {
         "min_normal_n",
         "max_friction",
         "peak_torque_nm",
+        "at_limit_s",
         "work_j",
         "toe_off_foot_angle_mrad",
     ];
@@ -92,7 +96,8 @@ impl Summary {
             zmp_min_margin_mm: m.zmp.min_margin * 1e3,
             min_normal_n: m.contact.min_normal,
             max_friction: m.contact.max_friction,
-            peak_torque_nm: m.effort.max_peak(),
+            peak_torque_nm: m.effort.motor_peak,
+            at_limit_s: m.effort.time_at_limit,
             work_j: m.effort.total_work(),
             toe_off_foot_angle_mrad: m.contact.max_toe_off_foot_angle * 1e3,
         }
@@ -116,6 +121,7 @@ impl Summary {
             self.min_normal_n,
             self.max_friction,
             self.peak_torque_nm,
+            self.at_limit_s,
             self.work_j,
             self.toe_off_foot_angle_mrad,
         ]

@@ -21,8 +21,21 @@ fn a_maps_text_follows_its_results() {
     if !walked.is_empty() {
         let (e, tau) = (largest("max_error_mrad"), largest("peak_torque_nm"));
         let sig = biped_study::reproduce::sig;
-        let expected =
-            format!("(largest error of those {} mrad, largest applied torque {} N m)", sig(e), sig(tau));
+        let clipped: Vec<f64> = {
+            let c = run.table.column("at_limit_s").unwrap();
+            walked.iter().map(|r| r[c].parse::<f64>().unwrap()).filter(|c| *c > 0.0).collect()
+        };
+        let clip = match clipped.iter().copied().reduce(f64::max) {
+            Some(m) => {
+                format!(", {} of them with a motor at its limit for up to {} s", clipped.len(), sig(m))
+            }
+            None => ", none with a motor at its limit".to_string(),
+        };
+        let expected = format!(
+            "(largest error of those {} mrad, largest applied motor torque {} N m{clip})",
+            sig(e),
+            sig(tau)
+        );
         assert!(text.contains(&expected), "{expected}: {text}");
     }
     // every walked control period is named, and a period where nothing walked is not

@@ -321,10 +321,10 @@ fn the_contact_model_line_follows_the_settings() {
 }
 
 /// The motor-limit base (`fuzzy-push-step-limited`) with a limit the walk
-/// never reaches is the step map's base run for run, bit for bit: the
-/// clip changes nothing below the limit. At a limit below what the step
-/// needs (20 N from 1.3 s: its step peaks near 97 N·m unclipped) the walk
-/// is lost and no applied torque exceeds the limit.
+/// never reaches is the step map's base on unlimited motors, bit for bit:
+/// the limit changes nothing below it. At a limit below what the step
+/// needs (20 N from 1.3 s: its stance hip peaks near 129 N·m unlimited)
+/// no applied motor torque exceeds the limit.
 #[test]
 fn a_motor_limit_the_walk_never_reaches_changes_nothing() {
     let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../fixtures/layer");
@@ -332,20 +332,58 @@ fn a_motor_limit_the_walk_never_reaches_changes_nothing() {
         let p = dir.join(format!("{name}.ron"));
         let mut s = Scenario::load(&p).unwrap();
         s.disturbances[0].start = 1.3;
-        if let Some(l) = limit {
-            s.settings.torque_limit = Some([l; 6]);
+        match limit {
+            Some(l) => s.settings.torque_limit = Some([l; 3]),
+            None => s.robot.motors = None,
         }
         s.prepare(&p).unwrap().run(|_| {}).unwrap()
     };
     let (free, limited) = (run("fuzzy-push-step", None), run("fuzzy-push-step-limited", Some(150.0)));
     assert_eq!(free.outcome, biped_sim::Outcome::Completed);
-    let peak = free.metrics.effort.peak.iter().fold(0.0_f64, |a, b| a.max(*b));
-    assert!(peak > 80.0 && peak < 150.0, "{peak}");
+    let peak = free.metrics.effort.motor_peak;
+    assert!(peak > 100.0 && peak < 150.0, "{peak}");
     assert_eq!(format!("{:?}", free.metrics), format!("{:?}", limited.metrics));
     let clipped = run("fuzzy-push-step-limited", Some(80.0));
-    assert!(matches!(clipped.outcome, biped_sim::Outcome::Fell { .. }), "{}", clipped.outcome);
-    let peak = clipped.metrics.effort.peak.iter().fold(0.0_f64, |a, b| a.max(*b));
-    assert!(peak <= 80.0, "{peak}");
+    let peak = clipped.metrics.effort.motor_peak;
+    assert!(peak <= 80.0 * (1.0 + 1e-12), "{peak}");
+    assert!(clipped.metrics.effort.time_at_limit > 0.0);
+}
+
+/// The robot's motors (`fixtures/robot/paper.ron`: 100 N m each) bound
+/// every applied motor torque, and the support guard keeps within them:
+/// the step of `robust-push-step` (20 N from 1.3 s) asks its stance hip for
+/// more than the limit. With the guard's motor bounds it walks, a motor at
+/// its limit for some milliseconds and none above it; with
+/// `guard.motors: false` the actuator's clip after the guard undoes it and
+/// the robot tips; with unlimited motors it walks above 100 N m.
+#[test]
+fn the_guard_keeps_the_step_within_the_motors() {
+    let p = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../fixtures/beyond/robust-push-step.ron");
+    let run = |edit: &dyn Fn(&mut Scenario)| {
+        let mut s = Scenario::load(&p).unwrap();
+        edit(&mut s);
+        s.prepare(&p).unwrap().run(|_| {}).unwrap()
+    };
+    let limit = Scenario::load(&p).unwrap().robot.motors.expect("the shipped robot has motors").hip;
+    let guarded = run(&|_| {});
+    assert_eq!(guarded.outcome, biped_sim::Outcome::Completed);
+    let e = &guarded.metrics.effort;
+    assert!(e.motor_peak <= limit * (1.0 + 1e-12), "{}", e.motor_peak);
+    assert!(e.time_at_limit > 0.0, "the step holds a motor at its limit");
+    let clipped = run(&|s| s.settings.guard.as_mut().unwrap().motors = false);
+    assert!(
+        matches!(
+            clipped.outcome,
+            biped_sim::Outcome::Fell { reason: biped_sim::FallReason::Tipping { .. }, .. }
+        ),
+        "{}",
+        clipped.outcome
+    );
+    assert!(clipped.metrics.effort.motor_peak <= limit * (1.0 + 1e-12));
+    let free = run(&|s| s.robot.motors = None);
+    assert_eq!(free.outcome, biped_sim::Outcome::Completed);
+    assert!(free.metrics.effort.motor_peak > limit, "{}", free.metrics.effort.motor_peak);
+    assert_eq!(free.metrics.effort.time_at_limit, 0.0);
 }
 
 /// The run's text lists the landings re-anchored (`capture.step.reanchor`):
