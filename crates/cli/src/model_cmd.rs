@@ -292,6 +292,7 @@ pub(crate) fn report(robot_path: Option<&Path>, as_json: bool, stdout: &mut dyn 
     let v = json!({
         "robot": label,
         "total_mass": num(p.total_mass()),
+        "motors": p.motors.map(|m| json!({"ankle": num(m.ankle), "knee": num(m.knee), "hip": num(m.hip)})),
         "upright": facts(&up),
         "stride": {"q": STRIDE, "facts": facts(&stride)},
         "double_support": {"q": vector(&q7), "holding_torques": vector(&hold),
@@ -321,6 +322,14 @@ pub(crate) fn report(robot_path: Option<&Path>, as_json: bool, stdout: &mut dyn 
     }
     writeln!(o)?;
     writeln!(o, "Total mass {:.3} kg, gravity {:.3} m/s^2.", p.total_mass(), p.gravity)?;
+    match &p.motors {
+        Some(m) => writeln!(
+            o,
+            "Motors: each ankle {:.1} N m, knee {:.1} N m, hip {:.1} N m at most (the simulator clips to them).",
+            m.ankle, m.knee, m.hip
+        )?,
+        None => writeln!(o, "Motors: unlimited (no `motors` in the robot file).")?,
+    }
     let show = |o: &mut dyn Write, name: &str, f: &SspFacts| -> std::io::Result<()> {
         writeln!(o)?;
         writeln!(o, "## {name}")?;

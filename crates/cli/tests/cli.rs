@@ -69,6 +69,7 @@ fn report_runs_on_the_shipped_robot() {
     assert!(out.status.success());
     let text = String::from_utf8_lossy(&out.stdout);
     assert!(text.contains("Total mass 14.400 kg"), "{text}");
+    assert!(text.contains("Motors: each ankle 100.0 N m, knee 100.0 N m, hip 100.0 N m at most"), "{text}");
     let json = biped(&["model", "report", "--json"]);
     let v: serde_json::Value = serde_json::from_slice(&json.stdout).unwrap();
     assert!(v["double_support"]["cop"].as_f64().unwrap() > 0.0);

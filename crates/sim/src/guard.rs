@@ -337,6 +337,18 @@ fn project<const K: usize, const KM: usize>(
     };
     let mut result = unchanged(u);
     for _ in 0..=12 {
+        if !play.contains(&true) {
+            // the contact's conditions alone: the small problem
+            let Some(du) = solve(&y0, &g, &w_inv) else { return result };
+            result = Guarded { u: u + du, change: du.norm() };
+            match over(&result.u, &play) {
+                Some(r) => {
+                    play[r] = true;
+                    continue;
+                }
+                None => break,
+            }
+        }
         // the conditions in play: the contact's and the motors' bounds in
         // play; a bound not in play is a row that is always met and has no
         // gradient

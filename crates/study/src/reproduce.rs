@@ -656,8 +656,9 @@ pub fn report_markdown(
          torques' Welch spectra integrated from that frequency up, RMS over the motors; TV ratio: largest \
          total variation of a torque over that of its low-passed part; sgn(s) switches: largest sign-change rate \
          of a sliding variable; ZMP dev/margin: centre of pressure of the real robot \
-         against the planned ZMP and the support polygon; friction: largest |F_t|/F_n. A run that falls is \
-         measured up to the fall.",
+         against the planned ZMP and the support polygon; friction: largest |F_t|/F_n; peak τ: the largest torque \
+         applied by one of the six motors (ankles, knees, hips); work: Σ ∫|τ_i q̇_i| dt over the joint torques. \
+         A run that falls is measured up to the fall.",
     );
     let _ = writeln!(o, " Chattering meters: {}.\n", metrics_text(cells));
     if !glued.is_empty() {
