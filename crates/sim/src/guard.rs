@@ -287,8 +287,8 @@ fn unchanged(u: &Vector6<f64>) -> Guarded {
 ///
 /// The motors' limits enter as an active set: a motor's bound on one side
 /// (`±m_j − L_j ≤ 0`) is put in play when the torque of the last solve had
-/// the motor over it, and the problem is solved again from `u`, at most
-/// once per bound. A solve meets the bounds in play at least cost, so
+/// the motor over it (every such bound at once), and the problem is solved
+/// again from `u`, at most once per bound. A solve meets the bounds in play at least cost, so
 /// when it meets the others too it is the optimum of them all. `KM` is
 /// `K + 12`.
 fn project<const K: usize, const KM: usize>(
@@ -304,20 +304,24 @@ fn project<const K: usize, const KM: usize>(
     }
     // the first bound not in play that `v` is over (row 2j: m_j ≤ L_j,
     // row 2j + 1: −m_j ≤ L_j)
-    let over = |v: &Vector6<f64>, play: &[bool; 12]| -> Option<usize> {
-        let limits = limits?;
+    // the bounds not in play that `v` is over (row 2j: m_j ≤ L_j, row
+    // 2j + 1: −m_j ≤ L_j), put in play; false if there is none
+    let over = |v: &Vector6<f64>, play: &mut [bool; 12]| -> bool {
+        let Some(limits) = limits else { return false };
         let m = biped_model::motor_torques(&(*v).into());
-        (0..12).find(|&r| {
+        let mut any = false;
+        for (r, p) in play.iter_mut().enumerate() {
             let (j, side) = (r / 2, if r % 2 == 0 { 1.0 } else { -1.0 });
-            !play[r] && side * m[j] > limits[j]
-        })
+            if !*p && side * m[j] > limits[j] {
+                *p = true;
+                any = true;
+            }
+        }
+        any
     };
     let mut play = [false; 12];
-    if y0.max() <= 0.0 {
-        match over(u, &play) {
-            None => return unchanged(u),
-            Some(r) => play[r] = true,
-        }
+    if y0.max() <= 0.0 && !over(u, &mut play) {
+        return unchanged(u);
     }
     let Some(w_inv) = w_inv() else { return unchanged(u) };
     let mut g = SMatrix::<f64, K, 6>::zeros();
@@ -341,13 +345,10 @@ fn project<const K: usize, const KM: usize>(
             // the contact's conditions alone: the small problem
             let Some(du) = solve(&y0, &g, &w_inv) else { return result };
             result = Guarded { u: u + du, change: du.norm() };
-            match over(&result.u, &play) {
-                Some(r) => {
-                    play[r] = true;
-                    continue;
-                }
-                None => break,
+            if over(&result.u, &mut play) {
+                continue;
             }
+            break;
         }
         // the conditions in play: the contact's and the motors' bounds in
         // play; a bound not in play is a row that is always met and has no
@@ -368,9 +369,8 @@ fn project<const K: usize, const KM: usize>(
         }
         let Some(du) = solve(&yk, &gk, &w_inv) else { return result };
         result = Guarded { u: u + du, change: du.norm() };
-        match over(&result.u, &play) {
-            Some(r) => play[r] = true,
-            None => break,
+        if !over(&result.u, &mut play) {
+            break;
         }
     }
     result
@@ -405,7 +405,19 @@ fn solve<const N: usize>(
     // KKT point of least cost: multipliers ≥ 0, every condition met)
     let tol = TOLERANCE * (1.0 + y0.amax());
     let met = |l: &SVector<f64, N>| (y0 - h * l).iter().all(|v| *v <= tol);
-    if !met(&lambda) {
+    if N > K_DSP && !met(&lambda) {
+        // with motor bounds in play: the active sets of at most six rows
+        // (the gradients live in six dimensions, so a KKT point needs no
+        // more: Carathéodory), first among the rows the iterate has active
+        // or violated (the usual case: a few), then among all
+        let resid = y0 - h * lambda;
+        let likely = |i: usize| lambda[i] > 0.0 || resid[i] > tol;
+        if let Some(l) =
+            best_active_set(y0, &h, &met, likely).or_else(|| best_active_set(y0, &h, &met, |_| true))
+        {
+            lambda = l;
+        }
+    } else if !met(&lambda) {
         // rows without a gradient (a motor not in play) are never active
         let idle = (0..N).filter(|&i| g.row(i).iter().all(|v| *v == 0.0)).fold(0u32, |m, i| m | (1 << i));
         let mut best: Option<(f64, SVector<f64, N>)> = None;
@@ -434,6 +446,67 @@ fn solve<const N: usize>(
     }
     let du = -(gw.transpose() * lambda);
     du.iter().all(|v| v.is_finite()).then_some(du)
+}
+
+/// The least-cost KKT point of the dual over the active sets of at most
+/// six rows that have a gradient, taken `among` the rows: multipliers ≥ 0
+/// solving `H_SS λ_S = y0_S`, every condition `met`.
+fn best_active_set<const N: usize>(
+    y0: &SVector<f64, N>,
+    h: &SMatrix<f64, N, N>,
+    met: &impl Fn(&SVector<f64, N>) -> bool,
+    among: impl Fn(usize) -> bool,
+) -> Option<SVector<f64, N>> {
+    let mut rows = [0usize; N];
+    let mut n = 0;
+    for i in (0..N).filter(|&i| h[(i, i)] > 1e-12 && among(i)) {
+        rows[n] = i;
+        n += 1;
+    }
+    let rows = &rows[..n];
+    let mut best: Option<(f64, SVector<f64, N>)> = None;
+    let mut set = [0usize; 6];
+    // every subset of `rows` of size 1..=6, in lexicographic order
+    for k in 1..=rows.len().min(6) {
+        let mut idx = [0usize; 6];
+        for (a, i) in idx.iter_mut().enumerate() {
+            *i = a;
+        }
+        loop {
+            for (s, &i) in set.iter_mut().zip(&idx[..k]) {
+                *s = rows[i];
+            }
+            let mut ha = SMatrix::<f64, 6, 6>::identity();
+            let mut ya = SVector::<f64, 6>::zeros();
+            for a in 0..k {
+                ya[a] = y0[set[a]];
+                for c in 0..k {
+                    ha[(a, c)] = h[(set[a], set[c])];
+                }
+            }
+            if let Some(ls) = SmallLu::new(&ha).map(|lu| lu.solve(&ya))
+                && ls.iter().take(k).all(|v| v.is_finite() && *v >= 0.0)
+            {
+                let mut l = SVector::<f64, N>::zeros();
+                for a in 0..k {
+                    l[set[a]] = ls[a];
+                }
+                if met(&l) {
+                    let cost = 0.5 * (0..k).map(|a| ls[a] * ya[a]).sum::<f64>();
+                    if best.as_ref().is_none_or(|(c, _)| cost < *c) {
+                        best = Some((cost, l));
+                    }
+                }
+            }
+            // the next combination
+            let Some(p) = (0..k).rev().find(|&p| idx[p] < rows.len() - k + p) else { break };
+            idx[p] += 1;
+            for q in p + 1..k {
+                idx[q] = idx[q - 1] + 1;
+            }
+        }
+    }
+    best.map(|(_, l)| l)
 }
 
 #[cfg(test)]

@@ -85,9 +85,13 @@
 //! let mut tau = m.inverse_dynamics(&q, &qd, &qdd);
 //! tau[0] += 40.0;
 //! let g = SupportGuard::default();
-//! let out = g.ssp(&st, &m.mass_matrix(&q), &tau, &[], 0.0, sole);
+//! // and within the robot's motors (100 N·m each)
+//! let limits = robot.params().motors.map(|m| m.per_motor());
+//! let out = g.ssp(&st, &m.mass_matrix(&q), &tau, &[], 0.0, sole, limits.as_ref());
 //! let cop = st.ground_reaction(&st.forward_dynamics(&out.u, &[]), &[], 0.0).cop;
 //! assert!(out.change > 0.0 && cop <= sole.hi - g.margin + 1e-9);
+//! let motors = biped_model::motor_torques(&out.u.into());
+//! assert!(motors.iter().all(|m| m.abs() <= 100.0));
 //! # Ok::<(), Box<dyn std::error::Error>>(())
 //! ```
 //!

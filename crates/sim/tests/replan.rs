@@ -628,8 +628,9 @@ fn a_double_support_step_lifts_the_rear_foot_early_and_the_robot_does_not_carry_
 /// carries ≈ 28 N on its heel at 0.2 s; the unpushed walk with the double
 /// support's rest (0.5 s) done in 0.1 s (`GaitPlan::lifted_from`, no
 /// shift, a late landing) pulls that heel off the floor within 10 ms
-/// without the support guard, and blows the torques up with it; the same
-/// change with the toe-off hurried by 10 ms is walked (with the guard).
+/// without the support guard, and within 20 ms with it (its torques kept
+/// within the motors' limits); the same change with the toe-off hurried
+/// by 10 ms is walked (with the guard).
 #[test]
 fn a_hurried_double_support_is_more_than_the_front_heel_can_carry() {
     use biped_gait::{StepChange, StepStyle};
@@ -653,11 +654,16 @@ fn a_hurried_double_support_is_more_than_the_front_heel_can_carry() {
         }
         _ => panic!("{o}"),
     }
-    let (o, _) = walk(0.3, true);
-    assert!(
-        matches!(o, Outcome::Fell { t, reason: biped_sim::FallReason::Torque { .. } } if t < 0.21),
-        "{o}"
-    );
+    // with the guard, its torques within the motors' limits, the heel lifts
+    // a few milliseconds later
+    let (o, m) = walk(0.3, true);
+    match o {
+        Outcome::Fell { t, reason: biped_sim::FallReason::LiftOff { contact, .. } } => {
+            assert!(t < 0.22 && contact == "front heel", "{o}");
+        }
+        _ => panic!("{o}"),
+    }
+    assert!(m.effort.motor_peak <= 100.0 * (1.0 + 1e-12), "{}", m.effort.motor_peak);
     let (o, m) = walk(0.69, true);
     assert_eq!(o, Outcome::Completed, "{o}");
     honest(&m);
