@@ -224,7 +224,8 @@ pub fn write_summary_plot(sweep: &Sweep, table: &Table, csv: &Path) -> Result<Op
 /// A summary figure of a sweep's results: for one axis, the headline
 /// metrics against the parameter (lines); for two axes, heatmaps of the
 /// RMS error, the high-frequency torque and the completion over the
-/// parameter grid. `None` for more axes or non-numeric parameters.
+/// parameter grid (and of the capture bound of a pushed map, and the time
+/// at a motor's limit where a run had one there). `None` for more axes or non-numeric parameters.
 #[must_use]
 pub fn summary_figure(sweep: &Sweep, table: &Table) -> Option<Figure> {
     let names = sweep.spec.param_columns();
@@ -299,6 +300,12 @@ pub fn summary_figure(sweep: &Sweep, table: &Table) -> Option<Figure> {
                 metrics.push(("step_capture_mm", "capture bound, grid step [mm]"));
             } else if finite("capture_mm") {
                 metrics.push(("capture_mm", "capture bound in place [mm]"));
+            }
+            // a map whose runs held a motor at its limit: for how long
+            if col("at_limit_s")
+                .is_some_and(|c| table.rows.iter().any(|r| num(r, c).is_some_and(|v| v > 0.0)))
+            {
+                metrics.push(("at_limit_s", "time at a motor's limit [s]"));
             }
             for (metric, label_text) in metrics {
                 let mc = col(metric)?;
