@@ -299,7 +299,8 @@ fn a_variant_sharing_the_plan_runs_exactly_as_a_fresh_preparation() {
 }
 
 /// The report's contact-model line is computed from the runs' settings: a
-/// changed switching mode or friction coefficient changes the words.
+/// changed switching mode, friction coefficient or motor limit changes the
+/// words.
 #[test]
 fn the_contact_model_line_follows_the_settings() {
     use biped_study::reproduce::{Overrides, contact_model, run_cells};
@@ -318,6 +319,19 @@ fn the_contact_model_line_follows_the_settings() {
     s.settings.friction = 0.8;
     let other = line(&s, Overrides::default());
     assert!(other.contains("μ = 0.8") && !other.contains("μ = 0.6"), "{other}");
+    // the motors: the robot file's, the settings' in their place, or none
+    assert!(events.contains("every motor limited to 100 N m (the robot's `motors`"), "{events}");
+    let mut limited = s.clone();
+    limited.settings.torque_limit = Some([40.0, 60.0, 80.0]);
+    let text = biped_study::reproduce::motors_text(&limited);
+    assert!(
+        text.contains("40.0 N m (ankles), 60.0 N m (knees), 80.0 N m (hips) (`settings.torque_limit`"),
+        "{text}"
+    );
+    s.robot.motors = None;
+    assert_eq!(biped_study::reproduce::motors_text(&s), "motors unlimited");
+    s.robot.motors = Some(biped_model::MotorLimits::uniform(70.0));
+    assert!(line(&s, Overrides::default()).contains("every motor limited to 70.0 N m"));
 }
 
 /// The motor-limit base (`fuzzy-push-step-limited`) with a limit the walk
