@@ -302,16 +302,17 @@ fn project<const K: usize, const KM: usize>(
     if !y0.iter().all(|v| v.is_finite()) {
         return unchanged(u);
     }
-    // the first bound not in play that `v` is over (row 2j: m_j ≤ L_j,
-    // row 2j + 1: −m_j ≤ L_j)
-    // the bounds not in play that `v` is over (row 2j: m_j ≤ L_j, row
-    // 2j + 1: −m_j ≤ L_j), put in play; false if there is none
+    // bound row r: motor r / 2, on the side `+` (m_j ≤ L_j) for even r,
+    // `−` (−m_j ≤ L_j) for odd r
+    let bound = |r: usize| (r / 2, if r.is_multiple_of(2) { 1.0 } else { -1.0 });
+    // the bounds not in play that `v` is over, put in play; false if there
+    // is none
     let over = |v: &Vector6<f64>, play: &mut [bool; 12]| -> bool {
         let Some(limits) = limits else { return false };
         let m = biped_model::motor_torques(&(*v).into());
         let mut any = false;
         for (r, p) in play.iter_mut().enumerate() {
-            let (j, side) = (r / 2, if r % 2 == 0 { 1.0 } else { -1.0 });
+            let (j, side) = bound(r);
             if !*p && side * m[j] > limits[j] {
                 *p = true;
                 any = true;
@@ -333,41 +334,33 @@ fn project<const K: usize, const KM: usize>(
     if !g.iter().all(|v| v.is_finite()) {
         return unchanged(u);
     }
-    // ∂m_j/∂u_i: the motor map is linear
-    let motor_row = |j: usize, i: usize| {
-        let mut e = [0.0; 6];
-        e[i] = 1.0;
-        biped_model::motor_torques(&e)[j]
-    };
     let mut result = unchanged(u);
     for _ in 0..=12 {
-        if !play.contains(&true) {
+        let du = match limits.filter(|_| play.contains(&true)) {
             // the contact's conditions alone: the small problem
-            let Some(du) = solve(&y0, &g, &w_inv) else { return result };
-            result = Guarded { u: u + du, change: du.norm() };
-            if over(&result.u, &mut play) {
-                continue;
-            }
-            break;
-        }
-        // the conditions in play: the contact's and the motors' bounds in
-        // play; a bound not in play is a row that is always met and has no
-        // gradient
-        let mut yk = SVector::<f64, KM>::from_element(-1.0);
-        let mut gk = SMatrix::<f64, KM, 6>::zeros();
-        yk.fixed_rows_mut::<K>(0).copy_from(&y0);
-        gk.fixed_rows_mut::<K>(0).copy_from(&g);
-        if let Some(limits) = limits {
-            let m = biped_model::motor_torques(&(*u).into());
-            for r in (0..12).filter(|&r| play[r]) {
-                let (j, side) = (r / 2, if r % 2 == 0 { 1.0 } else { -1.0 });
-                yk[K + r] = side * m[j] - limits[j];
-                for i in 0..6 {
-                    gk[(K + r, i)] = side * motor_row(j, i);
+            None => solve(&y0, &g, &w_inv),
+            // with the motors' bounds in play; a bound not in play is a row
+            // that is always met and has no gradient
+            Some(limits) => {
+                let mut yk = SVector::<f64, KM>::from_element(-1.0);
+                let mut gk = SMatrix::<f64, KM, 6>::zeros();
+                yk.fixed_rows_mut::<K>(0).copy_from(&y0);
+                gk.fixed_rows_mut::<K>(0).copy_from(&g);
+                let m = biped_model::motor_torques(&(*u).into());
+                for r in (0..12).filter(|&r| play[r]) {
+                    let (j, side) = bound(r);
+                    yk[K + r] = side * m[j] - limits[j];
+                    // ∂m_j/∂u: the motor map is linear, its row j
+                    for i in 0..6 {
+                        let mut e = [0.0; 6];
+                        e[i] = 1.0;
+                        gk[(K + r, i)] = side * biped_model::motor_torques(&e)[j];
+                    }
                 }
+                solve(&yk, &gk, &w_inv)
             }
-        }
-        let Some(du) = solve(&yk, &gk, &w_inv) else { return result };
+        };
+        let Some(du) = du else { return result };
         result = Guarded { u: u + du, change: du.norm() };
         if !over(&result.u, &mut play) {
             break;
@@ -378,9 +371,10 @@ fn project<const K: usize, const KM: usize>(
 
 /// The least `½ Δuᵀ W Δu` with `y0 + G Δu ≤ 0` (`W⁻¹` given), by
 /// Hildreth's dual coordinate ascent and, where its iterate misses a
-/// condition by more than [`TOLERANCE`], exactly among the active sets of
-/// the conditions that can be active (those with a gradient); `None` if
-/// it is not finite.
+/// condition by more than [`TOLERANCE`], exactly: for the contact's
+/// conditions alone (`N` ≤ 7) among all their active sets, with the motors'
+/// bounds (`N` = `K + 12`) among the active sets of at most six rows that
+/// have a gradient ([`best_active_set`]); `None` if it is not finite.
 fn solve<const N: usize>(
     y0: &SVector<f64, N>,
     g: &SMatrix<f64, N, 6>,
@@ -418,10 +412,9 @@ fn solve<const N: usize>(
             lambda = l;
         }
     } else if !met(&lambda) {
-        // rows without a gradient (a motor not in play) are never active
-        let idle = (0..N).filter(|&i| g.row(i).iter().all(|v| *v == 0.0)).fold(0u32, |m, i| m | (1 << i));
+        // the contact's conditions alone (at most 2⁷ active sets)
         let mut best: Option<(f64, SVector<f64, N>)> = None;
-        for mask in (1u32..(1 << N)).filter(|m| m & idle == 0) {
+        for mask in 1u32..(1 << N) {
             let on = |i: usize| mask & (1 << i) != 0;
             let mut ha = SMatrix::<f64, N, N>::identity();
             let mut ya = SVector::<f64, N>::zeros();

@@ -21,8 +21,8 @@ use biped_control::{Controller, DynamicsTerms, IntegralPolicy, Setpoint, State};
 use biped_core::{Phase, Validate, wrap_near};
 use biped_gait::{GaitPlan, Joints, Reference, StepChange, StepStyle};
 use biped_model::{
-    INDEPENDENT, ImpactModel, Landmark, Motor, MotorLimits, PointForce, Robot, TorqueSplit, Vector5, Vector7,
-    controlled, relabel_torque,
+    INDEPENDENT, ImpactModel, Landmark, Motor, PointForce, Robot, TorqueSplit, Vector5, Vector7, controlled,
+    relabel_torque,
 };
 use nalgebra::{Vector2, Vector6};
 
@@ -134,12 +134,7 @@ impl<'a> Simulation<'a> {
                 toe: None,
             },
             sensor: Sensor::new(s.noise),
-            actuator: Actuator::new(
-                s.delay,
-                s.torque_limit
-                    .map(|[ankle, knee, hip]| MotorLimits { ankle, knee, hip })
-                    .or(self.real.params().motors),
-            ),
+            actuator: Actuator::new(s.delay, s.motor_limits(self.real.params())),
             blend: Blend::default(),
             mismatch: None,
             last_planned: None,

@@ -2,7 +2,7 @@
 
 use biped_control::IntegralPolicy;
 use biped_core::{ParamError, Validate, check_positive, check_range};
-use biped_model::{Landmark, ToeOffProjection, TorqueSplit};
+use biped_model::{Landmark, MotorLimits, RobotParams, ToeOffProjection, TorqueSplit};
 use serde::{Deserialize, Serialize};
 
 /// Longest supported control delay \[samples\].
@@ -303,6 +303,15 @@ impl Default for SimSettings {
             replan: None,
             guard: None,
         }
+    }
+}
+
+impl SimSettings {
+    /// The motors' limits a run on `robot` has: `torque_limit` if set,
+    /// else the robot's `motors` (`None`: unlimited).
+    #[must_use]
+    pub fn motor_limits(&self, robot: &RobotParams) -> Option<MotorLimits> {
+        self.torque_limit.map(|[ankle, knee, hip]| MotorLimits { ankle, knee, hip }).or(robot.motors)
     }
 }
 

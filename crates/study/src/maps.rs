@@ -167,7 +167,7 @@ pub fn layer_text(s: &crate::Scenario) -> String {
         }
     }
     if let Some(g) = &s.settings.guard {
-        let limited = s.settings.torque_limit.is_some() || s.robot.motors.is_some();
+        let limited = s.settings.motor_limits(&s.robot).is_some();
         parts.push(format!(
             "the support guard (predicted CoP {} mm inside the support, friction ratio ≤ {}, normal force ≥ {} of the \
              weight{}; {} metric)",

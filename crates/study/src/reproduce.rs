@@ -120,19 +120,16 @@ pub fn contact_model(cells: &[Cell]) -> String {
 /// `torque_limit` or the robot's `motors` (docs/model.md, "Motors").
 #[must_use]
 pub fn motors_text(s: &Scenario) -> String {
-    let limits = s
-        .settings
-        .torque_limit
-        .map(|[ankle, knee, hip]| (ankle, knee, hip, "`settings.torque_limit`"))
-        .or(s.robot.motors.map(|m| (m.ankle, m.knee, m.hip, "the robot's `motors`")));
-    match limits {
-        Some((a, k, h, from)) if a == k && k == h => {
+    let from =
+        if s.settings.torque_limit.is_some() { "`settings.torque_limit`" } else { "the robot's `motors`" };
+    match s.settings.motor_limits(&s.robot).map(|m| (m.ankle, m.knee, m.hip)) {
+        Some((a, k, h)) if a == k && k == h => {
             format!(
                 "every motor limited to {} N m ({from}; the applied torque clipped, the controllers not told)",
                 sig(a)
             )
         }
-        Some((a, k, h, from)) => format!(
+        Some((a, k, h)) => format!(
             "motors limited to {} N m (ankles), {} N m (knees), {} N m (hips) ({from}; the applied torque clipped, \
              the controllers not told)",
             sig(a),
