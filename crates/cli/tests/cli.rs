@@ -73,6 +73,26 @@ fn report_runs_on_the_shipped_robot() {
     let json = biped(&["model", "report", "--json"]);
     let v: serde_json::Value = serde_json::from_slice(&json.stdout).unwrap();
     assert!(v["double_support"]["cop"].as_f64().unwrap() > 0.0);
+    assert_eq!(v["motors"]["knee"], 100.0);
+}
+
+/// A robot file without `motors` has unlimited motors: the report says so
+/// and its JSON has `motors: null` (docs/cli.md), found by the mutation
+/// search (a deleted `motors` line).
+#[test]
+fn a_robot_without_motors_is_reported_unlimited() {
+    let text = std::fs::read_to_string(root().join("fixtures/robot/paper.ron")).unwrap();
+    let kept: Vec<&str> = text.lines().filter(|l| !l.trim_start().starts_with("motors:")).collect();
+    assert!(kept.len() < text.lines().count(), "the shipped robot has a `motors` line");
+    let p = scratch("unlimited.ron", &kept.join("\n"));
+    let out = biped(&["model", "report", "--robot", p.to_str().unwrap()]);
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    assert!(String::from_utf8_lossy(&out.stdout).contains("Motors: unlimited"));
+    let json = biped(&["model", "report", "--robot", p.to_str().unwrap(), "--json"]);
+    assert!(json.status.success());
+    let v: serde_json::Value = serde_json::from_slice(&json.stdout).unwrap();
+    assert!(v["motors"].is_null(), "{}", v["motors"]);
+    assert_eq!(v["total_mass"], 14.4);
 }
 
 #[test]

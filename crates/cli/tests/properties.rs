@@ -8,6 +8,7 @@
 use crate::mutate;
 
 use proptest::prelude::*;
+use proptest::test_runner::RngSeed;
 use std::io::Read;
 use std::path::{Path, PathBuf};
 use std::process::{Command, Stdio};
@@ -70,8 +71,10 @@ fn run(args: &[&str]) -> (i32, String, String) {
 }
 
 /// A JSON `null` is allowed only where the output documents one.
-/// (`planned_t` of an event is null where the plan has no such instant (docs/simulation.md).)
-const NULLABLE: [&str; 3] = ["Psi", "heel_strike", "planned_t"];
+/// (`planned_t` of an event is null where the plan has no such instant (docs/simulation.md);
+/// `motors` of `model report` is null where the robot file has none, unlimited motors
+/// (docs/cli.md).)
+const NULLABLE: [&str; 4] = ["Psi", "heel_strike", "planned_t", "motors"];
 
 fn no_null(v: &serde_json::Value, key: &str) -> Result<(), String> {
     match v {
@@ -111,11 +114,20 @@ fn clean(args: &[&str], input: &str) -> Result<(), TestCaseError> {
     Ok(())
 }
 
-/// 40 cases per surface (`PROPTEST_CASES` overrides it for a longer search).
+/// 40 cases per surface from a fixed seed, so that a run (CI's too) tries
+/// the same mutations every time; `PROPTEST_CASES` and `PROPTEST_RNG_SEED`
+/// (a `u64`) choose a longer or another search (docs/development.md).
 fn config() -> ProptestConfig {
     let cases = std::env::var("PROPTEST_CASES").ok().and_then(|c| c.parse().ok()).unwrap_or(40);
-    ProptestConfig { cases, failure_persistence: None, ..ProptestConfig::default() }
+    let rng_seed = match std::env::var("PROPTEST_RNG_SEED") {
+        Ok(_) => ProptestConfig::default().rng_seed,
+        Err(_) => RngSeed::Fixed(SEED),
+    };
+    ProptestConfig { cases, rng_seed, failure_persistence: None, ..ProptestConfig::default() }
 }
+
+/// The default seed of the mutation search.
+const SEED: u64 = 2013;
 
 proptest! {
     #![proptest_config(config())]
