@@ -8,7 +8,6 @@
 use crate::mutate;
 
 use proptest::prelude::*;
-use proptest::test_runner::RngSeed;
 use std::io::Read;
 use std::path::{Path, PathBuf};
 use std::process::{Command, Stdio};
@@ -114,20 +113,13 @@ fn clean(args: &[&str], input: &str) -> Result<(), TestCaseError> {
     Ok(())
 }
 
-/// 40 cases per surface from a fixed seed, so that a run (CI's too) tries
-/// the same mutations every time; `PROPTEST_CASES` and `PROPTEST_RNG_SEED`
-/// (a `u64`) choose a longer or another search (docs/development.md).
+/// 40 cases per surface (`PROPTEST_CASES` overrides it for a longer
+/// search); the seed is `PROPTEST_RNG_SEED`, fixed for cargo's runs in
+/// `.cargo/config.toml` (docs/development.md).
 fn config() -> ProptestConfig {
     let cases = std::env::var("PROPTEST_CASES").ok().and_then(|c| c.parse().ok()).unwrap_or(40);
-    let rng_seed = match std::env::var("PROPTEST_RNG_SEED") {
-        Ok(_) => ProptestConfig::default().rng_seed,
-        Err(_) => RngSeed::Fixed(SEED),
-    };
-    ProptestConfig { cases, rng_seed, failure_persistence: None, ..ProptestConfig::default() }
+    ProptestConfig { cases, failure_persistence: None, ..ProptestConfig::default() }
 }
-
-/// The default seed of the mutation search.
-const SEED: u64 = 2013;
 
 proptest! {
     #![proptest_config(config())]

@@ -90,12 +90,25 @@ fn check_closed_form(lipm: &Lipm, zmp: &ZmpProfile, sol: &LipmSolution, bcs: &[(
             let xd_fd = c(0, [1.0, -8.0, 0.0, 8.0, -1.0], 12.0 * d);
             let xdd_from_xd = c(1, [1.0, -8.0, 0.0, 8.0, -1.0], 12.0 * d);
             let [x, xd, xdd] = s[2];
-            let ode = w2 * (x - zmp.eval(t).0);
-            // Rounding of the stencils: ~6e-10 |x| for ẍ.
+            let (p, pd) = zmp.eval(t);
+            let ode = w2 * (x - p);
+            // Rounding of the stencils: ~6e-10 |x| for ẍ. Truncation: the
+            // stencils' error terms, d⁴/30 f⁽⁵⁾ for a first derivative and
+            // d⁴/90 f⁽⁶⁾ for a second, with x⁽⁵⁾ = ω⁴ (ẋ − ṗ) and x⁽⁶⁾ = ω⁴ ẍ
+            // on a piece (x − p a sum of exponentials), twice over for their
+            // change across the stencil (e^{2ωd} ≈ 1.01).
             let scale = 1.0 + x.abs();
-            assert!((xdd_fd - ode).abs() <= 5e-9 * scale, "FD ẍ({t}) = {xdd_fd} vs ω²(x − p) = {ode}");
-            assert!((xd_fd - xd).abs() <= 1e-10 * scale, "FD ẋ({t}) = {xd_fd} vs ẋ = {xd}");
-            assert!((xdd_from_xd - xdd).abs() <= 5e-10 * scale, "FD of ẋ ({t}) = {xdd_from_xd} vs ẍ = {xdd}");
+            let w4d4 = 2.0 * w2 * w2 * d.powi(4);
+            let (t5, t6) = (w4d4 * (xd - pd).abs(), w4d4 * xdd.abs());
+            assert!(
+                (xdd_fd - ode).abs() <= 5e-9 * scale + t6 / 90.0,
+                "FD ẍ({t}) = {xdd_fd} vs ω²(x − p) = {ode}"
+            );
+            assert!((xd_fd - xd).abs() <= 1e-10 * scale + t5 / 30.0, "FD ẋ({t}) = {xd_fd} vs ẋ = {xd}");
+            assert!(
+                (xdd_from_xd - xdd).abs() <= 5e-10 * scale + t6 / 30.0,
+                "FD of ẋ ({t}) = {xdd_from_xd} vs ẍ = {xdd}"
+            );
         }
     }
     // Continuity at interior knots: left limits from a point δ before, Taylor-corrected.

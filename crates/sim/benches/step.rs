@@ -115,7 +115,7 @@ fn phase_room(sim: &Simulation<'_>, params: &ControllerParams, skip: usize, max:
 /// The support guard alone on planned states, with the robot's motor
 /// limits: a torque it passes (one prediction), one it must correct
 /// (gradient and projection) and, in the single support, one whose knee
-/// is over its limit (the motor bounds' active set).
+/// is over its limit, alone (`motor_act`) or with the CoP (`both_act`).
 fn guard(c: &mut Criterion) {
     let (robot, plan) = common::robot_and_plan();
     let g = SupportGuard::default();
@@ -132,7 +132,9 @@ fn guard(c: &mut Criterion) {
     push[0] += 40.0;
     let mut knee = tau;
     knee[1] += 150.0;
-    for (name, u) in [("ssp_pass", tau), ("ssp_act", push), ("ssp_motor_act", knee)] {
+    let mut both = push;
+    both[1] += 150.0;
+    for (name, u) in [("ssp_pass", tau), ("ssp_act", push), ("ssp_motor_act", knee), ("ssp_both_act", both)] {
         let acts = g.ssp(&st, &mass, &u, &[], 0.0, sole, lim).change > 0.0;
         assert_eq!(acts, name.ends_with("act"), "{name}");
         group.bench_function(name, |b| {

@@ -25,9 +25,9 @@
 //! ```
 //!
 //! with `G` the conditions' gradient (exact: the conditions are affine),
-//! by Hildreth's dual coordinate ascent, and where its iterate misses a
-//! condition by more than [`TOLERANCE`], exactly (the least-cost KKT point
-//! among the active sets). The metric `W` ([`GuardMetric`]) says what gives way: `gauss`
+//! and, with the motors' limits (`motors`), every motor within its limit,
+//! exactly, by Goldfarb and Idnani's dual active-set method (to
+//! [`TOLERANCE`]). The metric `W` ([`GuardMetric`]) says what gives way: `gauss`
 //! (Gauss's principle, the least change of the accelerations in the
 //! kinetic metric, `W = M⁻¹` in the single support) or `torque` (the least
 //! change of the torques). When nothing is violated the torque passes
@@ -40,7 +40,7 @@
 //! the layer has not estimated yet, the real CoP differs from the
 //! predicted one, which is what `margin` is for.
 
-use biped_core::linalg::{SmallCholesky, SmallLu};
+use biped_core::linalg::SmallCholesky;
 use biped_core::{ParamError, check_range};
 use biped_model::{ChainState, DspPredictor, PointForce, Reduced, SupportPolygon};
 use nalgebra::{SMatrix, SVector, Vector6};
@@ -67,7 +67,10 @@ pub struct SupportGuard {
     /// docs/model.md "Motors"; default true): the guarded torque is then
     /// the nearest one that the motors can give *and* whose predicted
     /// contact meets the conditions, so the actuator's clip does not undo
-    /// the guard. `false`: the conditions alone (the clip comes after).
+    /// the guard; where no torque within the motors meets every
+    /// condition, conditions are left out and the motors kept
+    /// (docs/robust.md). `false`: the conditions alone (the clip comes
+    /// after).
     pub motors: bool,
 }
 
@@ -120,13 +123,10 @@ const K_SSP: usize = 5;
 const K_DSP: usize = 7;
 const K_SSP_M: usize = K_SSP + 12;
 const K_DSP_M: usize = K_DSP + 12;
-/// Sweeps of Hildreth's iteration.
-const SWEEPS: usize = 60;
 /// A condition is met when it is at most this times `1 + max |y(u_c)|`
-/// (the largest of the conditions' values at the commanded torque,
-/// violated or met: the scale of the forces involved): Hildreth's iterate is
-/// kept if it meets every condition so, otherwise the exact optimum is
-/// found among the active sets.
+/// (the largest of the contact conditions' values at the commanded
+/// torque, violated or met: the scale of the forces involved); the guard's
+/// solver ends when no condition and no motor's limit is violated by more.
 pub const TOLERANCE: f64 = 1e-9;
 /// The finite step of the gradient [N·m] (the conditions are affine, so
 /// the step only sets the rounding).
@@ -283,14 +283,8 @@ fn unchanged(u: &Vector6<f64>) -> Guarded {
 /// non-positive and, with `limits`, every motor's torque
 /// ([`biped_model::motor_torques`]) within its limit; `u` itself if it
 /// already meets them all, or if the prediction or the metric is not
-/// available.
-///
-/// The motors' limits enter as an active set: a motor's bound on one side
-/// (`±m_j − L_j ≤ 0`) is put in play when the torque of the last solve had
-/// the motor over it (every such bound at once), and the problem is solved
-/// again from `u`, at most once per bound. A solve meets the bounds in play at least cost, so
-/// when it meets the others too it is the optimum of them all. `KM` is
-/// `K + 12`.
+/// available. The motors' limits are two rows per motor (`±m_j − L_j ≤ 0`)
+/// after the `K` conditions: `KM` is `K + 12`.
 fn project<const K: usize, const KM: usize>(
     u: &Vector6<f64>,
     conditions: impl Fn(&Vector6<f64>) -> SVector<f64, K>,
@@ -302,204 +296,178 @@ fn project<const K: usize, const KM: usize>(
     if !y0.iter().all(|v| v.is_finite()) {
         return unchanged(u);
     }
-    // bound row r: motor r / 2, on the side `+` (m_j ≤ L_j) for even r,
-    // `−` (−m_j ≤ L_j) for odd r
-    let bound = |r: usize| (r / 2, if r.is_multiple_of(2) { 1.0 } else { -1.0 });
-    // the bounds not in play that `v` is over, put in play; false if there
-    // is none
-    let over = |v: &Vector6<f64>, play: &mut [bool; 12]| -> bool {
-        let Some(limits) = limits else { return false };
-        let m = biped_model::motor_torques(&(*v).into());
-        let mut any = false;
-        for (r, p) in play.iter_mut().enumerate() {
-            let (j, side) = bound(r);
-            if !*p && side * m[j] > limits[j] {
-                *p = true;
-                any = true;
-            }
+    // every row: the conditions, then (with limits) motor r / 2 on the
+    // side `+` (m_j ≤ L_j) for even r, `−` (−m_j ≤ L_j) for odd r; without
+    // limits a bound row is always met and has no gradient
+    let mut y = SVector::<f64, KM>::from_element(-1.0);
+    y.fixed_rows_mut::<K>(0).copy_from(&y0);
+    let side = |r: usize| if r.is_multiple_of(2) { 1.0 } else { -1.0 };
+    if let Some(limits) = limits {
+        let m = biped_model::motor_torques(&(*u).into());
+        for r in 0..12 {
+            y[K + r] = side(r) * m[r / 2] - limits[r / 2];
         }
-        any
-    };
-    let mut play = [false; 12];
-    if y0.max() <= 0.0 && !over(u, &mut play) {
+    }
+    if y.max() <= 0.0 {
         return unchanged(u);
     }
+    let mut g = SMatrix::<f64, KM, 6>::zeros();
+    if limits.is_some() {
+        // ∂m/∂u: the motor map is linear, its column i the motors of e_i
+        for i in 0..6 {
+            let mut e = [0.0; 6];
+            e[i] = 1.0;
+            let column = biped_model::motor_torques(&e);
+            for r in 0..12 {
+                g[(K + r, i)] = side(r) * column[r / 2];
+            }
+        }
+    }
     let Some(w_inv) = w_inv() else { return unchanged(u) };
-    let mut g = SMatrix::<f64, K, 6>::zeros();
     for j in 0..6 {
         let mut e = *u;
         e[j] += STEP;
-        g.set_column(j, &((conditions(&e) - y0) / STEP));
+        g.fixed_view_mut::<K, 1>(0, j).copy_from(&((conditions(&e) - y0) / STEP));
     }
     if !g.iter().all(|v| v.is_finite()) {
         return unchanged(u);
     }
-    let mut result = unchanged(u);
-    for _ in 0..=12 {
-        let du = match limits.filter(|_| play.contains(&true)) {
-            // the contact's conditions alone: the small problem
-            None => solve(&y0, &g, &w_inv),
-            // with the motors' bounds in play; a bound not in play is a row
-            // that is always met and has no gradient
-            Some(limits) => {
-                let mut yk = SVector::<f64, KM>::from_element(-1.0);
-                let mut gk = SMatrix::<f64, KM, 6>::zeros();
-                yk.fixed_rows_mut::<K>(0).copy_from(&y0);
-                gk.fixed_rows_mut::<K>(0).copy_from(&g);
-                let m = biped_model::motor_torques(&(*u).into());
-                for r in (0..12).filter(|&r| play[r]) {
-                    let (j, side) = bound(r);
-                    yk[K + r] = side * m[j] - limits[j];
-                    // ∂m_j/∂u: the motor map is linear, its row j
-                    for i in 0..6 {
-                        let mut e = [0.0; 6];
-                        e[i] = 1.0;
-                        gk[(K + r, i)] = side * biped_model::motor_torques(&e)[j];
-                    }
-                }
-                solve(&yk, &gk, &w_inv)
-            }
-        };
-        let Some(du) = du else { return result };
-        result = Guarded { u: u + du, change: du.norm() };
-        if !over(&result.u, &mut play) {
-            break;
-        }
+    // the tolerance from the contact's conditions alone, so that a motor's
+    // limit far from the torque changes nothing
+    let tol = TOLERANCE * (1.0 + y0.amax());
+    match solve(&y, &g, &w_inv, K, tol) {
+        Some(du) => Guarded { u: u + du, change: du.norm() },
+        None => unchanged(u),
     }
-    result
 }
 
-/// The least `½ Δuᵀ W Δu` with `y0 + G Δu ≤ 0` (`W⁻¹` given), by
-/// Hildreth's dual coordinate ascent and, where its iterate misses a
-/// condition by more than [`TOLERANCE`], exactly: for the contact's
-/// conditions alone (`N` ≤ 7) among all their active sets, with the motors'
-/// bounds (`N` = `K + 12`) among the active sets of at most six rows that
-/// have a gradient ([`best_active_set`]); `None` if it is not finite.
+/// A row whose `G W⁻¹ Gᵀ` diagonal is at most this has no gradient: no
+/// torque changes it.
+const NO_GRADIENT: f64 = 1e-12;
+/// A row is held only if its gradient's part outside the held rows' span
+/// (in the metric `W⁻¹`) is more than this fraction of it, squared: the
+/// held rows stay independent.
+const DEPENDENT: f64 = 1e-10;
+
+/// The least `½ Δuᵀ W Δu` with `y0 + G Δu ≤ 0` (`W⁻¹` given), exactly, by
+/// Goldfarb and Idnani's dual active-set method (Math. Programming 27,
+/// 1983) on the dual variables `λ ≥ 0` (`Δu = −W⁻¹ Gᵀ λ`): starting from
+/// `Δu = 0`, a violated row is added to the held set (rows met as
+/// equalities), its multiplier raised until it is met, the held rows'
+/// multipliers following to keep them met; a held row whose multiplier
+/// would go negative is dropped on the way. The dual objective never
+/// decreases and every held set is the optimum of its rows, so the end,
+/// no row violated by more than `tol`, is the optimum. The rows before
+/// `hard` (the contact's conditions) are added first, the most violated
+/// first, then the rows from `hard` on (the motors' limits) likewise:
+/// where the optimum of the first rows meets the others, the result is
+/// theirs bit for bit, so a limit the torque does not reach changes
+/// nothing.
+///
+/// Where no torque meets every row, rows before `hard` are left out: one
+/// that cannot be met together with the rows held, or, when a hard row
+/// cannot be, the held row before `hard` that opposes it most (then the
+/// solve starts again without it). The result is the optimum of the rows
+/// left; the hard rows, which alone can always be met (a box of motor
+/// torques), are kept. A row that no torque changes is left out too.
+/// `None` if the result is not finite.
 fn solve<const N: usize>(
     y0: &SVector<f64, N>,
     g: &SMatrix<f64, N, 6>,
     w_inv: &SMatrix<f64, 6, 6>,
+    hard: usize,
+    tol: f64,
 ) -> Option<Vector6<f64>> {
-    // dual: max −½ λᵀHλ − λᵀb, λ ≥ 0, H = G W⁻¹ Gᵀ, b = −y0; Δu = −W⁻¹Gᵀλ
     let gw = g * w_inv;
-    let h: SMatrix<f64, N, N> = gw * g.transpose();
-    let b = -y0;
-    let mut lambda = SVector::<f64, N>::zeros();
-    for _ in 0..SWEEPS {
-        for i in 0..N {
-            if !(h[(i, i)] > 1e-12) {
+    let h = |i: usize, j: usize| gw.row(i).dot(&g.row(j));
+    let mut left_out = [false; N];
+    // each start leaves a row before `hard` out for good
+    'start: for _ in 0..=hard {
+        let mut lambda = SVector::<f64, N>::zeros();
+        let mut du = Vector6::zeros();
+        // the held rows (independent gradients in six dimensions: at most six)
+        let (mut held, mut k) = ([0usize; 6], 0);
+        // each round holds a row or leaves one out (a row is left out once,
+        // and the dual objective grows with every row held)
+        for _ in 0..4 * N {
+            let y = y0 + g * du;
+            let violated = |i: &usize| !left_out[*i] && !held[..k].contains(i) && y[*i] > tol;
+            let most = |a: &usize, b: &usize| y[*a].total_cmp(&y[*b]);
+            let Some(p) =
+                (0..hard).filter(violated).max_by(most).or_else(|| (hard..N).filter(violated).max_by(most))
+            else {
+                return du.iter().all(|v| v.is_finite()).then_some(du);
+            };
+            let hpp = h(p, p);
+            if !(hpp > NO_GRADIENT) {
+                left_out[p] = true;
                 continue;
             }
-            let rest = (h.row(i) * lambda)[0] - h[(i, i)] * lambda[i];
-            lambda[i] = (-(b[i] + rest) / h[(i, i)]).max(0.0);
-        }
-    }
-    // Hildreth's iterate, if it meets every condition within the
-    // tolerance; otherwise the exact optimum among the active sets (the
-    // KKT point of least cost: multipliers ≥ 0, every condition met)
-    let tol = TOLERANCE * (1.0 + y0.amax());
-    let met = |l: &SVector<f64, N>| (y0 - h * l).iter().all(|v| *v <= tol);
-    if N > K_DSP && !met(&lambda) {
-        // with motor bounds in play: the active sets of at most six rows
-        // (the gradients live in six dimensions, so a KKT point needs no
-        // more: Carathéodory), first among the rows the iterate has active
-        // or violated (the usual case: a few), then among all
-        let resid = y0 - h * lambda;
-        let likely = |i: usize| lambda[i] > 0.0 || resid[i] > tol;
-        if let Some(l) =
-            best_active_set(y0, &h, &met, likely).or_else(|| best_active_set(y0, &h, &met, |_| true))
-        {
-            lambda = l;
-        }
-    } else if !met(&lambda) {
-        // the contact's conditions alone (at most 2⁷ active sets)
-        let mut best: Option<(f64, SVector<f64, N>)> = None;
-        for mask in 1u32..(1 << N) {
-            let on = |i: usize| mask & (1 << i) != 0;
-            let mut ha = SMatrix::<f64, N, N>::identity();
-            let mut ya = SVector::<f64, N>::zeros();
-            for i in (0..N).filter(|&i| on(i)) {
-                ya[i] = y0[i];
-                for j in (0..N).filter(|&j| on(j)) {
-                    ha[(i, j)] = h[(i, j)];
-                }
-            }
-            let Some(l) = SmallLu::new(&ha).map(|lu| lu.solve(&ya)) else { continue };
-            if !l.iter().all(|v| v.is_finite() && *v >= 0.0) || !met(&l) {
-                continue;
-            }
-            let cost = 0.5 * (l.transpose() * h * l)[0];
-            if best.as_ref().is_none_or(|(c, _)| cost < *c) {
-                best = Some((cost, l));
-            }
-        }
-        if let Some((_, l)) = best {
-            lambda = l;
-        }
-    }
-    let du = -(gw.transpose() * lambda);
-    du.iter().all(|v| v.is_finite()).then_some(du)
-}
-
-/// The least-cost KKT point of the dual over the active sets of at most
-/// six rows that have a gradient, taken `among` the rows: multipliers ≥ 0
-/// solving `H_SS λ_S = y0_S`, every condition `met`.
-fn best_active_set<const N: usize>(
-    y0: &SVector<f64, N>,
-    h: &SMatrix<f64, N, N>,
-    met: &impl Fn(&SVector<f64, N>) -> bool,
-    among: impl Fn(usize) -> bool,
-) -> Option<SVector<f64, N>> {
-    let mut rows = [0usize; N];
-    let mut n = 0;
-    for i in (0..N).filter(|&i| h[(i, i)] > 1e-12 && among(i)) {
-        rows[n] = i;
-        n += 1;
-    }
-    let rows = &rows[..n];
-    let mut best: Option<(f64, SVector<f64, N>)> = None;
-    let mut set = [0usize; 6];
-    // every subset of `rows` of size 1..=6, in lexicographic order
-    for k in 1..=rows.len().min(6) {
-        let mut idx = [0usize; 6];
-        for (a, i) in idx.iter_mut().enumerate() {
-            *i = a;
-        }
-        loop {
-            for (s, &i) in set.iter_mut().zip(&idx[..k]) {
-                *s = rows[i];
-            }
-            let mut ha = SMatrix::<f64, 6, 6>::identity();
-            let mut ya = SVector::<f64, 6>::zeros();
-            for a in 0..k {
-                ya[a] = y0[set[a]];
-                for c in 0..k {
-                    ha[(a, c)] = h[(set[a], set[c])];
-                }
-            }
-            if let Some(ls) = SmallLu::new(&ha).map(|lu| lu.solve(&ya))
-                && ls.iter().take(k).all(|v| v.is_finite() && *v >= 0.0)
-            {
-                let mut l = SVector::<f64, N>::zeros();
+            let before = (lambda, du, held, k);
+            // raise λ_p; each partial step drops a held row (at most six)
+            for _ in 0..=6 {
+                let mut haa = SMatrix::<f64, 6, 6>::identity();
+                let mut hap = Vector6::zeros();
                 for a in 0..k {
-                    l[set[a]] = ls[a];
-                }
-                if met(&l) {
-                    let cost = 0.5 * (0..k).map(|a| ls[a] * ya[a]).sum::<f64>();
-                    if best.as_ref().is_none_or(|(c, _)| cost < *c) {
-                        best = Some((cost, l));
+                    hap[a] = h(held[a], p);
+                    for c in 0..k {
+                        haa[(a, c)] = h(held[a], held[c]);
                     }
                 }
-            }
-            // the next combination
-            let Some(p) = (0..k).rev().find(|&p| idx[p] < rows.len() - k + p) else { break };
-            idx[p] += 1;
-            for q in p + 1..k {
-                idx[q] = idx[q - 1] + 1;
+                // per unit of λ_p the held multipliers change by −d, and
+                // the row p by −s (s ≥ 0: its gradient outside the held
+                // rows' span)
+                let Some(d) = SmallCholesky::new(&haa).map(|c| c.solve(&hap)) else {
+                    (lambda, du, held, k) = before;
+                    left_out[p] = true;
+                    break;
+                };
+                let s = hpp - (0..k).map(|a| hap[a] * d[a]).sum::<f64>();
+                let full = if k < 6 && s > DEPENDENT * hpp {
+                    (y0[p] + g.row(p).dot(&du.transpose())) / s
+                } else {
+                    f64::INFINITY
+                };
+                let (mut part, mut drop) = (f64::INFINITY, 0);
+                for a in (0..k).filter(|&a| d[a] > 0.0) {
+                    let t = lambda[held[a]] / d[a];
+                    if t < part {
+                        (part, drop) = (t, a);
+                    }
+                }
+                let t = full.min(part);
+                if !t.is_finite() {
+                    // no torque meets p with the rows held
+                    if p >= hard {
+                        // the held soft row that opposes p most goes
+                        let opposing = (0..k).filter(|&a| held[a] < hard && d[a] < 0.0);
+                        if let Some(a) = opposing.min_by(|&a, &b| d[a].total_cmp(&d[b])) {
+                            left_out[held[a]] = true;
+                            continue 'start;
+                        }
+                    }
+                    (lambda, du, held, k) = before;
+                    left_out[p] = true;
+                    break;
+                }
+                for a in 0..k {
+                    lambda[held[a]] = (lambda[held[a]] - t * d[a]).max(0.0);
+                }
+                lambda[p] += t;
+                du = -(gw.transpose() * lambda);
+                if full <= part {
+                    held[k] = p;
+                    k += 1;
+                    break;
+                }
+                lambda[held[drop]] = 0.0;
+                held.copy_within(drop + 1..k, drop);
+                k -= 1;
             }
         }
+        return du.iter().all(|v| v.is_finite()).then_some(du);
     }
-    best.map(|(_, l)| l)
+    None
 }
 
 #[cfg(test)]
@@ -530,6 +498,125 @@ mod tests {
             project::<1, 13>(&u, |v: &Vector6<f64>| SVector::<f64, 1>::new(v[0] - 5.0), || Some(id), None);
         assert_eq!(none.u, u);
         assert_eq!(none.change, 0.0);
+    }
+
+    /// The second formulation: the optimum as the least-cost KKT point
+    /// among every active set of at most six rows that have a gradient
+    /// (multipliers ≥ 0 solving `H_SS λ_S = y0_S`, every row met; six
+    /// suffice in six dimensions, Carathéodory), by enumeration.
+    fn enumerated<const N: usize>(
+        y0: &SVector<f64, N>,
+        g: &SMatrix<f64, N, 6>,
+        w_inv: &SMatrix<f64, 6, 6>,
+    ) -> Option<Vector6<f64>> {
+        let gw = g * w_inv;
+        let h: SMatrix<f64, N, N> = gw * g.transpose();
+        let tol = 1e-9 * (1.0 + y0.amax());
+        let rows: Vec<usize> = (0..N).filter(|&i| h[(i, i)] > NO_GRADIENT).collect();
+        let mut best: Option<(f64, SVector<f64, N>)> = None;
+        let n = rows.len();
+        for mask in 0u32..(1 << n) {
+            let set: Vec<usize> = (0..n).filter(|&b| mask & (1 << b) != 0).map(|b| rows[b]).collect();
+            if set.len() > 6 {
+                continue;
+            }
+            let mut l = SVector::<f64, N>::zeros();
+            if !set.is_empty() {
+                let k = set.len();
+                let ha = nalgebra::DMatrix::from_fn(k, k, |a, c| h[(set[a], set[c])]);
+                let ya = nalgebra::DVector::from_fn(k, |a, _| y0[set[a]]);
+                let Some(ls) = ha.lu().solve(&ya) else { continue };
+                if !ls.iter().all(|v| v.is_finite() && *v >= 0.0) {
+                    continue;
+                }
+                for (a, &i) in set.iter().enumerate() {
+                    l[i] = ls[a];
+                }
+            }
+            if (y0 - h * l).iter().any(|v| *v > tol) {
+                continue;
+            }
+            let cost = 0.5 * (l.transpose() * h * l)[0];
+            if best.as_ref().is_none_or(|(c, _)| cost < *c) {
+                best = Some((cost, l));
+            }
+        }
+        best.map(|(_, l)| -(gw.transpose() * l))
+    }
+
+    /// On random feasible problems (twelve rows in six dimensions, in a
+    /// random metric, with repeated rows, rows without a gradient and
+    /// up to all rows violated at the start) the dual active-set method
+    /// finds the enumeration's optimum, and meets every row.
+    #[test]
+    fn the_dual_active_set_method_finds_the_enumerated_optimum() {
+        const N: usize = 12;
+        // standard normal draws, a deterministic stream
+        let mut rng = crate::noise::Gaussian::new(17);
+        let mut held_max = 0;
+        for case in 0..300 {
+            let a = SMatrix::<f64, 6, 6>::from_fn(|_, _| rng.sample());
+            let w_inv = a * a.transpose() + SMatrix::identity() * 0.05;
+            let mut g = SMatrix::<f64, N, 6>::from_fn(|_, _| rng.sample() * 10.0);
+            // a repeated row, a scaled one, and one without a gradient
+            let (r0, r1) = (case % N, (case + 5) % N);
+            let row = g.row(r0).into_owned();
+            g.set_row(r1, &(row * if case % 2 == 0 { 1.0 } else { 3.0 }));
+            if case % 3 == 0 {
+                g.set_row((case + 7) % N, &nalgebra::RowVector6::zeros());
+            }
+            // feasible: a point x* meets every row with a slack ≥ 0
+            let x = Vector6::from_fn(|_, _| rng.sample() * 2.0);
+            let slack = SVector::<f64, N>::from_fn(|_, _| (rng.sample() + 0.3).max(0.0) * 4.0);
+            let y0 = -(g * x) - slack;
+            let exact = solve(&y0, &g, &w_inv, N, 1e-9 * (1.0 + y0.amax())).expect("finite");
+            let reference = enumerated(&y0, &g, &w_inv).expect("a feasible problem has an optimum");
+            let scale = 1.0 + reference.norm();
+            assert!((exact - reference).norm() < 1e-7 * scale, "case {case}: {exact} against {reference}");
+            let after = y0 + g * exact;
+            assert!(after.max() <= 1e-9 * (1.0 + y0.amax()), "case {case}: a row is {} after", after.max());
+            held_max =
+                held_max.max((y0 + g * exact).iter().filter(|v| v.abs() < 1e-9 * (1.0 + y0.amax())).count());
+        }
+        assert!(held_max >= 4, "the cases hold at most {held_max} rows at once");
+    }
+
+    /// A row no torque can meet with the rows held is left out, and the
+    /// result is the optimum of the others: `x1 ≤ −1.5` (violated most,
+    /// held first), `x0 ≤ −1` (held next), then `x0 ≥ 0`, violated by 1
+    /// and against the held `x0 ≤ −1`, left out.
+    #[test]
+    fn an_infeasible_row_is_left_out() {
+        let id = SMatrix::<f64, 6, 6>::identity();
+        let mut g = SMatrix::<f64, 3, 6>::zeros();
+        g[(0, 0)] = -1.0; // −x0 ≤ 0, met at the start
+        g[(1, 1)] = 1.0; // x1 + 1.5 ≤ 0
+        g[(2, 0)] = 1.0; // x0 + 1 ≤ 0
+        let y0 = SVector::<f64, 3>::new(0.0, 1.5, 1.0);
+        let du = solve(&y0, &g, &id, 3, 1e-9).expect("finite");
+        assert_eq!(du, Vector6::new(-1.0, -1.5, 0.0, 0.0, 0.0, 0.0));
+        let after = y0 + g * du;
+        assert_eq!([after[0], after[1], after[2]], [1.0, 0.0, 0.0]);
+    }
+
+    /// A hard row (a motor's limit) that a held soft row (a contact's
+    /// condition) opposes keeps its place: the soft row is left out. The
+    /// soft `x1 ≤ −2` and `x0 ≤ −1` are violated at the start and held;
+    /// then the hard `x0 ≥ −0.5` is violated, and `x0 ≤ −1` goes.
+    #[test]
+    fn a_hard_row_is_kept_against_a_soft_one() {
+        let id = SMatrix::<f64, 6, 6>::identity();
+        let mut g = SMatrix::<f64, 3, 6>::zeros();
+        g[(0, 0)] = 1.0; // soft: x0 + 1 ≤ 0
+        g[(1, 1)] = 1.0; // soft: x1 + 2 ≤ 0, met by itself
+        g[(2, 0)] = -1.0; // hard: −x0 − 0.5 ≤ 0
+        let y0 = SVector::<f64, 3>::new(1.0, 2.0, -0.5);
+        let du = solve(&y0, &g, &id, 2, 1e-9).expect("finite");
+        assert_eq!(du, Vector6::new(0.0, -2.0, 0.0, 0.0, 0.0, 0.0));
+        // all soft: the first held (the most violated, x1) and then x0 ≤ −1
+        // are kept, the third is left out
+        let du = solve(&y0, &g, &id, 3, 1e-9).expect("finite");
+        assert_eq!(du, Vector6::new(-1.0, -2.0, 0.0, 0.0, 0.0, 0.0));
     }
 
     /// In a weighted metric the correction goes along `W⁻¹ g`.
