@@ -629,8 +629,9 @@ fn a_double_support_step_lifts_the_rear_foot_early_and_the_robot_does_not_carry_
 /// support's rest (0.5 s) done in 0.1 s (`GaitPlan::lifted_from`, no
 /// shift, a late landing) pulls that heel off the floor within 10 ms
 /// without the support guard, and within 20 ms with it (its torques kept
-/// within the motors' limits, the heel unloaded: it lifts or slips); the same change with the toe-off hurried
-/// by 10 ms is walked (with the guard).
+/// within the motors' limits, the heel unloaded: it lifts or slips); the
+/// same change with the toe-off hurried by 10 ms is walked (with the
+/// guard).
 #[test]
 fn a_hurried_double_support_is_more_than_the_front_heel_can_carry() {
     use biped_gait::{StepChange, StepStyle};

@@ -225,7 +225,8 @@ pub fn write_summary_plot(sweep: &Sweep, table: &Table, csv: &Path) -> Result<Op
 /// metrics against the parameter (lines); for two axes, heatmaps of the
 /// RMS error, the high-frequency torque and the completion over the
 /// parameter grid (and of the capture bound of a pushed map, and the time
-/// at a motor's limit where a run had one there). `None` for more axes or non-numeric parameters.
+/// at a motor's limit where a run had one there). `None` for more axes or
+/// non-numeric parameters.
 #[must_use]
 pub fn summary_figure(sweep: &Sweep, table: &Table) -> Option<Figure> {
     let names = sweep.spec.param_columns();
