@@ -1,29 +1,37 @@
 //! What the closed-loop benches run, for callgrind (docs/performance.md):
-//! `ssp` / `dsp` the measured steps of `closed_loop_step/ssp` / `dsp`,
-//! `live` / `tab` one `cycle_1khz/fuzzy` / `fuzzy_tabulated` run, each
-//! inside a `measured_*` function for `--toggle-collect`; `hash` prints
+//! `ssp` / `dsp` the measured steps of `closed_loop_step/ssp` / `dsp`
+//! (a second argument picks the bench row's settings: `plain`, the
+//! default, `layer` for `+layer`, `guard` for `+layer+guard`, and
+//! `guard-only` for that without the contact-timed clock; the steps stop
+//! where the phase ends, as the bench's, and their count is printed to
+//! stderr), `live` / `tab` one `cycle_1khz/fuzzy` / `fuzzy_tabulated`
+//! run, each inside a `measured_*` function for `--toggle-collect`; `hash` prints
 //! the outcome, a hash of every sample's torques and the events of a live
 //! and a tabulated run (a bit-identity check before and after a change).
 //!
 //! ```sh
 //! cargo build --release -p biped-sim --example callgrind
 //! valgrind --tool=callgrind --dump-instr=no --collect-atstart=no \
-//!   '--toggle-collect=callgrind::measured*' target/release/examples/callgrind ssp
+//!   '--toggle-collect=callgrind::measured*' target/release/examples/callgrind dsp guard
 //! ```
 use biped_control::{AnyController, ControllerParams};
+use biped_core::Phase;
 use biped_gait::{GaitParams, GaitPlan};
 use biped_model::Robot;
-use biped_sim::{ReferenceTable, SimSettings, Simulation};
+use biped_sim::{ReferenceTable, Replanning, SimSettings, Simulation, SupportGuard};
 use std::hint::black_box;
 
 #[inline(never)]
 fn measured_steps<S: biped_control::Controller<6>, D: biped_control::Controller<5>>(
     run: &mut biped_sim::Run<'_, S, D>,
     m: usize,
-) {
-    for _ in 0..m {
-        black_box(run.step());
+    phase: Phase,
+) -> usize {
+    let mut n = 0;
+    while n < m && black_box(run.step()).is_some_and(|s| s.phase == phase) {
+        n += 1;
     }
+    n
 }
 
 #[inline(never)]
@@ -49,13 +57,32 @@ fn main() {
         "tab" => measured_cycle(&tab, &params),
         "ssp" | "dsp" => {
             let (skip, m) = if mode == "ssp" { (800, 2000) } else { (5, 690) };
+            let layer = Some(Replanning::default());
+            let guard = Some(SupportGuard::default());
+            let settings = match std::env::args().nth(2).as_deref().unwrap_or("plain") {
+                "plain" => SimSettings::default(),
+                "layer" => SimSettings { replan: layer, ..SimSettings::default() },
+                "guard-only" => SimSettings { replan: layer, guard, ..SimSettings::default() },
+                "guard" => {
+                    let mut s = SimSettings { replan: layer, guard, ..SimSettings::default() };
+                    s.events.retime = true;
+                    s
+                }
+                v => panic!("settings {v}: plain, layer, guard or guard-only"),
+            };
+            let sim = Simulation::new(&plan, &robot, &robot, settings, vec![])
+                .unwrap()
+                .with_references(&table)
+                .unwrap();
             let (ssp, dsp): (AnyController<6>, AnyController<5>) =
                 (AnyController::new(&params).unwrap(), AnyController::new(&params).unwrap());
-            let mut run = tab.start(ssp, dsp);
+            let mut run = sim.start(ssp, dsp);
             for _ in 0..skip {
                 run.step();
             }
-            measured_steps(&mut run, m);
+            let phase = run.step().expect("the run goes on after the skip").phase;
+            let n = measured_steps(&mut run, m, phase);
+            eprintln!("{} steps measured in the {phase:?} after {} steps", n, skip + 1);
         }
         "hash" => {
             for sim in [&live, &tab] {

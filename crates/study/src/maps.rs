@@ -37,6 +37,21 @@ impl MapRun {
         self.csv.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_default()
     }
 
+    /// The map's summary figure ([`summary_figure`]) titled with the
+    /// results' name and the gains it ran with, so that a map's default
+    /// and tuned figures differ in their titles, not only in their file
+    /// names. `None` where [`summary_figure`] has none.
+    #[must_use]
+    pub fn figure(&self) -> Option<biped_plot::Figure> {
+        let mut fig = summary_figure(&self.sweep, &self.table)?;
+        let gains = match self.gains {
+            Gains::Default => "default gains",
+            Gains::Tuned => "tuned gains",
+        };
+        fig.title = format!("map {} ({gains})", self.stem());
+        Some(fig)
+    }
+
     /// Each case's parameter values (as written in the results) and
     /// whether it walked.
     fn cases(&self) -> Vec<(Vec<String>, bool)> {
@@ -972,7 +987,7 @@ pub fn write_maps(
             written.push(run.csv.clone());
             if run.layered() {
                 // reported under "Beyond the paper" (beyond_text)
-                if let Some(fig) = summary_figure(&run.sweep, &run.table) {
+                if let Some(fig) = run.figure() {
                     let svg = out.join("figures").join(format!("map-{}.svg", run.stem()));
                     crate::reproduce::write_file(&svg, &fig.to_svg(), written)?;
                 }
@@ -981,7 +996,7 @@ pub fn write_maps(
             }
             let stem = run.csv.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_default();
             let mut figure = String::new();
-            if let Some(fig) = summary_figure(&run.sweep, &run.table) {
+            if let Some(fig) = run.figure() {
                 let svg = out.join("figures").join(format!("map-{stem}.svg"));
                 crate::reproduce::write_file(&svg, &fig.to_svg(), written)?;
                 figure = format!(" ([figure](figures/map-{stem}.svg))");

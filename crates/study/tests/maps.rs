@@ -665,6 +665,28 @@ fn a_pushed_maps_figure_shows_the_capture_bound() {
     assert!(!summary_figure(&sweep, &none).unwrap().to_svg().contains("capture bound"));
 }
 
+/// A map's figure is titled with its results' name and its gains: the
+/// default and the tuned variant of one map differ in their titles.
+#[test]
+fn a_maps_figure_title_names_its_variant() {
+    use biped_study::claims::Gains;
+    use biped_study::sweep::Sweep;
+    let maps = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../fixtures/maps");
+    let sweep = Sweep::load(&maps.join("step-push-fuzzy.ron")).unwrap();
+    let table = pushed_table("10", &["status"], &[&["completed"], &["fell at 1 s: tipping"]]);
+    let plain = map_run(sweep, table.clone(), "out/step-push-fuzzy.csv".into());
+    let tuned = biped_study::maps::MapRun {
+        sweep: Sweep::load(&maps.join("step-push-fuzzy.ron")).unwrap(),
+        gains: Gains::Tuned,
+        table,
+        csv: "out/step-push-fuzzy-tuned.csv".into(),
+    };
+    let (a, b) = (plain.figure().unwrap(), tuned.figure().unwrap());
+    assert_eq!(a.title, "map step-push-fuzzy (default gains)");
+    assert_eq!(b.title, "map step-push-fuzzy-tuned (tuned gains)");
+    assert!(b.to_svg().contains("step-push-fuzzy-tuned (tuned gains)"));
+}
+
 /// A map's results header: case, id, the parameters, status, the metrics.
 /// A results table of a `force_n` × `onset_s` map: case `i` at `force` and
 /// onset `0.5 i`, each of `columns` set to the case's value, the rest 0.
