@@ -60,7 +60,7 @@ pub use params::{Foot, Leg, Link, MotorLimits, RobotParams, clip_motors, joint_t
 pub use signals::{
     Coordinate, DSP_COORDINATES, DSP_INDEPENDENT, Motor, SSP_COORDINATES, controlled, coordinates,
 };
-pub use ssp::SspReaction;
+pub use ssp::{SspPredictor, SspReaction};
 
 use biped_core::{ParamError, Side, Validate};
 

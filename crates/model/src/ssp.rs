@@ -4,7 +4,7 @@ use crate::chain::{ChainState, Landmark, PointForce, SspModel, SupportPolygon};
 use biped_core::linalg::SmallCholesky;
 use nalgebra::{SVector, Vector2, Vector6};
 
-impl ChainState<'_, 6> {
+impl<'a> ChainState<'a, 6> {
     /// Forward dynamics at this state (see [`SspModel::forward_dynamics`]).
     #[must_use]
     pub fn forward_dynamics(&self, tau: &Vector6<f64>, external: &[PointForce]) -> Vector6<f64> {
@@ -16,6 +16,27 @@ impl ChainState<'_, 6> {
         match SmallCholesky::new(&d) {
             Some(ch) => c.tree.relative(&ch.solve(&rhs)),
             None => SVector::repeat(f64::NAN),
+        }
+    }
+
+    /// The forward dynamics and the ground reaction at this state as
+    /// functions of the motor torques alone, with the mass matrix factored
+    /// and the torque-free terms computed once: for a guard or a search
+    /// that tries several torques at one state. Where the mass matrix is
+    /// not positive definite its accelerations are NaN, as
+    /// [`Self::forward_dynamics`]'s.
+    #[inline]
+    #[must_use]
+    pub fn predictor<'s>(&'s self, external: &'s [PointForce], origin: f64) -> SspPredictor<'s, 'a> {
+        let (c, kin) = (self.chain, &self.kin);
+        SspPredictor {
+            state: self,
+            mass: SmallCholesky::new(&c.tree.d_matrix(kin)),
+            external_alpha: c.external_alpha(kin, external),
+            coriolis: c.tree.coriolis_alpha(kin),
+            gravity: c.tree.gravity_alpha(kin),
+            external,
+            origin,
         }
     }
 
@@ -108,6 +129,51 @@ pub struct SspReaction {
     pub ankle_moment: f64,
     /// Centre of pressure `x_ankle + M_ankle / F_z` \[m\].
     pub cop: f64,
+}
+
+/// A single-support state's forward dynamics and ground reaction as
+/// functions of the motor torques (`ChainState::predictor`): the mass
+/// matrix (in segment angles) factored once and the Coriolis, gravity and
+/// external terms computed once. [`SspPredictor::accelerations`] equals
+/// [`ChainState::forward_dynamics`] and [`SspPredictor::reactions`]
+/// [`ChainState::ground_reaction_of_torque`] of them bit for bit.
+#[derive(Debug, Clone, Copy)]
+pub struct SspPredictor<'s, 'c> {
+    state: &'s ChainState<'c, 6>,
+    /// `D(α)`, factored (`None` if it is not positive definite).
+    mass: Option<SmallCholesky<6>>,
+    /// `J_αᵀF` of the external forces.
+    external_alpha: Vector6<f64>,
+    /// `C_α α̇`.
+    coriolis: Vector6<f64>,
+    /// `G_α`.
+    gravity: Vector6<f64>,
+    external: &'s [PointForce],
+    /// The stance ankle's `x`.
+    origin: f64,
+}
+
+impl SspPredictor<'_, '_> {
+    /// `q̈` with the motor torques `tau` (`[τ1..τ5, τ0]`).
+    #[inline]
+    #[must_use]
+    pub fn accelerations(&self, tau: &Vector6<f64>) -> Vector6<f64> {
+        let tree = &self.state.chain.tree;
+        // summed in the order of `forward_dynamics`, for the same bits
+        let rhs = tree.segment_torques(tau) + self.external_alpha - self.coriolis - self.gravity;
+        match &self.mass {
+            Some(ch) => tree.relative(&ch.solve(&rhs)),
+            None => SVector::repeat(f64::NAN),
+        }
+    }
+
+    /// The ground reaction with the motor torques `tau`, and the motion.
+    #[inline]
+    #[must_use]
+    pub fn reactions(&self, tau: &Vector6<f64>) -> (SspReaction, Vector6<f64>) {
+        let qdd = self.accelerations(tau);
+        (self.state.ground_reaction_of_torque(tau, &qdd, self.external, self.origin), qdd)
+    }
 }
 
 impl SspModel {

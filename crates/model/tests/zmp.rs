@@ -144,3 +144,36 @@ fn support_polygons_and_margins() {
     let sp3 = dsp.support_polygon(&q3, 0.0, 1e-6);
     assert!((sp3.lo + 0.05).abs() < 1e-12 && sp3.hi.abs() < 1e-15, "{sp3:?}");
 }
+
+/// The single support's predictor (`ChainState::predictor`, the mass
+/// matrix factored once) gives `forward_dynamics` and
+/// `ground_reaction_of_torque` bit for bit, for several torques at one
+/// state, with and without pushes (one on the foot too).
+#[test]
+fn the_ssp_predictor_is_the_forward_dynamics_bit_for_bit() {
+    let mut rng = Rng::new(32);
+    let push = PointForce { at: Landmark::Hip, force: Vector2::new(20.0, -3.0) };
+    let foot = PointForce { at: Landmark::StanceToe, force: Vector2::new(-15.0, 30.0) };
+    let pushes = [vec![], vec![push], vec![push, foot]];
+    for robot in [paper(), asymmetric()] {
+        for side in [Side::Left, Side::Right] {
+            let ssp = robot.ssp(side);
+            for i in 0..30 {
+                let (q, qd) = (rng.ssp_q(), rng.vec::<6>(-2.0, 2.0));
+                let xs = rng.uniform(-1.0, 1.0);
+                let st = ssp.at(&q, &qd);
+                let ext = &pushes[i % 3];
+                let p = st.predictor(ext, xs);
+                for _ in 0..3 {
+                    let tau = rng.vec::<6>(-20.0, 20.0);
+                    let qdd = st.forward_dynamics(&tau, ext);
+                    let of = st.ground_reaction_of_torque(&tau, &qdd, ext, xs);
+                    let (r, pq) = p.reactions(&tau);
+                    assert_eq!(p.accelerations(&tau), qdd);
+                    assert_eq!(pq, qdd);
+                    assert_eq!((r.force, r.ankle_moment, r.cop), (of.force, of.ankle_moment, of.cop));
+                }
+            }
+        }
+    }
+}

@@ -171,9 +171,11 @@ impl SupportGuard {
         let (lo, hi) = (support.lo, support.hi);
         let (m, f) = (self.margin, self.friction);
         let weight = self.min_normal * st.chain().total_mass() * st.chain().gravity_constant();
+        // (where the mass matrix is singular the prediction is NaN, and
+        // the torque passes as it is)
+        let prediction = st.predictor(external, origin);
         let conditions = |u: &Vector6<f64>| {
-            let qdd = st.forward_dynamics(u, external);
-            let r = st.ground_reaction_of_torque(u, &qdd, external, origin);
+            let (r, _) = prediction.reactions(u);
             let (fx, fz, ma) = (r.force.x, r.force.y, r.ankle_moment);
             SVector::<f64, K_SSP>::from_column_slice(&[
                 ma - (hi - origin - m) * fz,
