@@ -29,12 +29,14 @@
 //! exactly, by Goldfarb and Idnani's dual active-set method (to
 //! [`TOLERANCE`]). The metric `W` ([`GuardMetric`]) says what gives way: `gauss`
 //! (Gauss's principle, the least change of the accelerations in the
-//! kinetic metric, `W = M⁻¹` in the single support) or `torque` (the least
-//! change of the torques). When nothing is violated the torque passes
-//! unchanged, and the cost is one prediction: in the single support the
-//! forward dynamics with the ankle moment from the foot's balance
-//! ([`biped_model::ChainState::ground_reaction_of_torque`]), in the double
-//! support the reduced model's ([`biped_model::DspPredictor`]).
+//! kinetic metric, `W = M⁻¹` in the single support), `torque` (the least
+//! change of the torques), or the weighted accelerations of `ankle` and
+//! `task`. When nothing is violated the torque passes unchanged, and the
+//! cost is one prediction: in the single support the forward dynamics
+//! with the ankle moment from the foot's balance
+//! ([`biped_model::SspPredictor`], its mass matrix factored once for every
+//! torque tried at the sample), in the double support the reduced model's
+//! ([`biped_model::DspPredictor`]).
 //!
 //! The guard does not know the real robot: under a model error, or a push
 //! the layer has not estimated yet, the real CoP differs from the
@@ -42,7 +44,7 @@
 
 use biped_core::linalg::SmallCholesky;
 use biped_core::{ParamError, check_range};
-use biped_model::{ChainState, DspPredictor, PointForce, Reduced, SupportPolygon};
+use biped_model::{Body, ChainState, DspPredictor, Landmark, PointForce, Reduced, SupportPolygon};
 use nalgebra::{SMatrix, SVector, Vector6};
 use serde::{Deserialize, Serialize};
 
@@ -110,6 +112,50 @@ pub enum GuardMetric {
     /// [`ANKLE_RATIO`] times dearer: the body turns about the ankle and
     /// the rest keeps tracking (an ankle-torque saturation).
     Ankle,
+    /// The least change of the task accelerations, the CoM's horizontal
+    /// one the cheapest and every other [`TASK_RATIO`] times dearer (per
+    /// m/s² and per rad/s²): the CoM gives way to the contact's
+    /// conditions while its height, the trunk's angle and the feet keep
+    /// their motion. Single support: the CoM (`x`, `z`), the swing ankle
+    /// (`x`, `z`), the swing foot's and the trunk's angles; double support
+    /// (in the reduced coordinates, the split's free direction costing
+    /// almost nothing, as with `gauss`): the CoM (`x`, `z`), the trunk's,
+    /// the rear foot's and the front foot's angles. Where these tasks do
+    /// not determine the accelerations (a singular task Jacobian), the
+    /// `gauss` metric.
+    Task,
+}
+
+/// How much dearer the other tasks' accelerations are than the CoM's
+/// horizontal one with [`GuardMetric::Task`].
+pub const TASK_RATIO: f64 = 100.0;
+
+/// With [`GuardMetric::Task`], the task accelerations' weights and their
+/// Jacobian (rows: the CoM's `x`, `z`, then, per `angles` and `points`,
+/// those bodies' angles and those landmarks' `x`, `z`), as the
+/// acceleration metric `A = JᵀW J` in the coordinates `q` (singular where
+/// the tasks do not determine the accelerations: the callers check).
+fn task_metric<const N: usize>(
+    st: &ChainState<'_, N>,
+    angles: &[Body],
+    points: &[Landmark],
+) -> SMatrix<f64, N, N> {
+    let com = st.com_jacobian();
+    let mut a = com.row(0).transpose() * com.row(0) + com.row(1).transpose() * com.row(1) * TASK_RATIO;
+    for &b in angles {
+        // a body's angle is linear in q: its row is its angle at each unit q
+        let row = SVector::<f64, N>::from_fn(|j, _| {
+            let mut e = SVector::<f64, N>::zeros();
+            e[j] = 1.0;
+            st.chain().body_angle(b, &e)
+        });
+        a += row * row.transpose() * TASK_RATIO;
+    }
+    for &p in points {
+        let j = st.landmark_jacobian(p);
+        a += j.transpose() * j * TASK_RATIO;
+    }
+    a
 }
 
 /// How much dearer the other coordinates' accelerations are than the
@@ -196,6 +242,13 @@ impl SupportGuard {
                     }));
                     mass * a_inv * mass
                 }
+                GuardMetric::Task => {
+                    let a = task_metric(st, &[Body::SwingFoot, Body::Trunk], &[Landmark::SwingAnkle]);
+                    match SmallCholesky::new(&a) {
+                        Some(c) => mass * c.inverse() * mass,
+                        None => *mass,
+                    }
+                }
             })
         };
         project::<K_SSP, K_SSP_M>(tau, conditions, w_inv, self.limits(limits))
@@ -257,15 +310,27 @@ impl SupportGuard {
             ])
         };
         let w_inv = || match self.metric {
-            GuardMetric::Gauss | GuardMetric::Ankle => {
+            GuardMetric::Gauss | GuardMetric::Ankle | GuardMetric::Task => {
                 // W = Bᵀ M̂⁻¹ A M̂⁻¹ B + ε I (A the acceleration weights,
                 // Δβ̈ = M̂⁻¹ B Δu): the split's free direction (B n = 0)
                 // costs ε only
                 let b = &reduced.input;
                 let acc = SmallCholesky::new(&reduced.mass)?.solve_matrix(b);
-                let a = SMatrix::<f64, 5, 5>::from_diagonal(&SVector::from_fn(|i, _| {
-                    if self.metric == GuardMetric::Ankle && i >= 2 { ANKLE_RATIO } else { 1.0 }
-                }));
+                let diagonal = || {
+                    SMatrix::<f64, 5, 5>::from_diagonal(&SVector::from_fn(|i, _| {
+                        if self.metric == GuardMetric::Ankle && i >= 2 { ANKLE_RATIO } else { 1.0 }
+                    }))
+                };
+                let a = match self.metric {
+                    GuardMetric::Task => {
+                        // the task metric in q (q̈ = Ψ β̈ + Ψ̇ β̇: Δq̈ = Ψ Δβ̈)
+                        let psi = &reduced.psi;
+                        let tasks = [Body::Trunk, Body::StanceFoot, Body::SwingFoot];
+                        let a = psi.transpose() * task_metric(st, &tasks, &[]) * psi;
+                        if SmallCholesky::new(&a).is_some() { a } else { diagonal() }
+                    }
+                    _ => diagonal(),
+                };
                 let w = acc.transpose() * a * acc;
                 let eps = 1e-6 * w.trace().max(1e-12);
                 Some(SmallCholesky::new(&(w + SMatrix::<f64, 6, 6>::identity() * eps))?.inverse())

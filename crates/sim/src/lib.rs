@@ -115,7 +115,7 @@ mod table;
 mod uncertainty;
 
 pub use biped_signal::{ChatterError, ChatterMeter, ChatterStats, SwitchCounter};
-pub use guard::{ANKLE_RATIO, GuardMetric, Guarded, SupportGuard, TOLERANCE as GUARD_TOLERANCE};
+pub use guard::{ANKLE_RATIO, GuardMetric, Guarded, SupportGuard, TASK_RATIO, TOLERANCE as GUARD_TOLERANCE};
 pub use layer::{
     Capture, CaptureBound, Feedforward, Identify, MAX_SCALE, MAX_STEP_CANDIDATES, MIN_SCALE, PlanMargins,
     ReplanRecord, ReplanTrigger, Replanning, StepSearch, StepSelect, StepTaken, Stepping,

@@ -62,7 +62,7 @@ fn the_guarded_torque_keeps_the_predicted_contact_inside_its_bounds() {
     let plan = common::plan(&robot, 1);
     let mut rng = Stream(7);
     let (mut acted, mut passed) = (0, 0);
-    for metric in [GuardMetric::Gauss, GuardMetric::Torque, GuardMetric::Ankle] {
+    for metric in [GuardMetric::Gauss, GuardMetric::Torque, GuardMetric::Ankle, GuardMetric::Task] {
         let g = SupportGuard { metric, ..SupportGuard::default() };
         for k in 0..60 {
             let t = 0.75 + 2.7 * k as f64 / 60.0;
@@ -101,7 +101,9 @@ fn the_guarded_torque_keeps_the_predicted_contact_inside_its_bounds() {
 /// stays the only active one, the guard's torque is the closed-form
 /// projection onto its half-space in the metric, `u − W⁻¹g (gᵀu − b)/(gᵀW⁻¹g)`,
 /// with the condition's gradient `g` taken from the model by central
-/// differences (W⁻¹ = M for `gauss`, I for `torque`).
+/// differences (W⁻¹ = M for `gauss`, I for `torque`, `M A⁻¹ M` for `task`
+/// with `A = JᵀWJ` from the task positions' central differences: the CoM,
+/// the swing ankle, the swing foot's and the trunk's angles).
 #[test]
 fn a_single_active_condition_gives_the_metrics_projection() {
     let robot = common::robot();
@@ -109,7 +111,7 @@ fn a_single_active_condition_gives_the_metrics_projection() {
     let m = robot.ssp(Side::Left);
     let sole = m.support_polygon(0.0);
     let mut checked = 0;
-    for metric in [GuardMetric::Gauss, GuardMetric::Torque] {
+    for metric in [GuardMetric::Gauss, GuardMetric::Torque, GuardMetric::Task] {
         let g = SupportGuard { metric, ..SupportGuard::default() };
         for (k, t) in [1.0, 1.6, 2.2, 2.9].into_iter().enumerate() {
             let r = plan.reference(t).unwrap();
@@ -136,6 +138,7 @@ fn a_single_active_condition_gives_the_metrics_projection() {
             });
             let w_inv = match metric {
                 GuardMetric::Gauss => mass,
+                GuardMetric::Task => mass * task_metric(m, &q).try_inverse().unwrap() * mass,
                 _ => SMatrix::<f64, 6, 6>::identity(),
             };
             let step = w_inv * grad * (affine(&tau) / (grad.transpose() * w_inv * grad)[0]);
@@ -150,7 +153,68 @@ fn a_single_active_condition_gives_the_metrics_projection() {
             checked += 1;
         }
     }
-    assert_eq!(checked, 8);
+    assert_eq!(checked, 12);
+}
+
+/// The single support's task positions: the CoM (`x`, `z`), the swing
+/// ankle (`x`, `z`), the swing foot's and the trunk's angles.
+fn tasks(m: &biped_model::SspModel, q: &Vector6<f64>) -> Vector6<f64> {
+    use biped_model::Body;
+    let (c, a) = (m.com(q, 0.0), m.landmark(Landmark::SwingAnkle, q, 0.0));
+    Vector6::new(c.x, c.y, a.x, a.y, m.body_angle(Body::SwingFoot, q), m.body_angle(Body::Trunk, q))
+}
+
+/// The Jacobian of [`tasks`], by central differences.
+fn task_jacobian(m: &biped_model::SspModel, q: &Vector6<f64>) -> SMatrix<f64, 6, 6> {
+    let h = 1e-6;
+    SMatrix::<f64, 6, 6>::from_fn(|r, c| {
+        let (mut p, mut n) = (*q, *q);
+        p[c] += h;
+        n[c] -= h;
+        (tasks(m, &p)[r] - tasks(m, &n)[r]) / (2.0 * h)
+    })
+}
+
+/// `A = JᵀWJ` of the `task` metric with `J` = [`task_jacobian`] and
+/// `W` = diag(1, R, …, R), `R` = [`biped_sim::TASK_RATIO`].
+fn task_metric(m: &biped_model::SspModel, q: &Vector6<f64>) -> SMatrix<f64, 6, 6> {
+    let j = task_jacobian(m, q);
+    let w = SMatrix::<f64, 6, 6>::from_diagonal(&Vector6::from_fn(|i, _| {
+        if i == 0 { 1.0 } else { biped_sim::TASK_RATIO }
+    }));
+    j.transpose() * w * j
+}
+
+/// What the `task` metric is for: where the CoP must be moved in the
+/// single support, its correction changes the swing ankle's and the
+/// trunk's accelerations (`J Δq̈`, `Δq̈ = M⁻¹Δτ`) less than the `gauss`
+/// one (on the plan at four instants, by a factor of about 2000: under
+/// 1 %), and the CoM's horizontal acceleration carries the change (over
+/// 100 times the others').
+#[test]
+fn the_task_metric_moves_the_com_and_keeps_the_swing_foot_and_the_trunk() {
+    let robot = common::robot();
+    let plan = common::plan(&robot, 1);
+    let m = robot.ssp(Side::Left);
+    let sole = m.support_polygon(0.0);
+    for t in [1.0, 1.6, 2.2, 2.9] {
+        let r = plan.reference(t).unwrap();
+        let Joints::Ssp { q, qd, qdd } = r.joints else { panic!() };
+        let (st, mass) = (m.at(&q, &qd), m.mass_matrix(&q));
+        let mut tau = m.inverse_dynamics(&q, &qd, &qdd);
+        tau[0] += 40.0;
+        let jac = task_jacobian(m, &q);
+        let task_change = |metric| {
+            let g = SupportGuard { metric, ..SupportGuard::default() };
+            let out = g.ssp(&st, &mass, &tau, &[], 0.0, sole, None);
+            assert!(out.change > 0.0, "{t}: the CoP is moved");
+            jac * mass.try_inverse().unwrap() * (out.u - tau)
+        };
+        let (gauss, task) = (task_change(GuardMetric::Gauss), task_change(GuardMetric::Task));
+        let rest = |d: &Vector6<f64>| d.rows(2, 4).norm();
+        assert!(rest(&task) < 0.01 * rest(&gauss), "{t} s: feet and trunk {} against gauss {}", task, gauss);
+        assert!(task[0].abs() > 100.0 * rest(&task), "{t} s: the CoM's x does not carry the change: {task}");
+    }
 }
 
 /// With the motors' limits the guarded torque meets the contact's
@@ -170,7 +234,7 @@ fn the_guard_keeps_the_motors_within_their_limits() {
     let (mut acted, mut passed, mut motor_only) = (0, 0, 0);
     let m = robot.ssp(Side::Left);
     let sole = m.support_polygon(0.0);
-    for metric in [GuardMetric::Gauss, GuardMetric::Torque, GuardMetric::Ankle] {
+    for metric in [GuardMetric::Gauss, GuardMetric::Torque, GuardMetric::Ankle, GuardMetric::Task] {
         let g = SupportGuard { metric, ..SupportGuard::default() };
         for k in 0..60 {
             let t = 0.75 + 2.7 * k as f64 / 60.0;

@@ -194,6 +194,7 @@ pub fn layer_text(s: &crate::Scenario) -> String {
                 biped_sim::GuardMetric::Gauss => "Gauss",
                 biped_sim::GuardMetric::Torque => "torque",
                 biped_sim::GuardMetric::Ankle => "ankle",
+                biped_sim::GuardMetric::Task => "task",
             }
         ));
     }
