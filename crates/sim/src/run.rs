@@ -858,12 +858,20 @@ impl<S: Controller<6>, D: Controller<5>> Run<'_, S, D> {
                 if let (Some(push), Some(j)) = (&self.push, &hip) {
                     tau_hat -= push.feedforward(j);
                 }
-                // the model's predictor at this state, once, for the
-                // friction-balanced split (without external forces) and the
-                // guard (with the estimated push)
+                // the model's predictor at this state, once: for the
+                // friction-balanced split without external forces (and given
+                // the estimated push for the guard after it), for the guard
+                // alone with the estimated push (the same predictor bit for
+                // bit, `DspPredictor::with_external`)
                 let balanced = split == TorqueSplit::FrictionBalanced;
-                let predictor =
-                    if balanced || guard.is_some() { at.predictor(&red, &[], origin) } else { None };
+                let ext = guard.and(self.estimated_push());
+                let predictor = if balanced {
+                    at.predictor(&red, &[], origin)
+                } else if guard.is_some() {
+                    at.predictor(&red, ext.as_slice(), origin)
+                } else {
+                    None
+                };
                 let u = if balanced {
                     // (on a robot â times the model, as the guard: see `guard_scale`)
                     let a = self.guard_scale();
@@ -878,12 +886,11 @@ impl<S: Controller<6>, D: Controller<5>> Run<'_, S, D> {
                 .ok_or(FallReason::Singular)?;
                 let (u, guarded) = match &guard {
                     Some(g) => {
-                        let ext = self.estimated_push();
                         let a = self.guard_scale();
                         let limits = self.actuator.limits_over(a);
                         let limits = limits.as_ref();
                         let r = match &predictor {
-                            Some(p) if ext.as_slice().is_empty() => g.dsp_predicted(p, &(u / a), limits),
+                            Some(p) if !balanced || ext.is_none() => g.dsp_predicted(p, &(u / a), limits),
                             Some(p) => g.dsp_predicted(&p.with_external(ext.as_slice()), &(u / a), limits),
                             None => g.dsp(&at, &red, &(u / a), ext.as_slice(), origin, limits),
                         }
