@@ -864,7 +864,7 @@ impl<S: Controller<6>, D: Controller<5>> Run<'_, S, D> {
                 // alone with the estimated push (the same predictor bit for
                 // bit, `DspPredictor::with_external`)
                 let balanced = split == TorqueSplit::FrictionBalanced;
-                let ext = guard.and(self.estimated_push());
+                let ext = guard.and_then(|_| self.estimated_push());
                 let predictor = if balanced {
                     at.predictor(&red, &[], origin)
                 } else if guard.is_some() {
