@@ -44,11 +44,7 @@ impl MapRun {
     #[must_use]
     pub fn figure(&self) -> Option<biped_plot::Figure> {
         let mut fig = summary_figure(&self.sweep, &self.table)?;
-        let gains = match self.gains {
-            Gains::Default => "default gains",
-            Gains::Tuned => "tuned gains",
-        };
-        fig.title = format!("map {} ({gains})", self.stem());
+        fig.title = format!("map {} ({} gains)", self.stem(), self.gains);
         Some(fig)
     }
 
@@ -995,7 +991,7 @@ pub fn write_maps(
                 runs.push(run);
                 continue;
             }
-            let stem = run.csv.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_default();
+            let stem = run.stem();
             let mut figure = String::new();
             if let Some(fig) = run.figure() {
                 let svg = out.join("figures").join(format!("map-{stem}.svg"));
