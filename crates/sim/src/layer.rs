@@ -476,8 +476,15 @@ pub enum Feedforward {
 /// A re-plan of a run.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct ReplanRecord {
-    /// When \[s\].
+    /// When, on the plan's clock \[s\]: the plan's time of the sample it
+    /// was made at, from which the re-planned reference starts (with
+    /// `events.retime` the plan's clock runs ahead of or behind the run's
+    /// once a contact came early or late; [`ReplanRecord::run_t`] is the
+    /// run's time).
     pub t: f64,
+    /// When, on the run's clock \[s\] (the time of the trace's sample, of
+    /// the contact events and of a fall).
+    pub run_t: f64,
     /// The estimated horizontal hip force planned for \[N\], on the model's
     /// mass (with [`Identify::ForceAndScale`] the estimated force over the
     /// estimated scale, `F̂/â`: the same force per mass).
@@ -513,16 +520,30 @@ pub struct ReplanRecord {
 }
 
 impl ReplanRecord {
-    /// A re-plan that changed no step and followed no landing.
+    /// A re-plan at the plan's time `t` and the run's `run_t` that changed
+    /// no step and followed no landing.
+    #[allow(clippy::too_many_arguments)]
     pub(crate) fn new(
         t: f64,
+        run_t: f64,
         force: f64,
         accepted: bool,
         capture: f64,
         trigger: ReplanTrigger,
         margins: Option<PlanMargins>,
     ) -> Self {
-        ReplanRecord { t, force, accepted, capture, trigger, step: None, search: None, landed: None, margins }
+        ReplanRecord {
+            t,
+            run_t,
+            force,
+            accepted,
+            capture,
+            trigger,
+            step: None,
+            search: None,
+            landed: None,
+            margins,
+        }
     }
 }
 

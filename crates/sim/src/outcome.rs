@@ -77,6 +77,18 @@ pub enum FallReason {
     StepFailure,
     /// The plan could not be evaluated or disagrees with the plant's phase.
     Plan,
+    /// The robot's support is the plan's phase on the other leg: its
+    /// contacts are a whole phase ahead of the plan's (or behind them), for
+    /// instance a swing heel and then its toe landing within a few
+    /// milliseconds while the plan's swing is still in the air. No reference
+    /// maps onto the robot's support (docs/simulation.md, "Reference
+    /// policy").
+    PhaseGap {
+        /// The robot's phase.
+        robot: biped_core::Phase,
+        /// The plan's phase at that instant, on the other leg.
+        plan: biped_core::Phase,
+    },
     /// At the walk's end the pendulum could not stop on the feet
     /// (`events.end_capture`): the measured capture point is outside the
     /// interval from which the centre of pressure, anywhere in the
@@ -106,6 +118,7 @@ impl FallReason {
             FallReason::Singular => "singular".into(),
             FallReason::StepFailure => "step failure".into(),
             FallReason::Plan => "plan".into(),
+            FallReason::PhaseGap { .. } => "a phase off the plan".into(),
             FallReason::CannotStop { .. } => "cannot stop".into(),
         }
     }
@@ -142,6 +155,19 @@ impl std::fmt::Display for FallReason {
             FallReason::Singular => write!(f, "singular reduced model or torque split"),
             FallReason::StepFailure => write!(f, "adaptive integrator exceeded its step budget"),
             FallReason::Plan => write!(f, "plan could not be evaluated"),
+            FallReason::PhaseGap { robot, plan } => {
+                let words = |p: &biped_core::Phase| match p {
+                    biped_core::Phase::Ssp => "single support",
+                    biped_core::Phase::Dsp => "double support",
+                };
+                write!(
+                    f,
+                    "a phase off the plan (the robot's {} on the other leg than the plan's {}: no reference maps \
+                     onto its support)",
+                    words(robot),
+                    words(plan)
+                )
+            }
             FallReason::CannotStop { capture_point, viable } => write!(
                 f,
                 "cannot stop at the walk's end (capture point {capture_point:.4} m outside the viable \

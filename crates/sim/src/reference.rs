@@ -9,6 +9,7 @@
 //! `events.late_speed`, and a mismatch that lasts longer than
 //! `events.max_wait` is a missed contact.
 
+use crate::FallReason;
 use biped_core::{Phase, Side, wrap_near};
 use biped_gait::{Joints, Reference};
 use biped_model::{Landmark, Robot, SSP_ANGLE_CENTRES, Vector5, Vector7, relabel, relabel_velocity};
@@ -20,9 +21,10 @@ use nalgebra::{Matrix2x3, Vector2, Vector3, Vector6};
 /// `late` (the time since the plan's switch, for a contact that is late)
 /// adds the motion that lowers the landing point at `speed` (SSP: the
 /// swing heel, the swing foot angle kept, by the swing leg's joints; DSP:
-/// the front toe, by the independent coordinates, minimum norm). `None` if
-/// the mismatch is not one of the four early/late cases or the direction
-/// is singular.
+/// the front toe, by the independent coordinates, minimum norm).
+/// [`FallReason::PhaseGap`] if the mismatch is not one of the four
+/// early/late cases (the plan's phase on the other leg: a whole phase
+/// apart), [`FallReason::Plan`] if the lowering's direction is singular.
 pub(crate) fn mapped(
     nominal: &Robot,
     r: &Reference,
@@ -30,7 +32,7 @@ pub(crate) fn mapped(
     stance: Side,
     late: Option<f64>,
     speed: f64,
-) -> Option<Joints> {
+) -> Result<Joints, FallReason> {
     let sum6 = |v: &Vector7| v.iter().take(6).sum::<f64>();
     let joints = match (r.joints, phase) {
         // early heel strike (same legs): the plan's SSP pose with φ1 = 0
@@ -67,11 +69,13 @@ pub(crate) fn mapped(
             Joints::Dsp { q: with(foot, t), qd: with(rate(&qd), td), qdd: with(rate(&qdd), tdd) }
         }
         (j, _) if r.phase == phase && r.stance == stance => j,
-        _ => return None,
+        // the plan's phase on the other leg: the robot a whole phase ahead
+        // of it (or behind), which no mapping bridges
+        _ => return Err(FallReason::PhaseGap { robot: phase, plan: r.phase }),
     };
     match late {
-        Some(tau) => lower(nominal, stance, joints, tau, speed),
-        None => Some(joints),
+        Some(tau) => lower(nominal, stance, joints, tau, speed).ok_or(FallReason::Plan),
+        None => Ok(joints),
     }
 }
 

@@ -335,7 +335,7 @@ impl<S: Controller<6>, D: Controller<5>> Run<'_, S, D> {
         if let Some(push) = &mut self.push {
             push.applied(&u);
         }
-        self.replan(tp);
+        self.replan(tp, t);
         // the held contact's force, computed once for the release check and the reactions
         let mut held = None;
         if self.plant.holds() {
@@ -487,11 +487,11 @@ impl<S: Controller<6>, D: Controller<5>> Run<'_, S, D> {
         let joints = match last {
             Some((k0, r0)) => {
                 let ago = t - k0 as f64 * set.control_dt;
-                extended(sim.nominal, &r0, ago, stance, pushed, set.events.late_speed)
+                extended(sim.nominal, &r0, ago, stance, pushed, set.events.late_speed).ok_or(FallReason::Plan)
             }
             None => mapped(sim.nominal, &r, phase, stance, late.then_some(pushed), set.events.late_speed),
         };
-        let joints = joints.ok_or(fall(FallReason::Plan))?;
+        let joints = joints.map_err(fall)?;
         Ok(Some((r, joints)))
     }
 
@@ -524,7 +524,7 @@ impl<S: Controller<6>, D: Controller<5>> Run<'_, S, D> {
 
     /// With `settings.replan`: re-plans the CoM at `t` if the estimated
     /// push calls for it.
-    fn replan(&mut self, t: f64) {
+    fn replan(&mut self, t: f64, run_t: f64) {
         let Some(push) = &mut self.push else { return };
         let base = self.plan.as_ref().unwrap_or(self.sim.plan);
         let (force, capture) = match push.due(t, base.planned_force(t)) {
@@ -543,7 +543,8 @@ impl<S: Controller<6>, D: Controller<5>> Run<'_, S, D> {
             .filter(|p| !capture || p.replans().last().is_some_and(|r| r.margin() >= push.capture_margin()));
         let trigger = if capture { ReplanTrigger::Capture } else { ReplanTrigger::Force };
         let error = if push.captures() { push.capture_error() } else { 0.0 };
-        let record = |accepted, margins| ReplanRecord::new(t, force, accepted, error, trigger, margins);
+        let record =
+            |accepted, margins| ReplanRecord::new(t, run_t, force, accepted, error, trigger, margins);
         // a force re-plan asking for a CoP outside the support late in a
         // swing: a step at once, the re-plan kept if none is found
         // (`capture.step.force_horizon`)
@@ -602,7 +603,7 @@ impl<S: Controller<6>, D: Controller<5>> Run<'_, S, D> {
             let record = ReplanRecord {
                 step: taken,
                 search: Some(search),
-                ..ReplanRecord::new(t, force, accepted, error, ReplanTrigger::Step, margins)
+                ..ReplanRecord::new(t, run_t, force, accepted, error, ReplanTrigger::Step, margins)
             };
             self.recorder.metrics.replans.push(record);
             if accepted {
@@ -1146,14 +1147,15 @@ impl<S: Controller<6>, D: Controller<5>> Run<'_, S, D> {
         let plan = base.reanchored(s, shift, force, height, push.transition(), push.offset());
         let accepted = plan.is_ok();
         let mut margins = None;
+        // (the layer's timers run on the plan's clock, as `replan`'s)
         if let Ok(p) = plan {
             margins = install(&mut self.plan, &mut self.last_planned, p);
-            push.replanned(te);
+            push.replanned(now);
         }
         let capture = if push.captures() { push.capture_error() } else { 0.0 };
         self.recorder.metrics.replans.push(ReplanRecord {
             landed: Some(shift),
-            ..ReplanRecord::new(te, force, accepted, capture, ReplanTrigger::Landing, margins)
+            ..ReplanRecord::new(now, te, force, accepted, capture, ReplanTrigger::Landing, margins)
         });
     }
 

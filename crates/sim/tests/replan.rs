@@ -471,7 +471,7 @@ fn a_landing_away_from_the_plans_heel_is_reanchored_where_the_robot_landed() {
     }
     // the first comes with the heel strike of the changed step, short of its landing
     let strike = m.contact.events.iter().find(|e| e.kind == biped_sim::EventKind::HeelStrike).unwrap();
-    assert_eq!(landings[0].t, strike.t);
+    assert_eq!(landings[0].run_t, strike.t);
     assert!(landings[0].landed.unwrap() < 0.0, "{:?}", landings[0]);
     let d = biped_sim::Stepping::default();
     let bad = |s: biped_sim::Stepping| {
@@ -696,4 +696,63 @@ fn the_capture_bound_of_a_double_support_tries_the_lifted_grid() {
     let (change, _) = lifting.capture_bound(&plan, 0.1, 20.0, h).unwrap().step.unwrap();
     assert!(change.landing >= 0.15 + d.earliest - 1e-9, "{change:?}");
     assert_eq!(margin(&lifting, 1.6, 20.0), margin(&d, 1.6, 20.0));
+}
+
+/// A re-plan's record carries both clocks: `run_t`, the run's (the trace's,
+/// the events' and the fall's), and `t`, the plan's, which the contact-timed
+/// clock moves at an early contact. 10 N from 0.2 s lands the front toe
+/// early, and the capture-point feedback re-plans before and after it: the
+/// re-plans before that touchdown have the two equal, those after it have
+/// the plan's clock ahead by the jump, and none is after the run's end.
+#[test]
+fn a_replans_record_has_the_runs_time_and_the_plans() {
+    let capture = Some(biped_sim::Capture::default());
+    let (o, m) = common::simulate_with("fuzzy", 1, full_layer(capture), push(10.0, 0.2), |_| {});
+    let end = match o {
+        Outcome::Fell { t, .. } => t,
+        _ => m.duration,
+    };
+    let toe = m.contact.events.iter().find(|e| e.kind == biped_sim::EventKind::ToeTouchdown).unwrap();
+    let planned = toe.planned_t.expect("the plan's toe touchdown");
+    assert!(planned - toe.t > 0.05, "{toe:?}");
+    let (before, after): (Vec<&biped_sim::ReplanRecord>, Vec<_>) =
+        m.replans.iter().partition(|r| r.run_t < toe.t);
+    assert!(!before.is_empty() && !after.is_empty(), "{:?}", m.replans);
+    for r in &before {
+        assert_eq!(r.t, r.run_t, "{r:?}");
+    }
+    for r in &after {
+        assert!(r.t > r.run_t && r.run_t <= end, "{r:?} (end {end})");
+    }
+    // the jump is the same for every re-plan after it in this run
+    let jumps: Vec<f64> = after.iter().map(|r| r.t - r.run_t).collect();
+    assert!(jumps.iter().all(|j| (j - jumps[0]).abs() < 1e-9), "{jumps:?}");
+    assert!(m.replans.windows(2).all(|w| w[0].run_t <= w[1].run_t), "{:?}", m.replans);
+}
+
+/// A robot a whole phase off the plan ends as such, not as a plan that
+/// could not be evaluated: the boundary-layer SMC with the whole layer
+/// under 10 N from 0.1 s steps early, and its swing heel and then its toe
+/// land within a millisecond while the plan's swing (its clock moved by the
+/// early toe touchdown before) is still in the air: the robot is in its
+/// single support on the leg the plan still swings.
+#[test]
+fn a_robot_a_whole_phase_off_the_plan_falls_as_such() {
+    let capture =
+        biped_sim::Capture { step: Some(biped_sim::Stepping::default()), ..biped_sim::Capture::default() };
+    let (o, m) = common::simulate_with("smc-bl", 2, full_layer(Some(capture)), push(10.0, 0.1), |_| {});
+    let Outcome::Fell { t, reason } = o else { panic!("{o}") };
+    assert_eq!(
+        reason,
+        biped_sim::FallReason::PhaseGap { robot: biped_core::Phase::Ssp, plan: biped_core::Phase::Ssp },
+        "{o}"
+    );
+    assert!(reason.to_string().starts_with("a phase off the plan ("), "{reason}");
+    // the last two contacts: a heel strike and, within a millisecond, the
+    // front toe's touchdown, just before the fall
+    let ev = &m.contact.events;
+    let strike = ev.iter().rposition(|e| e.kind == biped_sim::EventKind::HeelStrike).expect("a heel strike");
+    let toe =
+        ev[strike..].iter().find(|e| e.kind == biped_sim::EventKind::ToeTouchdown).expect("a touchdown");
+    assert!(toe.t - ev[strike].t < 1e-3 && t - toe.t < 2e-3, "{ev:?} (fell at {t})");
 }

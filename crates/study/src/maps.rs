@@ -94,6 +94,23 @@ pub fn layered(s: &crate::Scenario) -> bool {
 /// What layer a scenario runs, in words, with its parameters.
 #[must_use]
 pub fn layer_text(s: &crate::Scenario) -> String {
+    joined(&layer_parts(s)).unwrap_or_else(|| NO_LAYER.into())
+}
+
+/// [`layer_text`] of a scenario without a layer on top of its controller.
+const NO_LAYER: &str = "no layer on top";
+
+/// The pieces in one phrase, `a, b and c` (`None` for none).
+fn joined(parts: &[String]) -> Option<String> {
+    match parts.split_last()? {
+        (last, []) => Some(last.clone()),
+        (last, rest) => Some(format!("{} and {last}", rest.join(", "))),
+    }
+}
+
+/// The pieces of [`layer_text`], each in words with its parameters (none
+/// for a scenario without a layer on top of its controller).
+fn layer_parts(s: &crate::Scenario) -> Vec<String> {
     let mut parts = Vec::new();
     if let Some(r) = &s.settings.replan {
         parts.push(format!(
@@ -212,18 +229,96 @@ pub fn layer_text(s: &crate::Scenario) -> String {
     if let Some(o) = &s.observer {
         parts.push(format!("momentum-observer feedforward (K_o = {} 1/s)", sig(o.bandwidth)));
     }
-    match parts.split_last() {
-        None => "no layer on top".into(),
-        Some((last, [])) => last.clone(),
-        Some((last, rest)) => format!("{} and {last}", rest.join(", ")),
+    parts
+}
+
+/// The layers the report's "Beyond the paper" section names: each distinct
+/// layer ([`layer_text`], with its parameters) once, labelled `A`, `B`, …
+/// in the order of first use, with the scenarios and maps that run it.
+/// The tables and the maps' lines then name a layer by its label instead of
+/// spelling it out on every line; [`Layers::legend`] spells each out once.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct Layers {
+    /// Each layer's text and the names of its users, in the order of first use.
+    entries: Vec<(String, Vec<String>)>,
+}
+
+impl Layers {
+    /// The label of `s`'s layer, used by `user` (a scenario's or a map's
+    /// name): a new label for a layer not seen before; `None` for a scenario
+    /// without a layer on top of its controller (the paper's, or one it does
+    /// not have, as Slotine–Li).
+    pub fn label(&mut self, s: &crate::Scenario, user: &str) -> Option<String> {
+        let text = joined(&layer_parts(s))?;
+        let i = match self.entries.iter().position(|(t, _)| *t == text) {
+            Some(i) => i,
+            None => {
+                self.entries.push((text, Vec::new()));
+                self.entries.len() - 1
+            }
+        };
+        let users = &mut self.entries[i].1;
+        if !users.iter().any(|u| u == user) {
+            users.push(user.to_owned());
+        }
+        Some(layer_label(i))
+    }
+
+    /// The label of `s`'s layer in the report's words: `layer A`, or `no
+    /// layer on top` for a scenario without one.
+    pub fn name(&mut self, s: &crate::Scenario, user: &str) -> String {
+        self.label(s, user).map_or_else(|| NO_LAYER.to_owned(), |l| format!("layer {l}"))
+    }
+
+    /// The text of the layer labelled `label`, if there is one.
+    #[must_use]
+    pub fn text(&self, label: &str) -> Option<&str> {
+        self.entries.iter().enumerate().find(|(i, _)| layer_label(*i) == label).map(|(_, (t, _))| t.as_str())
+    }
+
+    /// How many layers are named.
+    #[must_use]
+    pub fn len(&self) -> usize {
+        self.entries.len()
+    }
+
+    /// Whether no layer is named.
+    #[must_use]
+    pub fn is_empty(&self) -> bool {
+        self.entries.is_empty()
+    }
+
+    /// One line per layer: its label, who runs it, and the layer in full.
+    #[must_use]
+    pub fn legend(&self) -> String {
+        let mut o = String::new();
+        for (i, (text, users)) in self.entries.iter().enumerate() {
+            let users: Vec<String> = users.iter().map(|u| format!("`{u}`")).collect();
+            let _ = writeln!(o, "- **layer {}** (run by {}): {text}.", layer_label(i), users.join(", "));
+        }
+        o
     }
 }
 
-/// The report's "Beyond the paper" lines: each layered map, and where a
+/// `A`, `B`, …, `Z`, `AA`, `AB`, …: the `i`-th label (from 0).
+fn layer_label(i: usize) -> String {
+    let mut n = i + 1;
+    let mut label = Vec::new();
+    while n > 0 {
+        n -= 1;
+        label.push(b'A' + (n % 26) as u8);
+        n /= 26;
+    }
+    label.reverse();
+    String::from_utf8(label).unwrap_or_default()
+}
+
+/// The report's "Beyond the paper" lines: each layered map, its layer named
+/// by its label in `layers` (a layer not in it yet is added), and where a
 /// map of the same controller and gains over the same parameters without
 /// the layer was run, the two compared case by case.
 #[must_use]
-pub fn beyond_text(runs: &[MapRun]) -> String {
+pub fn beyond_text(runs: &[MapRun], layers: &mut Layers) -> String {
     let mut o = String::new();
     for run in runs.iter().filter(|r| r.layered()) {
         let base = &run.sweep.base;
@@ -235,7 +330,7 @@ pub fn beyond_text(runs: &[MapRun]) -> String {
             run.stem(),
             crate::claims::ControllerKind::of(&base.controller),
             run.gains,
-            layer_text(base),
+            layers.name(base, &run.stem()),
             base.name,
             axes.join(" × "),
             map_text(run)
@@ -255,12 +350,12 @@ pub fn beyond_text(runs: &[MapRun]) -> String {
     o
 }
 
-/// The report's table of the layered maps: per map, its layer's pieces,
-/// how many of its cases walked, and on the cases both ran, how many
+/// The report's table of the layered maps: per map, its layer's label in
+/// `layers` (added if new) and pieces, how many of its cases walked, and on the cases both ran, how many
 /// walked in the same controller's map without the layer and in the one
 /// with the next-smaller layer (those [`beyond_text`] compares with).
 #[must_use]
-pub fn beyond_summary(runs: &[MapRun]) -> String {
+pub fn beyond_summary(runs: &[MapRun], layers: &mut Layers) -> String {
     let mut o = String::from(
         "| map | controller | gains | layer | walks | without the layer | with fewer pieces |\n\
          |---|---|---|---|---:|---|---|\n",
@@ -285,9 +380,10 @@ pub fn beyond_summary(runs: &[MapRun]) -> String {
             let c = paired(run, f);
             format!("{} of {} without {} (`{}`)", c.other, c.common, missing.join(" and "), f.stem())
         });
+        let label = layers.label(&run.sweep.base, &run.stem()).map_or(String::new(), |l| format!("{l}: "));
         let _ = writeln!(
             o,
-            "| `{}` | {} | {} | {} | {walked} of {} | {plain} | {fewer} |",
+            "| `{}` | {} | {} | {label}{} | {walked} of {} | {plain} | {fewer} |",
             run.stem(),
             crate::claims::ControllerKind::of(&run.sweep.base.controller),
             run.gains,
@@ -1021,7 +1117,13 @@ pub fn write_maps(
 
 #[cfg(test)]
 mod tests {
-    use super::{fall_kind, ranges};
+    use super::{fall_kind, layer_label, ranges};
+
+    #[test]
+    fn layer_labels_run_from_a_to_z_then_on_in_two_letters() {
+        let labels: Vec<String> = [0, 1, 25, 26, 27, 51, 52, 701, 702].into_iter().map(layer_label).collect();
+        assert_eq!(labels, ["A", "B", "Z", "AA", "AB", "AZ", "BA", "ZZ", "AAA"]);
+    }
 
     #[test]
     fn walked_values_become_ranges() {

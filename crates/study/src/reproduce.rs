@@ -550,11 +550,12 @@ pub fn tuning_markdown(tuned: &[TunedGains]) -> String {
     o
 }
 
-/// The scenarios beyond the paper: each with its layer, outcome, largest
-/// error, friction, the re-plans it made and its final adapted scale, from
-/// its run.
+/// The scenarios beyond the paper: each with its layer (its label in
+/// `layers`, added if new), outcome, largest error, friction, the re-plans
+/// it made and its final adapted scale, from its run.
 #[must_use]
-pub fn beyond_table(runs: &[Cell]) -> String {
+pub fn beyond_table(runs: &[Cell], layers: &mut crate::maps::Layers) -> String {
+    let when = |r: &biped_sim::ReplanRecord| crate::table::replan_when(r, sig);
     let mut o = String::from(
         "| scenario | controller | condition | layer | outcome | max err [mrad] | max friction | re-plans | final â |\n\
          |---|---|---|---|---|---:|---:|---|---:|\n",
@@ -565,15 +566,15 @@ pub fn beyond_table(runs: &[Cell]) -> String {
         let mut replans: Vec<String> = if m.replans.len() <= 4 {
             // with a scale estimate the plan's forces are on the model's mass
             let on = if m.layer_scale.is_some() { " on the model's mass" } else { "" };
-            m.replans.iter().map(|r| format!("{} s: {} N{on}", sig(r.t), sig(r.force))).collect()
+            m.replans.iter().map(|r| format!("{}: {} N{on}", when(r), sig(r.force))).collect()
         } else {
             let refused = m.replans.iter().filter(|r| !r.accepted).count();
             let (first, last) = (&m.replans[0], &m.replans[m.replans.len() - 1]);
             vec![format!(
-                "{} ({refused} refused) from {} s to {} s, the first for {} N",
+                "{} ({refused} refused) from {} to {}, the first for {} N",
                 m.replans.len(),
-                sig(first.t),
-                sig(last.t),
+                when(first),
+                when(last),
                 sig(first.force)
             )]
         };
@@ -581,12 +582,13 @@ pub fn beyond_table(runs: &[Cell]) -> String {
         replans.extend(m.replans.iter().filter_map(|r| {
             r.step.map(|st| {
                 let lift =
-                    st.lift.map_or(String::new(), |l| format!(", the rear foot lifting at {} s", sig(l)));
+                    st.lift.map_or(String::new(), |l| format!("the rear foot's lift-off hurried to {} s and ", sig(l)));
                 format!(
-                    "a step change at {} s{lift}: the heel lands at {} s (plan {} s), {} mm further",
-                    sig(r.t),
-                    sig(st.landing),
+                    "a step change at {}: {lift}the heel strike moved from {} s to {} s on the plan's clock, {} mm \
+                     further",
+                    when(r),
                     sig(st.planned),
+                    sig(st.landing),
                     sig(st.shift * 1e3)
                 )
             })
@@ -597,7 +599,7 @@ pub fn beyond_table(runs: &[Cell]) -> String {
             s.name,
             crate::claims::ControllerKind::of(&s.controller),
             s.description,
-            crate::maps::layer_text(s),
+            layers.name(s, &s.name),
             c.report.outcome,
             sig(m.tracking.max() * 1e3),
             sig(m.contact.max_friction),
@@ -718,7 +720,12 @@ pub fn report_markdown(
         );
         o.push_str(maps_text);
     }
-    let beyond_maps = crate::maps::beyond_text(map_runs);
+    // the layers labelled in the order the section shows them: the
+    // scenarios' table, then the maps
+    let mut layers = crate::maps::Layers::default();
+    let beyond_rows = if beyond.is_empty() { String::new() } else { beyond_table(beyond, &mut layers) };
+    let beyond_summary = crate::maps::beyond_summary(map_runs, &mut layers);
+    let beyond_maps = crate::maps::beyond_text(map_runs, &mut layers);
     if !beyond_maps.is_empty() || !beyond.is_empty() {
         o.push_str(
             "\n## Beyond the paper\n\nNot the paper's system: the same controllers with a layer that the paper \
@@ -726,8 +733,15 @@ pub fn report_markdown(
              and friction as the comparison; none of this judges the paper's claims.\n\n",
         );
     }
+    if !layers.is_empty() {
+        o.push_str(
+            "The layers, each with its parameters (the tables and the maps below name them by label):\n\n",
+        );
+        o.push_str(&layers.legend());
+        o.push('\n');
+    }
     if !beyond.is_empty() {
-        o.push_str(&beyond_table(beyond));
+        o.push_str(&beyond_rows);
         o.push('\n');
     }
     if !beyond_maps.is_empty() {
@@ -735,7 +749,7 @@ pub fn report_markdown(
             "The maps in one table (their cases walked; on the cases both ran, those walked by the same \
              controller and gains without the layer and with the next-smaller layer):\n\n",
         );
-        o.push_str(&crate::maps::beyond_summary(map_runs));
+        o.push_str(&beyond_summary);
         o.push_str("\nMaps (figures: `figures/map-<name>.svg`):\n\n");
         o.push_str(&beyond_maps);
     }

@@ -3,6 +3,23 @@
 use crate::RunReport;
 use std::fmt::Write;
 
+/// When a re-plan was made, its times written by `num`: the run's time, and
+/// the plan's where its clock (`events.retime`) is elsewhere, `1.234 s (the
+/// plan's clock at 1.300 s)`; unlike an event's `(plan …)`, which is the
+/// plan's instant for it in the run's time.
+pub(crate) fn replan_when(r: &biped_sim::ReplanRecord, num: impl Fn(f64) -> String) -> String {
+    if r.t == r.run_t {
+        format!("{} s", num(r.run_t))
+    } else {
+        format!("{} s (the plan's clock at {} s)", num(r.run_t), num(r.t))
+    }
+}
+
+/// [`replan_when`] with three decimals, as the rest of this table.
+fn replan_time(r: &biped_sim::ReplanRecord) -> String {
+    replan_when(r, |v| format!("{v:.3}"))
+}
+
 fn row(out: &mut String, label: &str, values: impl IntoIterator<Item = f64>, scale: f64, prec: usize) {
     let _ = write!(out, "  {label:<22}");
     for v in values {
@@ -133,7 +150,7 @@ pub fn metrics_table(r: &RunReport) -> String {
                             m.zmp * 1e3
                         )
                     });
-                    return format!("{:.3} s for {:.2} N{from}{inside}", r.t, r.force);
+                    return format!("{} for {:.2} N{from}{inside}", replan_time(r), r.force);
                 }
                 // a refused step search: how close its best candidate came
                 let found = r.search.map_or(String::new(), |s| {
@@ -147,7 +164,7 @@ pub fn metrics_table(r: &RunReport) -> String {
                     });
                     format!("{best}; {} of {} out of reach", s.out_of_reach, s.tried)
                 });
-                format!("{:.3} s for {:.2} N{from} (refused: {why}{found})", r.t, r.force)
+                format!("{} for {:.2} N{from} (refused: {why}{found})", replan_time(r), r.force)
             })
             .collect();
         // a long list (capture-point feedback re-plans often) is cut; the JSON has every one
@@ -156,10 +173,10 @@ pub fn metrics_table(r: &RunReport) -> String {
             let refused = m.replans[SHOWN..].iter().filter(|r| !r.accepted).count();
             let _ = writeln!(
                 o,
-                "re-plans  {}, and {} more ({refused} of them refused) to {:.3} s",
+                "re-plans  {}, and {} more ({refused} of them refused) to {}",
                 list[..SHOWN].join(", "),
                 list.len() - SHOWN,
-                m.replans[m.replans.len() - 1].t
+                replan_time(&m.replans[m.replans.len() - 1])
             );
         } else {
             let _ = writeln!(o, "re-plans  {}", list.join(", "));
@@ -172,10 +189,11 @@ pub fn metrics_table(r: &RunReport) -> String {
             r.step.map(|s| {
                 let lift = s.lift.map_or(String::new(), |l| format!("lift-off hurried to {l:.3} s, "));
                 format!(
-                    "at {:.3} s: {lift}heel strike at {:.3} s (plan {:.3} s), {:+.1} mm along x, margin {:.1} mm",
-                    r.t,
-                    s.landing,
+                    "at {}: {lift}heel strike moved from {:.3} s to {:.3} s (times on the plan's clock), {:+.1} mm \
+                     along x, margin {:.1} mm",
+                    replan_time(r),
                     s.planned,
+                    s.landing,
                     s.shift * 1e3,
                     s.margin * 1e3
                 )
@@ -192,8 +210,8 @@ pub fn metrics_table(r: &RunReport) -> String {
         .map(|r| {
             let refused = if r.accepted { "" } else { " (refused: out of reach)" };
             format!(
-                "at {:.3} s: {:+.1} mm from the plan's heel{refused}",
-                r.t,
+                "at {}: {:+.1} mm from the plan's heel{refused}",
+                replan_time(r),
                 r.landed.unwrap_or(f64::NAN) * 1e3
             )
         })

@@ -52,7 +52,7 @@ fn a_maps_text_follows_its_results() {
 /// the same controller's map without the layer, and follows both tables.
 #[test]
 fn the_beyond_text_follows_both_maps_case_by_case() {
-    use biped_study::maps::{MapRun, beyond_text};
+    use biped_study::maps::{Layers, MapRun, beyond_text};
     use biped_study::sweep::Sweep;
     let maps = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../fixtures/maps");
     let dir = tempfile::tempdir().unwrap();
@@ -98,11 +98,23 @@ fn the_beyond_text_follows_both_maps_case_by_case() {
         table: r.table.clone(),
         csv: r.csv.clone(),
     };
-    let text = beyond_text(&[copy(&layered), copy(&plain)]);
-    assert!(text.contains(&k_o), "{text}");
+    let mut layers = Layers::default();
+    let text = beyond_text(&[copy(&layered), copy(&plain)], &mut layers);
+    // the line names the layer by its label, the legend spells it out once
+    // with the base's parameters, and the plain map has no layer to name
+    assert_eq!(layers.len(), 1, "{layers:?}");
+    let base = &layered.sweep.base.name;
+    assert!(text.contains(&format!(", with layer A (base `{base}`)")), "{text}");
+    let legend = layers.legend();
+    assert!(
+        legend.starts_with("- **layer A** (run by `layer-push-fuzzy`): the push-response layer ("),
+        "{legend}"
+    );
+    assert!(legend.contains(&k_o) && !text.contains(&k_o), "{legend}\n{text}");
     let g = layered.sweep.base.settings.guard.expect("a support guard");
     let margin = format!("predicted CoP {} mm inside", biped_study::reproduce::sig(g.margin * 1e3));
-    assert!(text.contains(&margin), "{text}");
+    assert!(legend.contains(&margin), "{legend}");
+    assert_eq!(layers.text("A"), Some(biped_study::maps::layer_text(&layered.sweep.base).as_str()));
     assert!(text.starts_with("- **layer-push-fuzzy**"), "{text}");
     let cases = 30;
     assert!(
@@ -127,7 +139,10 @@ fn the_beyond_text_follows_both_maps_case_by_case() {
         table,
         csv: dir.path().join("replan-push-fuzzy.csv"),
     };
-    let text = beyond_text(&[layered, plain, fewer]);
+    let text = beyond_text(&[layered, plain, fewer], &mut layers);
+    // the layer with fewer pieces is another one, labelled next
+    assert_eq!(layers.len(), 2, "{layers:?}");
+    assert!(text.contains(", with layer B (base `fuzzy-push-replan`)"), "{text}");
     let line = text.lines().find(|l| l.starts_with("- **layer-push-fuzzy**")).unwrap();
     assert!(
         line.contains(&format!(
@@ -146,6 +161,7 @@ fn the_beyond_text_follows_both_maps_case_by_case() {
 fn the_beyond_table_follows_the_runs_and_the_files() {
     use biped_study::Scenario;
     use biped_study::claims::Gains;
+    use biped_study::maps::Layers;
     use biped_study::reproduce::{Overrides, beyond_table, run_tagged, sig};
     let beyond = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../fixtures/beyond");
     let path = beyond.join("robust-real-heavy.ron");
@@ -158,14 +174,18 @@ fn the_beyond_table_follows_the_runs_and_the_files() {
         false,
     )
     .unwrap();
-    let table = beyond_table(&runs);
+    let mut layers = Layers::default();
+    let table = beyond_table(&runs, &mut layers);
     let rows: Vec<&str> = table.lines().skip(2).collect();
     assert_eq!(rows.len(), 2, "{table}");
-    for (row, run) in rows.iter().zip(&runs) {
+    // two gains, two layers: each row names its own, whose text has its gain
+    assert_eq!(layers.len(), 2, "{layers:?}");
+    for ((row, run), label) in rows.iter().zip(&runs).zip(["A", "B"]) {
         let a = run.report.model_scale.expect("an adapted scale");
         assert!(row.ends_with(&format!("| {} |", sig(a))), "{row}");
         let gain = run.scenario.adaptation.unwrap().gain;
-        assert!(row.contains(&format!("γ = {}", sig(gain))), "{row}");
+        assert!(row.contains(&format!("| layer {label} |")), "{row}");
+        assert!(layers.text(label).unwrap().contains(&format!("γ = {}", sig(gain))), "{layers:?}");
         assert!(row.contains(&run.report.outcome.to_string()), "{row}");
     }
     assert_ne!(rows[0], rows[1]);
@@ -178,6 +198,7 @@ fn the_beyond_table_follows_the_runs_and_the_files() {
 fn the_step_adjustments_row_follows_its_run_and_file() {
     use biped_study::Scenario;
     use biped_study::claims::Gains;
+    use biped_study::maps::Layers;
     use biped_study::reproduce::{Overrides, beyond_table, run_tagged, sig};
     let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../fixtures/beyond/robust-push-step.ron");
     let s = Scenario::load(&path).unwrap();
@@ -194,23 +215,35 @@ fn the_step_adjustments_row_follows_its_run_and_file() {
         false,
     )
     .unwrap();
-    let table = beyond_table(&runs);
+    let mut layers = Layers::default();
+    let table = beyond_table(&runs, &mut layers);
     let rows: Vec<&str> = table.lines().skip(2).collect();
     assert_eq!(rows.len(), 2, "{table}");
-    for (row, run) in rows.iter().zip(&runs) {
+    for ((row, run), label) in rows.iter().zip(&runs).zip(["A", "B"]) {
         let st = run.scenario.settings.replan.and_then(|r| r.capture).and_then(|c| c.step).unwrap();
-        assert!(row.contains(&format!("within ±{} mm", sig(st.max_shift * 1e3))), "{row}");
-        assert!(row.contains(&format!("at least {} × |shift|", sig(st.lift))), "{row}");
+        assert!(row.contains(&format!("| layer {label} |")), "{row}");
+        let text = layers.text(label).unwrap();
+        assert!(text.contains(&format!("within ±{} mm", sig(st.max_shift * 1e3))), "{text}");
+        assert!(text.contains(&format!("at least {} × |shift|", sig(st.lift))), "{text}");
         let taken: Vec<_> = run.report.metrics.replans.iter().filter_map(|r| r.step).collect();
         assert_eq!(taken.len(), 1, "{row}");
         assert!(
             row.contains(&format!(
-                "the heel lands at {} s (plan {} s)",
-                sig(taken[0].landing),
-                sig(taken[0].planned)
+                "the heel strike moved from {} s to {} s on the plan's clock",
+                sig(taken[0].planned),
+                sig(taken[0].landing)
             )),
             "{row}"
         );
+        // the step change's time: the run's, and the plan's where the
+        // contact-timed clock moved it
+        let at = run.report.metrics.replans.iter().find(|r| r.step.is_some()).unwrap();
+        let when = if at.t == at.run_t {
+            format!("a step change at {} s:", sig(at.run_t))
+        } else {
+            format!("a step change at {} s (the plan's clock at {} s):", sig(at.run_t), sig(at.t))
+        };
+        assert!(row.contains(&when), "{row}");
         assert!(row.contains(&format!("{} mm further", sig(taken[0].shift * 1e3))), "{row}");
         assert!(row.contains("| completed |"), "{row}");
     }
@@ -364,14 +397,17 @@ fn maps_on_another_robot_are_not_compared_case_by_case() {
         |sweep: Sweep, name: &str| map_run(sweep, table.clone(), dir.path().join(format!("{name}.csv")));
     let exact = run(load("step-push-fuzzy.ron"), "step-push-fuzzy");
     let heavy = run(load("step-push-real-heavy-fuzzy.ron"), "step-push-real-heavy-fuzzy");
-    let text = biped_study::maps::beyond_text(&[heavy, exact]);
+    let text = biped_study::maps::beyond_text(&[heavy, exact], &mut Default::default());
     let line = text.lines().find(|l| l.contains("**step-push-real-heavy-fuzzy**")).unwrap();
     assert!(!line.contains("(`step-push-fuzzy`)"), "{line}");
     // the same robot: compared
     let mut same = load("step-push-real-heavy-fuzzy.ron");
     same.base.uncertainty = biped_sim::Uncertainty::default();
     let exact = run(load("step-push-fuzzy.ron"), "step-push-fuzzy");
-    let text = biped_study::maps::beyond_text(&[run(same, "step-push-real-heavy-fuzzy"), exact]);
+    let text = biped_study::maps::beyond_text(
+        &[run(same, "step-push-real-heavy-fuzzy"), exact],
+        &mut Default::default(),
+    );
     let line = text.lines().find(|l| l.contains("**step-push-real-heavy-fuzzy**")).unwrap();
     assert!(
         line.contains("Without the scale identification and the adaptation (`step-push-fuzzy`)"),
@@ -386,16 +422,16 @@ fn maps_on_another_robot_are_not_compared_case_by_case() {
         let t = biped_sweep::Table { header: header.clone(), rows: vec![r] };
         map_run(load(&format!("{name}.ron")), t, dir.path().join(format!("{name}.csv")))
     };
-    let text = biped_study::maps::beyond_text(&[
-        model("layer-model-fuzzy", "0.5"),
-        model("model-error-fuzzy", "0.5"),
-    ]);
+    let text = biped_study::maps::beyond_text(
+        &[model("layer-model-fuzzy", "0.5"), model("model-error-fuzzy", "0.5")],
+        &mut Default::default(),
+    );
     assert!(text.contains("Without the layer (`model-error-fuzzy`)"), "{text}");
     // maps without a case in common are not compared
-    let text = biped_study::maps::beyond_text(&[
-        model("layer-model-fuzzy", "0.5"),
-        model("model-error-fuzzy", "0.25"),
-    ]);
+    let text = biped_study::maps::beyond_text(
+        &[model("layer-model-fuzzy", "0.5"), model("model-error-fuzzy", "0.25")],
+        &mut Default::default(),
+    );
     assert!(!text.contains("(`model-error-fuzzy`)"), "{text}");
 }
 
@@ -426,7 +462,8 @@ fn the_beyond_summary_counts_each_maps_walks_and_its_comparisons() {
             run("capture-push-fuzzy", [true, true, false, false]),
         ]
     };
-    let text = beyond_summary(&runs([true, true, false, true]));
+    let mut layers = biped_study::maps::Layers::default();
+    let text = beyond_summary(&runs([true, true, false, true]), &mut layers);
     let row = |name: &str| {
         text.lines().find(|l| l.starts_with(&format!("| `{name}` |"))).map(str::to_owned).unwrap_or_default()
     };
@@ -439,7 +476,7 @@ fn the_beyond_summary_counts_each_maps_walks_and_its_comparisons() {
     );
     assert!(
         step.contains(
-            "| re-planning, capture-point feedback, step adjustment, support guard, contact-timed clock |"
+            "| A: re-planning, capture-point feedback, step adjustment, support guard, contact-timed clock |"
         ),
         "{step}"
     );
@@ -447,10 +484,17 @@ fn the_beyond_summary_counts_each_maps_walks_and_its_comparisons() {
     assert!(row("capture-push-fuzzy").ends_with("| 2 of 4 | 1 of 4 (`push-fuzzy`) | — |"), "{text}");
     assert_eq!(row("push-fuzzy"), "", "{text}");
     // a changed result changes the row
-    let text = beyond_summary(&runs([false, true, false, true]));
+    // the same layers again: the same labels
+    let text = beyond_summary(&runs([false, true, false, true]), &mut layers);
+    assert_eq!(layers.len(), 2, "{layers:?}");
+    assert!(
+        row("capture-push-fuzzy").contains("| B: re-planning, capture-point feedback, support guard"),
+        "{text}"
+    );
     assert!(text.contains("| 2 of 4 | 1 of 4 (`push-fuzzy`) | 2 of 4 without the step adjustment"), "{text}");
     // no layered map: no table
-    assert_eq!(beyond_summary(&[run("push-fuzzy", [true; 4])]), "");
+    assert_eq!(beyond_summary(&[run("push-fuzzy", [true; 4])], &mut layers), "");
+    assert_eq!(layers.len(), 2, "{layers:?}");
 }
 
 /// A map over three axes lists, for each combination of the first two,
@@ -817,4 +861,39 @@ fn the_layer_text_names_the_step_triggers_with_their_values() {
     let text = layer_text(&changed);
     assert!(!text.contains("at once"), "{text}");
     assert!(text.contains("the rear foot lifting 0.120 s after the decision"), "{text}");
+}
+
+/// The report's layers: one label per distinct layer (its words and
+/// parameters), shared by every scenario and map that runs it, none for a
+/// controller without a layer on top (Slotine–Li), and a changed parameter
+/// makes a new layer; the legend spells each out once with its users.
+#[test]
+fn the_report_labels_each_distinct_layer_once() {
+    use biped_study::Scenario;
+    use biped_study::maps::{Layers, layer_text};
+    let beyond = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../fixtures/beyond");
+    let load = |name: &str| Scenario::load(&beyond.join(name)).unwrap();
+    let (push, slotine) = (load("robust-push.ron"), load("slotine-li-model-heavy.ron"));
+    let mut layers = Layers::default();
+    assert_eq!(layers.label(&slotine, "slotine-li-model-heavy"), None);
+    assert_eq!(layers.name(&slotine, "slotine-li-model-heavy"), "no layer on top");
+    assert!(layers.is_empty());
+    assert_eq!(layers.name(&push, "robust-push"), "layer A");
+    assert_eq!(layers.label(&push, "layer-push-fuzzy").as_deref(), Some("A"));
+    assert_eq!(layers.label(&push, "robust-push").as_deref(), Some("A"));
+    let mut wider = push.clone();
+    wider.settings.guard.as_mut().expect("a support guard").margin = 0.005;
+    assert_eq!(layers.label(&wider, "wider").as_deref(), Some("B"));
+    assert_eq!(layers.len(), 2);
+    assert_eq!(layers.text("B"), Some(layer_text(&wider).as_str()));
+    assert!(layers.text("B").unwrap().contains("predicted CoP 5.00 mm inside"), "{layers:?}");
+    assert_eq!(layers.text("C"), None);
+    let legend = layers.legend();
+    let lines: Vec<&str> = legend.lines().collect();
+    assert_eq!(lines.len(), 2, "{legend}");
+    assert_eq!(
+        lines[0],
+        format!("- **layer A** (run by `robust-push`, `layer-push-fuzzy`): {}.", layer_text(&push))
+    );
+    assert!(lines[1].starts_with("- **layer B** (run by `wider`): "), "{legend}");
 }
