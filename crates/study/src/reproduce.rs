@@ -262,9 +262,11 @@ pub fn sig(x: f64) -> String {
     if x == 0.0 {
         return "0".into();
     }
-    let mag = x.abs().log10().floor() as i32;
+    // the decade of `x` rounded to 3 digits (9.9996 is 10.0, not 10.00)
+    let sci = format!("{x:.2e}");
+    let mag: i32 = sci.rsplit('e').next().and_then(|e| e.parse().ok()).unwrap_or(0);
     if !(-3..6).contains(&mag) {
-        return format!("{x:.2e}");
+        return sci;
     }
     let decimals = (2 - mag).max(0) as usize;
     let s = format!("{x:.decimals$}");
@@ -826,4 +828,40 @@ pub fn write_reproduction(
         &mut written,
     )?;
     Ok(written)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::sig;
+
+    #[test]
+    fn sig_gives_three_significant_digits_also_where_rounding_reaches_the_next_decade() {
+        let cases = [
+            (1.234, "1.23"),
+            (12.34, "12.3"),
+            (123.4, "123"),
+            (448_000.0, "448000"),
+            (0.001234, "0.00123"),
+            (-2.345, "-2.35"),
+            // rounded to 3 digits these are a decade up: 3 digits there too
+            (9.9996, "10.0"),
+            (0.99996, "1.00"),
+            (-9.9996, "-10.0"),
+            (99.96, "100"),
+            (0.0099996, "0.0100"),
+            (0.00099996, "0.00100"),
+            (999_999.6, "1.00e6"),
+            // outside 1e-3 .. 1e6: scientific
+            (0.000_123_4, "1.23e-4"),
+            (1.5e7, "1.50e7"),
+            (0.0, "0"),
+            (-0.0, "0"),
+            (f64::NAN, "n/a"),
+            (f64::INFINITY, "∞"),
+            (f64::NEG_INFINITY, "−∞"),
+        ];
+        for (x, want) in cases {
+            assert_eq!(sig(x), want, "sig({x:e})");
+        }
+    }
 }
