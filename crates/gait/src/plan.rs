@@ -419,10 +419,24 @@ impl GaitPlan {
     /// The full-model ZMP of the reference motion at `r`.
     #[must_use]
     pub fn multibody_zmp(&self, r: &Reference) -> f64 {
+        self.multibody_zmp_and_normal(r).0
+    }
+
+    /// [`GaitPlan::multibody_zmp`] and the vertical ground force the
+    /// reference motion at `r` needs \[N\] (`ChainState::zmp_and_normal`;
+    /// not positive: the plan asks the ground to pull).
+    #[must_use]
+    pub fn multibody_zmp_and_normal(&self, r: &Reference) -> (f64, f64) {
         match r.joints {
-            Joints::Ssp { q, qd, qdd } => self.robot.ssp(r.stance).zmp(&q, &qd, &qdd, r.origin),
-            Joints::Dsp { q, qd, qdd } => self.robot.dsp(r.stance).zmp(&q, &qd, &qdd, r.origin),
+            Joints::Ssp { q, qd, qdd } => self.robot.ssp(r.stance).at(&q, &qd).zmp_and_normal(&qdd, r.origin),
+            Joints::Dsp { q, qd, qdd } => self.robot.dsp(r.stance).at(&q, &qd).zmp_and_normal(&qdd, r.origin),
         }
+    }
+
+    /// The robot's weight `m g` \[N\].
+    pub(crate) fn weight(&self) -> f64 {
+        let chain = self.robot.ssp(Side::Left);
+        chain.total_mass() * chain.gravity_constant()
     }
 
     /// The reference at time `t` (clamped to `[0, duration]`). Allocation-free.

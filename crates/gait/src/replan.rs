@@ -50,6 +50,7 @@ pub struct ComReplan {
     pub(crate) plateau: f64,
     pub(crate) margin: f64,
     pub(crate) cop_margin: f64,
+    pub(crate) min_normal: f64,
     /// The driving ZMP from `start` on.
     pub(crate) drive: ZmpProfile,
     /// The desired centre of pressure from `start` on (`drive + shift`).
@@ -91,10 +92,25 @@ impl ComReplan {
     /// The smallest distance of the planned motion's full-model centre of
     /// pressure (its ZMP plus `δ`) inside the support over the transition
     /// and [`MARGIN_AFTER`] beyond \[m\] (negative: outside; the LIPM is a
-    /// model of the robot, not the robot).
+    /// model of the robot, not the robot). `−∞` where the motion needs a
+    /// vertical ground force that is not positive ([`ComReplan::min_normal`]):
+    /// no centre of pressure exists there. Where that force is small but
+    /// positive the margin is large and negative: the moment the motion
+    /// needs over a small force.
     #[must_use]
     pub fn margin(&self) -> f64 {
         self.margin
+    }
+
+    /// The least vertical ground force the planned motion needs over the
+    /// samples of [`ComReplan::margin`], as a fraction of the robot's
+    /// weight (1: standing still; not positive: the plan asks the ground to
+    /// pull). What makes a full-model margin of metres readable: a CoP far
+    /// outside the support where this is near zero is a plan that lifts the
+    /// robot off, not one that tips it.
+    #[must_use]
+    pub fn min_normal(&self) -> f64 {
+        self.min_normal
     }
 
     /// The smallest distance of the planned (desired) centre of pressure
@@ -384,12 +400,14 @@ impl GaitPlan {
             plateau: c,
             margin: f64::NAN,
             cop_margin: f64::NAN,
+            min_normal: f64::NAN,
             drive,
             zmp,
             com,
         });
         let n = ((end - t) / 0.01).floor() as usize;
-        let (mut margin, mut cop_margin) = (f64::INFINITY, f64::INFINITY);
+        let (mut margin, mut cop_margin, mut min_normal) = (f64::INFINITY, f64::INFINITY, f64::INFINITY);
+        let weight = plan.weight();
         let horizon = t + tau + MARGIN_AFTER;
         let fast = |plan: &GaitPlan, s: f64| plan.zmp_rate(s).abs() > MAX_COP_RATE;
         for i in 0..=n {
@@ -397,7 +415,11 @@ impl GaitPlan {
             let r = plan.reference(s)?;
             if s <= horizon {
                 let support = plan.support(&r);
-                margin = margin.min(support.margin(plan.multibody_zmp(&r) + shift));
+                let (zmp, normal) = plan.multibody_zmp_and_normal(&r);
+                // (no centre of pressure where the ground would have to pull)
+                margin =
+                    margin.min(if normal > 0.0 { support.margin(zmp + shift) } else { f64::NEG_INFINITY });
+                min_normal = min_normal.min(normal / weight);
                 // (a step change's jumps of the CoP at a contact switch are not measured)
                 let burst = (-4..=4).any(|k| fast(&plan, s + f64::from(k) * 5e-4));
                 let slope = fast(&plan, s - 0.5 * JUMP_SPAN) && fast(&plan, s + 0.5 * JUMP_SPAN);
@@ -419,6 +441,7 @@ impl GaitPlan {
         if let Some(last) = plan.replans.last_mut() {
             last.margin = margin;
             last.cop_margin = cop_margin;
+            last.min_normal = min_normal;
         }
         Ok(plan)
     }

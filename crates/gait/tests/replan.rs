@@ -227,3 +227,44 @@ fn a_sustained_fast_cop_is_measured_and_an_empty_window_refused() {
     let e = plan.replanned(end - 0.015, PUSH, h, 2.0).unwrap_err();
     assert!(matches!(&e, GaitError::Infeasible { what, .. } if what.contains("to measure")), "{e:?}");
 }
+
+/// `ComReplan::min_normal` is the least vertical ground force of the
+/// planned motion over the margin's samples (every 10 ms from the re-plan
+/// to `MARGIN_AFTER` past its transition), as a fraction of the weight:
+/// the same from the second formulation, the total ground force from the
+/// momentum rate (`Chain::total_ground_force`), and the plan's own
+/// `multibody_zmp_and_normal`, whose ZMP is `multibody_zmp` bit for bit.
+/// A walking plan's vertical force stays near the weight (within ±50 %),
+/// so its margin is finite.
+#[test]
+fn a_replan_records_the_least_vertical_force_it_plans() {
+    let plan = forward(2);
+    let h = plan.params().hip_height;
+    let robot = plan.robot();
+    let weight =
+        robot.ssp(biped_core::Side::Left).total_mass() * robot.ssp(biped_core::Side::Left).gravity_constant();
+    for (t, force) in [(0.7, PUSH), (1.3, -10.0), (3.6, 1.5 * PUSH)] {
+        let new = plan.replanned(t, force, h, 0.8).unwrap();
+        let r = new.replans().last().unwrap();
+        let horizon = t + r.transition() + biped_gait::MARGIN_AFTER;
+        let mut least = f64::INFINITY;
+        let mut s = t;
+        let mut i = 0;
+        while s <= horizon {
+            let x = new.reference(s).unwrap();
+            let fz = match x.joints {
+                Joints::Ssp { q, qd, qdd } => robot.ssp(x.stance).total_ground_force(&q, &qd, &qdd, &[]).y,
+                Joints::Dsp { q, qd, qdd } => robot.dsp(x.stance).total_ground_force(&q, &qd, &qdd, &[]).y,
+            };
+            let (zmp, normal) = new.multibody_zmp_and_normal(&x);
+            assert!((normal - fz).abs() < 1e-9 * weight, "t = {t}, s = {s}: {normal} vs {fz}");
+            assert_eq!(zmp.to_bits(), new.multibody_zmp(&x).to_bits());
+            least = least.min(fz / weight);
+            i += 1;
+            s = t + f64::from(i) * 0.01;
+        }
+        assert!((r.min_normal() - least).abs() < 1e-9, "t = {t}: {} vs {least}", r.min_normal());
+        assert!(r.min_normal() > 0.5 && r.min_normal() < 1.5, "t = {t}: {}", r.min_normal());
+        assert!(r.margin().is_finite(), "t = {t}");
+    }
+}

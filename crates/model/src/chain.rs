@@ -563,6 +563,15 @@ impl<const N: usize> ChainState<'_, N> {
     /// ZMP x of the motion with accelerations `q̈` (see [`Chain::zmp`]).
     #[must_use]
     pub fn zmp(&self, qdd: &SVector<f64, N>, origin: f64) -> f64 {
+        self.zmp_and_normal(qdd, origin).0
+    }
+
+    /// [`Self::zmp`] and the vertical ground force that motion needs,
+    /// `Σ m (p̈_z + g)` \[N\] (the ZMP's denominator; external forces
+    /// aside). Where that force is not positive the ground would have to
+    /// pull: the ZMP is a number, not a centre of pressure.
+    #[must_use]
+    pub fn zmp_and_normal(&self, qdd: &SVector<f64, N>, origin: f64) -> (f64, f64) {
         let tree = &self.chain.tree;
         let add = tree.absolute(qdd);
         let g = tree.gravity;
@@ -574,7 +583,7 @@ impl<const N: usize> ChainState<'_, N> {
             num += w * p.x - b.mass * a.x * p.y + b.segment.map_or(0.0, |s| b.inertia * add[s]);
             den += w;
         }
-        num / den
+        (num / den, den)
     }
 
     /// Total ground reaction force (see [`Chain::total_ground_force`]).

@@ -231,6 +231,14 @@ pub struct Stepping {
     /// (`biped_gait::GaitPlan::reanchored`; `None`, the default: the plan's
     /// double support stays for the planned heel).
     pub reanchor: Option<f64>,
+    /// The least vertical ground force a candidate's planned motion may
+    /// need, as a fraction of the robot's weight, anywhere from the decision
+    /// to `MARGIN_AFTER` past its double support
+    /// (`biped_gait::ComReplan::min_normal`): a candidate below it is not
+    /// acceptable, whatever [`Stepping::select`] says (`Some(0.0)`: no plan
+    /// that asks the ground to pull). `None`, the default: not judged (the
+    /// pendulum, which `select` judges by, has no vertical dynamics).
+    pub min_normal: Option<f64>,
 }
 
 /// What makes a step candidate acceptable to the layer ([`Stepping::select`]);
@@ -274,6 +282,7 @@ impl Default for Stepping {
             swing: biped_gait::SwingPath::Shifted,
             select: StepSelect::Cop,
             reanchor: None,
+            min_normal: None,
         }
     }
 }
@@ -436,6 +445,9 @@ impl Replanning {
                 check_range("capture.step.min_margin", st.min_margin, -1.0, 1.0)?;
                 check_range("capture.step.force_horizon", st.force_horizon, 0.0, 10.0)?;
                 check_range("capture.step.lift_after", st.lift_after, 0.0, 10.0)?;
+                if let Some(n) = st.min_normal {
+                    check_range("capture.step.min_normal", n, -10.0, 1.0)?;
+                }
                 if let Some(r) = st.reanchor {
                     check_range("capture.step.reanchor", r, 0.0, biped_gait::MAX_STEP_SHIFT)?;
                 }
@@ -559,12 +571,21 @@ pub struct PlanMargins {
     /// (`ComReplan::cop_margin`, what a step candidate's `min_margin` is
     /// checked against with `select: cop`).
     pub cop: f64,
+    /// The least vertical ground force the planned motion needs over the
+    /// samples of `zmp`, as a fraction of the robot's weight
+    /// (`ComReplan::min_normal`; not positive: the plan asks the ground to
+    /// pull, and `zmp` is `−∞`).
+    pub normal: f64,
 }
 
 impl PlanMargins {
     /// The margins of the last CoM re-plan of `plan` (`None` if it has none).
     pub(crate) fn of(plan: &GaitPlan) -> Option<Self> {
-        plan.replans().last().map(|r| PlanMargins { zmp: r.margin(), cop: r.cop_margin() })
+        plan.replans().last().map(|r| PlanMargins {
+            zmp: r.margin(),
+            cop: r.cop_margin(),
+            normal: r.min_normal(),
+        })
     }
 }
 

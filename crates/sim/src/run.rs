@@ -1295,7 +1295,9 @@ fn best_step(
         if search.best.is_none_or(|b| margin > b.margin) {
             search.best = Some(candidate);
         }
-        if margin >= least {
+        let supported =
+            || stepping.min_normal.is_none_or(|n| p.replans().last().is_some_and(|r| r.min_normal() >= n));
+        if margin >= least && supported() {
             best = Some((p, candidate, cost));
         }
     }

@@ -180,6 +180,34 @@ fn a_step_change_walks_the_push_in_place_capture_cannot_take() {
     assert!((m.duration - (7.0 - (s.planned - s.landing))).abs() < 0.05, "{} s", m.duration);
 }
 
+/// `capture.step.min_normal`: a step whose planned motion needs less
+/// vertical ground force than that (a fraction of the weight) is not
+/// taken. The step that walks 20 N from 1.3 s (above) records the least
+/// force its plan needs (`PlanMargins::normal`, that of the accepted
+/// re-plan: negative, a plan that asks the ground to pull for a moment);
+/// asked for more than that, the layer takes another step or none, and
+/// every step it takes keeps the floor.
+#[test]
+fn a_step_whose_plan_needs_too_little_vertical_force_is_not_taken() {
+    let taken = |m: &Metrics| -> Vec<(biped_sim::StepTaken, f64)> {
+        m.replans.iter().filter(|r| r.accepted).filter_map(|r| Some((r.step?, r.margins?.normal))).collect()
+    };
+    let (_, m) = common::simulate_with("fuzzy", 2, full_layer(Some(with_step())), push(20.0, 1.3), |_| {});
+    let first = taken(&m);
+    assert_eq!(first.len(), 1, "{:?}", m.replans);
+    let (step, normal) = first[0];
+    // (this one asks the ground to pull, for a moment: the guard lands it)
+    assert!(normal.is_finite() && normal < 1.0, "{normal}");
+    let floor = (normal + 0.05).min(1.0);
+    let stepping = biped_sim::Stepping { min_normal: Some(floor), ..biped_sim::Stepping::default() };
+    let capture = biped_sim::Capture { step: Some(stepping), ..biped_sim::Capture::default() };
+    let (_, m) = common::simulate_with("fuzzy", 2, full_layer(Some(capture)), push(20.0, 1.3), |_| {});
+    let again = taken(&m);
+    assert!(again.iter().all(|(s, n)| *n >= floor && *s != step), "{again:?} against {step:?}, {normal}");
+    // the searches still ran
+    assert!(m.replans.iter().any(|r| r.trigger == biped_sim::ReplanTrigger::Step), "{:?}", m.replans);
+}
+
 /// Every step search says what it found: an accepted one's step is its
 /// best candidate and keeps the margin; a refused one's best candidate
 /// falls short of it. 30 N from 0.7 s, beyond what a step of the grid
@@ -338,6 +366,11 @@ fn bad_step_settings_are_refused_by_name() {
     assert_eq!(bad(biped_sim::Stepping { threshold: f64::NAN, ..d }), "replan.capture.step.threshold");
     assert_eq!(bad(biped_sim::Stepping { late: -0.1, ..d }), "replan.capture.step.late");
     assert_eq!(bad(biped_sim::Stepping { force_horizon: -1.0, ..d }), "replan.capture.step.force_horizon");
+    assert_eq!(bad(biped_sim::Stepping { min_normal: Some(1.5), ..d }), "replan.capture.step.min_normal");
+    assert_eq!(
+        bad(biped_sim::Stepping { min_normal: Some(f64::NAN), ..d }),
+        "replan.capture.step.min_normal"
+    );
     assert_eq!(bad(biped_sim::Stepping { lift_after: f64::NAN, ..d }), "replan.capture.step.lift_after");
     assert_eq!(bad(biped_sim::Stepping { lift_after: 11.0, ..d }), "replan.capture.step.lift_after");
     assert_eq!(bad(biped_sim::Stepping { late_landings: 6, ..d }), "replan.capture.step.shifts");

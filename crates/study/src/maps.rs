@@ -918,42 +918,64 @@ fn steps_text(run: &MapRun) -> Option<String> {
 }
 
 /// What the steps a step-adjustment map took asked of the whole body (the
-/// `step_zmp_margin_mm` column): the planned full-model centre of
-/// pressure's margin, over the cases with a step taken, walks and falls
-/// apart. The search judged those steps by the pendulum's centre of
-/// pressure (`min_margin` inside), which does not see the swing leg's
-/// inertia. `None` for a map without step adjustment or without a step
-/// taken.
+/// `step_zmp_margin_mm` and `step_min_normal` columns): the planned
+/// full-model centre of pressure's margin and the least planned vertical
+/// ground force (a fraction of the weight), over the cases with a step
+/// taken, walks and falls apart. The search judged those steps by the
+/// pendulum's centre of pressure (`min_margin` inside), which does not see
+/// the swing leg's inertia. A margin of metres comes with a vertical force
+/// near zero: the text gives both, so that it reads as a plan lifting the
+/// robot off, not a CoP metres away. `None` for a map without step
+/// adjustment or without a step taken.
 fn step_zmp_text(run: &MapRun) -> Option<String> {
     let step = run.sweep.base.settings.replan.as_ref()?.capture.as_ref()?.step.as_ref()?;
     let t = &run.table;
     let (status, zmp) = (t.column("status")?, t.column("step_zmp_margin_mm")?);
-    let num = |r: &Vec<String>| r[zmp].parse::<f64>().unwrap_or(f64::NAN);
-    let stepped: Vec<&Vec<String>> = t.rows.iter().filter(|r| num(r).is_finite()).collect();
+    let normal = t.column("step_min_normal");
+    let value = |r: &Vec<String>, c: usize| r[c].parse::<f64>().unwrap_or(f64::NAN);
+    // (a step whose plan needs the ground to pull has the margin −∞)
+    let stepped: Vec<&Vec<String>> = t.rows.iter().filter(|r| !value(r, zmp).is_nan()).collect();
     if stepped.is_empty() {
         return None;
     }
-    let range = |rows: &[&&Vec<String>]| {
-        let lo = rows.iter().map(|r| num(r)).reduce(f64::min)?;
-        let hi = rows.iter().map(|r| num(r)).reduce(f64::max)?;
-        Some(span(lo, hi))
-    };
-    let (walks, falls): (Vec<&&Vec<String>>, Vec<&&Vec<String>>) =
+    let (walks, falls): (Vec<&Vec<String>>, Vec<&Vec<String>>) =
         stepped.iter().partition(|r| r[status] == biped_sweep::COMPLETED);
-    let mut parts = Vec::new();
-    for (rows, what) in [(&walks, "walk"), (&falls, "fall")] {
-        if let Some(r) = range(rows) {
+    let ranges = |c: usize, unit: &str| {
+        let mut parts = Vec::new();
+        for (rows, what) in [(&walks, "walk"), (&falls, "fall")] {
+            let values: Vec<f64> = rows.iter().map(|r| value(r, c)).filter(|v| !v.is_nan()).collect();
+            let (Some(lo), Some(hi)) =
+                (values.iter().copied().reduce(f64::min), values.iter().copied().reduce(f64::max))
+            else {
+                continue;
+            };
             let what = if rows.len() == 1 { what.to_string() } else { format!("{what}s") };
-            parts.push(format!("{} {what} {r} mm", rows.len()));
+            parts.push(format!("{} {what} {}{unit}", rows.len(), span(lo, hi)));
         }
-    }
-    Some(format!(
+        parts.join("; ")
+    };
+    let mut o = format!(
         "the steps taken planned a full-model centre of pressure (the reference's multibody ZMP and the \
          push's shift) whose least margin in the support was, in the cases with a step, {} (negative: \
-         outside), where the search asked the pendulum's centre of pressure for {} mm inside",
-        parts.join("; "),
+         outside)",
+        ranges(zmp, " mm")
+    );
+    if let Some(n) = normal {
+        let pulling = stepped.iter().filter(|r| value(r, n) <= 0.0).count();
+        let _ = write!(
+            o,
+            ", and a least vertical ground force of {} of the weight (where it nears zero the margin is a \
+             moment over a vanishing force, metres outside: a plan lifting the robot off the floor; {pulling} \
+             of them asked the ground to pull)",
+            ranges(n, "")
+        );
+    }
+    let _ = write!(
+        o,
+        ", where the search asked the pendulum's centre of pressure for {} mm inside",
         sig(step.min_margin * 1e3)
-    ))
+    );
+    Some(o)
 }
 
 /// Where a push map's claim holds, for a map over a horizontal push force

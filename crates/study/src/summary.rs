@@ -157,19 +157,28 @@ pub struct StepSummary {
     /// \[mm\] (negative: outside the support; NaN: no step taken). The
     /// search judges a candidate by the pendulum's centre of pressure, which
     /// does not see the swing leg's inertia; this is what the whole body
-    /// was asked for.
+    /// was asked for. `−inf` where a step's planned motion needs the
+    /// ground to pull (see `step_min_normal`).
     pub step_zmp_margin_mm: f64,
+    /// The least vertical ground force that the run's step changes planned
+    /// (`biped_sim::PlanMargins::normal`, over the samples of
+    /// `step_zmp_margin_mm`), as a fraction of the robot's weight (NaN: no
+    /// step taken). Near zero, the full-model margin is a moment over a
+    /// vanishing force: metres outside the support, a plan that would
+    /// lift the robot off the floor rather than tip it.
+    pub step_min_normal: f64,
 }
 
 impl StepSummary {
     /// Column names, in the order of [`StepSummary::values`].
-    pub const COLUMNS: [&'static str; 6] = [
+    pub const COLUMNS: [&'static str; 7] = [
         "step_searches",
         "steps_taken",
         "step_best_margin_mm",
         "step_out_of_reach",
         "replan_min_margin_mm",
         "step_zmp_margin_mm",
+        "step_min_normal",
     ];
 
     /// The step searches of a run.
@@ -178,6 +187,7 @@ impl StepSummary {
         let searches: Vec<_> =
             r.metrics.replans.iter().filter_map(|p| p.search.map(|s| (p.accepted, s))).collect();
         // the refused search whose best candidate came closest (the first on ties)
+        let stepped = || r.metrics.replans.iter().filter(|p| p.step.is_some()).filter_map(|p| p.margins);
         let closest = searches
             .iter()
             .filter(|(accepted, _)| !accepted)
@@ -195,20 +205,14 @@ impl StepSummary {
                 .filter_map(|p| p.margins.map(|m| m.cop * 1e3))
                 .reduce(f64::min)
                 .unwrap_or(f64::NAN),
-            step_zmp_margin_mm: r
-                .metrics
-                .replans
-                .iter()
-                .filter(|p| p.step.is_some())
-                .filter_map(|p| p.margins.map(|m| m.zmp * 1e3))
-                .reduce(f64::min)
-                .unwrap_or(f64::NAN),
+            step_zmp_margin_mm: stepped().map(|m| m.zmp * 1e3).reduce(f64::min).unwrap_or(f64::NAN),
+            step_min_normal: stepped().map(|m| m.normal).reduce(f64::min).unwrap_or(f64::NAN),
         }
     }
 
     /// The values, in the order of [`StepSummary::COLUMNS`].
     #[must_use]
-    pub fn values(&self) -> [f64; 6] {
+    pub fn values(&self) -> [f64; 7] {
         [
             self.step_searches,
             self.steps_taken,
@@ -216,6 +220,7 @@ impl StepSummary {
             self.step_out_of_reach,
             self.replan_min_margin_mm,
             self.step_zmp_margin_mm,
+            self.step_min_normal,
         ]
     }
 }

@@ -297,23 +297,26 @@ fn a_step_maps_text_says_why_its_steps_were_lost() {
 }
 
 /// A step-adjustment map says what its steps asked of the whole body, from
-/// the results' `step_zmp_margin_mm` (walks and falls apart) and its base's
-/// `min_margin`: a changed table or fixture changes the text; a map
-/// without a step taken, or without step adjustment, says nothing of it.
+/// the results' `step_zmp_margin_mm` and `step_min_normal` (walks and
+/// falls apart) and its base's `min_margin`: a changed table or fixture
+/// changes the text; a map without a step taken, or without step
+/// adjustment, says nothing of it.
 #[test]
 fn a_step_maps_text_says_what_its_steps_asked_of_the_whole_body() {
     use biped_study::sweep::Sweep;
     let maps = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../fixtures/maps");
     let load = |name: &str| Sweep::load(&maps.join(name)).unwrap();
-    // (status, least full-model margin of the steps taken [mm])
-    let cases: [&[&str]; 5] = [
-        &["completed", "-5976"],
-        &["completed", "-120"],
-        &["completed", "NaN"],
-        &["fell at 1.6 s: missed contact", "-3220"],
-        &["fell at 1.1 s: tipping", "NaN"],
+    // (status, least full-model margin of the steps taken [mm], least
+    // planned vertical force [weight]; −inf: a plan that needs the ground to pull)
+    let cases: [&[&str]; 6] = [
+        &["completed", "-5976", "0.004"],
+        &["completed", "-120", "0.61"],
+        &["completed", "NaN", "NaN"],
+        &["fell at 1.6 s: missed contact", "-3220", "0.02"],
+        &["fell at 1.1 s: tipping", "NaN", "NaN"],
+        &["fell at 2.0 s: missed contact", "-inf", "-0.05"],
     ];
-    let table = pushed_table("20", &["status", "step_zmp_margin_mm"], &cases);
+    let table = pushed_table("20", &["status", "step_zmp_margin_mm", "step_min_normal"], &cases);
     let col = |name: &str| table.column(name).unwrap();
     let dir = tempfile::tempdir().unwrap();
     let run = |sweep: Sweep, table: biped_sweep::Table| {
@@ -322,13 +325,21 @@ fn a_step_maps_text_says_what_its_steps_asked_of_the_whole_body() {
     let text = map_text(&run(load("step-push-fuzzy.ron"), table.clone()));
     let want = "the steps taken planned a full-model centre of pressure (the reference's multibody ZMP and the \
                 push's shift) whose least margin in the support was, in the cases with a step, 2 walks from \
-                -5976 to -120 mm; 1 fall -3220 mm (negative: outside), where the search asked the pendulum's \
-                centre of pressure for 10.0 mm inside";
+                -5976 to -120 mm; 2 falls from −∞ to -3220 mm (negative: outside), and a least vertical \
+                ground force of 2 walks from 0.00400 to 0.610; 2 falls from -0.0500 to 0.0200 of the weight \
+                (where it nears zero the margin is a moment over a vanishing force, metres outside: a plan \
+                lifting the robot off the floor; 1 of them asked the ground to pull), where the search asked \
+                the pendulum's centre of pressure for 10.0 mm inside";
     assert!(text.contains(want), "{text}");
     // the results change the text
     let mut other = table.clone();
     other.rows[1][col("step_zmp_margin_mm")] = "NaN".into();
-    assert!(map_text(&run(load("step-push-fuzzy.ron"), other)).contains("1 walk -5976 mm; 1 fall -3220 mm"));
+    other.rows[1][col("step_min_normal")] = "NaN".into();
+    other.rows[5][col("step_min_normal")] = "0.3".into();
+    let text = map_text(&run(load("step-push-fuzzy.ron"), other));
+    assert!(text.contains("1 walk -5976 mm; 2 falls from −∞ to -3220 mm"), "{text}");
+    assert!(text.contains("of 1 walk 0.00400; 2 falls from 0.0200 to 0.300 of the weight"), "{text}");
+    assert!(text.contains("0 of them asked the ground to pull"), "{text}");
     // the fixture changes the text
     let mut changed = load("step-push-fuzzy.ron");
     let step =
