@@ -142,12 +142,15 @@ pub fn metrics_table(r: &RunReport) -> String {
                     ),
                 };
                 if r.accepted {
-                    // how far inside the support the plan keeps its CoP (negative: outside)
+                    // how far inside the support the plan keeps its CoP (negative:
+                    // outside), and the least vertical force its motion needs
+                    // (a full-model margin of metres is a moment over a small one)
                     let inside = r.margins.map_or(String::new(), |m| {
                         format!(
-                            " (CoP margin {:+.1} mm planned, {:+.1} mm full-model)",
+                            " (CoP margin {:+.1} mm planned, {:+.1} mm full-model; vertical force down to {:.2} of the weight)",
                             m.cop * 1e3,
-                            m.zmp * 1e3
+                            m.zmp * 1e3,
+                            m.normal
                         )
                     });
                     return format!("{} for {:.2} N{from}{inside}", replan_time(r), r.force);

@@ -403,7 +403,8 @@ fn the_guard_keeps_the_step_within_the_motors() {
 /// The run's text lists the landings re-anchored (`capture.step.reanchor`):
 /// under 10 N from 2.8 s the step's heel strikes short of its landing and
 /// is re-anchored, said with how far off it struck; without the option no
-/// such line.
+/// such line. Each accepted re-plan it lists says the least vertical force
+/// its planned motion needs (`PlanMargins::normal`).
 #[test]
 fn the_table_lists_the_landings_reanchored() {
     let p = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../fixtures/layer/fuzzy-push-step.ron");
@@ -416,6 +417,22 @@ fn the_table_lists_the_landings_reanchored() {
         biped_study::metrics_table(&s.prepare(&p).unwrap().run(|_| {}).unwrap())
     };
     let with = table(Some(0.002));
+    // each accepted re-plan says the least vertical force its motion needs
+    let run = {
+        let mut s = Scenario::load(&p).unwrap();
+        s.disturbances[0].force[0] = 10.0;
+        s.disturbances[0].start = 2.8;
+        s.prepare(&p).unwrap().run(|_| {}).unwrap()
+    };
+    // (the table lists the first eight re-plans)
+    let shown = run.metrics.replans.iter().take(8);
+    let accepted: Vec<_> = shown.filter(|r| r.accepted).filter_map(|r| r.margins).collect();
+    assert!(!accepted.is_empty());
+    let text = biped_study::metrics_table(&run);
+    for m in &accepted {
+        let words = format!("mm full-model; vertical force down to {:.2} of the weight)", m.normal);
+        assert!(text.contains(&words), "{words} in {text}");
+    }
     let line = with.lines().find(|l| l.starts_with("landings re-anchored  at ")).expect("a re-anchor line");
     assert!(line.contains(" mm from the plan's heel") && line.contains(": -"), "{line}");
     assert!(with.contains("step changes  at "), "{with}");
