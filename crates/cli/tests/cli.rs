@@ -189,6 +189,34 @@ fn control_eta_prints_the_fuzzy_surface() {
     fails_with(&out, &["smc.ron", "constant"]);
 }
 
+/// A re-plan whose planned motion needs the ground to pull has no
+/// full-model CoP: `--json` prints its margin as `null` beside the least
+/// vertical force (negative), rather than refusing a non-finite number.
+/// The fuzzy SMC's step under 20 N from 1.3 s plans such a moment.
+#[test]
+fn simulate_json_prints_a_pulling_plans_margin_as_null() {
+    let fixtures = root().join("fixtures");
+    let base = std::fs::read_to_string(fixtures.join("layer/fuzzy-push-step.ron")).unwrap();
+    let text = base
+        .replace("file(\"../", &format!("file(\"{}/", fixtures.display()))
+        .replace("force: (20.0, 0.0), start: 0.7", "force: (20.0, 0.0), start: 1.3");
+    assert_ne!(text, base);
+    let p = scratch("pulling-step.ron", &text);
+    let out = biped(&["simulate", p.to_str().unwrap(), "--json"]);
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    let steps: Vec<&serde_json::Value> = v["metrics"]["replans"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .filter(|r| r["accepted"] == true && !r["step"].is_null())
+        .collect();
+    assert_eq!(steps.len(), 1, "{steps:?}");
+    let m = &steps[0]["margins"];
+    assert!(m["zmp"].is_null() && m["normal"].as_f64().unwrap() < 0.0, "{m}");
+    assert!(m["cop"].as_f64().is_some(), "{m}");
+}
+
 #[test]
 fn simulate_prints_metrics_writes_a_trace_and_reports_falls_by_exit_status() {
     let trace = std::env::temp_dir().join(format!("biped-cli-trace-{}.csv", std::process::id()));

@@ -565,8 +565,10 @@ impl ReplanRecord {
 pub struct PlanMargins {
     /// The planned motion's full-model centre of pressure (its ZMP plus the
     /// push's shift; `ComReplan::margin`, what `capture.min_margin` is
-    /// checked against).
-    pub zmp: f64,
+    /// checked against). `None` where the planned motion needs the ground
+    /// to pull at some sample: there is no centre of pressure there
+    /// (`ComReplan::margin` is `−∞`, and `normal` not positive).
+    pub zmp: Option<f64>,
     /// The pendulum's planned (desired) centre of pressure
     /// (`ComReplan::cop_margin`, what a step candidate's `min_margin` is
     /// checked against with `select: cop`).
@@ -574,7 +576,7 @@ pub struct PlanMargins {
     /// The least vertical ground force the planned motion needs over the
     /// samples of `zmp`, as a fraction of the robot's weight
     /// (`ComReplan::min_normal`; not positive: the plan asks the ground to
-    /// pull, and `zmp` is `−∞`).
+    /// pull, and `zmp` is `None`).
     pub normal: f64,
 }
 
@@ -582,7 +584,7 @@ impl PlanMargins {
     /// The margins of the last CoM re-plan of `plan` (`None` if it has none).
     pub(crate) fn of(plan: &GaitPlan) -> Option<Self> {
         plan.replans().last().map(|r| PlanMargins {
-            zmp: r.margin(),
+            zmp: Some(r.margin()).filter(|m| *m != f64::NEG_INFINITY),
             cop: r.cop_margin(),
             normal: r.min_normal(),
         })

@@ -205,7 +205,10 @@ impl StepSummary {
                 .filter_map(|p| p.margins.map(|m| m.cop * 1e3))
                 .reduce(f64::min)
                 .unwrap_or(f64::NAN),
-            step_zmp_margin_mm: stepped().map(|m| m.zmp * 1e3).reduce(f64::min).unwrap_or(f64::NAN),
+            step_zmp_margin_mm: stepped()
+                .map(|m| m.zmp.map_or(f64::NEG_INFINITY, |z| z * 1e3))
+                .reduce(f64::min)
+                .unwrap_or(f64::NAN),
             step_min_normal: stepped().map(|m| m.normal).reduce(f64::min).unwrap_or(f64::NAN),
         }
     }

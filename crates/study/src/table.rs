@@ -146,10 +146,12 @@ pub fn metrics_table(r: &RunReport) -> String {
                     // outside), and the least vertical force its motion needs
                     // (a full-model margin of metres is a moment over a small one)
                     let inside = r.margins.map_or(String::new(), |m| {
+                        let full = m.zmp.map_or("no full-model CoP: the ground would pull".into(), |z| {
+                            format!("{:+.1} mm full-model", z * 1e3)
+                        });
                         format!(
-                            " (CoP margin {:+.1} mm planned, {:+.1} mm full-model; vertical force down to {:.2} of the weight)",
+                            " (CoP margin {:+.1} mm planned, {full}; vertical force down to {:.2} of the weight)",
                             m.cop * 1e3,
-                            m.zmp * 1e3,
                             m.normal
                         )
                     });

@@ -430,7 +430,10 @@ fn the_table_lists_the_landings_reanchored() {
     assert!(!accepted.is_empty());
     let text = biped_study::metrics_table(&run);
     for m in &accepted {
-        let words = format!("mm full-model; vertical force down to {:.2} of the weight)", m.normal);
+        let full = m.zmp.map_or("no full-model CoP: the ground would pull".into(), |z| {
+            format!("{:+.1} mm full-model", z * 1e3)
+        });
+        let words = format!("{full}; vertical force down to {:.2} of the weight)", m.normal);
         assert!(text.contains(&words), "{words} in {text}");
     }
     let line = with.lines().find(|l| l.starts_with("landings re-anchored  at ")).expect("a re-anchor line");
