@@ -538,7 +538,12 @@ fn an_accepted_replan_records_its_margins_even_outside_the_support() {
         assert!(r.accepted);
         let again = base.replanned_in_support(r.t, r.force, h, Replanning::default().transition).unwrap();
         let c = again.replans().last().unwrap();
-        assert_eq!((mg.zmp, mg.cop), (c.margin(), c.cop_margin()), "t = {}", r.t);
+        assert_eq!(
+            (mg.zmp, mg.cop, mg.normal),
+            (Some(c.margin()), c.cop_margin(), c.min_normal()),
+            "t = {}",
+            r.t
+        );
         assert!(mg.cop > 0.0, "t = {}: {}", r.t, mg.cop);
         base = again;
     }
