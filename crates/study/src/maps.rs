@@ -966,8 +966,9 @@ fn step_zmp_text(run: &MapRun) -> Option<String> {
             o,
             ", and a least vertical ground force of {} of the weight (where it nears zero the margin is a \
              moment over a vanishing force, metres outside: a plan lifting the robot off the floor; {pulling} \
-             of them asked the ground to pull)",
-            ranges(n, "")
+             of the {} asked the ground to pull)",
+            ranges(n, ""),
+            stepped.len()
         );
     }
     let _ = write!(

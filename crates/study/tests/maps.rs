@@ -328,7 +328,7 @@ fn a_step_maps_text_says_what_its_steps_asked_of_the_whole_body() {
                 -5976 to -120 mm; 2 falls from −∞ to -3220 mm (negative: outside), and a least vertical \
                 ground force of 2 walks from 0.00400 to 0.610; 2 falls from -0.0500 to 0.0200 of the weight \
                 (where it nears zero the margin is a moment over a vanishing force, metres outside: a plan \
-                lifting the robot off the floor; 1 of them asked the ground to pull), where the search asked \
+                lifting the robot off the floor; 1 of the 4 asked the ground to pull), where the search asked \
                 the pendulum's centre of pressure for 10.0 mm inside";
     assert!(text.contains(want), "{text}");
     // the results change the text
@@ -339,7 +339,7 @@ fn a_step_maps_text_says_what_its_steps_asked_of_the_whole_body() {
     let text = map_text(&run(load("step-push-fuzzy.ron"), other));
     assert!(text.contains("1 walk -5976 mm; 2 falls from −∞ to -3220 mm"), "{text}");
     assert!(text.contains("of 1 walk 0.00400; 2 falls from 0.0200 to 0.300 of the weight"), "{text}");
-    assert!(text.contains("0 of them asked the ground to pull"), "{text}");
+    assert!(text.contains("0 of the 3 asked the ground to pull"), "{text}");
     // the fixture changes the text
     let mut changed = load("step-push-fuzzy.ron");
     let step =
