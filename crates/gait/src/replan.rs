@@ -36,7 +36,6 @@
 
 use crate::lipm::{LipmSolution, ZmpProfile};
 use crate::{GaitError, GaitPlan};
-use biped_core::Side;
 
 /// A CoM re-planned from [`ComReplan::start`] on, for a constant
 /// horizontal force ([`GaitPlan::replanned`]).
@@ -228,8 +227,7 @@ impl GaitPlan {
     /// `force` \[N\] at `height` \[m\] on this plan's robot.
     #[must_use]
     pub fn zmp_shift(&self, force: f64, height: f64) -> f64 {
-        let m = self.robot().ssp(Side::Left).total_mass();
-        force * height / (m * self.robot().params().gravity)
+        force * height / self.weight()
     }
 
     /// This plan with its CoM (and trunk) re-planned from `t` on for a

@@ -896,9 +896,7 @@ fn steps_text(run: &MapRun) -> Option<String> {
         refused.len()
     );
     let margins: Vec<f64> = refused.iter().map(|r| num(r, best)).filter(|m| m.is_finite()).collect();
-    if let (Some(lo), Some(hi)) =
-        (margins.iter().copied().reduce(f64::min), margins.iter().copied().reduce(f64::max))
-    {
+    if let Some((lo, hi)) = extent(&margins) {
         let range = span(lo, hi);
         let _ = write!(
             o,
@@ -944,11 +942,7 @@ fn step_zmp_text(run: &MapRun) -> Option<String> {
         let mut parts = Vec::new();
         for (rows, what) in [(&walks, "walk"), (&falls, "fall")] {
             let values: Vec<f64> = rows.iter().map(|r| value(r, c)).filter(|v| !v.is_nan()).collect();
-            let (Some(lo), Some(hi)) =
-                (values.iter().copied().reduce(f64::min), values.iter().copied().reduce(f64::max))
-            else {
-                continue;
-            };
+            let Some((lo, hi)) = extent(&values) else { continue };
             let what = if rows.len() == 1 { what.to_string() } else { format!("{what}s") };
             parts.push(format!("{} {what} {}{unit}", rows.len(), span(lo, hi)));
         }
@@ -1038,6 +1032,11 @@ fn envelope_text(run: &MapRun) -> Option<String> {
         parts.push(o);
     }
     (!parts.is_empty()).then(|| parts.join("; "))
+}
+
+/// The least and the largest of `values` (`None` if there are none).
+fn extent(values: &[f64]) -> Option<(f64, f64)> {
+    Some((values.iter().copied().reduce(f64::min)?, values.iter().copied().reduce(f64::max)?))
 }
 
 /// A range of values in the report's words: `lo`, or `from lo to hi`.
