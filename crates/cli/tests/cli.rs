@@ -269,7 +269,7 @@ fn simulate_prints_the_capture_bound_of_a_push() {
     assert!(line.starts_with("capture bound (the plan's pendulum"), "{pushed}");
     assert!(line.contains("in place -") && line.contains("with the best step of the grid +"), "{line}");
     assert!(line.contains("with the best step within the legs' reach +"), "{line}");
-    let layer = text(&["simulate", "fixtures/beyond/robust-push.ron"]);
+    let layer = text(&["simulate", "fixtures/scenarios/robust-push.ron"]);
     let line = layer.lines().last().unwrap();
     assert!(line.contains("in place +") && !line.contains("of the grid"), "{line}");
     let plain = text(&["simulate", "fixtures/scenarios/paper-fuzzy.ron", "--cycles", "1"]);

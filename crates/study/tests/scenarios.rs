@@ -16,14 +16,28 @@ fn fixtures(dir: &str) -> Vec<PathBuf> {
 fn every_shipped_scenario_and_sweep_loads_and_prepares() {
     let scenarios = fixtures("scenarios");
     assert!(scenarios.len() >= 16);
+    let beyond = fixtures("beyond");
+    let canonical = |p: &Path| p.canonicalize().unwrap_or_else(|e| panic!("{}: {e}", p.display()));
+    let mut untagged = Vec::new();
     for p in &scenarios {
         let s = Scenario::load(p).unwrap_or_else(|e| panic!("{e}"));
         assert_eq!(p.file_stem().unwrap().to_str().unwrap(), s.name, "name matches the file");
-        assert!(s.study.is_some(), "{}: tagged", p.display());
+        if s.study.is_none() {
+            // a run beyond the paper at the path issue 12 names: the study
+            // leaves it out, and `fixtures/beyond/` links to it, so the
+            // report's "Beyond the paper" section runs it
+            assert!(
+                beyond.iter().any(|b| canonical(b) == canonical(p)),
+                "{}: untagged, and no file of fixtures/beyond/ is it",
+                p.display()
+            );
+            untagged.push(s.name.clone());
+        }
         s.prepare(p).unwrap_or_else(|e| panic!("{e}"));
     }
+    assert_eq!(untagged, ["robust-model-heavy", "robust-push", "robust-real-heavy"], "issue 12's three runs");
     // beyond the paper (outside the study: no tags): they load, and walk
-    for p in fixtures("beyond") {
+    for p in beyond {
         let s = Scenario::load(&p).unwrap_or_else(|e| panic!("{e}"));
         assert_eq!(p.file_stem().unwrap().to_str().unwrap(), s.name, "name matches the file");
         assert!(s.study.is_none(), "{}: not in the study", p.display());
@@ -218,7 +232,7 @@ fn a_trace_has_the_documented_header_and_one_row_per_sample() {
 
 #[test]
 fn the_layers_trace_columns_carry_its_estimate_and_plan() {
-    let p = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../fixtures/beyond/robust-push.ron");
+    let p = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../fixtures/scenarios/robust-push.ron");
     let s = Scenario::load(&p).unwrap();
     let mut w = TraceWriter::new(Vec::new()).unwrap();
     let report = s.prepare(&p).unwrap().run(|x| w.push(x).unwrap()).unwrap();
