@@ -595,8 +595,9 @@ impl PlanMargins {
 /// search found no step.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct StepSearch {
-    /// Candidates of the grid re-planned (those that could not beat the
-    /// cheapest change already found are skipped once one is found).
+    /// Candidates of the grid re-planned and compared (those that could not
+    /// beat the cheapest change already found are skipped once one is
+    /// found; `accepted` and `best_zmp` count them too).
     pub tried: usize,
     /// Of those, how many the plan refused: a pose out of the legs' reach
     /// or the trunk's (`GaitPlan::stepped_from` failed).
@@ -605,6 +606,17 @@ pub struct StepSearch {
     /// ([`StepTaken::margin`]; `None` if none could be re-planned): in a
     /// refused search it is below what [`Stepping::select`] asks.
     pub best: Option<StepTaken>,
+    /// Of every candidate of the grid (the skipped ones re-planned too, for
+    /// this count), how many [`Stepping::select`] accepts: the steps that
+    /// capture by the search's measure, of which the step taken is the
+    /// least change (0 in a refused search).
+    pub accepted: usize,
+    /// Of those accepted, the largest margin of the full-model centre of
+    /// pressure their planned motion asks of the floor ([`PlanMargins::zmp`])
+    /// \[m\]: non-negative if some step that captures is one the whole body
+    /// can follow, its multibody CoP inside the support. `None` where none
+    /// is accepted, or every accepted one needs the ground to pull.
+    pub best_zmp: Option<f64>,
 }
 
 /// A step change of the layer ([`Stepping`]).

@@ -1249,7 +1249,7 @@ fn best_step(
     height: f64,
     offset: [f64; 2],
 ) -> (Option<(GaitPlan, StepTaken)>, StepSearch) {
-    let mut search = StepSearch { tried: 0, out_of_reach: 0, best: None };
+    let mut search = StepSearch { tried: 0, out_of_reach: 0, best: None, accepted: 0, best_zmp: None };
     // in a double support the rear foot lifts `lift_after` from now, the
     // grid laid out from that lift-off to the hurried plan's heel strike
     let (from, lift, planned) = match plan.toe_off_after(t).filter(|_| in_dsp) {
@@ -1269,10 +1269,12 @@ fn best_step(
     let mut best: Option<(GaitPlan, StepTaken, f64)> = None;
     for (landing, shift) in stepping.candidates(from, planned) {
         let cost = stepping.cost(from, planned, landing, shift);
-        if best.as_ref().is_some_and(|(_, _, c)| cost >= *c) {
-            continue;
+        // a candidate that cannot beat the cheapest change found is not
+        // compared, but it is re-planned for `accepted` and `best_zmp`
+        let compared = best.as_ref().is_none_or(|(_, _, c)| cost < *c);
+        if compared {
+            search.tried += 1;
         }
-        search.tried += 1;
         let change = StepChange { landing, shift, clearance: stepping.lift * shift.abs() };
         let style = StepStyle { cop: stepping.cop, swing: stepping.swing };
         let changed = match lift {
@@ -1280,7 +1282,9 @@ fn best_step(
             Some(lift) => plan.lifted_from(t, lift, change, force, height, offset, style),
         };
         let Ok(p) = changed else {
-            search.out_of_reach += 1;
+            if compared {
+                search.out_of_reach += 1;
+            }
             continue;
         };
         let (margin, least) = match stepping.select {
@@ -1291,13 +1295,23 @@ fn best_step(
                 (viable_margin(plan, t, lift, Some(change), force, height, offset, stepping.min_margin), 0.0)
             }
         };
+        let supported =
+            || stepping.min_normal.is_none_or(|n| p.replans().last().is_some_and(|r| r.min_normal() >= n));
+        let accepted = margin >= least && supported();
+        if accepted {
+            search.accepted += 1;
+            if let Some(z) = PlanMargins::of(&p).and_then(|m| m.zmp) {
+                search.best_zmp = Some(search.best_zmp.map_or(z, |b| b.max(z)));
+            }
+        }
+        if !compared {
+            continue;
+        }
         let candidate = StepTaken { landing, planned, shift, lift, margin };
         if search.best.is_none_or(|b| margin > b.margin) {
             search.best = Some(candidate);
         }
-        let supported =
-            || stepping.min_normal.is_none_or(|n| p.replans().last().is_some_and(|r| r.min_normal() >= n));
-        if margin >= least && supported() {
+        if accepted {
             best = Some((p, candidate, cost));
         }
     }

@@ -180,6 +180,42 @@ fn a_step_change_walks_the_push_in_place_capture_cannot_take() {
     assert!((m.duration - (7.0 - (s.planned - s.landing))).abs() < 0.05, "{} s", m.duration);
 }
 
+/// Each step search counts, over its whole grid (the candidates it skips
+/// once a cheaper change is found re-planned too), the candidates it
+/// accepts, and the best full-model CoP margin among them
+/// (`StepSearch::accepted`, `best_zmp`): a refused search accepts none, an
+/// accepted one at least the step it takes, whose own full-model margin
+/// no accepted candidate's best falls below. Under 20 N from 1.3 s every
+/// step that captures by the pendulum plans a multibody CoP outside the
+/// stance foot: none of them is a motion the whole body can follow, and
+/// the guard is what lands the one taken (docs/robust.md, "What a step
+/// cannot do").
+#[test]
+fn a_step_search_counts_the_steps_it_accepts_and_their_best_whole_body_margin() {
+    let d = biped_sim::Stepping::default();
+    let (o, m) = common::simulate_with("fuzzy", 2, full_layer(Some(with_step())), push(20.0, 1.3), |_| {});
+    assert_eq!(o, Outcome::Completed, "{o}");
+    let searches: Vec<_> = m.replans.iter().filter(|r| r.trigger == biped_sim::ReplanTrigger::Step).collect();
+    let grid = d.landings * d.shifts - 1;
+    let mut taken = 0;
+    for r in &searches {
+        let s = r.search.expect("a step search records what it found");
+        assert!(s.tried <= grid && s.accepted <= grid, "{s:?}");
+        if r.accepted {
+            taken += 1;
+            // the grid has more steps that capture than the least change taken
+            assert!(s.accepted > 1, "{r:?}");
+            let own = r.margins.and_then(|mg| mg.zmp).unwrap_or(f64::NEG_INFINITY);
+            let best = s.best_zmp.unwrap_or(f64::NEG_INFINITY);
+            assert!(best >= own, "{best} below the step taken's {own}: {r:?}");
+            assert!(best < 0.0, "a capturing step the whole body can follow: {r:?}");
+        } else {
+            assert!(s.accepted == 0 && s.best_zmp.is_none(), "{r:?}");
+        }
+    }
+    assert_eq!(taken, 1, "{searches:?}");
+}
+
 /// `capture.step.min_normal`: a step whose planned motion needs less
 /// vertical ground force than that (a fraction of the weight) is not
 /// taken. The step that walks 20 N from 1.3 s (above) records the least
@@ -227,7 +263,10 @@ fn a_step_search_records_its_best_candidate_and_the_candidates_out_of_reach() {
         assert!(s.out_of_reach <= s.tried && s.tried < 6 * 11, "{s:?}");
         match (r.accepted, s.best) {
             (true, Some(b)) => assert!(r.step == Some(b) && b.margin >= d.min_margin, "{r:?}"),
-            (false, Some(b)) => assert!(b.margin < d.min_margin && r.step.is_none(), "{r:?}"),
+            (false, Some(b)) => {
+                assert!(b.margin < d.min_margin && r.step.is_none(), "{r:?}");
+                assert!(s.accepted == 0 && s.best_zmp.is_none(), "{r:?}");
+            }
             (false, None) => assert_eq!(s.out_of_reach, s.tried, "{r:?}"),
             (true, None) => panic!("an accepted search without a candidate: {r:?}"),
         }

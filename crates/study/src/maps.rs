@@ -923,8 +923,11 @@ fn steps_text(run: &MapRun) -> Option<String> {
 /// pendulum's centre of pressure (`min_margin` inside), which does not see
 /// the swing leg's inertia. A margin of metres comes with a vertical force
 /// near zero: the text gives both, so that it reads as a plan lifting the
-/// robot off, not a CoP metres away. `None` for a map without step
-/// adjustment or without a step taken.
+/// robot off, not a CoP metres away. With the `step_capture_zmp_mm`
+/// column it also says, over every step the searches accepted (not only
+/// those taken), the best full-model margin per case and in how many cases
+/// some step that captures was one the whole body could follow. `None`
+/// for a map without step adjustment or without a step taken.
 fn step_zmp_text(run: &MapRun) -> Option<String> {
     let step = run.sweep.base.settings.replan.as_ref()?.capture.as_ref()?.step.as_ref()?;
     let t = &run.table;
@@ -970,6 +973,17 @@ fn step_zmp_text(run: &MapRun) -> Option<String> {
         ", where the search asked the pendulum's centre of pressure for {} mm inside",
         sig(step.min_margin * 1e3)
     );
+    if let Some(c) = t.column("step_capture_zmp_mm") {
+        let inside = stepped.iter().filter(|r| value(r, c) >= 0.0).count();
+        let _ = write!(
+            o,
+            "; of every step the searches accepted (the whole grid's, not only those taken), the best \
+             full-model margin was, per case, {} ({inside} of the {} cases had one inside the support: a step \
+             that captures and that the whole body could follow)",
+            ranges(c, " mm"),
+            stepped.len()
+        );
+    }
     Some(o)
 }
 

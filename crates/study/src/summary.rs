@@ -167,11 +167,18 @@ pub struct StepSummary {
     /// vanishing force: metres outside the support, a plan that would
     /// lift the robot off the floor rather than tip it.
     pub step_min_normal: f64,
+    /// Of every candidate the run's step searches accepted (each search's
+    /// grid, the steps not taken too: `biped_sim::StepSearch::best_zmp`),
+    /// the largest full-model CoP margin \[mm\]: non-negative if some step
+    /// that captures by the search's measure planned a motion the whole
+    /// body can follow; NaN if no search accepted a candidate; `−inf` if
+    /// every accepted one needs the ground to pull.
+    pub step_capture_zmp_mm: f64,
 }
 
 impl StepSummary {
     /// Column names, in the order of [`StepSummary::values`].
-    pub const COLUMNS: [&'static str; 7] = [
+    pub const COLUMNS: [&'static str; 8] = [
         "step_searches",
         "steps_taken",
         "step_best_margin_mm",
@@ -179,6 +186,7 @@ impl StepSummary {
         "replan_min_margin_mm",
         "step_zmp_margin_mm",
         "step_min_normal",
+        "step_capture_zmp_mm",
     ];
 
     /// The step searches of a run.
@@ -210,12 +218,18 @@ impl StepSummary {
                 .reduce(f64::min)
                 .unwrap_or(f64::NAN),
             step_min_normal: stepped().map(|m| m.normal).reduce(f64::min).unwrap_or(f64::NAN),
+            step_capture_zmp_mm: searches
+                .iter()
+                .filter(|(_, s)| s.accepted > 0)
+                .map(|(_, s)| s.best_zmp.map_or(f64::NEG_INFINITY, |z| z * 1e3))
+                .reduce(f64::max)
+                .unwrap_or(f64::NAN),
         }
     }
 
     /// The values, in the order of [`StepSummary::COLUMNS`].
     #[must_use]
-    pub fn values(&self) -> [f64; 7] {
+    pub fn values(&self) -> [f64; 8] {
         [
             self.step_searches,
             self.steps_taken,
@@ -224,6 +238,7 @@ impl StepSummary {
             self.replan_min_margin_mm,
             self.step_zmp_margin_mm,
             self.step_min_normal,
+            self.step_capture_zmp_mm,
         ]
     }
 }

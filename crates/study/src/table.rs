@@ -145,12 +145,22 @@ pub fn metrics_table(r: &RunReport) -> String {
                     // how far inside the support the plan keeps its CoP (negative:
                     // outside), and the least vertical force its motion needs
                     // (a full-model margin of metres is a moment over a small one)
+                    // for a step, how many of the grid's steps capture, and the best
+                    // full-model margin of them (negative: none the whole body
+                    // could follow)
+                    let grid = r.search.filter(|s| s.accepted > 0).map_or(String::new(), |s| {
+                        let best = s.best_zmp.map_or("none with a full-model CoP".into(), |z| {
+                            format!("the best full-model margin of them {:+.1} mm", z * 1e3)
+                        });
+                        format!("; {} steps of the grid capture, {best}", s.accepted)
+                    });
                     let inside = r.margins.map_or(String::new(), |m| {
                         let full = m.zmp.map_or("no full-model CoP: the ground would pull".into(), |z| {
                             format!("{:+.1} mm full-model", z * 1e3)
                         });
                         format!(
-                            " (CoP margin {:+.1} mm planned, {full}; vertical force down to {:.2} of the weight)",
+                            " (CoP margin {:+.1} mm planned, {full}; vertical force down to {:.2} of the \
+                             weight{grid})",
                             m.cop * 1e3,
                             m.normal
                         )

@@ -297,8 +297,9 @@ fn a_step_maps_text_says_why_its_steps_were_lost() {
 }
 
 /// A step-adjustment map says what its steps asked of the whole body, from
-/// the results' `step_zmp_margin_mm` and `step_min_normal` (walks and
-/// falls apart) and its base's `min_margin`: a changed table or fixture
+/// the results' `step_zmp_margin_mm`, `step_min_normal` and
+/// `step_capture_zmp_mm` (walks and falls apart) and its base's
+/// `min_margin`: a changed table or fixture
 /// changes the text; a map without a step taken, or without step
 /// adjustment, says nothing of it.
 #[test]
@@ -307,16 +308,19 @@ fn a_step_maps_text_says_what_its_steps_asked_of_the_whole_body() {
     let maps = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../fixtures/maps");
     let load = |name: &str| Sweep::load(&maps.join(name)).unwrap();
     // (status, least full-model margin of the steps taken [mm], least
-    // planned vertical force [weight]; −inf: a plan that needs the ground to pull)
+    // planned vertical force [weight], best full-model margin of every
+    // step the searches accepted [mm]; −inf: a plan that needs the ground
+    // to pull)
     let cases: [&[&str]; 6] = [
-        &["completed", "-5976", "0.004"],
-        &["completed", "-120", "0.61"],
-        &["completed", "NaN", "NaN"],
-        &["fell at 1.6 s: missed contact", "-3220", "0.02"],
-        &["fell at 1.1 s: tipping", "NaN", "NaN"],
-        &["fell at 2.0 s: missed contact", "-inf", "-0.05"],
+        &["completed", "-5976", "0.004", "-40"],
+        &["completed", "-120", "0.61", "3.5"],
+        &["completed", "NaN", "NaN", "NaN"],
+        &["fell at 1.6 s: missed contact", "-3220", "0.02", "-25"],
+        &["fell at 1.1 s: tipping", "NaN", "NaN", "NaN"],
+        &["fell at 2.0 s: missed contact", "-inf", "-0.05", "-inf"],
     ];
-    let table = pushed_table("20", &["status", "step_zmp_margin_mm", "step_min_normal"], &cases);
+    let columns = ["status", "step_zmp_margin_mm", "step_min_normal", "step_capture_zmp_mm"];
+    let table = pushed_table("20", &columns, &cases);
     let col = |name: &str| table.column(name).unwrap();
     let dir = tempfile::tempdir().unwrap();
     let run = |sweep: Sweep, table: biped_sweep::Table| {
@@ -329,7 +333,10 @@ fn a_step_maps_text_says_what_its_steps_asked_of_the_whole_body() {
                 ground force of 2 walks from 0.00400 to 0.610; 2 falls from -0.0500 to 0.0200 of the weight \
                 (where it nears zero the margin is a moment over a vanishing force, metres outside: a plan \
                 lifting the robot off the floor; 1 of the 4 asked the ground to pull), where the search asked \
-                the pendulum's centre of pressure for 10.0 mm inside";
+                the pendulum's centre of pressure for 10.0 mm inside; of every step the searches accepted \
+                (the whole grid's, not only those taken), the best full-model margin was, per case, 2 walks \
+                from -40.0 to 3.50 mm; 2 falls from −∞ to -25.0 mm (1 of the 4 cases had one inside the \
+                support: a step that captures and that the whole body could follow)";
     assert!(text.contains(want), "{text}");
     // the results change the text
     let mut other = table.clone();
@@ -340,6 +347,11 @@ fn a_step_maps_text_says_what_its_steps_asked_of_the_whole_body() {
     assert!(text.contains("1 walk -5976 mm; 2 falls from −∞ to -3220 mm"), "{text}");
     assert!(text.contains("of 1 walk 0.00400; 2 falls from 0.0200 to 0.300 of the weight"), "{text}");
     assert!(text.contains("0 of the 3 asked the ground to pull"), "{text}");
+    let mut other = table.clone();
+    other.rows[1][col("step_capture_zmp_mm")] = "-1".into();
+    let text = map_text(&run(load("step-push-fuzzy.ron"), other));
+    assert!(text.contains("2 walks from -40.0 to -1.00 mm; 2 falls"), "{text}");
+    assert!(text.contains("(0 of the 4 cases had one inside the support"), "{text}");
     // the fixture changes the text
     let mut changed = load("step-push-fuzzy.ron");
     let step =

@@ -418,7 +418,9 @@ fn the_guard_keeps_the_step_within_the_motors() {
 /// under 10 N from 2.8 s the step's heel strikes short of its landing and
 /// is re-anchored, said with how far off it struck; without the option no
 /// such line. Each accepted re-plan it lists says the least vertical force
-/// its planned motion needs (`PlanMargins::normal`).
+/// its planned motion needs (`PlanMargins::normal`), and a step change how
+/// many of its grid's steps capture and their best full-model margin
+/// (`StepSearch::accepted`, `best_zmp`).
 #[test]
 fn the_table_lists_the_landings_reanchored() {
     let p = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../fixtures/layer/fuzzy-push-step.ron");
@@ -440,16 +442,31 @@ fn the_table_lists_the_landings_reanchored() {
     };
     // (the table lists the first eight re-plans)
     let shown = run.metrics.replans.iter().take(8);
-    let accepted: Vec<_> = shown.filter(|r| r.accepted).filter_map(|r| r.margins).collect();
+    let accepted: Vec<_> =
+        shown.filter(|r| r.accepted).filter_map(|r| Some((r.margins?, r.search))).collect();
     assert!(!accepted.is_empty());
     let text = biped_study::metrics_table(&run);
-    for m in &accepted {
+    let mut steps = 0;
+    for (m, search) in &accepted {
         let full = m.zmp.map_or("no full-model CoP: the ground would pull".into(), |z| {
             format!("{:+.1} mm full-model", z * 1e3)
         });
-        let words = format!("{full}; vertical force down to {:.2} of the weight)", m.normal);
+        // a step change also says how many of the grid's steps capture,
+        // and the best full-model margin of them
+        let grid = match search {
+            Some(s) => {
+                steps += 1;
+                let best = s.best_zmp.map_or("none with a full-model CoP".into(), |z| {
+                    format!("the best full-model margin of them {:+.1} mm", z * 1e3)
+                });
+                format!("; {} steps of the grid capture, {best}", s.accepted)
+            }
+            None => String::new(),
+        };
+        let words = format!("{full}; vertical force down to {:.2} of the weight{grid})", m.normal);
         assert!(text.contains(&words), "{words} in {text}");
     }
+    assert_eq!(steps, 1, "the step change among the re-plans listed");
     let line = with.lines().find(|l| l.starts_with("landings re-anchored  at ")).expect("a re-anchor line");
     assert!(line.contains(" mm from the plan's heel") && line.contains(": -"), "{line}");
     assert!(with.contains("step changes  at "), "{with}");
