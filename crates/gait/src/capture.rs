@@ -33,8 +33,9 @@
 //! response that turns the trunk (a rate of angular momentum) can move
 //! the centre of pressure the pendulum sees beyond the support.
 
-use crate::{GaitError, GaitPlan, StepChange};
+use crate::{GaitError, GaitPlan, Joints, StepChange};
 use biped_core::{Phase, check_range};
+use biped_model::Landmark;
 
 /// The support over one span of time: the centre of pressure can be
 /// anywhere in `[lo, hi]` \[m\] from `start` to `end` \[s\].
@@ -135,6 +136,51 @@ impl GaitPlan {
     /// A reference that cannot be computed (as [`GaitPlan::reference`]).
     pub fn support_spans(&self) -> Result<Vec<SupportSpan>, GaitError> {
         Ok(self.phase_supports()?.into_iter().map(|p| p.span).collect())
+    }
+
+    /// [`GaitPlan::support_spans`] with both feet flat in every double
+    /// support: its polygon from the rear foot's heel to the front foot's
+    /// toe, the rear foot laid flat from its toe and the front foot from its
+    /// heel (each sole's length `heel + toe` along the floor), instead of
+    /// the rear toe to the front heel; the single supports and the walk's
+    /// final stand as they are. The plan's double support has no such
+    /// contact (its rear foot rolls on its toe, its front foot on its heel):
+    /// this is the support a double support on flat feet would give, for
+    /// [`GaitPlan::capture_region_flat`].
+    ///
+    /// # Errors
+    /// As [`GaitPlan::support_spans`].
+    pub fn flat_support_spans(&self) -> Result<Vec<SupportSpan>, GaitError> {
+        let p = self.robot().params();
+        let phases = self.phase_supports()?;
+        let mut spans = Vec::with_capacity(phases.len());
+        for (i, ps) in phases.iter().enumerate() {
+            let mut span = ps.span;
+            if ps.phase == Phase::Dsp {
+                let flat = match phases.get(i + 1).filter(|n| n.stand.is_some()) {
+                    // the stop's double support: the stand's (both feet flat)
+                    Some(stand) => Some((stand.span.lo, stand.span.hi)),
+                    None => {
+                        let r = self.reference(0.5 * (span.start + span.end))?;
+                        let (rf, ff) = (p.leg(r.stance).foot, p.leg(r.stance.other()).foot);
+                        match r.joints {
+                            Joints::Dsp { q, .. } => {
+                                let dsp = self.robot().dsp(r.stance);
+                                let heel = dsp.landmark(Landmark::SwingHeel, &q, r.origin).x;
+                                Some((r.origin - (rf.heel + rf.toe), heel + (ff.heel + ff.toe)))
+                            }
+                            Joints::Ssp { .. } => None,
+                        }
+                    }
+                };
+                if let Some((rear_heel, front_toe)) = flat {
+                    span.lo = span.lo.min(rear_heel);
+                    span.hi = span.hi.max(front_toe);
+                }
+            }
+            spans.push(span);
+        }
+        Ok(spans)
     }
 
     fn phase_supports(&self) -> Result<Vec<PhaseSupport>, GaitError> {
@@ -391,6 +437,19 @@ impl GaitPlan {
         step: Option<StepChange>,
     ) -> Result<CaptureRegion, GaitError> {
         self.capture_region_within(t, force, height, step, 0.0)
+    }
+
+    /// [`GaitPlan::capture_region`] in place on the supports of
+    /// [`GaitPlan::flat_support_spans`]: what the pendulum could capture if
+    /// every double support stood on both feet flat, from the rear heel to
+    /// the front toe (a contact mode the plan does not have), with the
+    /// plan's footholds and timing.
+    ///
+    /// # Errors
+    /// As [`GaitPlan::capture_region`].
+    pub fn capture_region_flat(&self, t: f64, force: f64, height: f64) -> Result<CaptureRegion, GaitError> {
+        self.check_push(t, force, height)?;
+        self.region_within(t, force, height, self.flat_support_spans()?, 0.0)
     }
 
     /// [`GaitPlan::capture_region`] with the centre of pressure kept

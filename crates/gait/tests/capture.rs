@@ -316,3 +316,58 @@ fn a_hurried_lift_off_gives_the_lifted_plans_supports() {
     // in a single support nothing is lifted
     assert!(matches!(plan.lifted_spans(1.0, 1.0, change).unwrap_err(), GaitError::Infeasible { .. }));
 }
+
+/// On flat feet (`flat_support_spans`, `capture_region_flat`): every
+/// double support's polygon runs from the rear heel to the front toe, the
+/// soles laid flat from the rear toe and the front heel (0.35 m on the
+/// paper's feet, whose soles overlap by 50 mm at the heel strike, against
+/// the plan's 50 mm), the single supports and the stop unchanged. The
+/// viable interval only widens, so whatever the plan's supports capture in
+/// place the flat feet capture too; −10 N from 0.1 s, which the plan's
+/// 50 mm double support cannot take in place, they can.
+#[test]
+fn flat_feet_in_the_double_supports_widen_them_to_the_front_toe_and_capture_more() {
+    let plan = forward(2);
+    let (plain, flat) = (plan.support_spans().unwrap(), plan.flat_support_spans().unwrap());
+    assert_eq!(plain.len(), flat.len());
+    let p = *common::robot().params();
+    let sole = p.left.foot.heel + p.left.foot.toe;
+    let mut doubles = 0;
+    for (i, (a, b)) in plain.iter().zip(&flat).enumerate() {
+        assert_eq!((a.start, a.end), (b.start, b.end));
+        let mid = 0.5 * (a.start + a.end);
+        let double = i + 2 < plain.len() && plan.phase_at(mid).1 == biped_core::Phase::Dsp;
+        if double {
+            doubles += 1;
+            // the plan's polygon: the front heel to the rear toe, 50 mm
+            let (front_heel, rear_toe) = (a.lo, a.hi);
+            assert!((rear_toe - front_heel - 0.05).abs() < 1e-9, "{a:?}");
+            assert!(
+                (b.lo - (rear_toe - sole)).abs() < 1e-9 && (b.hi - (front_heel + sole)).abs() < 1e-9,
+                "{b:?}"
+            );
+            assert!((b.hi - b.lo - 0.35).abs() < 1e-9, "{b:?}");
+        } else if i + 2 == plain.len() {
+            // the stop's double support stands on the final stand's feet
+            assert_eq!((b.lo, b.hi), (plain[i + 1].lo, plain[i + 1].hi), "{b:?}");
+        } else {
+            assert_eq!(a, b);
+        }
+    }
+    assert_eq!(doubles, 2, "a double support a cycle");
+    let h = plan.params().hip_height;
+    for force in [-15.0, -10.0, -5.0, 5.0, 10.0, 20.0, 30.0] {
+        for onset in [0.1, 0.6, 2.6, 3.6, 5.1] {
+            let (a, b) = (
+                plan.capture_region(onset, force, h, None).unwrap(),
+                plan.capture_region_flat(onset, force, h).unwrap(),
+            );
+            assert_eq!(a.dcm, b.dcm);
+            assert!(b.lo <= a.lo + 1e-12 && b.hi >= a.hi - 1e-12, "{force} N from {onset} s: {a:?} {b:?}");
+        }
+    }
+    let (a, b) =
+        (plan.capture_region(0.1, -10.0, h, None).unwrap(), plan.capture_region_flat(0.1, -10.0, h).unwrap());
+    assert!(a.margin() < 0.0 && b.margin() > 0.0, "{a:?} {b:?}");
+    assert!(matches!(plan.capture_region_flat(0.1, 1e9, h), Err(GaitError::InvalidParameter(_))));
+}

@@ -835,6 +835,25 @@ fn capture_text(run: &MapRun) -> Option<String> {
             }
         }
     }
+    // the same pendulum in place on both feet flat in the double supports
+    if let Some(flat) = t.column("flat_capture_mm").filter(|_| falls > 0) {
+        let bound = |r: &Vec<String>| r[flat].parse::<f64>().unwrap_or(f64::NAN);
+        let captured = |r: &Vec<String>| fell(r) && bound(r) >= 0.0;
+        let n = rows.iter().filter(|r| captured(r)).count();
+        let _ = write!(
+            o,
+            "; in place, with both feet flat in every double support instead (from the rear heel to the front \
+             toe: a contact mode the plan does not have), "
+        );
+        match grouped(t, &names, &captured).filter(|_| n > 0) {
+            Some(g) => {
+                let _ = write!(o, "it captures {n} of the {falls} falls ({g})");
+            }
+            None => {
+                let _ = write!(o, "it captures none of the {falls} falls");
+            }
+        }
+    }
     Some(o)
 }
 

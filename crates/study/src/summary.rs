@@ -267,6 +267,12 @@ pub struct CaptureSummary {
     /// grid's; [`LIMIT_LANDINGS`] × [`LIMIT_SHIFTS`] candidates) \[mm\]
     /// (NaN: no heel strike left to change).
     pub reach_capture_mm: f64,
+    /// The same in place, with both feet flat in every double support (its
+    /// polygon from the rear heel to the front toe,
+    /// `biped_gait::GaitPlan::capture_region_flat`: a contact mode the
+    /// plan does not have) \[mm\]: what such a double support would buy
+    /// against `capture_mm`.
+    pub flat_capture_mm: f64,
 }
 
 /// Landing times of the reach-limited bound ([`CaptureSummary`]).
@@ -276,16 +282,20 @@ pub const LIMIT_SHIFTS: usize = 81;
 
 impl CaptureSummary {
     /// Column names, in the order of [`CaptureSummary::values`].
-    pub const COLUMNS: [&'static str; 3] = ["capture_mm", "step_capture_mm", "reach_capture_mm"];
+    pub const COLUMNS: [&'static str; 4] =
+        ["capture_mm", "step_capture_mm", "reach_capture_mm", "flat_capture_mm"];
 
     /// The bound for the push of `prepared` (NaN if it has none of the
     /// kind, or the bound cannot be computed).
     #[must_use]
     pub fn of(prepared: &crate::Prepared) -> Self {
         match bounds(prepared) {
-            None => {
-                CaptureSummary { capture_mm: f64::NAN, step_capture_mm: f64::NAN, reach_capture_mm: f64::NAN }
-            }
+            None => CaptureSummary {
+                capture_mm: f64::NAN,
+                step_capture_mm: f64::NAN,
+                reach_capture_mm: f64::NAN,
+                flat_capture_mm: f64::NAN,
+            },
             Some(b) => CaptureSummary {
                 capture_mm: b.bound.in_place.margin() * 1e3,
                 step_capture_mm: match (b.grid, b.bound.step) {
@@ -293,6 +303,7 @@ impl CaptureSummary {
                     _ => f64::NAN,
                 },
                 reach_capture_mm: b.limit.map_or(f64::NAN, |(_, r)| r.margin() * 1e3),
+                flat_capture_mm: b.flat.margin() * 1e3,
             },
         }
     }
@@ -319,13 +330,14 @@ impl CaptureSummary {
         if let Some((c, r)) = b.limit {
             o.push_str(&format!("; with the best step within the legs' reach {}", step(&c, &r)));
         }
+        o.push_str(&format!("; in place on flat feet in the double supports {}", mm(b.flat.margin())));
         Some(o)
     }
 
     /// The values, in the order of [`CaptureSummary::COLUMNS`].
     #[must_use]
-    pub fn values(&self) -> [f64; 3] {
-        [self.capture_mm, self.step_capture_mm, self.reach_capture_mm]
+    pub fn values(&self) -> [f64; 4] {
+        [self.capture_mm, self.step_capture_mm, self.reach_capture_mm, self.flat_capture_mm]
     }
 }
 
@@ -335,6 +347,7 @@ struct Bounds {
     grid: Option<biped_sim::Stepping>,
     bound: biped_sim::CaptureBound,
     limit: Option<(biped_gait::StepChange, biped_gait::CaptureRegion)>,
+    flat: biped_gait::CaptureRegion,
 }
 
 /// The bounds for the push of `prepared`: `None` unless it has one
@@ -358,7 +371,8 @@ fn bounds(prepared: &crate::Prepared) -> Option<Bounds> {
     let bound = grid.unwrap_or_default().capture_bound(plan, d.start, force, h).ok()?;
     let limit =
         plan.capture_limit(d.start, force, h, limit_earliest(s), LIMIT_LANDINGS, LIMIT_SHIFTS).ok()?;
-    Some(Bounds { onset: d.start, grid, bound, limit })
+    let flat = plan.capture_region_flat(d.start, force, h).ok()?;
+    Some(Bounds { onset: d.start, grid, bound, limit, flat })
 }
 
 /// A scenario's step grid (`settings.replan.capture.step`), if it has one.

@@ -555,14 +555,17 @@ fn a_three_axis_maps_text_lists_the_last_axis_walked_at_each_of_the_others() {
         text.contains("; walked at force_n = 10.0, onset_s = 2.80: lift = 0.100…0.200 (nowhere else)"),
         "{text}"
     );
-    assert!(!text.contains("force_n = 20.0, onset_s"), "{text}");
+    // (the falls' bounds name their cases later in the text)
+    let walked = text.split("(nowhere else)").next().unwrap();
+    assert!(!walked.contains("force_n = 20.0, onset_s"), "{text}");
 }
 
 /// A pushed map says which of its falls the plan's pendulum cannot
 /// capture and whether a walk is beyond it, from its results' capture
 /// columns: a step map from the bound with its grid's best step, a map
-/// without step adjustment from the bound in place; a changed table or
-/// a changed fixture changes the text.
+/// without step adjustment from the bound in place, and both which falls
+/// a step within reach and flat feet in the double supports would
+/// capture; a changed table or a changed fixture changes the text.
 #[test]
 fn a_pushed_maps_text_says_which_falls_the_pendulum_cannot_capture() {
     use biped_study::maps::MapRun;
@@ -599,13 +602,29 @@ fn a_pushed_maps_text_says_which_falls_the_pendulum_cannot_capture() {
         table,
         csv: dir.path().join("map.csv"),
     };
-    // with a step anywhere in reach every fall but the first is captured
-    for (i, v) in ["106", "151", "206", "-10.5", "102"].iter().enumerate() {
+    // with a step anywhere in reach every fall but the first is captured;
+    // in place on flat feet only the double support's
+    for (i, (v, f)) in
+        [("106", "150"), ("151", "-20"), ("206", "-30"), ("-10.5", "90"), ("102", "140")].iter().enumerate()
+    {
         let mut t = table.rows[i].clone();
         t[col("reach_capture_mm")] = (*v).into();
+        t[col("flat_capture_mm")] = (*f).into();
         table.rows[i] = t;
     }
     let step = map_text(&run(load("step-push-fuzzy.ron"), table.clone()));
+    let flat = "; in place, with both feet flat in every double support instead (from the rear heel to the \
+                front toe: a contact mode the plan does not have), it captures 1 of the 3 falls (force_n = \
+                -10.0: onset_s = 0.200)";
+    assert!(step.contains(flat), "{step}");
+    let mut wider = table.clone();
+    wider.rows[1][col("flat_capture_mm")] = "5".into();
+    assert!(
+        map_text(&run(load("step-push-fuzzy.ron"), wider.clone())).contains("it captures 2 of the 3 falls")
+    );
+    wider.rows[1][col("flat_capture_mm")] = "-5".into();
+    wider.rows[3][col("flat_capture_mm")] = "-1".into();
+    assert!(map_text(&run(load("step-push-fuzzy.ron"), wider)).contains("it captures none of the 3 falls"));
     let reach = "; with any one step within the legs' reach instead (the swing foot lifting at the onset and \
                  landing from 0.150 s after it on), it cannot capture 1 of the 3 falls (force_n = -10.0: \
                  onset_s = 0.200)";
@@ -680,8 +699,10 @@ fn a_cases_capture_columns_follow_its_push_and_its_step_grid() {
     let r = sweep.run_case(&case);
     let (in_place, step) = (r.values[at("capture_mm")], r.values[at("step_capture_mm")]);
     assert!(in_place < 0.0 && step > 0.0, "{in_place} {step}");
-    // a step anywhere within the legs' reach does better than the grid's
+    // a step anywhere within the legs' reach does better than the grid's,
+    // and flat feet in the double supports no worse than the plan's in place
     assert!(r.values[at("reach_capture_mm")] > step, "{:?}", r.values);
+    assert!(r.values[at("flat_capture_mm")] >= in_place, "{:?}", r.values);
     let grid = sweep
         .base
         .settings
