@@ -302,6 +302,11 @@ pub fn summary_figure(sweep: &Sweep, table: &Table) -> Option<Figure> {
             } else if finite("capture_mm") {
                 metrics.push(("capture_mm", "capture bound in place [mm]"));
             }
+            // and in place on flat feet in the double supports (a contact
+            // mode the plan does not have: what it would buy)
+            if finite("flat_capture_mm") {
+                metrics.push(("flat_capture_mm", "capture bound on flat feet [mm]"));
+            }
             // a map whose runs held a motor at its limit: for how long
             if col("at_limit_s")
                 .is_some_and(|c| table.rows.iter().any(|r| num(r, c).is_some_and(|v| v > 0.0)))

@@ -718,7 +718,8 @@ fn a_cases_capture_columns_follow_its_push_and_its_step_grid() {
 
 /// A pushed two-axis map's summary figure has a panel of its pushes'
 /// capture bound (the grid's best step for a step map, in place
-/// otherwise); without the bound's values it has none.
+/// otherwise) and one of the bound on flat feet in the double supports;
+/// without the bounds' values it has none.
 #[test]
 fn a_pushed_maps_figure_shows_the_capture_bound() {
     use biped_study::sweep::{Sweep, summary_figure};
@@ -740,6 +741,8 @@ fn a_pushed_maps_figure_shows_the_capture_bound() {
     let table = biped_sweep::Table { header: header.clone(), rows };
     let svg = summary_figure(&sweep, &table).unwrap().to_svg();
     assert!(svg.contains("capture bound, grid step [mm]"), "no bound panel");
+    // the bound on flat feet in the double supports beside it
+    assert!(svg.contains("capture bound on flat feet [mm]"), "no flat-feet panel");
     let mut in_place = table.clone();
     for r in &mut in_place.rows {
         r[col("step_capture_mm")] = "NaN".into();
@@ -749,6 +752,11 @@ fn a_pushed_maps_figure_shows_the_capture_bound() {
     let mut none = in_place;
     for r in &mut none.rows {
         r[col("capture_mm")] = "NaN".into();
+    }
+    let svg = summary_figure(&sweep, &none).unwrap().to_svg();
+    assert!(svg.contains("capture bound on flat feet") && !svg.contains("capture bound in place"));
+    for r in &mut none.rows {
+        r[col("flat_capture_mm")] = "NaN".into();
     }
     assert!(!summary_figure(&sweep, &none).unwrap().to_svg().contains("capture bound"));
 }
