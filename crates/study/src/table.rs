@@ -142,9 +142,6 @@ pub fn metrics_table(r: &RunReport) -> String {
                     ),
                 };
                 if r.accepted {
-                    // how far inside the support the plan keeps its CoP (negative:
-                    // outside), and the least vertical force its motion needs
-                    // (a full-model margin of metres is a moment over a small one)
                     // for a step, how many of the grid's steps capture, and the best
                     // full-model margin of them (negative: none the whole body
                     // could follow)
@@ -154,6 +151,9 @@ pub fn metrics_table(r: &RunReport) -> String {
                         });
                         format!("; {} steps of the grid capture, {best}", s.accepted)
                     });
+                    // how far inside the support the plan keeps its CoP (negative:
+                    // outside), and the least vertical force its motion needs
+                    // (a full-model margin of metres is a moment over a small one)
                     let inside = r.margins.map_or(String::new(), |m| {
                         let full = m.zmp.map_or("no full-model CoP: the ground would pull".into(), |z| {
                             format!("{:+.1} mm full-model", z * 1e3)
